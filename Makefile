@@ -1,0 +1,41 @@
+# make bake: set up (system packages, .venv) and bake the default example into out/.
+# make test: the same set-up, then the whole test suite.
+# Both are safe to run again: each step only does what is missing.
+
+SYSTEM_PYTHON := /usr/bin/python3
+VENV := .venv
+PY := $(VENV)/bin/python
+APT_PACKAGES := python3-openvdb python3-venv pocl-opencl-icd ocl-icd-libopencl1 \
+                libopenvdb-tools openexr libegl1 libgl1-mesa-dri
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+export VTK_DEFAULT_OPENGL_WINDOW := vtkEGLRenderWindow
+
+.PHONY: setup system venv bake test clean
+
+setup: system venv
+
+system:
+	@missing=$$(for p in $(APT_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	    echo "installing system packages:" $$missing; \
+	    $(SUDO) apt-get update -q && \
+	    DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q --no-install-recommends $$missing; \
+	fi
+
+venv: $(VENV)/.installed
+
+# Debian's interpreter, with system site-packages, is the one python3-openvdb is built for.
+$(VENV)/.installed: pyproject.toml constraints.txt
+	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[render,test]'
+	@touch $@
+
+bake: setup
+	$(PY) -m voxbake bake examples/presets/default.toml -o out/perlin.vdb
+
+test: setup
+	$(PY) -m pytest
+
+clean:
+	rm -rf $(VENV) out .pytest_cache

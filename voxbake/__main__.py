@@ -1,0 +1,5 @@
+import sys
+
+from voxbake.cli.main import main
+
+sys.exit(main())

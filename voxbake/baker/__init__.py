@@ -1,0 +1,1 @@
+"""The baking library: OpenCL runtime, program cache, grids, bakes and writers."""

@@ -1,0 +1,81 @@
+"""Dense bakes: every voxel of a grid evaluated on the device in one launch."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+import pyopencl as cl
+
+from voxbake.baker.errors import ParameterError
+from voxbake.baker.grid import Grid
+from voxbake.baker.memory import check_dense_fits
+from voxbake.baker.noise import NoiseKernels, NoiseSpec
+from voxbake.baker.runtime import Runtime, get_runtime
+
+
+@dataclasses.dataclass
+class DenseBake:
+    """Result of a dense bake. `values` is float32 (nx, ny, nz) indexed [x, y, z], C order
+    (offset (x*ny + y)*nz + z); `gradient`, when asked for, is float32 (nx, ny, nz, 3) in world
+    units. `kernel_seconds` is the device time of the launch (profiling events)."""
+
+    grid: Grid
+    spec: NoiseSpec
+    values: np.ndarray
+    gradient: np.ndarray | None
+    kernel_seconds: float
+    total_seconds: float
+
+    @property
+    def min(self) -> float:
+        return float(self.values.min())
+
+    @property
+    def max(self) -> float:
+        return float(self.values.max())
+
+
+def _host_buffer(ctx: cl.Context, array: np.ndarray) -> cl.Buffer:
+    # USE_HOST_PTR on the caller's array: zero-copy on CPU devices, one transfer on GPUs.
+    return cl.Buffer(ctx, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=array)
+
+
+def _check_out(out: np.ndarray | None, shape: tuple, name: str) -> np.ndarray:
+    if out is None:
+        return np.empty(shape, dtype=np.float32)
+    if out.shape != shape or out.dtype != np.float32 or not out.flags.c_contiguous:
+        raise ParameterError(f"{name} must be a C-contiguous float32 array of shape {shape}, "
+                             f"got {out.dtype} {out.shape}")
+    return out
+
+
+def bake_dense(spec: NoiseSpec, grid: Grid, *, gradient: bool = False, runtime: Runtime | None = None,
+               out: np.ndarray | None = None, out_gradient: np.ndarray | None = None) -> DenseBake:
+    """Evaluate `spec` at every voxel centre of `grid`.
+
+    Pass `out` (and `out_gradient`) to bake into existing arrays and skip fresh host allocations
+    (their page faults cost more than the kernel on a CPU device)."""
+    start = time.perf_counter()
+    runtime = runtime or get_runtime()
+    check_dense_fits(runtime, grid.voxel_count, 4 if gradient else 1, "grid")
+    k = NoiseKernels(spec, runtime)
+    nx, ny, nz = grid.dims
+    values = _check_out(out, (nx, ny, nz), "out")
+    grads = _check_out(out_gradient, (nx, ny, nz, 3), "out_gradient") if gradient else None
+    queue = runtime.queue
+    origin = np.array([*grid.origin, 0.0], dtype=np.float32)
+    common = (k.params, k.tables, origin, np.float32(grid.voxel_size), np.zeros(4, np.int32),
+              np.array([nx, ny, nz, 0], dtype=np.int32))
+    buf = _host_buffer(runtime.context, values)
+    if gradient:
+        gbuf = _host_buffer(runtime.context, grads)
+        event = k.program.kernel("vb_bake_dense_d")(queue, (nz, ny, nx), None, buf, gbuf, *common)
+        cl.enqueue_copy(queue, grads, gbuf, wait_for=[event])
+    else:
+        event = k.program.kernel("vb_bake_dense")(queue, (nz, ny, nx), None, buf, *common)
+    cl.enqueue_copy(queue, values, buf, wait_for=[event])
+    queue.finish()
+    kernel_seconds = (event.profile.end - event.profile.start) * 1e-9
+    return DenseBake(grid, spec, values, grads, kernel_seconds, time.perf_counter() - start)

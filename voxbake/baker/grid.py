@@ -1,0 +1,95 @@
+"""Grids: world-space bounds sampled by cubic voxels.
+
+Sampling is cell-centred: the grid covers ``[bounds_min, bounds_min + dims * voxel_size]`` and
+voxel (i, j, k) (x, y, z) is sampled at its centre ``origin + (i, j, k) * voxel_size`` with
+``origin = bounds_min + voxel_size / 2``. That is also the OpenVDB transform written into every
+file (scale = voxel size, translation = origin), so index (i, j, k) lands where it was baked.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from voxbake.baker.errors import ParameterError
+
+MAX_DIM = 1 << 20  # voxels along one axis; far beyond any memory, but keeps int32 indices safe
+
+
+def _triple(name: str, value) -> tuple[float, float, float]:
+    try:
+        items = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} must be three numbers (x, y, z)") from None
+    if len(items) != 3 or not all(math.isfinite(v) for v in items):
+        raise ParameterError(f"{name} = {value!r} must be three finite numbers (x, y, z)")
+    return items
+
+
+@dataclasses.dataclass(frozen=True)
+class Grid:
+    """A box of `dims` (nx, ny, nz) cubic voxels of edge `voxel_size` (world units) whose
+    lower corner is `bounds_min`. Arrays on it are indexed [x, y, z]."""
+
+    bounds_min: tuple[float, float, float]
+    voxel_size: float
+    dims: tuple[int, int, int]
+
+    @classmethod
+    def from_bounds(cls, bounds_min, bounds_max, *, resolution: int | None = None,
+                    voxel_size: float | None = None) -> "Grid":
+        """A grid over [bounds_min, bounds_max] (world units) with either `resolution` voxels
+        along the longest axis or voxels of edge `voxel_size`. Each axis gets
+        ceil(extent / voxel_size) voxels, so the grid may end up to one voxel past bounds_max."""
+        lo, hi = _triple("bounds min", bounds_min), _triple("bounds max", bounds_max)
+        extent = [h - l for l, h in zip(lo, hi)]
+        if min(extent) <= 0:
+            raise ParameterError(f"bounds must have positive extent on every axis, got "
+                                 f"min {lo} max {hi} (extent {tuple(extent)})")
+        if (resolution is None) == (voxel_size is None):
+            raise ParameterError("give exactly one of resolution and voxel size")
+        if resolution is not None:
+            if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 1:
+                raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1")
+            voxel_size = max(extent) / int(resolution)
+        else:
+            if isinstance(voxel_size, bool) or not isinstance(voxel_size, (int, float)) or not (
+                    math.isfinite(voxel_size) and voxel_size > 0):
+                raise ParameterError(f"voxel size = {voxel_size!r} must be a positive number")
+            voxel_size = float(voxel_size)
+        # A relative slack so that extent / voxel_size = 63.99999999 still counts as 64.
+        dims = tuple(max(1, math.ceil(e / voxel_size - 1e-9)) for e in extent)
+        if max(dims) > MAX_DIM:
+            raise ParameterError(f"grid of {dims} voxels exceeds {MAX_DIM} along an axis")
+        return cls(lo, voxel_size, dims)
+
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """World position of the centre of voxel (0, 0, 0)."""
+        return tuple(b + 0.5 * self.voxel_size for b in self.bounds_min)
+
+    @property
+    def bounds_max(self) -> tuple[float, float, float]:
+        return tuple(b + n * self.voxel_size for b, n in zip(self.bounds_min, self.dims))
+
+    @property
+    def voxel_count(self) -> int:
+        return self.dims[0] * self.dims[1] * self.dims[2]
+
+    def world_points(self, index_min=(0, 0, 0), dims=None) -> np.ndarray:
+        """Voxel centres of a block as float32 (nx, ny, nz, 3), computed as the kernels do:
+        origin + index * voxel_size, one float32 rounding per axis (fma)."""
+        dims = self.dims if dims is None else dims
+        axes = []
+        for a in range(3):
+            idx = np.arange(index_min[a], index_min[a] + dims[a], dtype=np.float64)
+            exact = idx * np.float64(np.float32(self.voxel_size)) + np.float64(np.float32(self.origin[a]))
+            axes.append(exact.astype(np.float32))
+        x, y, z = np.meshgrid(*axes, indexing="ij")
+        return np.stack([x, y, z], axis=-1)
+
+    def to_dict(self) -> dict:
+        return {"bounds_min": list(self.bounds_min), "bounds_max": list(self.bounds_max),
+                "voxel_size": self.voxel_size, "dims": list(self.dims)}

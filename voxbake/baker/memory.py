@@ -1,0 +1,40 @@
+"""Memory checks made before a bake allocates anything."""
+
+from __future__ import annotations
+
+from voxbake.baker.errors import GridTooLargeError
+from voxbake.baker.runtime import Runtime
+
+
+def host_available_bytes() -> int | None:
+    """MemAvailable from /proc/meminfo, or None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def _gib(n: int) -> str:
+    return f"{n / 2**30:.2f} GiB"
+
+
+def check_dense_fits(runtime: Runtime, voxel_count: int, floats_per_voxel: int, what: str) -> None:
+    """Refuse a dense bake whose arrays do not fit the device's largest allocation, its memory,
+    or the host's available memory, with the figures and what to do instead."""
+    array_bytes = voxel_count * 4
+    total = array_bytes * floats_per_voxel
+    device = runtime.device
+    limits = [("the device's largest buffer", device.max_mem_alloc_size, array_bytes * max(1, floats_per_voxel - 1)),
+              ("device memory", device.global_mem_size, total)]
+    host = host_available_bytes()
+    if host is not None:
+        limits.append(("available host memory", host, total))
+    for name, limit, need in limits:
+        if need > limit:
+            raise GridTooLargeError(
+                f"{what}: a dense bake of {voxel_count:,} voxels needs {_gib(need)}, more than "
+                f"{name} ({_gib(limit)}); use a larger voxel size, or a sparse or streamed bake")

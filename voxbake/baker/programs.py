@@ -1,0 +1,122 @@
+"""Building OpenCL programs from the .cl/.h files in voxbake/kernels.
+
+A program is built once per context and kept in memory with its Kernel objects; its binary
+is also cached on disk (``$VOXBAKE_CACHE_DIR``, else ``$XDG_CACHE_HOME/voxbake``, else
+``~/.cache/voxbake``) under a key of: every kernel source file, the entry file, the build
+options, the device name and OpenCL and driver versions, the platform version and the
+voxbake version.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.resources
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+import pyopencl as cl
+
+import voxbake
+from voxbake.baker.errors import KernelBuildError
+from voxbake.baker.runtime import Runtime
+
+CACHE_ENV = "VOXBAKE_CACHE_DIR"
+
+
+def kernels_dir() -> Path:
+    """The folder holding the kernel sources (a real folder: the package ships them as files)."""
+    return Path(str(importlib.resources.files("voxbake.kernels")))
+
+
+def cache_dir() -> Path:
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "voxbake"
+
+
+def _sources_digest() -> bytes:
+    """Digest of every kernel source, so an edit to any included header changes every key."""
+    h = hashlib.sha256()
+    for path in sorted(kernels_dir().iterdir()):
+        if path.suffix in (".cl", ".h"):
+            h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.digest()
+
+
+def build_options(defines: dict[str, str | None]) -> list[str]:
+    """-D options for `defines` (None means a bare -DNAME), sorted so keys are stable."""
+    return [f"-D{k}" if v is None else f"-D{k}={v}" for k, v in sorted(defines.items())]
+
+
+class Program:
+    """A built program and the kernels taken from it (each created once)."""
+
+    def __init__(self, program: cl.Program, key: str, from_disk: bool):
+        self.program = program
+        self.key = key
+        self.from_disk = from_disk
+        self._kernels: dict[str, cl.Kernel] = {}
+
+    def kernel(self, name: str) -> cl.Kernel:
+        if name not in self._kernels:
+            self._kernels[name] = cl.Kernel(self.program, name)
+        return self._kernels[name]
+
+
+_programs: dict[tuple[int, str], Program] = {}
+
+
+def program_key(runtime: Runtime, entry: str, options: list[str]) -> str:
+    d, p = runtime.device, runtime.platform
+    h = hashlib.sha256(_sources_digest())
+    for part in (entry, " ".join(options), d.name, d.version, d.driver_version, p.name, p.version,
+                 voxbake.__version__):
+        h.update(part.encode() + b"\0")
+    return h.hexdigest()
+
+
+def get_program(runtime: Runtime, entry: str, defines: dict[str, str | None]) -> Program:
+    """The program `entry` (a .cl file in voxbake/kernels) built with `defines` for `runtime`."""
+    options = build_options(defines)
+    key = program_key(runtime, entry, options)
+    memo = (id(runtime.context), key)
+    if memo not in _programs:
+        _programs[memo] = _load_or_build(runtime, entry, options, key)
+    return _programs[memo]
+
+
+def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -> Program:
+    include = ["-I", str(kernels_dir())]
+    cached = cache_dir() / f"{key}.bin"
+    if cached.is_file():
+        try:
+            prg = cl.Program(runtime.context, [runtime.device], [cached.read_bytes()])
+            prg.build(options=options + include)
+            return Program(prg, key, from_disk=True)
+        except (cl.Error, OSError):
+            pass  # a stale or damaged cache entry: rebuild from source below
+    source = (kernels_dir() / entry).read_text()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", cl.CompilerWarning)
+            prg = cl.Program(runtime.context, source).build(options=options + include)
+    except cl.Error as err:
+        raise KernelBuildError(f"building {entry} with {' '.join(options)} failed on "
+                               f"{runtime.label}:\n{err}") from None
+    _store(cached, prg.get_info(cl.program_info.BINARIES)[0])
+    return Program(prg, key, from_disk=False)
+
+
+def _store(path: Path, binary: bytes) -> None:
+    """Write a cache entry atomically; an unwritable cache only costs a rebuild next time."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(binary)
+        os.replace(tmp, path)
+    except OSError:
+        pass

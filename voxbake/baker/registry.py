@@ -1,0 +1,150 @@
+"""The parameter registry: every noise parameter declared once (name, kind, default, range,
+unit, description). It drives validation, the CLI options and help, presets, `voxbake list`
+and the benchmark cases, so they cannot disagree.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from voxbake.baker.errors import ParameterError
+
+
+@dataclasses.dataclass(frozen=True)
+class Param:
+    name: str
+    kind: str  # "float", "int", "vec3", "ivec3", "choice"
+    default: Any
+    low: float | None = None
+    high: float | None = None
+    unit: str = ""
+    description: str = ""
+    choices: tuple[str, ...] = ()
+    optional: bool = False  # None is allowed and means "off"
+    low_open: bool = False  # the low end itself is not allowed
+
+    def range_text(self) -> str:
+        if self.kind == "choice":
+            return "one of " + ", ".join(self.choices)
+        lo = "(" if self.low_open else "["
+        return f"{lo}{_fmt(self.low)}, {_fmt(self.high)}]"
+
+    def check(self, value: Any) -> Any:
+        """The validated value (tuples for vectors); ParameterError names the parameter."""
+        if value is None and self.optional:
+            return None
+        if self.kind == "choice":
+            if value not in self.choices:
+                raise ParameterError(f"{self.name} = {value!r} is unknown; {self.range_text()}")
+            return value
+        if self.kind in ("vec3", "ivec3"):
+            items = _as_triple(self, value)
+            return tuple(self._scalar(v, "int" if self.kind == "ivec3" else "float") for v in items)
+        return self._scalar(value, self.kind)
+
+    def _scalar(self, value: Any, kind: str):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (
+                kind == "int" and not float(value).is_integer()):
+            raise ParameterError(f"{self.name} = {value!r} must be {'an integer' if kind == 'int' else 'a number'}"
+                                 f" in {self.range_text()}")
+        v = int(value) if kind == "int" else float(value)
+        if not math.isfinite(v):
+            raise ParameterError(f"{self.name} = {value!r} must be finite, in {self.range_text()}")
+        too_low = v <= self.low if self.low_open else v < self.low
+        if too_low or v > self.high:
+            raise ParameterError(f"{self.name} = {value!r} is outside {self.range_text()}")
+        return v
+
+
+def _fmt(x) -> str:
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+def _as_triple(param: Param, value: Any) -> tuple:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return (value, value, value)
+    try:
+        items = tuple(value)
+    except TypeError:
+        items = ()
+    if len(items) != 3:
+        raise ParameterError(f"{param.name} = {value!r} must be one number or three (x, y, z)")
+    return items
+
+
+@dataclasses.dataclass(frozen=True)
+class Basis:
+    name: str
+    value_fn: str
+    gradient_fn: str
+    bound: float  # |n| never exceeds this (theoretical where known; see README)
+    description: str
+
+
+@dataclasses.dataclass(frozen=True)
+class Fractal:
+    name: str
+    kernel_fn: str
+    uses: tuple[str, ...]
+    description: str
+
+
+BASES = {b.name: b for b in (
+    Basis("perlin", "vb_perlin_improved", "vb_perlin_improved_d", 1.0,
+          "Perlin's improved gradient noise (2002): his permutation, quintic fade, 12 edge gradients"),
+    Basis("perlin_classic", "vb_perlin_classic", "vb_perlin_classic_d", 1.0,
+          "Perlin's original gradient noise (1985): random unit gradients, cubic Hermite blend"),
+    Basis("value_linear", "vb_value_linear", "vb_value_linear_d", 1.0,
+          "value noise: random lattice values, trilinear interpolation"),
+    Basis("value_cubic", "vb_value_cubic", "vb_value_cubic_d", 1.25 ** 3,
+          "value noise: random lattice values, tricubic Catmull-Rom interpolation"),
+)}
+
+FRACTALS = {f.name: f for f in (
+    Fractal("none", "vb_single", (), "the basis noise itself, one octave"),
+    Fractal("fbm", "vb_fbm", ("octaves", "lacunarity", "beta"),
+            "fractional Brownian motion: sum g^i n(l^i p), spectrum 1/f^beta"),
+    Fractal("turbulence", "vb_turbulence", ("octaves", "lacunarity", "beta"),
+            "Perlin's turbulence: sum g^i |n(l^i p)|"),
+    Fractal("multifractal", "vb_multifractal", ("octaves", "lacunarity", "beta"),
+            "Musgrave's multiplicative multifractal: prod (g^i n(l^i p) + 1)"),
+    Fractal("hetero_terrain", "vb_hetero_terrain", ("octaves", "lacunarity", "beta", "offset"),
+            "Musgrave's heterogeneous terrain: octaves scaled by the value so far"),
+    Fractal("hybrid_multifractal", "vb_hybrid_multifractal",
+            ("octaves", "lacunarity", "beta", "offset", "gain"),
+            "Musgrave's hybrid multifractal: smooth valleys, rough peaks"),
+    Fractal("ridged_multifractal", "vb_ridged_multifractal",
+            ("octaves", "lacunarity", "beta", "offset", "gain"),
+            "Musgrave's ridged multifractal: sharp ridges from (offset - |n|)^2"),
+)}
+
+_BIG = 1.0e6
+
+NOISE_PARAMS: tuple[Param, ...] = (
+    Param("noise", "choice", "perlin", choices=tuple(BASES), description="basis noise"),
+    Param("fractal", "choice", "none", choices=tuple(FRACTALS), description="fractal sum over the basis"),
+    Param("octaves", "float", 6.0, 0.0, 32.0, "octaves",
+          "octave count of the fractal; a fraction blends in the last octave"),
+    Param("lacunarity", "float", 2.0, 1.0, 16.0, "", "frequency ratio between octaves", low_open=True),
+    Param("beta", "float", 3.0, 1.0, 3.0, "",
+          "spectral exponent: 1D sections have power 1/f^beta; octave gain lacunarity^-(beta-1)/2"),
+    Param("offset", "float", 1.0, -4.0, 4.0, "", "Musgrave's offset (hetero, hybrid, ridged)"),
+    Param("gain", "float", 2.0, 0.0, 16.0, "", "Musgrave's gain (hybrid, ridged)"),
+    Param("amplitude", "float", 1.0, -_BIG, _BIG, "", "a in a*N(...): scales the result"),
+    Param("frequency", "vec3", (1.0, 1.0, 1.0), 0.0, _BIG, "1/world unit",
+          "lattice cells per world unit, per axis", low_open=True),
+    Param("phase", "vec3", (0.0, 0.0, 0.0), -_BIG, _BIG, "lattice units",
+          "offset added after the frequency, per axis"),
+    Param("seed", "int", 0, 0, 2**32 - 1, "", "lattice table seed; 0 is Perlin's own permutation"),
+    Param("period", "ivec3", None, 1, 65536, "lattice units",
+          "repeat the lattice every period cells per axis (tiling volumes); off by default",
+          optional=True),
+    Param("warp_amplitude", "float", 0.0, 0.0, 1.0e3, "lattice units",
+          "domain warp: displacement of the point by a vector noise before evaluation"),
+    Param("warp_frequency", "vec3", (1.0, 1.0, 1.0), 0.0, _BIG, "",
+          "frequency of the warp field relative to noise space", low_open=True),
+)
+
+NOISE_PARAMS_BY_NAME = {p.name: p for p in NOISE_PARAMS}

@@ -1,0 +1,154 @@
+"""OpenCL platforms, device choice and the per-device runtime (context + queue).
+
+The default device is PoCL's CPU device; ``device=`` / ``VOXBAKE_DEVICE`` picks any device by
+its index in ``voxbake devices`` or by a case-insensitive substring of "platform: device".
+Where several platforms match (two PoCL installs, say), the highest platform version wins,
+never the first in the ICD's list.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+
+import pyopencl as cl
+
+from voxbake.baker.errors import DeviceError
+
+DEVICE_ENV = "VOXBAKE_DEVICE"
+
+
+@dataclasses.dataclass(frozen=True)
+class DeviceInfo:
+    index: int
+    platform: str
+    platform_version: str
+    name: str
+    kind: str
+    opencl_version: str
+    driver_version: str
+    compute_units: int
+    global_memory_bytes: int
+    max_alloc_bytes: int
+    fp64: bool
+
+    @property
+    def label(self) -> str:
+        return f"{self.platform}: {self.name}"
+
+
+def _version_key(version: str) -> tuple[int, ...]:
+    """Numbers of an OpenCL version string ("OpenCL 3.0 PoCL 3.1+debian ...") for ordering."""
+    return tuple(int(n) for n in re.findall(r"\d+", version)[:6])
+
+
+def _kind(device: cl.Device) -> str:
+    t = device.type
+    if t & cl.device_type.GPU:
+        return "GPU"
+    if t & cl.device_type.CPU:
+        return "CPU"
+    if t & cl.device_type.ACCELERATOR:
+        return "accelerator"
+    return "other"
+
+
+def _platforms() -> list[cl.Platform]:
+    try:
+        platforms = cl.get_platforms()
+    except cl.Error:
+        platforms = []
+    if not platforms:
+        raise DeviceError("no OpenCL platform found: install an OpenCL driver "
+                          "(on Debian: apt-get install pocl-opencl-icd ocl-icd-libopencl1)")
+    # Highest version first within a name, so index order never depends on ICD file order.
+    return sorted(platforms, key=lambda p: (p.name, tuple(-n for n in _version_key(p.version))))
+
+
+def _devices() -> list[tuple[cl.Platform, cl.Device]]:
+    found = []
+    for platform in _platforms():
+        try:
+            found.extend((platform, d) for d in platform.get_devices())
+        except cl.Error:
+            continue  # a platform with no usable device
+    if not found:
+        raise DeviceError("OpenCL platforms exist but none has a usable device")
+    return found
+
+
+def list_devices() -> list[DeviceInfo]:
+    """Every OpenCL device, in the order `voxbake devices` numbers them."""
+    infos = []
+    for index, (platform, device) in enumerate(_devices()):
+        infos.append(DeviceInfo(
+            index=index, platform=platform.name, platform_version=platform.version,
+            name=device.name.strip(), kind=_kind(device), opencl_version=device.version,
+            driver_version=device.driver_version, compute_units=device.max_compute_units,
+            global_memory_bytes=device.global_mem_size, max_alloc_bytes=device.max_mem_alloc_size,
+            fp64="cl_khr_fp64" in device.extensions or device.double_fp_config != 0))
+    return infos
+
+
+def _choose(spec: str | None) -> tuple[cl.Platform, cl.Device, int]:
+    devices = _devices()
+    indexed = list(enumerate(devices))
+    if spec is None or spec.strip() == "":
+        pocl_cpu = [(i, (p, d)) for i, (p, d) in indexed
+                    if "portable computing language" in p.name.lower() and _kind(d) == "CPU"]
+        i, (p, d) = (pocl_cpu or indexed)[0]  # platforms are sorted highest version first
+        return p, d, i
+    spec = spec.strip()
+    if spec.isdigit():
+        i = int(spec)
+        if i >= len(devices):
+            raise DeviceError(f"no OpenCL device with index {i}; {_available(devices)}")
+        return (*devices[i], i)
+    needle = spec.lower()
+    matches = [(i, (p, d)) for i, (p, d) in indexed if needle in f"{p.name}: {d.name}".lower()]
+    if not matches:
+        raise DeviceError(f"no OpenCL device matches {spec!r}; {_available(devices)}")
+    i, (p, d) = matches[0]
+    return p, d, i
+
+
+def _available(devices) -> str:
+    listed = ", ".join(f"{i}: {p.name.strip()}: {d.name.strip()}" for i, (p, d) in enumerate(devices))
+    return f"available: {listed}"
+
+
+class Runtime:
+    """A context and in-order queue (with profiling) on one device."""
+
+    def __init__(self, platform: cl.Platform, device: cl.Device, index: int):
+        self.platform = platform
+        self.device = device
+        self.index = index
+        self.context = cl.Context([device])
+        self.queue = cl.CommandQueue(self.context, device,
+                                     properties=cl.command_queue_properties.PROFILING_ENABLE)
+
+    @property
+    def label(self) -> str:
+        return f"{self.platform.name}: {self.device.name.strip()}"
+
+    @property
+    def is_cpu(self) -> bool:
+        return _kind(self.device) == "CPU"
+
+    def __repr__(self) -> str:
+        return f"Runtime({self.index}: {self.label})"
+
+
+_runtimes: dict[int, Runtime] = {}
+
+
+def get_runtime(device: str | int | None = None) -> Runtime:
+    """The shared runtime for a device spec (index, name substring, or None for the default,
+    which reads VOXBAKE_DEVICE first). Raises DeviceError with one clear line."""
+    spec = os.environ.get(DEVICE_ENV) if device is None else str(device)
+    platform, dev, index = _choose(spec)
+    if index not in _runtimes:
+        _runtimes[index] = Runtime(platform, dev, index)
+    return _runtimes[index]

@@ -1,0 +1,84 @@
+"""Writing grids as OpenVDB files."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import voxbake
+from voxbake.baker.atomic import atomic_output, check_output_path
+from voxbake.baker.errors import OutputError, ParameterError
+from voxbake.baker.grid import Grid
+from voxbake.baker.openvdb_binding import vdb
+
+GRID_CLASSES = {"fog": vdb.GridClass.FOG_VOLUME, "level_set": vdb.GridClass.LEVEL_SET}
+
+
+@dataclasses.dataclass
+class VolumeGrid:
+    """One named grid to write: float32 `values` indexed [x, y, z] (nx, ny, nz), or
+    [x, y, z, c] with c = 3 for a Vec3 grid, on `grid`. Dense grids keep every voxel active."""
+
+    name: str
+    values: np.ndarray
+    grid: Grid
+    grid_class: str = "fog"
+    background: float = 0.0
+    metadata: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+
+def transform_for(grid: Grid):
+    """OpenVDB linear transform: index (i, j, k) -> origin + (i, j, k) * voxel_size.
+    OpenVDB matrices take row vectors, so the translation is the last row."""
+    s = grid.voxel_size
+    ox, oy, oz = grid.origin
+    return vdb.createLinearTransform([[s, 0, 0, 0], [0, s, 0, 0], [0, 0, s, 0], [ox, oy, oz, 1]])
+
+
+def _to_vdb(v: VolumeGrid):
+    values = np.asarray(v.values)
+    if values.shape[:3] != tuple(v.grid.dims):
+        raise ParameterError(f"grid {v.name!r}: values of shape {values.shape} do not match the "
+                             f"grid's [x, y, z] dims {v.grid.dims}")
+    if values.ndim == 3:
+        out = vdb.FloatGrid(float(v.background))
+    elif values.ndim == 4 and values.shape[3] == 3:
+        out = vdb.Vec3SGrid((v.background,) * 3)
+    else:
+        raise ParameterError(f"grid {v.name!r}: values must be (nx, ny, nz) or (nx, ny, nz, 3)")
+    # copyFromArray maps array[i, j, k] to voxel (i, j, k): the [x, y, z] order of our arrays.
+    # A negative tolerance keeps every voxel active, also those equal to the background.
+    out.copyFromArray(values.astype(np.float32, copy=False), ijk=(0, 0, 0), tolerance=-1.0)
+    out.name = v.name
+    out.transform = transform_for(v.grid)
+    out.gridClass = GRID_CLASSES[v.grid_class]
+    for key, value in v.metadata.items():
+        out[key] = value
+    return out
+
+
+def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None = None) -> Path:
+    """Write `grids` into one .vdb file atomically. File metadata: generator, voxbake version
+    and `parameters` (as JSON, and seed on its own when present). Returns the path."""
+    path = check_output_path(path, (".vdb",))
+    if not grids:
+        raise ParameterError("nothing to write: no grids")
+    names = [g.name for g in grids]
+    if len(set(names)) != len(names):
+        raise ParameterError(f"grid names must be unique, got {names}")
+    vdb_grids = [_to_vdb(g) for g in grids]
+    meta: dict[str, Any] = {"generator": "voxbake", "voxbake_version": voxbake.__version__}
+    if parameters:
+        meta["parameters"] = json.dumps(parameters, sort_keys=True)
+        if "seed" in parameters:
+            meta["seed"] = int(parameters["seed"])
+    with atomic_output(path) as tmp:
+        try:
+            vdb.write(str(tmp), grids=vdb_grids, metadata=meta)
+        except (RuntimeError, OSError, ValueError) as err:
+            raise OutputError(f"{path}: writing failed ({err})") from None
+    return path

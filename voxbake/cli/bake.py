@@ -1,0 +1,80 @@
+"""voxbake bake: bake a noise (or a preset) on a grid into .vdb files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from voxbake.baker.jobs import bake_to_files
+from voxbake.baker.presets import Preset, load_preset
+from voxbake.baker.registry import BASES, NOISE_PARAMS
+from voxbake.baker.runtime import get_runtime
+from voxbake.cli.options import _number, add_param_options, collect_params
+
+EXAMPLE = """examples:
+  voxbake bake perlin --frequency 4 --bounds -1 -1 -1 1 1 1 --res 128 -o out/perlin.vdb
+  voxbake bake perlin --fractal fbm --octaves 6 --voxel-size 0.01 --bounds 0 0 0 1 1 1 -o fbm.vdb
+  voxbake bake examples/presets/default.toml --res 256     # a preset, with overrides"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("bake", help="bake a noise or preset into volume files", epilog=EXAMPLE,
+                       description="Bake a noise, or a preset file (.toml), on a grid of cubic "
+                                   "voxels and write OpenVDB files.")
+    p.add_argument("what", metavar="NOISE_OR_PRESET",
+                   help=f"a noise ({', '.join(BASES)}) or a preset .toml file")
+    p.add_argument("--bounds", nargs=6, type=_number, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),
+                   help="world-space box to bake (world units)")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--res", type=int, metavar="N", help="voxels along the longest axis")
+    size.add_argument("--voxel-size", type=_number, metavar="V", help="voxel edge (world units)")
+    p.add_argument("-o", "--output", action="append", metavar="FILE",
+                   help="output file (.vdb); repeat for several")
+    p.add_argument("--grid-name", help="name of the scalar grid (default density)")
+    p.add_argument("--gradient", action="store_true", default=None,
+                   help="also write the analytic gradient as a Vec3 grid named gradient")
+    add_param_options(p, NOISE_PARAMS, skip=("noise",))
+    p.set_defaults(run=run)
+
+
+def preset_from_args(args) -> Preset:
+    """The preset (file or noise name) with every option the user typed applied on top."""
+    if args.what.endswith(".toml") or Path(args.what).is_file():
+        base = load_preset(args.what)
+        noise = collect_params(args, NOISE_PARAMS)
+    else:
+        base = Preset({}, {}, {}, "command line")
+        noise = {"noise": args.what, **collect_params(args, NOISE_PARAMS)}
+    grid = {}
+    if args.bounds:
+        grid.update(bounds_min=args.bounds[:3], bounds_max=args.bounds[3:])
+    if args.res is not None:
+        grid["resolution"] = args.res
+    if args.voxel_size is not None:
+        grid["voxel_size"] = args.voxel_size
+    output = {}
+    if args.output:
+        output["files"] = args.output
+    if args.grid_name:
+        output["grid_name"] = args.grid_name
+    if args.gradient:
+        output["gradient"] = True
+    return base.merged(noise, grid, output)
+
+
+def run(args) -> int:
+    preset = preset_from_args(args)
+    spec = preset.noise_spec()
+    grid = preset.build_grid()
+    files = preset.output.get("files") or []
+    if not files:
+        args.usage_error("no output: give -o FILE (or [output] files in the preset)")
+    result, written = bake_to_files(spec, grid, files, grid_name=preset.output.get("grid_name", "density"),
+                                    gradient=preset.output.get("gradient", False),
+                                    runtime=get_runtime(args.device))
+    if not args.quiet:
+        nx, ny, nz = grid.dims
+        print(f"baked {spec.noise}/{spec.fractal} on {nx}x{ny}x{nz} voxels of {grid.voxel_size:g}: "
+              f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
+    for path in written:
+        print(path)
+    return 0

@@ -1,0 +1,36 @@
+"""voxbake devices: the OpenCL platforms and devices voxbake can use."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+from voxbake.baker.runtime import get_runtime, list_devices
+
+EXAMPLE = """example:
+  voxbake devices            # numbered list; the default device is marked *
+  voxbake bake perlin --device 1 ...   # or VOXBAKE_DEVICE=1, or a name part: --device gpu"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("devices", help="list OpenCL platforms and devices", epilog=EXAMPLE,
+                       description="List OpenCL platforms and devices with their OpenCL version, "
+                                   "compute units, memory and fp64 support.")
+    p.add_argument("--json", action="store_true", help="print a JSON list")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    devices = list_devices()
+    default = get_runtime(args.device).index
+    if args.json:
+        print(json.dumps([{**dataclasses.asdict(d), "default": d.index == default} for d in devices],
+                         indent=2))
+        return 0
+    for d in devices:
+        mark = "*" if d.index == default else " "
+        print(f"{mark}{d.index}: {d.platform} ({d.platform_version})")
+        print(f"     {d.kind} {d.name}: {d.opencl_version}, driver {d.driver_version}")
+        print(f"     {d.compute_units} compute units, {d.global_memory_bytes / 2**30:.1f} GiB memory "
+              f"(largest buffer {d.max_alloc_bytes / 2**30:.1f} GiB), fp64 {'yes' if d.fp64 else 'no'}")
+    return 0

@@ -1,0 +1,60 @@
+"""argparse options generated from the parameter registry."""
+
+from __future__ import annotations
+
+import argparse
+
+from voxbake.baker.registry import Param
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+
+
+def add_param_options(parser: argparse.ArgumentParser, params, skip=()) -> None:
+    """One --option per registry parameter; defaults stay None so presets are only
+    overridden by what the user typed."""
+    group = parser.add_argument_group("noise parameters (from the registry)")
+    for p in params:
+        if p.name in skip:
+            continue
+        flag = "--" + p.name.replace("_", "-")
+        default = "off" if p.default is None else p.default
+        help_text = f"{p.description} ({p.range_text()}; default {default}"
+        help_text += f"; {p.unit})" if p.unit else ")"
+        kwargs = dict(dest=p.name, default=None, help=help_text)
+        if p.kind == "choice":
+            group.add_argument(flag, choices=p.choices, **kwargs)
+        elif p.kind in ("vec3", "ivec3"):
+            group.add_argument(flag, nargs="+", metavar="V", type=_integer if p.kind == "ivec3" else _number,
+                               **kwargs)
+        else:
+            group.add_argument(flag, type=_integer if p.kind == "int" else _number, **kwargs)
+
+
+def collect_params(args: argparse.Namespace, params) -> dict:
+    """The registry parameters the user gave, vectors of one value broadcast to x, y, z."""
+    out = {}
+    for p in params:
+        value = getattr(args, p.name, None)
+        if value is None:
+            continue
+        if isinstance(value, list):
+            value = value[0] if len(value) == 1 else tuple(value)
+        out[p.name] = value
+    return out
+
+
+def param_summary(p: Param) -> str:
+    default = "off" if p.default is None else p.default
+    return f"{p.name:16} {p.kind:7} default {default!s:16} {p.range_text():24} {p.description}"

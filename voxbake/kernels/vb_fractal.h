@@ -1,0 +1,110 @@
+// vb_fractal.h: fractal sums over the basis noise chosen at build time, in value and
+// value+gradient form, plus the controls (frequency, phase, amplitude) and domain warp.
+// Build options: -DVB_BASIS=<value fn> -DVB_BASIS_D=<gradient fn> -DVB_FRACTAL=<sum name>
+// (vb_single, vb_fbm, vb_turbulence, vb_multifractal, vb_hetero_terrain,
+//  vb_hybrid_multifractal, vb_ridged_multifractal), optional -DVB_WARP and -DVB_PERIODIC.
+#pragma once
+#include "vb_params.h"
+#include "vb_perlin.h"
+#include "vb_value.h"
+
+#ifndef VB_BASIS
+#define VB_BASIS vb_perlin_improved
+#define VB_BASIS_D vb_perlin_improved_d
+#endif
+#ifndef VB_FRACTAL
+#define VB_FRACTAL vb_single
+#endif
+
+#define VB_CAT_(a, b) a##b
+#define VB_CAT(a, b) VB_CAT_(a, b)
+
+// Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.
+inline float4 vb_dual_mul(float4 a, float4 b) { return (float4)(a.x * b.x, a.x * b.yzw + b.x * a.yzw); }
+inline float4 vb_dual_abs(float4 a) { return a.x < 0.0f ? -a : a; }
+inline float4 vb_dual_clamp01(float4 a) {
+    return a.x <= 0.0f ? (float4)(0.0f) : (a.x >= 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a);
+}
+inline float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a; }
+
+#define VB_DUAL 0
+#define VB_NUM float
+#define VB_NAME(f) f
+#define VB_ZERO 0.0f
+#define VB_CONST(c) (c)
+#define VB_VAL(a) (a)
+#define VB_MUL(a, b) ((a) * (b))
+#define VB_ADDC(a, c) ((a) + (c))
+#define VB_NEGC(a, c) ((c) - (a))
+#define VB_ABS(a) fabs(a)
+#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
+#define VB_MIN1(a) fmin((a), 1.0f)
+inline float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_BASIS(p, T, P->period);
+}
+#include "vb_fractal_body.h"
+#undef VB_DUAL
+#undef VB_NUM
+#undef VB_NAME
+#undef VB_ZERO
+#undef VB_CONST
+#undef VB_VAL
+#undef VB_MUL
+#undef VB_ADDC
+#undef VB_NEGC
+#undef VB_ABS
+#undef VB_CLAMP01
+#undef VB_MIN1
+
+#define VB_DUAL 1
+#define VB_NUM float4
+#define VB_NAME(f) VB_CAT(f, _d)
+#define VB_ZERO ((float4)(0.0f))
+#define VB_CONST(c) ((float4)((c), 0.0f, 0.0f, 0.0f))
+#define VB_VAL(a) ((a).x)
+#define VB_MUL(a, b) vb_dual_mul((a), (b))
+#define VB_ADDC(a, c) ((a) + (float4)((c), 0.0f, 0.0f, 0.0f))
+#define VB_NEGC(a, c) ((float4)((c), 0.0f, 0.0f, 0.0f) - (a))
+#define VB_ABS(a) vb_dual_abs(a)
+#define VB_CLAMP01(a) vb_dual_clamp01(a)
+#define VB_MIN1(a) vb_dual_min1(a)
+inline float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_BASIS_D(p, T, P->period);
+}
+#include "vb_fractal_body.h"
+
+// Integer offsets decorrelate the three warp components and keep a periodic field periodic.
+#define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
+#define VB_WARP_OFFSET_2 ((float3)(59.0f, 173.0f, 83.0f))
+
+// F(p) = amplitude * fractal(q'), q = frequency*p + phase, q' = q + warp_amplitude*W(warp_frequency*q),
+// W a vector of three decorrelated basis noises.
+inline float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = fma(p, P->frequency.xyz, P->phase.xyz);
+#ifdef VB_WARP
+    float3 wq = q * P->warp_frequency.xyz;
+    q += P->warp_amplitude * (float3)(VB_BASIS(wq, T, P->period),
+                                      VB_BASIS(wq + VB_WARP_OFFSET_1, T, P->period),
+                                      VB_BASIS(wq + VB_WARP_OFFSET_2, T, P->period));
+#endif
+    return P->amplitude * VB_FRACTAL(q, P, T);
+}
+
+// (F, dF/dx, dF/dy, dF/dz) in world units; with warp, dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).
+inline float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = fma(p, P->frequency.xyz, P->phase.xyz);
+#ifdef VB_WARP
+    float3 wf = P->warp_frequency.xyz;
+    float3 wq = q * wf;
+    float4 w0 = VB_BASIS_D(wq, T, P->period);
+    float4 w1 = VB_BASIS_D(wq + VB_WARP_OFFSET_1, T, P->period);
+    float4 w2 = VB_BASIS_D(wq + VB_WARP_OFFSET_2, T, P->period);
+    float a = P->warp_amplitude;
+    float4 f = VB_CAT(VB_FRACTAL, _d)(q + a * (float3)(w0.x, w1.x, w2.x), P, T);
+    float3 g = f.yzw + a * (f.y * w0.yzw + f.z * w1.yzw + f.w * w2.yzw) * wf;
+#else
+    float4 f = VB_CAT(VB_FRACTAL, _d)(q, P, T);
+    float3 g = f.yzw;
+#endif
+    return P->amplitude * (float4)(f.x, g * P->frequency.xyz);
+}
