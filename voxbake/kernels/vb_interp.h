@@ -2,11 +2,21 @@
 #pragma once
 
 // S(t)=6t^5-15t^4+10t^3, S'(t)=30t^2(t-1)^2   (Perlin 2002: C2 continuous)
-inline float vb_fade_quintic(float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); }
+// Above t = 1/2 the polynomial cancels (10 - 15 + 6 = 1) and loses float32 digits, so the
+// symmetry S(t) = 1 - S(1-t) evaluates it on [0, 1/2] only (1 - t is exact there).
+inline float vb_fade_quintic(float t) {
+    float m = t < 0.5f ? t : 1.0f - t;
+    float s = m * m * m * (m * (m * 6.0f - 15.0f) + 10.0f);
+    return t < 0.5f ? s : 1.0f - s;
+}
 inline float vb_fade_quintic_d(float t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
 
-// S(t)=3t^2-2t^3, S'(t)=6t(1-t)   (Perlin 1985: cubic Hermite, C1 continuous)
-inline float vb_fade_hermite(float t) { return t * t * (3.0f - 2.0f * t); }
+// S(t)=3t^2-2t^3, S'(t)=6t(1-t)   (Perlin 1985: cubic Hermite, C1 continuous; same symmetry)
+inline float vb_fade_hermite(float t) {
+    float m = t < 0.5f ? t : 1.0f - t;
+    float s = m * m * (3.0f - 2.0f * m);
+    return t < 0.5f ? s : 1.0f - s;
+}
 inline float vb_fade_hermite_d(float t) { return 6.0f * t * (1.0f - t); }
 
 // L(t,a,b)=a+t(b-a), dL/dt=b-a   (argument order of Perlin's reference)
