@@ -129,9 +129,9 @@ def fractal(name, p, basis, octaves, lacunarity, H, offset, gain):
     g = lacunarity ** -H
     whole = int(octaves)
     rest = octaves - whole
-    n = lambda i: basis(p * lacunarity ** i)  # noqa: E731
+    n = lambda i: basis(p * lacunarity ** i, lacunarity ** i)  # noqa: E731
     if name == "none":
-        return basis(p)
+        return basis(p, 1.0)
     if name in ("fbm", "turbulence"):
         shape = (lambda x: x) if name == "fbm" else np.abs
         total = sum(g ** i * shape(n(i)) for i in range(whole)) + np.zeros(len(p))
@@ -185,7 +185,11 @@ def noise(points, *, noise="perlin", fractal_name="none", octaves=6.0, lacunarit
           period=None, warp_amplitude=0.0, warp_frequency=(1, 1, 1)):
     """F(p) = amplitude * fractal(q + warp(q)), q = frequency * p + phase, in float64."""
     T = Tables(seed)
-    basis = lambda q: BASES[noise](q, T, period)  # noqa: E731
+    def basis(q, scale=1.0):
+        # A periodic sum scales each octave's period with it, so the sum keeps the base period.
+        per = None if period is None else np.maximum(np.rint(np.asarray(period) * scale), 1).astype(np.int64)
+        return BASES[noise](q, T, per)
+
     q = np.asarray(points, dtype=np.float64) * np.asarray(frequency, dtype=np.float64) + np.asarray(phase)
     if warp_amplitude > 0:
         wq = q * np.asarray(warp_frequency, dtype=np.float64)

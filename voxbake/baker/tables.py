@@ -78,8 +78,11 @@ def gradient_vectors(seed: int) -> np.ndarray:
 
 
 def lattice_values(seed: int) -> np.ndarray:
-    """256 lattice values uniform in [-1, 1), float64."""
-    return 2.0 * _uniforms(check_seed(seed), 2, 256) - 1.0
+    """256 lattice values, uniform draws shifted to mean 0 and scaled to max |v| = 1, so value
+    noise is centred and spans [-1, 1] for every seed. float64."""
+    v = 2.0 * _uniforms(check_seed(seed), 2, 256) - 1.0
+    v -= v.mean()
+    return v / np.abs(v).max()
 
 
 @functools.lru_cache(maxsize=64)

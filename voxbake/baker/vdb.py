@@ -52,7 +52,8 @@ def _to_vdb(v: VolumeGrid):
         raise ParameterError(f"grid {v.name!r}: values must be (nx, ny, nz) or (nx, ny, nz, 3)")
     # copyFromArray maps array[i, j, k] to voxel (i, j, k): the [x, y, z] order of our arrays.
     # A negative tolerance keeps every voxel active, also those equal to the background.
-    out.copyFromArray(values.astype(np.float32, copy=False), ijk=(0, 0, 0), tolerance=-1.0)
+    tolerance = -1.0 if values.ndim == 3 else (-1.0, -1.0, -1.0)
+    out.copyFromArray(values.astype(np.float32, copy=False), (0, 0, 0), tolerance)
     out.name = v.name
     out.transform = transform_for(v.grid)
     out.gridClass = GRID_CLASSES[v.grid_class]

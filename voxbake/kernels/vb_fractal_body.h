@@ -3,8 +3,14 @@
 // (VB_NUM = float4 (f, df/dx, df/dy, df/dz), with the product rule in VB_MUL).
 // Deliberately no #pragma once.
 
-// n(p * scale), chain rule: d/dp n(s p) = s n'(s p).
-inline VB_NUM VB_NAME(vb_octave)(float3 p, float scale, vb_tables_ptr T, int4 period) {
+// n(p * scale), chain rule: d/dp n(s p) = s n'(s p). The lattice period grows with the
+// octave's scale, so a periodic sum tiles with the base period (exactly for integer lacunarity).
+inline VB_NUM VB_NAME(vb_octave)(float3 p, float scale, vb_tables_ptr T, int4 base_period) {
+#ifdef VB_PERIODIC
+    int4 period = max(convert_int4_rte(convert_float4(base_period) * scale), (int4)(1));
+#else
+    int4 period = base_period;
+#endif
 #if VB_DUAL
     float4 n = VB_BASIS_D(p * scale, T, period);
     return (float4)(n.x, n.yzw * scale);

@@ -1,0 +1,154 @@
+"""Dense bakes and the .vdb files they write, read back with the binding and with vdb_print."""
+
+import json
+import re
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import noise_reference as ref
+from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points, write_vdb, VolumeGrid
+from voxbake.baker.errors import GridTooLargeError, OutputError
+from voxbake.baker.jobs import bake_to_files
+from voxbake.baker.openvdb_binding import vdb
+
+GRID = Grid.from_bounds((-1.0, -0.5, 0.0), (1.0, 0.5, 0.75), resolution=32)  # 32 x 16 x 12
+SPEC = NoiseSpec(noise="perlin", fractal="fbm", octaves=3, frequency=3.0, seed=5)
+
+
+def test_grid_geometry():
+    assert GRID.dims == (32, 16, 12)
+    assert GRID.voxel_size == pytest.approx(1 / 16)
+    assert GRID.origin == pytest.approx((-1 + 1 / 32, -0.5 + 1 / 32, 1 / 32))
+    assert GRID.bounds_max == pytest.approx((1.0, 0.5, 0.75))
+
+
+def test_dense_bake_is_the_noise_at_voxel_centres_in_x_y_z_order():
+    result = bake_dense(SPEC, GRID)
+    assert result.values.shape == (32, 16, 12) and result.values.flags.c_contiguous
+    pts = GRID.world_points()
+    want = evaluate_points(pts.reshape(-1, 3), SPEC).reshape(GRID.dims)
+    assert np.array_equal(result.values, want)
+    # voxel (i, j, k) is x = i: the reference at the centre of voxel (5, 2, 7)
+    centre = np.array([[-1 + (5 + 0.5) / 16, -0.5 + (2 + 0.5) / 16, (7 + 0.5) / 16]])
+    assert result.values[5, 2, 7] == pytest.approx(
+        ref.noise(centre, noise="perlin", fractal_name="fbm", octaves=3, frequency=(3, 3, 3), seed=5)[0], abs=1e-5)
+    assert result.min == result.values.min() and result.max == result.values.max()
+
+
+def test_dense_gradient_matches_point_gradient():
+    result = bake_dense(SPEC, GRID, gradient=True)
+    _, g = evaluate_points(GRID.world_points().reshape(-1, 3), SPEC, gradient=True)
+    assert result.gradient.shape == (32, 16, 12, 3)
+    assert np.array_equal(result.gradient.reshape(-1, 3), g)
+
+
+def test_bake_into_given_arrays_reuses_them():
+    out = np.full(GRID.dims, np.nan, dtype=np.float32)
+    result = bake_dense(SPEC, GRID, out=out)
+    assert result.values is out and not np.isnan(out).any()
+
+
+def test_same_inputs_same_bits():
+    assert bake_dense(SPEC, GRID).values.tobytes() == bake_dense(SPEC, GRID).values.tobytes()
+
+
+def test_refuses_a_grid_too_big_for_memory():
+    huge = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=8192)  # 2 TiB of float32
+    with pytest.raises(GridTooLargeError, match=r"GiB.*sparse or streamed"):
+        bake_dense(SPEC, huge)
+
+
+def _vdb_print(path, *flags):
+    exe = shutil.which("vdb_print")
+    assert exe, "vdb_print (libopenvdb-tools) is part of the set-up"
+    return subprocess.run([exe, str(path), *flags], capture_output=True, text=True, check=True).stdout
+
+
+def test_vdb_round_trip(tmp_path):
+    result, paths = bake_to_files(SPEC, GRID, [tmp_path / "fbm.vdb"], gradient=True)
+    path = paths[0]
+    grids, meta = vdb.readAll(str(path))
+    by_name = {g.name: g for g in grids}
+    assert set(by_name) == {"density", "gradient"}
+    density = by_name["density"]
+    assert density.gridClass == vdb.GridClass.FOG_VOLUME
+    assert density.activeVoxelCount() == 32 * 16 * 12
+    assert density.evalActiveVoxelBoundingBox() == ((0, 0, 0), (31, 15, 11))
+    assert density.transform.voxelSize()[0] == pytest.approx(1 / 16)
+    # voxel (i, j, k) sits at world origin + (i, j, k) * voxel size
+    assert density.transform.indexToWorld((5, 2, 7)) == pytest.approx(
+        tuple(o + n / 16 for o, n in zip(GRID.origin, (5, 2, 7))))
+    acc = density.getConstAccessor()
+    for ijk in [(0, 0, 0), (5, 2, 7), (31, 15, 11), (17, 9, 3)]:
+        assert acc.getValue(ijk) == result.values[ijk]
+    back = np.zeros(GRID.dims, np.float32)
+    density.copyToArray(back)
+    assert np.array_equal(back, result.values)
+    gacc = by_name["gradient"].getConstAccessor()
+    assert gacc.getValue((5, 2, 7)) == pytest.approx(tuple(result.gradient[5, 2, 7]))
+    assert meta["generator"] == "voxbake" and meta["seed"] == 5
+    params = json.loads(meta["parameters"])
+    assert params["octaves"] == 3 and params["grid"]["dims"] == [32, 16, 12]
+
+    text = _vdb_print(path, "-l", "-m")
+    assert "Name: density" in text and "Name: gradient" in text
+    assert "Number of active voxels:       6,144" in text
+    assert "Bounding box of active voxels: [0, 0, 0] -> [31, 15, 11]" in text
+    assert re.search(r"voxel size: 0\.0625", text)
+    assert "class: fog volume" in text
+    # vdb_print's statistics agree with the baked array
+    vmin = float(re.search(r"Min value: (\S+)", text).group(1))
+    assert vmin == pytest.approx(float(result.values.min()), rel=1e-5)
+
+
+def test_zero_valued_voxels_stay_active(tmp_path):
+    grid = Grid.from_bounds((0, 0, 0), (8, 8, 8), resolution=8)  # voxel centres at lattice + 0.5
+    lattice = Grid((-0.5, -0.5, -0.5), 1.0, (8, 8, 8))  # centres on the lattice: noise is 0 there
+    values = bake_dense(NoiseSpec(), lattice).values
+    assert np.all(values == 0)
+    path = write_vdb(tmp_path / "zeros.vdb", [VolumeGrid("density", values, grid)])
+    assert vdb.read(str(path), "density").activeVoxelCount() == 512
+
+
+def test_write_errors_leave_nothing(tmp_path):
+    values = np.zeros((4, 4, 4), np.float32)
+    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=4)
+    with pytest.raises(OutputError, match="unknown output format"):
+        write_vdb(tmp_path / "x.exr2", [VolumeGrid("d", values, grid)])
+    a_file = tmp_path / "a_file"
+    a_file.write_text("")
+    with pytest.raises(OutputError, match="is not a folder"):
+        write_vdb(a_file / "x.vdb", [VolumeGrid("d", values, grid)])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+@pytest.mark.skipif(__import__("os").geteuid() == 0, reason="root ignores folder permissions")
+def test_unwritable_folder(tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        with pytest.raises(OutputError, match="not writable"):
+            write_vdb(locked / "x.vdb", [VolumeGrid("d", np.zeros((4, 4, 4), np.float32),
+                                                    Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=4))])
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o700)
+
+
+def test_interrupted_write_leaves_no_partial_file(tmp_path, monkeypatch):
+    values = np.zeros((4, 4, 4), np.float32)
+    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=4)
+    real_write = vdb.write
+
+    def write_then_interrupt(path, *args, **kwargs):
+        real_write(path, *args, **kwargs)  # a complete temporary file exists now
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(vdb, "write", write_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        write_vdb(tmp_path / "x.vdb", [VolumeGrid("d", values, grid)])
+    assert list(tmp_path.iterdir()) == []

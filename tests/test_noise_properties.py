@@ -1,0 +1,92 @@
+"""Properties of the noises: seeds, tiling, one-octave reductions, statistics, spectra."""
+
+import numpy as np
+import pytest
+
+from conftest import FRACTALS, NOISES, random_points
+from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points
+from voxbake.analysis.spectrum import fit_loglog_slope, radial_power_spectrum
+from voxbake.baker.registry import BASES
+
+PTS = random_points(4000, -20, 20, seed=21)
+
+
+@pytest.mark.parametrize("noise", NOISES)
+def test_seed_is_deterministic_and_changes_the_field(noise):
+    a = evaluate_points(PTS, noise=noise, fractal="fbm", seed=12345)
+    b = evaluate_points(PTS, noise=noise, fractal="fbm", seed=12345)
+    c = evaluate_points(PTS, noise=noise, fractal="fbm", seed=12346)
+    assert a.tobytes() == b.tobytes()
+    assert abs(np.corrcoef(a, c)[0, 1]) < 0.1
+
+
+@pytest.mark.parametrize("noise", NOISES)
+@pytest.mark.parametrize("fractal", ["none", "fbm", "ridged_multifractal"])
+def test_period_tiles(noise, fractal):
+    period = (3, 4, 5)
+    freq = (2.0, 0.5, 1.0)
+    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4, period=period, frequency=freq, seed=3)
+    base = evaluate_points(PTS, spec)
+    for axis in range(3):
+        shifted = PTS.astype(np.float64)
+        shifted[:, axis] += period[axis] / freq[axis]  # one period in world units
+        again = evaluate_points(shifted.astype(np.float32), spec)
+        # float32 rounding of the shifted point is the only difference
+        assert np.abs(again - base).max() < 2e-4, axis
+    # and the field is not trivially periodic at a shorter shift
+    half = PTS.copy()
+    half[:, 0] += 1.0 / freq[0]
+    assert np.abs(evaluate_points(half, spec) - base).max() > 0.1
+
+
+def test_periodic_field_without_period_hits_256():
+    # Perlin's own table repeats every 256 lattice cells; a period of 256 changes nothing.
+    plain = evaluate_points(PTS, noise="perlin")
+    assert np.array_equal(plain, evaluate_points(PTS, noise="perlin", period=(256, 256, 256)))
+
+
+@pytest.mark.parametrize("noise", NOISES)
+def test_one_octave_reduces_to_the_noise(noise):
+    n = evaluate_points(PTS, noise=noise).astype(np.float64)
+    one = lambda f, **kw: evaluate_points(PTS, noise=noise, fractal=f, octaves=1, **kw)  # noqa: E731
+    assert np.array_equal(one("fbm"), n.astype(np.float32))
+    assert np.array_equal(one("turbulence"), np.abs(n).astype(np.float32))
+    assert np.allclose(one("multifractal"), n + 1, atol=1e-6)
+    assert np.allclose(one("hetero_terrain", offset=0.3), n + 0.3, atol=1e-6)
+    assert np.allclose(one("hybrid_multifractal", offset=0.3), n + 0.3, atol=1e-6)
+    assert np.allclose(one("ridged_multifractal", offset=0.9), (0.9 - np.abs(n)) ** 2, atol=1e-6)
+
+
+def test_fractional_octaves_blend_the_last_octave():
+    f2, f3, f25 = (evaluate_points(PTS, fractal="fbm", octaves=o) for o in (2, 3, 2.5))
+    assert np.allclose(f25, 0.5 * (f2 + f3), atol=1e-6)
+    assert np.array_equal(evaluate_points(PTS, fractal="fbm", octaves=0), np.zeros(len(PTS), np.float32))
+
+
+def test_amplitude_frequency_phase():
+    base = evaluate_points(PTS * np.float32(2.0) + np.float32(0.25), noise="perlin")
+    got = evaluate_points(PTS, noise="perlin", amplitude=3.0, frequency=2.0, phase=0.25)
+    assert np.allclose(got, 3.0 * base, atol=1e-5)
+
+
+@pytest.mark.parametrize("noise", NOISES)
+def test_statistics_mean_and_bound(noise):
+    pts = random_points(1_000_000, -200, 200, seed=31)
+    v = evaluate_points(pts, noise=noise).astype(np.float64)
+    assert abs(v.mean()) < 0.01
+    assert np.abs(v).max() <= BASES[noise].bound
+    assert v.std() > 0.1  # not a degenerate field
+
+
+@pytest.mark.parametrize("noise", ["perlin", "value_cubic"])
+@pytest.mark.parametrize("beta", [1.0, 2.0, 3.0])
+def test_fbm_spectrum_follows_beta(noise, beta):
+    """3D radially averaged power of fBm falls as f^-(beta + 2) (beta is the exponent of 1D
+    sections; the shell average adds 2). A periodic 128^3 bake has no edge leakage. Fitted over
+    the interior octaves 2 to 16 times the base frequency; tolerance 0.25."""
+    n, base = 128, 1.0 / 64
+    grid = Grid.from_bounds((0, 0, 0), (n, n, n), resolution=n)
+    spec = NoiseSpec(noise=noise, fractal="fbm", octaves=7, beta=beta, frequency=base, period=(2, 2, 2))
+    freq, power = radial_power_spectrum(bake_dense(spec, grid).values)
+    fit = fit_loglog_slope(freq, power, 2 * base, 16 * base)
+    assert fit.slope == pytest.approx(-(beta + 2), abs=0.25)

@@ -1,0 +1,1 @@
+"""Measurements of baked fields: power spectra, slopes, histograms."""
