@@ -90,3 +90,29 @@ def test_fbm_spectrum_follows_beta(noise, beta):
     freq, power = radial_power_spectrum(bake_dense(spec, grid).values)
     fit = fit_loglog_slope(freq, power, 2 * base, 16 * base)
     assert fit.slope == pytest.approx(-(beta + 2), abs=0.25)
+
+
+def _best_case_blend(f, fade, best_dot):
+    """max over gradient choices of |n(f)|: each corner's gradient along f - corner."""
+    s = fade(f)
+    total = np.zeros(len(f))
+    for k in range(8):
+        c = np.array([k & 1, (k >> 1) & 1, (k >> 2) & 1], float)
+        w = np.prod(np.where(c == 1, s, 1 - s), axis=1)
+        total += w * best_dot(f - c)
+    return total
+
+
+@pytest.mark.parametrize("noise,fade,best_dot", [
+    ("perlin", lambda t: t ** 3 * (t * (6 * t - 15) + 10),
+     lambda d: np.abs(d).sum(1) - np.abs(d).min(1)),  # best of the 12 edges (+-1,+-1,0)
+    ("perlin_classic", lambda t: t * t * (3 - 2 * t), lambda d: np.linalg.norm(d, axis=1)),
+])
+def test_documented_bound_is_the_true_maximum(noise, fade, best_dot):
+    g = np.linspace(0, 1, 81)
+    f = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    best = f[np.argmax(_best_case_blend(f, fade, best_dot))]
+    fine = np.linspace(-1 / 80, 1 / 80, 41)
+    local = (best + np.stack(np.meshgrid(fine, fine, fine, indexing="ij"), -1).reshape(-1, 3)).clip(0, 1)
+    maximum = _best_case_blend(local, fade, best_dot).max()
+    assert maximum <= BASES[noise].bound < maximum + 1e-4

@@ -46,7 +46,7 @@ class Preset:
     noise: dict[str, Any]
     grid: dict[str, Any]
     output: dict[str, Any]
-    source: str = "<defaults>"
+    source: str | None = None  # the preset file, None for parameters given directly
 
     def merged(self, noise: dict | None = None, grid: dict | None = None,
                output: dict | None = None) -> "Preset":
@@ -61,18 +61,25 @@ class Preset:
         try:
             return NoiseSpec.from_params(self.noise)
         except ParameterError as err:
-            raise PresetError(f"{self.source}: [noise] {err}") from None
+            raise self._error("noise", err) from None
 
     def build_grid(self) -> Grid:
         missing = [k for k in ("bounds_min", "bounds_max") if k not in self.grid]
         if missing:
-            raise PresetError(f"{self.source}: [grid] needs {' and '.join(missing)}")
+            raise self._error("grid", "needs " + " and ".join(missing)) if self.source else \
+                ParameterError("give the bounds to bake: --bounds X0 Y0 Z0 X1 Y1 Z1")
         try:
             return Grid.from_bounds(self.grid["bounds_min"], self.grid["bounds_max"],
                                     resolution=self.grid.get("resolution"),
                                     voxel_size=self.grid.get("voxel_size"))
         except ParameterError as err:
-            raise PresetError(f"{self.source}: [grid] {err}") from None
+            raise self._error("grid", err) from None
+
+
+    def _error(self, section: str, err) -> VoxbakeError:
+        if self.source is None:
+            return err if isinstance(err, VoxbakeError) else ParameterError(str(err))
+        return PresetError(f"{self.source}: [{section}] {err}")
 
 
 def load_preset(path) -> Preset:

@@ -79,7 +79,9 @@ class Basis:
     name: str
     value_fn: str
     gradient_fn: str
-    bound: float  # |n| never exceeds this (theoretical where known; see README)
+    # |n| never exceeds this: the maximum over a cell of the blend with every corner's gradient
+    # chosen to point along (p - corner) (tests/test_noise_properties.py recomputes it), rounded up.
+    bound: float
     description: str
 
 
@@ -92,9 +94,9 @@ class Fractal:
 
 
 BASES = {b.name: b for b in (
-    Basis("perlin", "vb_perlin_improved", "vb_perlin_improved_d", 1.0,
+    Basis("perlin", "vb_perlin_improved", "vb_perlin_improved_d", 1.03636,
           "Perlin's improved gradient noise (2002): his permutation, quintic fade, 12 edge gradients"),
-    Basis("perlin_classic", "vb_perlin_classic", "vb_perlin_classic_d", 1.0,
+    Basis("perlin_classic", "vb_perlin_classic", "vb_perlin_classic_d", 0.86603,
           "Perlin's original gradient noise (1985): random unit gradients, cubic Hermite blend"),
     Basis("value_linear", "vb_value_linear", "vb_value_linear_d", 1.0,
           "value noise: random lattice values, trilinear interpolation"),
@@ -107,7 +109,7 @@ FRACTALS = {f.name: f for f in (
     Fractal("fbm", "vb_fbm", ("octaves", "lacunarity", "beta"),
             "fractional Brownian motion: sum g^i n(l^i p), spectrum 1/f^beta"),
     Fractal("turbulence", "vb_turbulence", ("octaves", "lacunarity", "beta"),
-            "Perlin's turbulence: sum g^i |n(l^i p)|"),
+            "Perlin's turbulence: sum g^i abs(n(l^i p))"),
     Fractal("multifractal", "vb_multifractal", ("octaves", "lacunarity", "beta"),
             "Musgrave's multiplicative multifractal: prod (g^i n(l^i p) + 1)"),
     Fractal("hetero_terrain", "vb_hetero_terrain", ("octaves", "lacunarity", "beta", "offset"),
@@ -117,7 +119,7 @@ FRACTALS = {f.name: f for f in (
             "Musgrave's hybrid multifractal: smooth valleys, rough peaks"),
     Fractal("ridged_multifractal", "vb_ridged_multifractal",
             ("octaves", "lacunarity", "beta", "offset", "gain"),
-            "Musgrave's ridged multifractal: sharp ridges from (offset - |n|)^2"),
+            "Musgrave's ridged multifractal: sharp ridges from (offset - abs(n))^2"),
 )}
 
 _BIG = 1.0e6

@@ -42,7 +42,7 @@ def preset_from_args(args) -> Preset:
         base = load_preset(args.what)
         noise = collect_params(args, NOISE_PARAMS)
     else:
-        base = Preset({}, {}, {}, "command line")
+        base = Preset({}, {}, {})
         noise = {"noise": args.what, **collect_params(args, NOISE_PARAMS)}
     grid = {}
     if args.bounds:

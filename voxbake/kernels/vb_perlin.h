@@ -22,7 +22,8 @@ inline float3 vb_improved_grad_vector(int hash) {
     return su * eu + sv * ev;
 }
 
-// n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic. Bound: |n| <= 1.
+// n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic. Bound |n| <= 1.03636
+// (every corner's edge gradient along f - k; reached near f = (0.355, 0.481, 0.5)).
 inline float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];
@@ -62,6 +63,7 @@ inline float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
 }
 
 // Perlin 1985: random unit gradients G[hash] (seeded table), cubic Hermite blend.
+// Bound |n| <= sqrt(3)/2, at the cell centre with every gradient along f - k.
 inline float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];

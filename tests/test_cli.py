@@ -1,0 +1,159 @@
+"""The command line, in process (main(argv)) and through the installed console script."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from voxbake import Grid, NoiseSpec, bake_dense
+from voxbake.baker.openvdb_binding import vdb
+from voxbake.cli.main import main
+
+REPO = Path(__file__).resolve().parents[1]
+BAKE = ["bake", "perlin", "--fractal", "fbm", "--octaves", "2", "--frequency", "2", "1", "3",
+        "--bounds", "-1", "-1", "-1", "1", "1", "0", "--res", "16"]
+
+
+def console_script():
+    exe = Path(sys.executable).parent / "voxbake"
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "voxbake"]
+
+
+def read_density(path):
+    g = vdb.read(str(path), "density")
+    lo, hi = g.evalActiveVoxelBoundingBox()
+    out = np.zeros([h - l + 1 for l, h in zip(lo, hi)], np.float32)
+    g.copyToArray(out, ijk=lo)
+    return out
+
+
+def test_cli_equals_api(tmp_path, capsys):
+    out = tmp_path / "a.vdb"
+    assert main(BAKE + ["-o", str(out), "--quiet"]) == 0
+    assert capsys.readouterr().out.strip() == str(out)
+    grid = Grid.from_bounds((-1, -1, -1), (1, 1, 0), resolution=16)
+    api = bake_dense(NoiseSpec(noise="perlin", fractal="fbm", octaves=2, frequency=(2, 1, 3)), grid).values
+    assert np.array_equal(read_density(out), api)
+
+
+def test_console_script_bakes_and_prints_paths(tmp_path):
+    outs = [tmp_path / "nested" / "one.vdb", tmp_path / "two.vdb"]
+    proc = subprocess.run(console_script() + BAKE + ["-o", str(outs[0]), "-o", str(outs[1])],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert lines[-2:] == [str(outs[0]), str(outs[1])]  # results: the paths written
+    assert lines[0].startswith("baked perlin/fbm on 16x16x8 voxels")
+    assert np.array_equal(read_density(outs[0]), read_density(outs[1]))
+
+
+def test_preset_with_overrides(tmp_path):
+    preset = tmp_path / "p.toml"
+    preset.write_text((REPO / "examples/presets/default.toml").read_text())
+    out = tmp_path / "p.vdb"
+    assert main(["bake", str(preset), "--res", "8", "--seed", "3", "-o", str(out), "-q"]) == 0
+    g = vdb.read(str(out), "density")
+    assert g.evalActiveVoxelDim() == (8, 8, 8)
+    assert vdb.readMetadata(str(out))["seed"] == 3
+
+
+@pytest.mark.parametrize("command", [[], ["bake"], ["devices"]])
+def test_help_has_an_example(command, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(command + ["--help"])
+    assert exit_.value.code == 0
+    assert "example" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args,code,message", [
+    (["--octaves", "40"], 1, "octaves = 40.0 is outside [0, 32]"),
+    (["--period", "0"], 1, "error: period = 0 is outside [1, 65536]"),
+    (["--frequency", "inf"], 1, "error: frequency = inf must be finite, in (0, 1e+06]"),
+    (["--res", "0"], 1, "resolution = 0 must be an integer >= 1"),
+    (["--res", "abc"], 2, "argument --res: invalid int value: 'abc'"),
+    (["--octaves", "many"], 2, "argument --octaves: 'many' is not a number"),
+    (["--fractal", "nope"], 2, "argument --fractal: invalid choice: 'nope'"),
+])
+def test_bad_input_exit_codes_and_no_file(tmp_path, capsys, args, code, message):
+    out = tmp_path / "x.vdb"
+    base = ["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4", "-o", str(out)]
+    with pytest.raises(SystemExit) if code == 2 else _nothing() as exit_:
+        rc = main(base + args)
+    if code == 2:
+        rc = exit_.value.code
+    assert rc == code
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+class _nothing:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
+
+
+def test_failure_messages_are_one_line(tmp_path, capsys):
+    assert main(["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4",
+                 "-o", str(tmp_path / "x.exr2")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown output format '.exr2'" in err
+    assert main(["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4"]) == 2
+    assert "no output: give -o FILE" in capsys.readouterr().err
+    assert main(["bake", "perlin", "--res", "4", "-o", str(tmp_path / "x.vdb")]) == 1
+    assert "give the bounds to bake: --bounds" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content,message", [
+    ("[noise]\noctave = 3\n", "unknown key 'octave' in [noise]"),
+    ("[noise]\noctaves = 99\n", "[noise] octaves = 99 is outside [0, 32]"),
+    ("[noise]\nfrequency = 'high'\n", "[noise] frequency = 'high' must be one number or three"),
+    ("[grid]\nbounds_min = [0, 0, 0]\nbounds_max = [1, 1, 1]\nresolution = -2\n", "[grid] resolution = -2"),
+    ("[colour]\n", "unknown section [colour]"),
+    ("[noise\n", "not valid TOML"),
+    ("[output]\nfiles = 'a.vdb'\n", "[output] files must be a list"),
+])
+def test_bad_presets_name_file_and_key(tmp_path, capsys, content, message):
+    preset = tmp_path / "bad.toml"
+    preset.write_text(content)
+    assert main(["bake", str(preset), "-o", str(tmp_path / "x.vdb")]) == 1
+    err = capsys.readouterr().err
+    assert str(preset) in err and message in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"]
+
+
+def test_missing_preset(tmp_path, capsys):
+    assert main(["bake", str(tmp_path / "none.toml"), "-o", str(tmp_path / "x.vdb")]) == 1
+    assert "cannot read preset" in capsys.readouterr().err
+
+
+def test_devices_command(capsys):
+    assert main(["devices"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("*0: Portable Computing Language") and "compute units" in out and "fp64" in out
+
+
+def test_make_bake_command_line(tmp_path):
+    """What `make bake` runs: the default preset, written where it says."""
+    env = {**os.environ}
+    proc = subprocess.run(console_script() + ["bake", str(REPO / "examples/presets/default.toml"),
+                                              "-o", str(tmp_path / "perlin.vdb")],
+                          capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().endswith(str(tmp_path / "perlin.vdb"))
+    assert vdb.read(str(tmp_path / "perlin.vdb"), "density").activeVoxelCount() == 128 ** 3
+    assert shutil.which("vdb_print")
+
+
+def test_readme_tables_match_the_registry():
+    # Regenerate: python -m voxbake.baker.registry_docs --write README.md
+    from voxbake.baker.registry_docs import replace_in
+
+    text = (REPO / "README.md").read_text()
+    assert replace_in(text) == text
