@@ -30,6 +30,12 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
     return path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def atomic_output(path):
     """Yield a temporary path in the target's folder; rename it to `path` on success and
@@ -44,6 +50,7 @@ def atomic_output(path):
     os.close(fd)
     try:
         yield Path(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; finished files get the usual mode
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):

@@ -14,6 +14,9 @@ from voxbake.baker.memory import check_dense_fits
 from voxbake.baker.noise import NoiseKernels, NoiseSpec
 from voxbake.baker.runtime import Runtime, get_runtime
 
+ROW_WIDTH = 16  # voxels along z per work-item in vb_bake_dense_rows (VB_W, vb_row.h)
+ROW_LOCAL_SIZE = (1, 1, 1)
+
 
 @dataclasses.dataclass
 class DenseBake:
@@ -73,8 +76,11 @@ def bake_dense(spec: NoiseSpec, grid: Grid, *, gradient: bool = False, runtime: 
         gbuf = _host_buffer(runtime.context, grads)
         event = k.program.kernel("vb_bake_dense_d")(queue, (nz, ny, nx), None, buf, gbuf, *common)
         cl.enqueue_copy(queue, grads, gbuf, wait_for=[event])
-    else:
+    elif spec.warp_amplitude > 0.0:  # warped points leave the row: one work-item per voxel
         event = k.program.kernel("vb_bake_dense")(queue, (nz, ny, nx), None, buf, *common)
+    else:
+        rows = -(-nz // ROW_WIDTH)
+        event = k.program.kernel("vb_bake_dense_rows")(queue, (rows, ny, nx), ROW_LOCAL_SIZE, buf, *common)
     cl.enqueue_copy(queue, values, buf, wait_for=[event])
     queue.finish()
     kernel_seconds = (event.profile.end - event.profile.start) * 1e-9

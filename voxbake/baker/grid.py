@@ -80,13 +80,12 @@ class Grid:
 
     def world_points(self, index_min=(0, 0, 0), dims=None) -> np.ndarray:
         """Voxel centres of a block as float32 (nx, ny, nz, 3), computed as the kernels do:
-        origin + index * voxel_size, one float32 rounding per axis (fma)."""
+        float32(index) * voxel_size + origin in float32, rounding after each operation."""
         dims = self.dims if dims is None else dims
         axes = []
         for a in range(3):
-            idx = np.arange(index_min[a], index_min[a] + dims[a], dtype=np.float64)
-            exact = idx * np.float64(np.float32(self.voxel_size)) + np.float64(np.float32(self.origin[a]))
-            axes.append(exact.astype(np.float32))
+            idx = np.arange(index_min[a], index_min[a] + dims[a]).astype(np.float32)
+            axes.append(idx * np.float32(self.voxel_size) + np.float32(self.origin[a]))
         x, y, z = np.meshgrid(*axes, indexing="ij")
         return np.stack([x, y, z], axis=-1)
 

@@ -102,7 +102,8 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", cl.CompilerWarning)
-            prg = cl.Program(runtime.context, source).build(options=options + include)
+            # cache_dir=False: our own cache (below) replaces pyopencl's, which would keep a second copy.
+            prg = cl.Program(runtime.context, source).build(options=options + include, cache_dir=False)
     except cl.Error as err:
         raise KernelBuildError(f"building {entry} with {' '.join(options)} failed on "
                                f"{runtime.label}:\n{err}") from None

@@ -27,7 +27,10 @@ PERLIN_PERMUTATION = (
     141, 128, 195, 78, 66, 215, 61, 156, 180,
 )
 
-TABLES_DTYPE = np.dtype([("perm", "<i4", 512), ("grad", "<f4", (256, 4)), ("value", "<f4", 256)])
+TABLES_DTYPE = np.dtype([
+    ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
+    ("perm", "<i4", 512), ("pair_hash", "<i4", 512), ("value", "<f4", 256)])
+assert TABLES_DTYPE.itemsize == 33792
 SEED_MAX = 2**32 - 1
 
 _MASK64 = (1 << 64) - 1
@@ -90,8 +93,15 @@ def device_tables(seed: int) -> np.ndarray:
     """The packed ``vb_tables`` struct for `seed`, ready to upload (read-only)."""
     tables = np.zeros((), dtype=TABLES_DTYPE)
     perm = permutation(seed)
-    tables["perm"] = np.concatenate([perm, perm])
-    tables["grad"][:, :3] = gradient_vectors(seed).astype(np.float32)
-    tables["value"] = lattice_values(seed).astype(np.float32)
+    grad = gradient_vectors(seed).astype(np.float32)
+    value = lattice_values(seed).astype(np.float32)
+    cyclic = perm[np.arange(512 + 3) & 255]  # p[i] = perm[i & 255]
+    tables["perm"] = cyclic[:512]
+    tables["grad"][:, :3] = grad
+    tables["value"] = value
+    tables["pair_hash"] = cyclic[:512] | (cyclic[1:513] << 8)
+    tables["value4"] = np.stack([value[cyclic[k:k + 512]] for k in range(4)], axis=1)
+    tables["grad_pair"][:, 0:3] = grad[cyclic[:512]]
+    tables["grad_pair"][:, 4:7] = grad[cyclic[1:513]]
     tables.setflags(write=False)
     return tables

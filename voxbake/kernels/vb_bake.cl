@@ -5,8 +5,8 @@
 
 // World position of the centre of voxel `ijk`: origin + ijk * voxel_size, one rounding per axis,
 // shared by every bake so that dense, sparse and streamed bakes agree bit for bit.
-inline float3 vb_voxel_center(int4 ijk, float4 origin, float voxel_size) {
-    return fma(convert_float3(ijk.xyz), (float3)(voxel_size), origin.xyz);
+VB_INLINE float3 vb_voxel_center(int4 ijk, float4 origin, float voxel_size) {
+    return vb_mul_add3(convert_float3(ijk.xyz), (float3)(voxel_size), origin.xyz);
 }
 
 __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params* params,
@@ -16,6 +16,33 @@ __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params*
     vb_noise_params P = *params;
     float3 p = vb_voxel_center(index_min + (int4)(x, y, z, 0), origin, voxel_size);
     out[((size_t)x * dims.y + y) * dims.z + z] = vb_noise(p, &P, tables);
+}
+
+#if VB_W == 16
+#define VB_LANES ((vb_iw)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#elif VB_W == 8
+#define VB_LANES ((vb_iw)(0, 1, 2, 3, 4, 5, 6, 7))
+#endif
+
+// One work-item bakes VB_W voxels along z with the row functions; same values as vb_bake_dense.
+__kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb_noise_params* params,
+                                 vb_tables_ptr tables, float4 origin, float voxel_size,
+                                 int4 index_min, int4 dims) {
+    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    vb_row p;  // as vb_voxel_center: index * voxel_size + origin
+    p.x = (float)(index_min.x + x) * voxel_size + origin.x;
+    p.y = (float)(index_min.y + y) * voxel_size + origin.y;
+    p.z = vb_convert_fw(index_min.z + z + VB_LANES) * voxel_size + origin.z;
+    vb_fw v = vb_noise_row(p, &P, tables);
+    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
+    if (z + VB_W <= dims.z) {
+        vb_store_w(v, 0, out + at);
+    } else {
+        float lanes[VB_W];
+        vb_store_w(v, 0, lanes);
+        for (int l = 0; l < dims.z - z; ++l) out[at + l] = lanes[l];
+    }
 }
 
 __kernel void vb_bake_dense_d(__global float* out, __global float* out_gradient,

@@ -4,9 +4,11 @@
 // (vb_single, vb_fbm, vb_turbulence, vb_multifractal, vb_hetero_terrain,
 //  vb_hybrid_multifractal, vb_ridged_multifractal), optional -DVB_WARP and -DVB_PERIODIC.
 #pragma once
+#include "vb_inline.h"
 #include "vb_params.h"
 #include "vb_perlin.h"
 #include "vb_value.h"
+#include "vb_row.h"
 
 #ifndef VB_BASIS
 #define VB_BASIS vb_perlin_improved
@@ -16,19 +18,19 @@
 #define VB_FRACTAL vb_single
 #endif
 
-#define VB_CAT_(a, b) a##b
-#define VB_CAT(a, b) VB_CAT_(a, b)
 
 // Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.
-inline float4 vb_dual_mul(float4 a, float4 b) { return (float4)(a.x * b.x, a.x * b.yzw + b.x * a.yzw); }
-inline float4 vb_dual_abs(float4 a) { return a.x < 0.0f ? -a : a; }
-inline float4 vb_dual_clamp01(float4 a) {
+VB_INLINE float4 vb_dual_mul(float4 a, float4 b) { return (float4)(a.x * b.x, a.x * b.yzw + b.x * a.yzw); }
+VB_INLINE float4 vb_dual_abs(float4 a) { return a.x < 0.0f ? -a : a; }
+VB_INLINE float4 vb_dual_clamp01(float4 a) {
     return a.x <= 0.0f ? (float4)(0.0f) : (a.x >= 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a);
 }
-inline float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a; }
+VB_INLINE float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a; }
 
-#define VB_DUAL 0
+// Mode 0: values at one point.
+#define VB_MODE 0
 #define VB_NUM float
+#define VB_POINT float3
 #define VB_NAME(f) f
 #define VB_ZERO 0.0f
 #define VB_CONST(c) (c)
@@ -39,12 +41,18 @@ inline float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0f, 
 #define VB_ABS(a) fabs(a)
 #define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
 #define VB_MIN1(a) fmin((a), 1.0f)
-inline float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+#define VB_MASK bool
+#define VB_ALL true
+#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
+#define VB_ANY(m) (m)
+#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_BASIS(p, T, P->period);
 }
 #include "vb_fractal_body.h"
-#undef VB_DUAL
+#undef VB_MODE
 #undef VB_NUM
+#undef VB_POINT
 #undef VB_NAME
 #undef VB_ZERO
 #undef VB_CONST
@@ -55,9 +63,16 @@ inline float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 #undef VB_ABS
 #undef VB_CLAMP01
 #undef VB_MIN1
+#undef VB_MASK
+#undef VB_ALL
+#undef VB_AND_ABOVE
+#undef VB_ANY
+#undef VB_SELECT
 
-#define VB_DUAL 1
+// Mode 1: value and gradient at one point, as dual numbers.
+#define VB_MODE 1
 #define VB_NUM float4
+#define VB_POINT float3
 #define VB_NAME(f) VB_CAT(f, _d)
 #define VB_ZERO ((float4)(0.0f))
 #define VB_CONST(c) ((float4)((c), 0.0f, 0.0f, 0.0f))
@@ -68,10 +83,75 @@ inline float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 #define VB_ABS(a) vb_dual_abs(a)
 #define VB_CLAMP01(a) vb_dual_clamp01(a)
 #define VB_MIN1(a) vb_dual_min1(a)
-inline float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+#define VB_MASK bool
+#define VB_ALL true
+#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
+#define VB_ANY(m) (m)
+#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+VB_INLINE float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_BASIS_D(p, T, P->period);
 }
 #include "vb_fractal_body.h"
+#undef VB_MODE
+#undef VB_NUM
+#undef VB_POINT
+#undef VB_NAME
+#undef VB_ZERO
+#undef VB_CONST
+#undef VB_VAL
+#undef VB_MUL
+#undef VB_ADDC
+#undef VB_NEGC
+#undef VB_ABS
+#undef VB_CLAMP01
+#undef VB_MIN1
+#undef VB_MASK
+#undef VB_ALL
+#undef VB_AND_ABOVE
+#undef VB_ANY
+#undef VB_SELECT
+
+// Mode 2: values on a row of VB_W points along z (vb_row.h).
+#define VB_MODE 2
+#define VB_NUM vb_fw
+#define VB_POINT vb_row
+#define VB_NAME(f) VB_CAT(f, _row)
+#define VB_ZERO ((vb_fw)(0.0f))
+#define VB_CONST(c) ((vb_fw)(c))
+#define VB_VAL(a) (a)
+#define VB_MUL(a, b) ((a) * (b))
+#define VB_ADDC(a, c) ((a) + (c))
+#define VB_NEGC(a, c) ((c) - (a))
+#define VB_ABS(a) fabs(a)
+#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
+#define VB_MIN1(a) fmin((a), 1.0f)
+#define VB_MASK vb_iw
+#define VB_ALL ((vb_iw)(-1))
+#define VB_AND_ABOVE(m, a, t) ((m) & ((a) > (t)))
+#define VB_ANY(m) any(m)
+#define VB_SELECT(a, b, m) select((a), (b), (m))
+VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_CAT(VB_BASIS, _row)(p, T, P->period);
+}
+#include "vb_fractal_body.h"
+#undef VB_MODE
+#undef VB_NUM
+#undef VB_POINT
+#undef VB_NAME
+#undef VB_ZERO
+#undef VB_CONST
+#undef VB_VAL
+#undef VB_MUL
+#undef VB_ADDC
+#undef VB_NEGC
+#undef VB_ABS
+#undef VB_CLAMP01
+#undef VB_MIN1
+#undef VB_MASK
+#undef VB_ALL
+#undef VB_AND_ABOVE
+#undef VB_ANY
+#undef VB_SELECT
 
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
@@ -79,8 +159,8 @@ inline float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 
 // F(p) = amplitude * fractal(q'), q = frequency*p + phase, q' = q + warp_amplitude*W(warp_frequency*q),
 // W a vector of three decorrelated basis noises.
-inline float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
-    float3 q = fma(p, P->frequency.xyz, P->phase.xyz);
+VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
 #ifdef VB_WARP
     float3 wq = q * P->warp_frequency.xyz;
     q += P->warp_amplitude * (float3)(VB_BASIS(wq, T, P->period),
@@ -91,8 +171,8 @@ inline float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 }
 
 // (F, dF/dx, dF/dy, dF/dz) in world units; with warp, dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).
-inline float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
-    float3 q = fma(p, P->frequency.xyz, P->phase.xyz);
+VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
 #ifdef VB_WARP
     float3 wf = P->warp_frequency.xyz;
     float3 wq = q * wf;
@@ -107,4 +187,11 @@ inline float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     float3 g = f.yzw;
 #endif
     return P->amplitude * (float4)(f.x, g * P->frequency.xyz);
+}
+
+// F on a row of points along z, as vb_noise (no warp: a warp moves each lane off the row).
+VB_INLINE vb_fw vb_noise_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_row q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+                p.z * P->frequency.z + P->phase.z};
+    return P->amplitude * VB_CAT(VB_FRACTAL, _row)(q, P, T);
 }

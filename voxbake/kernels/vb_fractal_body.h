@@ -1,26 +1,28 @@
-// vb_fractal_body.h: the fractal sums, written once and included twice by vb_fractal.h:
-// VB_DUAL 0 gives value functions (VB_NUM = float), VB_DUAL 1 gives value+gradient functions
-// (VB_NUM = float4 (f, df/dx, df/dy, df/dz), with the product rule in VB_MUL).
-// Deliberately no #pragma once.
+// vb_fractal_body.h: the fractal sums, written once and included three times by vb_fractal.h:
+// VB_MODE 0 gives value functions (VB_NUM = float), VB_MODE 1 value+gradient functions
+// (VB_NUM = float4 (f, df/dx, df/dy, df/dz), with the product rule in VB_MUL), VB_MODE 2 row
+// functions (VB_NUM = a vector of VB_W lanes, VB_POINT = vb_row). Deliberately no #pragma once.
 
 // n(p * scale), chain rule: d/dp n(s p) = s n'(s p). The lattice period grows with the
 // octave's scale, so a periodic sum tiles with the base period (exactly for integer lacunarity).
-inline VB_NUM VB_NAME(vb_octave)(float3 p, float scale, vb_tables_ptr T, int4 base_period) {
+VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, vb_tables_ptr T, int4 base_period) {
 #ifdef VB_PERIODIC
     int4 period = max(convert_int4_rte(convert_float4(base_period) * scale), (int4)(1));
 #else
     int4 period = base_period;
 #endif
-#if VB_DUAL
+#if VB_MODE == 1
     float4 n = VB_BASIS_D(p * scale, T, period);
     return (float4)(n.x, n.yzw * scale);
+#elif VB_MODE == 2
+    return VB_CAT(VB_BASIS, _row)(vb_row_scale(p, scale), T, period);
 #else
     return VB_BASIS(p * scale, T, period);
 #endif
 }
 
 // Spectral synthesis f = sum_i g^i n(l^i p), g = l^-H: 1D sections have spectrum 1/f^beta.
-inline VB_NUM VB_NAME(vb_fbm)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+VB_INLINE VB_NUM VB_NAME(vb_fbm)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
@@ -34,7 +36,7 @@ inline VB_NUM VB_NAME(vb_fbm)(float3 p, const vb_noise_params* P, vb_tables_ptr 
 }
 
 // Turbulence f = sum_i g^i |n(l^i p)|  (Perlin 1985).
-inline VB_NUM VB_NAME(vb_turbulence)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+VB_INLINE VB_NUM VB_NAME(vb_turbulence)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
@@ -48,7 +50,7 @@ inline VB_NUM VB_NAME(vb_turbulence)(float3 p, const vb_noise_params* P, vb_tabl
 }
 
 // Musgrave's multifractal: f = prod_i (g^i n(l^i p) + 1).
-inline VB_NUM VB_NAME(vb_multifractal)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+VB_INLINE VB_NUM VB_NAME(vb_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM value = VB_CONST(1.0f);
@@ -63,7 +65,7 @@ inline VB_NUM VB_NAME(vb_multifractal)(float3 p, const vb_noise_params* P, vb_ta
 }
 
 // Musgrave's heterogeneous terrain: f0 = offset + n(p), f += (n(l^i p) + offset) g^i f.
-inline VB_NUM VB_NAME(vb_hetero_terrain)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+VB_INLINE VB_NUM VB_NAME(vb_hetero_terrain)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
     if (whole < 1) return VB_CONST(P->offset) + rest * VB_NAME(vb_octave)(p, 1.0f, T, P->period);
@@ -82,30 +84,36 @@ inline VB_NUM VB_NAME(vb_hetero_terrain)(float3 p, const vb_noise_params* P, vb_
 }
 
 // Musgrave's hybrid multifractal: s_i = (n(l^i p) + offset) g^i, f = sum w_i s_i,
-// w_0 = 1, w_{i+1} = min(w_i gain s_i, 1); stops once the weight falls below 0.001.
-inline VB_NUM VB_NAME(vb_hybrid_multifractal)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+// w_0 = 1, w_{i+1} = min(w_i, 1) gain s_i; a point stops once its weight falls to 0.001
+// (a mask, so that rows of points stop lane by lane).
+VB_INLINE VB_NUM VB_NAME(vb_hybrid_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM value = VB_ZERO, weight = VB_CONST(1.0f);
-    for (int i = 0; VB_VAL(weight) > 0.001f && i < whole; ++i) {
-        weight = VB_MIN1(weight);
+    VB_MASK live = VB_ALL;
+    for (int i = 0; i < whole; ++i) {
+        live = VB_AND_ABOVE(live, weight, 0.001f);
+        if (!VB_ANY(live)) break;
+        VB_NUM w = VB_MIN1(weight);
         VB_NUM signal = amp * VB_ADDC(VB_NAME(vb_octave)(p, scale, T, P->period), P->offset);
-        value += VB_MUL(weight, signal);
-        weight = P->gain * VB_MUL(weight, signal);
+        value = VB_SELECT(value, value + VB_MUL(w, signal), live);
+        weight = VB_SELECT(weight, P->gain * VB_MUL(w, signal), live);
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f && VB_VAL(weight) > 0.001f) {
-        weight = VB_MIN1(weight);
-        VB_NUM signal = amp * VB_ADDC(VB_NAME(vb_octave)(p, scale, T, P->period), P->offset);
-        value += rest * VB_MUL(weight, signal);
+    if (rest > 0.0f) {
+        live = VB_AND_ABOVE(live, weight, 0.001f);
+        if (VB_ANY(live)) {
+            VB_NUM signal = amp * VB_ADDC(VB_NAME(vb_octave)(p, scale, T, P->period), P->offset);
+            value = VB_SELECT(value, value + rest * VB_MUL(VB_MIN1(weight), signal), live);
+        }
     }
     return value;
 }
 
 // Musgrave's ridged multifractal: s_i = (offset - |n(l^i p)|)^2 w_i, w_i = clamp(gain s_{i-1}),
 // f = s_0 + sum_{i>0} g^i s_i.
-inline VB_NUM VB_NAME(vb_ridged_multifractal)(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+VB_INLINE VB_NUM VB_NAME(vb_ridged_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
     VB_NUM ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, 1.0f, T, P->period)), P->offset);

@@ -2,18 +2,24 @@
 // Tables come from the host (voxbake/baker/tables.py) so that a seed selects them at run
 // time without a rebuild; seed 0 holds Perlin's own 2002 permutation.
 #pragma once
+#include "vb_inline.h"
 
+// With p[i] = perm[i & 255] (the permutation repeated), the row kernels (vb_row.h) read
+// several consecutive entries with one load; fields are ordered by alignment.
 typedef struct {
-    int perm[512];     // permutation of 0..255, doubled: perm[i + 256] == perm[i]
-    float4 grad[256];  // unit 3-vectors for classic (1985) gradient noise; w unused
-    float value[256];  // lattice values in [-1, 1] for value noise
+    float8 grad_pair[512];  // (G[p[i]], 0, G[p[i+1]], 0): classic gradients of two hashes
+    float4 value4[512];     // (V[p[i]], V[p[i+1]], V[p[i+2]], V[p[i+3]])
+    float4 grad[256];       // unit 3-vectors for classic (1985) gradient noise; w unused
+    int perm[512];          // p[i]: the permutation of 0..255, doubled
+    int pair_hash[512];     // p[i] | p[i+1] << 8
+    float value[256];       // lattice values in [-1, 1] for value noise
 } vb_tables;
 
 typedef __global const vb_tables* vb_tables_ptr;
 
 // Split a coordinate into lattice cell and fraction. floor() is a library call in PoCL that
 // blocks its vectorizer; this is exact for |x| < 2^31.
-inline int vb_floor_int(float x) {
+VB_INLINE int vb_floor_int(float x) {
     int i = (int)x;
     return i - (x < (float)i);
 }
@@ -21,18 +27,18 @@ inline int vb_floor_int(float x) {
 // Wrap a lattice coordinate into the table: Perlin's "& 255", or first by an integer period
 // (periodic builds) so the field repeats every `period` lattice units.
 #ifdef VB_PERIODIC
-inline int vb_wrap(int c, int period) {
+VB_INLINE int vb_wrap(int c, int period) {
     int m = c % period;
     return (m < 0 ? m + period : m) & 255;
 }
 #else
-inline int vb_wrap(int c, int period) { return c & 255; }
+VB_INLINE int vb_wrap(int c, int period) { return c & 255; }
 #endif
 
 // Hashes of the 8 corners of the cell whose lower corner is (x0,y0,z0), already wrapped;
 // x1 = wrap(x0 + 1) etc. Written Perlin's way (A = p[X]+Y, AA = p[A]+Z, ...) so it performs
 // his 14 lookups. h[(dz*2 + dy)*2 + dx].
-inline void vb_corner_hashes(vb_tables_ptr T, int x0, int x1, int y0, int y1, int z0, int z1,
+VB_INLINE void vb_corner_hashes(vb_tables_ptr T, int x0, int x1, int y0, int y1, int z0, int z1,
                              int h[8]) {
     __global const int* p = T->perm;
     int a0 = p[x0] + y0, a1 = p[x0] + y1, b0 = p[x1] + y0, b1 = p[x1] + y1;
@@ -42,7 +48,7 @@ inline void vb_corner_hashes(vb_tables_ptr T, int x0, int x1, int y0, int y1, in
 }
 
 // Hash of one lattice point (wrapped coordinates): perm[perm[perm[x] + y] + z].
-inline int vb_hash3(vb_tables_ptr T, int x, int y, int z) {
+VB_INLINE int vb_hash3(vb_tables_ptr T, int x, int y, int z) {
     __global const int* p = T->perm;
     return p[p[p[x] + y] + z];
 }

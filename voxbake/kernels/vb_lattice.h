@@ -1,5 +1,6 @@
 // vb_lattice.h: locating a point in the noise lattice and blending 8 corner values.
 #pragma once
+#include "vb_inline.h"
 #include "vb_hash.h"
 
 typedef struct {
@@ -7,7 +8,7 @@ typedef struct {
     int x0, x1, y0, y1, z0, z1;  // wrapped lattice coordinates of the cell's corners
 } vb_cell;
 
-inline vb_cell vb_locate(float3 p, int4 period) {
+VB_INLINE vb_cell vb_locate(float3 p, int4 period) {
     vb_cell c;
     int ix = vb_floor_int(p.x), iy = vb_floor_int(p.y), iz = vb_floor_int(p.z);
     c.f = (float3)(p.x - (float)ix, p.y - (float)iy, p.z - (float)iz);
@@ -19,13 +20,13 @@ inline vb_cell vb_locate(float3 p, int4 period) {
 
 // T(u,v,w)=lerp(w, lerp(v, lerp(u,c0,c1), lerp(u,c2,c3)), lerp(v, lerp(u,c4,c5), lerp(u,c6,c7)))
 // in Perlin's nesting order, so the rounding matches his reference.
-inline float vb_trilerp(const float c[8], float u, float v, float w) {
+VB_INLINE float vb_trilerp(const float c[8], float u, float v, float w) {
     return vb_lerp(w, vb_lerp(v, vb_lerp(u, c[0], c[1]), vb_lerp(u, c[2], c[3])),
                       vb_lerp(v, vb_lerp(u, c[4], c[5]), vb_lerp(u, c[6], c[7])));
 }
 
 // (T, dT/du, dT/dv, dT/dw) of the trilinear blend above.
-inline float4 vb_trilerp_d(const float c[8], float u, float v, float w) {
+VB_INLINE float4 vb_trilerp_d(const float c[8], float u, float v, float w) {
     float e00 = vb_lerp(u, c[0], c[1]), e10 = vb_lerp(u, c[2], c[3]);
     float e01 = vb_lerp(u, c[4], c[5]), e11 = vb_lerp(u, c[6], c[7]);
     float f0 = vb_lerp(v, e00, e10), f1 = vb_lerp(v, e01, e11);
@@ -35,6 +36,6 @@ inline float4 vb_trilerp_d(const float c[8], float u, float v, float w) {
 }
 
 // Offset from corner k (bit 0: +x, bit 1: +y, bit 2: +z) to the point.
-inline float3 vb_corner_offset(float3 f, int k) {
+VB_INLINE float3 vb_corner_offset(float3 f, int k) {
     return f - (float3)((float)(k & 1), (float)((k >> 1) & 1), (float)((k >> 2) & 1));
 }

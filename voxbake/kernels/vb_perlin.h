@@ -1,11 +1,12 @@
 // vb_perlin.h: Perlin gradient noise, improved (2002) and classic (1985), each beside its
 // analytic gradient. Value functions return n(p); _d functions return (n, dn/dx, dn/dy, dn/dz).
 #pragma once
+#include "vb_inline.h"
 #include "vb_interp.h"
 #include "vb_lattice.h"
 
 // Perlin 2002 grad(): g.(x,y,z) with g one of the 12 cube edge vectors (4 repeated to make 16).
-inline float vb_improved_grad_dot(int hash, float x, float y, float z) {
+VB_INLINE float vb_improved_grad_dot(int hash, float x, float y, float z) {
     int h = hash & 15;
     float u = h < 8 ? x : y;
     float v = h < 4 ? y : (h == 12 || h == 14 ? x : z);
@@ -13,7 +14,7 @@ inline float vb_improved_grad_dot(int hash, float x, float y, float z) {
 }
 
 // The same edge vector as a float3, for the gradient.
-inline float3 vb_improved_grad_vector(int hash) {
+VB_INLINE float3 vb_improved_grad_vector(int hash) {
     int h = hash & 15;
     float su = (h & 1) == 0 ? 1.0f : -1.0f, sv = (h & 2) == 0 ? 1.0f : -1.0f;
     float3 eu = h < 8 ? (float3)(1.0f, 0.0f, 0.0f) : (float3)(0.0f, 1.0f, 0.0f);
@@ -24,7 +25,7 @@ inline float3 vb_improved_grad_vector(int hash) {
 
 // n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic. Bound |n| <= 1.03636
 // (every corner's edge gradient along f - k; reached near f = (0.355, 0.481, 0.5)).
-inline float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
+VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
@@ -37,7 +38,7 @@ inline float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
 }
 
 // dn/dx_i = T(g_k,i) + S'(f_i) dT/du_i : the blended gradients plus the blend weights' change.
-inline float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3 f, float3 s, float3 ds) {
+VB_INLINE float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3 f, float3 s, float3 ds) {
     float4 t = vb_trilerp_d(v, s.x, s.y, s.z);
     float gx[8], gy[8], gz[8];
     for (int k = 0; k < 8; ++k) { gx[k] = g[k].x; gy[k] = g[k].y; gz[k] = g[k].z; }
@@ -46,7 +47,7 @@ inline float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3 f,
                          vb_trilerp(gz, s.x, s.y, s.z) + ds.z * t.w);
 }
 
-inline float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
+VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
@@ -64,16 +65,16 @@ inline float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
 
 // Perlin 1985: random unit gradients G[hash] (seeded table), cubic Hermite blend.
 // Bound |n| <= sqrt(3)/2, at the cell centre with every gradient along f - k.
-inline float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
+VB_INLINE float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
-    for (int k = 0; k < 8; ++k) v[k] = dot(T->grad[h[k]].xyz, vb_corner_offset(c.f, k));
+    for (int k = 0; k < 8; ++k) v[k] = vb_dot3(T->grad[h[k]].xyz, vb_corner_offset(c.f, k));
     return vb_trilerp(v, vb_fade_hermite(c.f.x), vb_fade_hermite(c.f.y), vb_fade_hermite(c.f.z));
 }
 
-inline float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
+VB_INLINE float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
     vb_cell c = vb_locate(p, period);
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
@@ -81,7 +82,7 @@ inline float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
     float3 g[8];
     for (int k = 0; k < 8; ++k) {
         g[k] = T->grad[h[k]].xyz;
-        v[k] = dot(g[k], vb_corner_offset(c.f, k));
+        v[k] = vb_dot3(g[k], vb_corner_offset(c.f, k));
     }
     float3 s = (float3)(vb_fade_hermite(c.f.x), vb_fade_hermite(c.f.y), vb_fade_hermite(c.f.z));
     float3 ds = (float3)(vb_fade_hermite_d(c.f.x), vb_fade_hermite_d(c.f.y), vb_fade_hermite_d(c.f.z));

@@ -1,0 +1,213 @@
+// vb_row.h: the basis noises on a row of VB_W points that share x and y and step along z
+// (a run of voxels of a dense or brick bake), in explicit vectors.
+// What depends on x and y alone, the first two levels of Perlin's hash, is computed once per
+// row; each lane reads only the last level, several consecutive table entries per load
+// (vb_tables' pair and quad tables). Each function performs the arithmetic of its scalar twin
+// in vb_perlin.h / vb_value.h operation for operation, so rows and points agree bit for bit.
+// There are no gradient forms: gradient bakes use the scalar functions.
+#pragma once
+#include "vb_inline.h"
+#include "vb_interp.h"
+#include "vb_lattice.h"
+
+#ifndef VB_W
+#define VB_W 16
+#endif
+#define vb_fw VB_CAT(float, VB_W)
+#define vb_iw VB_CAT(int, VB_W)
+#define vb_load_w VB_CAT(vload, VB_W)
+#define vb_store_w VB_CAT(vstore, VB_W)
+#define vb_convert_fw VB_CAT(convert_float, VB_W)
+#define vb_convert_iw VB_CAT(convert_int, VB_W)
+
+typedef struct {
+    float x, y;  // shared by the row
+    vb_fw z;     // one per lane
+} vb_row;
+
+VB_INLINE vb_row vb_row_scale(vb_row p, float s) {
+    vb_row r = {p.x * s, p.y * s, p.z * s};
+    return r;
+}
+
+// Vector twins of vb_floor_int, vb_wrap, the fades and the lerp. Relational operators give -1
+// per true lane, so adding the comparison subtracts one.
+VB_INLINE vb_iw vb_floor_int_w(vb_fw x) {
+    vb_iw i = vb_convert_iw(x);  // rounds toward zero, as (int)x does
+    return i + (x < vb_convert_fw(i));
+}
+#ifdef VB_PERIODIC
+VB_INLINE vb_iw vb_wrap_w(vb_iw c, int period) {
+    vb_iw m = c % period;
+    return select(m, m + period, m < 0) & 255;
+}
+#else
+VB_INLINE vb_iw vb_wrap_w(vb_iw c, int period) { return c & 255; }
+#endif
+VB_INLINE vb_fw vb_fade_quintic_w(vb_fw t) {
+    vb_fw m = select(1.0f - t, t, t < 0.5f);
+    vb_fw s = m * m * m * (m * (m * 6.0f - 15.0f) + 10.0f);
+    return select(1.0f - s, s, t < 0.5f);
+}
+VB_INLINE vb_fw vb_fade_hermite_w(vb_fw t) {
+    vb_fw m = select(1.0f - t, t, t < 0.5f);
+    vb_fw s = m * m * (3.0f - 2.0f * m);
+    return select(1.0f - s, s, t < 0.5f);
+}
+VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return a + t * (b - a); }
+VB_INLINE vb_fw vb_lerp_s(float t, vb_fw a, vb_fw b) { return a + t * (b - a); }
+
+// Lane-wise table reads (the compiler emits one load per lane).
+VB_INLINE vb_iw vb_gather_int(__global const int* t, vb_iw index) {
+    int at[VB_W], got[VB_W];
+    vb_store_w(index, 0, at);
+    for (int l = 0; l < VB_W; ++l) got[l] = t[at[l]];
+    return vb_load_w(0, got);
+}
+VB_INLINE vb_fw vb_gather_float(__global const float* t, vb_iw index) {
+    int at[VB_W];
+    float got[VB_W];
+    vb_store_w(index, 0, at);
+    for (int l = 0; l < VB_W; ++l) got[l] = t[at[l]];
+    return vb_load_w(0, got);
+}
+// The four components of t[index] as four vectors.
+VB_INLINE void vb_gather_float4(__global const float4* t, vb_iw index, vb_fw out[4]) {
+    int at[VB_W];
+    float got[4][VB_W];
+    vb_store_w(index, 0, at);
+    for (int l = 0; l < VB_W; ++l) {
+        float4 v = t[at[l]];
+        got[0][l] = v.x; got[1][l] = v.y; got[2][l] = v.z; got[3][l] = v.w;
+    }
+    for (int c = 0; c < 4; ++c) out[c] = vb_load_w(0, got[c]);
+}
+
+// Perlin 2002 grad() on hash vectors, as vb_improved_grad_dot.
+VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, float x, float y, vb_fw z) {
+    vb_iw h = hash & 15;
+    vb_fw xs = (vb_fw)(x), ys = (vb_fw)(y);
+    vb_fw u = select(ys, xs, h < 8);
+    vb_fw v = select(select(z, xs, h == 12 || h == 14), ys, h < 4);
+    return select(-u, u, (h & 1) == 0) + select(-v, v, (h & 2) == 0);
+}
+
+// The lattice cell of a row: shared x and y parts, per-lane z.
+typedef struct {
+    float fx, fy;
+    vb_fw fz;
+    int x0, x1, y0, y1;
+    vb_iw iz, z0;
+} vb_row_cell;
+
+VB_INLINE vb_row_cell vb_row_locate(vb_row p, int4 period) {
+    vb_row_cell c;
+    int ix = vb_floor_int(p.x), iy = vb_floor_int(p.y);
+    c.iz = vb_floor_int_w(p.z);
+    c.fx = p.x - (float)ix;
+    c.fy = p.y - (float)iy;
+    c.fz = p.z - vb_convert_fw(c.iz);
+    c.x0 = vb_wrap(ix, period.x); c.x1 = vb_wrap(ix + 1, period.x);
+    c.y0 = vb_wrap(iy, period.y); c.y1 = vb_wrap(iy + 1, period.y);
+    c.z0 = vb_wrap_w(c.iz, period.z);
+    return c;
+}
+
+// Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
+// period z1 = z0 + 1 (the table repeats), so one pair_hash load gives both z corners.
+VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
+    __global const int* p = T->perm;
+    int base[4] = {p[p[c->x0] + c->y0], p[p[c->x1] + c->y0], p[p[c->x0] + c->y1], p[p[c->x1] + c->y1]};
+#ifdef VB_PERIODIC
+    vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
+    for (int k = 0; k < 4; ++k) {
+        h[k] = vb_gather_int(p, base[k] + c->z0);
+        h[k + 4] = vb_gather_int(p, base[k] + z1);
+    }
+#else
+    for (int k = 0; k < 4; ++k) {
+        vb_iw pair = vb_gather_int(T->pair_hash, base[k] + c->z0);
+        h[k] = pair & 255;
+        h[k + 4] = pair >> 8;
+    }
+#endif
+}
+
+// T(u,v,w) of vb_trilerp with u, v shared by the row.
+VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
+    return vb_lerp_w(w, vb_lerp_s(v, vb_lerp_s(u, c[0], c[1]), vb_lerp_s(u, c[2], c[3])),
+                        vb_lerp_s(v, vb_lerp_s(u, c[4], c[5]), vb_lerp_s(u, c[6], c[7])));
+}
+
+VB_INLINE vb_fw vb_perlin_improved_row(vb_row p, vb_tables_ptr T, int4 period) {
+    vb_row_cell c = vb_row_locate(p, period);
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
+    vb_fw v[8];
+    for (int k = 0; k < 8; ++k)
+        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
+                                      c.fz - (float)((k >> 2) & 1));
+    return vb_trilerp_row(v, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy), vb_fade_quintic_w(c.fz));
+}
+
+VB_INLINE vb_fw vb_perlin_classic_row(vb_row p, vb_tables_ptr T, int4 period) {
+    vb_row_cell c = vb_row_locate(p, period);
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
+    vb_fw v[8];
+    for (int k = 0; k < 8; ++k) {
+        vb_fw g[4];
+        vb_gather_float4(T->grad, h[k], g);
+        float dx = c.fx - (float)(k & 1), dy = c.fy - (float)((k >> 1) & 1);
+        v[k] = g[0] * dx + g[1] * dy + g[2] * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
+    }
+    return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
+}
+
+VB_INLINE vb_fw vb_value_linear_row(vb_row p, vb_tables_ptr T, int4 period) {
+    vb_row_cell c = vb_row_locate(p, period);
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
+    vb_fw v[8];
+    for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);
+    return vb_trilerp_row(v, c.fx, c.fy, c.fz);
+}
+
+// As vb_value_cubic_impl: per (x, y) lattice column, the 4 z values are one value4 load
+// (V[p[i]] .. V[p[i+3]]) without a period.
+VB_INLINE vb_fw vb_value_cubic_row(vb_row p, vb_tables_ptr T, int4 period) {
+    int ix = vb_floor_int(p.x), iy = vb_floor_int(p.y);
+    vb_iw iz = vb_floor_int_w(p.z);
+    float fx = p.x - (float)ix, fy = p.y - (float)iy;
+    vb_fw fz = p.z - vb_convert_fw(iz);
+    float4 wx = vb_catmull_rom_weights(fx), wy = vb_catmull_rom_weights(fy);
+    vb_fw t = fz, t2 = t * t, t3 = t2 * t;  // vb_catmull_rom_weights, lane-wise
+    vb_fw wz0 = (-t3 + 2.0f * t2 - t) * 0.5f, wz1 = (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f;
+    vb_fw wz2 = (-3.0f * t3 + 4.0f * t2 + t) * 0.5f, wz3 = (t3 - t2) * 0.5f;
+    float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
+    __global const int* P = T->perm;
+#ifdef VB_PERIODIC
+    vb_iw zs[4];
+    for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
+#else
+    vb_iw z_first = vb_wrap_w(iz - 1, period.z);
+#endif
+    vb_fw acc = (vb_fw)(0.0f);
+    for (int a = 0; a < 4; ++a) {
+        int x = vb_wrap(ix + a - 1, period.x);
+        vb_fw face = (vb_fw)(0.0f);
+        for (int b = 0; b < 4; ++b) {
+            int column = P[P[x] + vb_wrap(iy + b - 1, period.y)];
+            vb_fw v[4];
+#ifdef VB_PERIODIC
+            for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(P, column + zs[k]));
+#else
+            vb_gather_float4(T->value4, column + z_first, v);
+#endif
+            vb_fw edge = wz0 * v[0] + wz1 * v[1] + wz2 * v[2] + wz3 * v[3];  // as vb_weigh4
+            face += wyb[b] * edge;
+        }
+        acc += wxa[a] * face;
+    }
+    return acc;
+}
