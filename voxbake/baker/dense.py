@@ -15,7 +15,24 @@ from voxbake.baker.noise import NoiseKernels, NoiseSpec
 from voxbake.baker.runtime import Runtime, get_runtime
 
 ROW_WIDTH = 16  # voxels along z per work-item in vb_bake_dense_rows (VB_W, vb_row.h)
-ROW_LOCAL_SIZE = (1, 1, 1)
+# Work-items per work-group. PoCL's own choice for this kernel overflowed its stack (a
+# segfault at 64^3); one item per group spends more time scheduling than baking; 16 measured
+# best (572 vs 389 M samples/s at 256^3). The launch is never padded: an early return for
+# padding items cost 20%.
+ROW_GROUP = 16
+
+
+def _largest_divisor(n: int, limit: int) -> int:
+    return max(d for d in range(1, min(n, limit) + 1) if n % d == 0)
+
+
+def _row_launch(nx: int, ny: int, nz: int) -> tuple[tuple, tuple]:
+    """Global and local sizes of vb_bake_dense_rows: groups of up to ROW_GROUP items that
+    divide the grid exactly, along z first, then y."""
+    rows = -(-nz // ROW_WIDTH)
+    gz = _largest_divisor(rows, ROW_GROUP)
+    gy = _largest_divisor(ny, ROW_GROUP // gz)
+    return (rows, ny, nx), (gz, gy, 1)
 
 
 @dataclasses.dataclass
@@ -79,8 +96,8 @@ def bake_dense(spec: NoiseSpec, grid: Grid, *, gradient: bool = False, runtime: 
     elif spec.warp_amplitude > 0.0:  # warped points leave the row: one work-item per voxel
         event = k.program.kernel("vb_bake_dense")(queue, (nz, ny, nx), None, buf, *common)
     else:
-        rows = -(-nz // ROW_WIDTH)
-        event = k.program.kernel("vb_bake_dense_rows")(queue, (rows, ny, nx), ROW_LOCAL_SIZE, buf, *common)
+        global_size, local_size = _row_launch(nx, ny, nz)
+        event = k.program.kernel("vb_bake_dense_rows")(queue, global_size, local_size, buf, *common)
     cl.enqueue_copy(queue, values, buf, wait_for=[event])
     queue.finish()
     kernel_seconds = (event.profile.end - event.profile.start) * 1e-9

@@ -57,30 +57,27 @@ VB_INLINE vb_fw vb_fade_hermite_w(vb_fw t) {
 VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return a + t * (b - a); }
 VB_INLINE vb_fw vb_lerp_s(float t, vb_fw a, vb_fw b) { return a + t * (b - a); }
 
-// Lane-wise table reads (the compiler emits one load per lane).
-VB_INLINE vb_iw vb_gather_int(__global const int* t, vb_iw index) {
-    int at[VB_W], got[VB_W];
-    vb_store_w(index, 0, at);
-    for (int l = 0; l < VB_W; ++l) got[l] = t[at[l]];
-    return vb_load_w(0, got);
-}
-VB_INLINE vb_fw vb_gather_float(__global const float* t, vb_iw index) {
-    int at[VB_W];
-    float got[VB_W];
-    vb_store_w(index, 0, at);
-    for (int l = 0; l < VB_W; ++l) got[l] = t[at[l]];
-    return vb_load_w(0, got);
-}
-// The four components of t[index] as four vectors.
-VB_INLINE void vb_gather_float4(__global const float4* t, vb_iw index, vb_fw out[4]) {
-    int at[VB_W];
-    float got[4][VB_W];
-    vb_store_w(index, 0, at);
-    for (int l = 0; l < VB_W; ++l) {
-        float4 v = t[at[l]];
-        got[0][l] = v.x; got[1][l] = v.y; got[2][l] = v.z; got[3][l] = v.w;
-    }
-    for (int c = 0; c < 4; ++c) out[c] = vb_load_w(0, got[c]);
+// Lane-wise table reads. Built as one vector literal of per-lane loads, which LLVM turns into
+// loads and inserts; going through a private array instead cost 40% of the bake.
+#if VB_W == 16
+#define VB_LANEWISE(T, t, i, f)                                                                \
+    (T)(t[i.s0]f, t[i.s1]f, t[i.s2]f, t[i.s3]f, t[i.s4]f, t[i.s5]f, t[i.s6]f, t[i.s7]f,        \
+        t[i.s8]f, t[i.s9]f, t[i.sa]f, t[i.sb]f, t[i.sc]f, t[i.sd]f, t[i.se]f, t[i.sf]f)
+#elif VB_W == 8
+#define VB_LANEWISE(T, t, i, f) \
+    (T)(t[i.s0]f, t[i.s1]f, t[i.s2]f, t[i.s3]f, t[i.s4]f, t[i.s5]f, t[i.s6]f, t[i.s7]f)
+#else
+#error "VB_W must be 8 or 16"
+#endif
+#define VB_NOTHING
+VB_INLINE vb_iw vb_gather_int(__global const int* t, vb_iw i) { return VB_LANEWISE(vb_iw, t, i, VB_NOTHING); }
+VB_INLINE vb_fw vb_gather_float(__global const float* t, vb_iw i) { return VB_LANEWISE(vb_fw, t, i, VB_NOTHING); }
+// The four components of t[i] as four vectors.
+VB_INLINE void vb_gather_float4(__global const float4* t, vb_iw i, vb_fw out[4]) {
+    out[0] = VB_LANEWISE(vb_fw, t, i, .x);
+    out[1] = VB_LANEWISE(vb_fw, t, i, .y);
+    out[2] = VB_LANEWISE(vb_fw, t, i, .z);
+    out[3] = VB_LANEWISE(vb_fw, t, i, .w);
 }
 
 // Perlin 2002 grad() on hash vectors, as vb_improved_grad_dot.
