@@ -157,3 +157,19 @@ def test_readme_tables_match_the_registry():
 
     text = (REPO / "README.md").read_text()
     assert replace_in(text) == text
+
+
+def test_bench_reports_rates_and_the_baked_range(capsys):
+    import json
+
+    assert main(["bench", "--sizes", "16", "--octaves", "1", "3", "--noise", "perlin", "--fractal",
+                 "ridged_multifractal", "--repeats", "1", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    names = [(r["name"], r["octaves"]) for r in report["results"]]
+    assert names == [("perlin", 1), ("perlin fbm", 3), ("perlin ridged_multifractal", 3)]
+    first = report["results"][0]
+    assert first["samples"] == 16 ** 3 and first["kernel_samples_per_s"] > 0
+    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=16)
+    baked = bake_dense(NoiseSpec(frequency=32.0), grid).values
+    assert (first["min"], first["max"]) == (float(baked.min()), float(baked.max()))
+    assert "Portable Computing Language" in report["device"]

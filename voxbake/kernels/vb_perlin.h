@@ -30,6 +30,7 @@ VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) {
         float3 d = vb_corner_offset(c.f, k);
         v[k] = vb_improved_grad_dot(h[k], d.x, d.y, d.z);
@@ -41,6 +42,7 @@ VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
 VB_INLINE float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3 f, float3 s, float3 ds) {
     float4 t = vb_trilerp_d(v, s.x, s.y, s.z);
     float gx[8], gy[8], gz[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) { gx[k] = g[k].x; gy[k] = g[k].y; gz[k] = g[k].z; }
     return (float4)(t.x, vb_trilerp(gx, s.x, s.y, s.z) + ds.x * t.y,
                          vb_trilerp(gy, s.x, s.y, s.z) + ds.y * t.z,
@@ -53,6 +55,7 @@ VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
     float3 g[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) {
         float3 d = vb_corner_offset(c.f, k);
         v[k] = vb_improved_grad_dot(h[k], d.x, d.y, d.z);
@@ -70,6 +73,7 @@ VB_INLINE float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_dot3(T->grad[h[k]].xyz, vb_corner_offset(c.f, k));
     return vb_trilerp(v, vb_fade_hermite(c.f.x), vb_fade_hermite(c.f.y), vb_fade_hermite(c.f.z));
 }
@@ -80,6 +84,7 @@ VB_INLINE float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
     float3 g[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) {
         g[k] = T->grad[h[k]].xyz;
         v[k] = vb_dot3(g[k], vb_corner_offset(c.f, k));

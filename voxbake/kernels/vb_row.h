@@ -4,7 +4,8 @@
 // row; each lane reads only the last level, several consecutive table entries per load
 // (vb_tables' pair and quad tables). Each function performs the arithmetic of its scalar twin
 // in vb_perlin.h / vb_value.h operation for operation, so rows and points agree bit for bit.
-// There are no gradient forms: gradient bakes use the scalar functions.
+// There are no gradient forms: gradient bakes use the scalar functions. Small fixed loops are
+// unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
 #pragma once
 #include "vb_inline.h"
 #include "vb_interp.h"
@@ -122,11 +123,13 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
     int base[4] = {p[p[c->x0] + c->y0], p[p[c->x1] + c->y0], p[p[c->x0] + c->y1], p[p[c->x1] + c->y1]};
 #ifdef VB_PERIODIC
     vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
+    #pragma unroll
     for (int k = 0; k < 4; ++k) {
         h[k] = vb_gather_int(p, base[k] + c->z0);
         h[k + 4] = vb_gather_int(p, base[k] + z1);
     }
 #else
+    #pragma unroll
     for (int k = 0; k < 4; ++k) {
         vb_iw pair = vb_gather_int(T->pair_hash, base[k] + c->z0);
         h[k] = pair & 255;
@@ -146,6 +149,7 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     vb_fw v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k)
         v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
                                       c.fz - (float)((k >> 2) & 1));
@@ -157,6 +161,7 @@ VB_INLINE vb_fw vb_perlin_classic_row(vb_row p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     vb_fw v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) {
         vb_fw g[4];
         vb_gather_float4(T->grad, h[k], g);
@@ -171,6 +176,7 @@ VB_INLINE vb_fw vb_value_linear_row(vb_row p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     vb_fw v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);
     return vb_trilerp_row(v, c.fx, c.fy, c.fz);
 }
@@ -190,18 +196,22 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row p, vb_tables_ptr T, int4 period) {
     __global const int* P = T->perm;
 #ifdef VB_PERIODIC
     vb_iw zs[4];
+    #pragma unroll
     for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
 #else
     vb_iw z_first = vb_wrap_w(iz - 1, period.z);
 #endif
     vb_fw acc = (vb_fw)(0.0f);
+    #pragma unroll
     for (int a = 0; a < 4; ++a) {
         int x = vb_wrap(ix + a - 1, period.x);
         vb_fw face = (vb_fw)(0.0f);
+        #pragma unroll
         for (int b = 0; b < 4; ++b) {
             int column = P[P[x] + vb_wrap(iy + b - 1, period.y)];
             vb_fw v[4];
 #ifdef VB_PERIODIC
+            #pragma unroll
             for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(P, column + zs[k]));
 #else
             vb_gather_float4(T->value4, column + z_first, v);

@@ -12,6 +12,7 @@ VB_INLINE float vb_value_linear(float3 p, vb_tables_ptr T, int4 period) {
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = T->value[h[k]];
     return vb_trilerp(v, c.f.x, c.f.y, c.f.z);
 }
@@ -22,6 +23,7 @@ VB_INLINE float4 vb_value_linear_d(float3 p, vb_tables_ptr T, int4 period) {
     int h[8];
     vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
     float v[8];
+    #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = T->value[h[k]];
     return vb_trilerp_d(v, c.f.x, c.f.y, c.f.z);
 }
@@ -44,13 +46,16 @@ VB_INLINE float4 vb_value_cubic_impl(float3 p, vb_tables_ptr T, int4 period, boo
     float4 dwy = want_gradient ? vb_catmull_rom_weights_d(f.y) : (float4)(0.0f);
     float4 dwz = want_gradient ? vb_catmull_rom_weights_d(f.z) : (float4)(0.0f);
     int zs[4];
+    #pragma unroll
     for (int c = 0; c < 4; ++c) zs[c] = vb_wrap(iz + c - 1, period.z);
     float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
     float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
     float4 acc = (float4)(0.0f);  // (value, d/dx, d/dy, d/dz)
+    #pragma unroll
     for (int a = 0; a < 4; ++a) {
         int x = vb_wrap(ix + a - 1, period.x);
         float face = 0.0f, face_dy = 0.0f, face_dz = 0.0f;
+        #pragma unroll
         for (int b = 0; b < 4; ++b) {
             int y = vb_wrap(iy + b - 1, period.y);
             float v0 = T->value[vb_hash3(T, x, y, zs[0])], v1 = T->value[vb_hash3(T, x, y, zs[1])],

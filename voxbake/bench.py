@@ -1,0 +1,142 @@
+"""Throughput benchmarks: samples per second of every noise and fractal on dense grids.
+
+Not a timed test: it measures. Each case is warmed up (the build and first launch excluded),
+then repeated; the best repeat is reported, both as device time (OpenCL profiling events)
+and end to end (launch, copy to host). Output arrays are allocated once per size and reused,
+so page faults of fresh allocations are not timed. Peers (pyfastnoisesimd, pyfastnoiselite),
+when importable, run on the same grid in the same process.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from voxbake.baker.dense import bake_dense
+from voxbake.baker.grid import Grid
+from voxbake.baker.noise import NoiseSpec
+from voxbake.baker.registry import BASES, FRACTALS
+from voxbake.baker.runtime import Runtime, get_runtime
+
+# Lattice cells across the unit box: 8 voxels per cell at 256^3.
+BENCH_FREQUENCY = 32.0
+
+
+@dataclasses.dataclass
+class BenchResult:
+    name: str
+    library: str
+    size: int
+    octaves: float
+    samples: int
+    kernel_seconds: float | None  # device time of the best repeat (None for peers)
+    total_seconds: float          # end to end, best repeat
+    min: float
+    max: float
+
+    @property
+    def kernel_rate(self) -> float | None:
+        return None if self.kernel_seconds is None else self.samples / self.kernel_seconds
+
+    @property
+    def total_rate(self) -> float:
+        return self.samples / self.total_seconds
+
+    def to_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "kernel_samples_per_s": self.kernel_rate,
+                "total_samples_per_s": self.total_rate}
+
+
+def default_cases(octaves=(1, 8), noises=None, fractals=None) -> list[NoiseSpec]:
+    """Every basis at each octave count as fBm (one octave: the plain noise), and every other
+    fractal sum over Perlin noise at the largest octave count."""
+    noises = list(noises or BASES)
+    fractals = list(fractals or [f for f in FRACTALS if f not in ("none", "fbm")])
+    cases = []
+    for n in noises:
+        for o in octaves:
+            cases.append(NoiseSpec(noise=n, fractal="none" if o == 1 else "fbm", octaves=o,
+                                   frequency=BENCH_FREQUENCY))
+    for f in fractals:
+        cases.append(NoiseSpec(noise="perlin", fractal=f, octaves=max(octaves), frequency=BENCH_FREQUENCY))
+    return cases
+
+
+def case_name(spec: NoiseSpec) -> str:
+    return spec.noise if spec.fractal == "none" else f"{spec.noise} {spec.fractal}"
+
+
+def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
+                runtime: Runtime | None = None, progress=None) -> list[BenchResult]:
+    runtime = runtime or get_runtime()
+    results = []
+    for size in sizes:
+        grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+        out = np.empty(grid.dims, dtype=np.float32)
+        for spec in cases:
+            bake_dense(spec, grid, runtime=runtime, out=out)  # warm-up: build, first launch
+            runs = [bake_dense(spec, grid, runtime=runtime, out=out) for _ in range(repeats)]
+            results.append(BenchResult(
+                case_name(spec), "voxbake", size, spec.octaves, grid.voxel_count,
+                min(r.kernel_seconds for r in runs), min(r.total_seconds for r in runs),
+                float(out.min()), float(out.max())))
+            if progress:
+                progress(results[-1])
+    return results
+
+
+def _time_best(fn, repeats):
+    fn()
+    best, value = float("inf"), None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        value = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def run_peers(sizes=(128, 256), octaves=(1, 8), repeats: int = 3, progress=None) -> list[BenchResult]:
+    """The importable peer libraries on the same grids (Perlin noise, fBm for octaves > 1)."""
+    results = []
+    try:
+        import pyfastnoisesimd as fns
+    except ImportError:
+        fns = None
+    try:
+        import pyfastnoiselite.pyfastnoiselite as fnl
+    except ImportError:
+        fnl = None
+    import os
+
+    workers = os.cpu_count() or 1
+    for size in sizes:
+        for o in octaves:
+            if fns is not None:
+                gen = fns.Noise(numWorkers=workers)
+                gen.frequency = BENCH_FREQUENCY / size
+                gen.noiseType = fns.NoiseType.Perlin if o == 1 else fns.NoiseType.PerlinFractal
+                gen.fractal.fractalType = fns.FractalType.FBM
+                gen.fractal.octaves = int(o)
+                seconds, arr = _time_best(lambda: gen.genAsGrid([size] * 3), repeats)
+                results.append(BenchResult(f"perlin{'' if o == 1 else ' fbm'}",
+                                           f"pyfastnoisesimd ({workers} threads)", size, o, size ** 3, None,
+                                           seconds, float(arr.min()), float(arr.max())))
+                if progress:
+                    progress(results[-1])
+            if fnl is not None and size <= 128:  # single-threaded: slow at 256^3
+                gen = fnl.FastNoiseLite()
+                gen.noise_type = fnl.NoiseType.NoiseType_Perlin
+                gen.frequency = BENCH_FREQUENCY / size
+                if o > 1:
+                    gen.fractal_type = fnl.FractalType.FractalType_FBm
+                    gen.fractal_octaves = int(o)
+                axis = np.arange(size, dtype=np.float32)
+                coords = np.stack([a.ravel() for a in np.meshgrid(axis, axis, axis, indexing="ij")])
+                seconds, arr = _time_best(lambda: gen.gen_from_coords(coords), repeats)
+                results.append(BenchResult(f"perlin{'' if o == 1 else ' fbm'}", "pyfastnoiselite (1 thread)",
+                                           size, o, size ** 3, None, seconds, float(arr.min()), float(arr.max())))
+                if progress:
+                    progress(results[-1])
+    return results

@@ -1,0 +1,60 @@
+"""voxbake bench: samples/s of every noise and fractal, optionally beside the peer libraries."""
+
+from __future__ import annotations
+
+import json
+
+from voxbake import bench
+from voxbake.baker.registry import BASES, FRACTALS
+from voxbake.baker.runtime import get_runtime
+
+EXAMPLE = """examples:
+  voxbake bench                          # every noise and fractal at 128^3 and 256^3
+  voxbake bench --sizes 256 --noise perlin --fractal ridged_multifractal --peers
+  voxbake bench --json > bench.json"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("bench", help="measure samples/s of the noises and fractals", epilog=EXAMPLE,
+                       description=bench.__doc__.strip().splitlines()[0])
+    p.add_argument("--sizes", nargs="+", type=int, default=[128, 256], metavar="N", help="grid sizes (N^3)")
+    p.add_argument("--octaves", nargs="+", type=float, default=[1, 8], metavar="K",
+                   help="octave counts (1: the plain noise; more: fBm)")
+    p.add_argument("--noise", nargs="+", choices=list(BASES), help="bases to measure (default all)")
+    p.add_argument("--fractal", nargs="*", choices=[f for f in FRACTALS if f not in ("none", "fbm")],
+                   help="other fractal sums over Perlin noise at the largest octave count (default all)")
+    p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
+    p.add_argument("--peers", action="store_true", help="also run pyfastnoisesimd / pyfastnoiselite")
+    p.add_argument("--json", action="store_true", help="print results as JSON")
+    p.set_defaults(run=run)
+
+
+def _row(r: bench.BenchResult) -> str:
+    kernel = "-" if r.kernel_rate is None else f"{r.kernel_rate / 1e6:9.1f}"
+    return (f"{r.name:32} {r.library:28} {r.size:4}^3 {r.octaves:4g} {kernel:>9} "
+            f"{r.total_rate / 1e6:9.1f}  [{r.min:+.3f}, {r.max:+.3f}]")
+
+
+def run(args) -> int:
+    if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
+        args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
+    runtime = get_runtime(args.device)
+    fractals = args.fractal if args.fractal is not None else None
+    cases = bench.default_cases(tuple(args.octaves), args.noise, fractals)
+    if args.fractal == []:
+        cases = [c for c in cases if c.fractal in ("none", "fbm")]
+    show = None if args.json or args.quiet else (lambda r: print(_row(r), flush=True))
+    if show:
+        print(f"device: {runtime.label} ({runtime.device.version}, driver {runtime.device.driver_version})")
+        print(f"{'case':32} {'library':28} {'size':6} {'oct':>4} {'kernel':>9} {'total':>9}  "
+              f"range   (M samples/s)")
+    results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show)
+    if args.peers:
+        results += bench.run_peers(tuple(args.sizes), tuple(args.octaves), args.repeats, show)
+    if args.json:
+        print(json.dumps({"device": runtime.label, "driver": runtime.device.driver_version,
+                          "results": [r.to_dict() for r in results]}, indent=2))
+    elif args.quiet:
+        for r in results:
+            print(_row(r))
+    return 0
