@@ -61,7 +61,7 @@ def test_preset_with_overrides(tmp_path):
     assert vdb.readMetadata(str(out))["seed"] == 3
 
 
-@pytest.mark.parametrize("command", [[], ["bake"], ["devices"]])
+@pytest.mark.parametrize("command", [[], ["bake"], ["bench"], ["devices"]])
 def test_help_has_an_example(command, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(command + ["--help"])

@@ -71,23 +71,35 @@ def _check_out(out: np.ndarray | None, shape: tuple, name: str) -> np.ndarray:
     return out
 
 
+def _check_region(grid: Grid, region) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
+    if region is None:
+        return (0, 0, 0), tuple(grid.dims)
+    index_min, dims = (tuple(int(v) for v in r) for r in region)
+    if len(index_min) != 3 or len(dims) != 3 or min(dims) < 1 or min(index_min) < 0 or any(
+            i + d > n for i, d, n in zip(index_min, dims, grid.dims)):
+        raise ParameterError(f"region {region!r} is not a block of the grid's {grid.dims} voxels")
+    return index_min, dims
+
+
 def bake_dense(spec: NoiseSpec, grid: Grid, *, gradient: bool = False, runtime: Runtime | None = None,
-               out: np.ndarray | None = None, out_gradient: np.ndarray | None = None) -> DenseBake:
-    """Evaluate `spec` at every voxel centre of `grid`.
+               out: np.ndarray | None = None, out_gradient: np.ndarray | None = None,
+               region=None) -> DenseBake:
+    """Evaluate `spec` at every voxel centre of `grid`, or of the block `region` =
+    (index_min, dims) of it (voxel indices, x y z); the arrays then have the block's shape.
 
     Pass `out` (and `out_gradient`) to bake into existing arrays and skip fresh host allocations
     (their page faults cost more than the kernel on a CPU device)."""
     start = time.perf_counter()
     runtime = runtime or get_runtime()
-    check_dense_fits(runtime, grid.voxel_count, 4 if gradient else 1, "grid")
+    index_min, (nx, ny, nz) = _check_region(grid, region)
+    check_dense_fits(runtime, nx * ny * nz, 4 if gradient else 1, "grid")
     k = NoiseKernels(spec, runtime)
-    nx, ny, nz = grid.dims
     values = _check_out(out, (nx, ny, nz), "out")
     grads = _check_out(out_gradient, (nx, ny, nz, 3), "out_gradient") if gradient else None
     queue = runtime.queue
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
-    common = (k.params, k.tables, origin, np.float32(grid.voxel_size), np.zeros(4, np.int32),
-              np.array([nx, ny, nz, 0], dtype=np.int32))
+    common = (k.params, k.tables, origin, np.float32(grid.voxel_size),
+              np.array([*index_min, 0], dtype=np.int32), np.array([nx, ny, nz, 0], dtype=np.int32))
     buf = _host_buffer(runtime.context, values)
     if gradient:
         gbuf = _host_buffer(runtime.context, grads)

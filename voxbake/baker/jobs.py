@@ -1,28 +1,81 @@
-"""Whole jobs: bake a noise on a grid and write every requested file."""
+"""Whole jobs: bake a noise on a grid (dense, streamed or sparse) and write every file."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
+import numpy as np
+
 from voxbake.baker.atomic import check_output_path
-from voxbake.baker.dense import DenseBake, bake_dense
+from voxbake.baker.bricks import BrickSet
+from voxbake.baker.dense import bake_dense
+from voxbake.baker.errors import ParameterError
+from voxbake.baker.exr import write_exr
 from voxbake.baker.grid import Grid
+from voxbake.baker.memory import check_dense_fits
 from voxbake.baker.noise import NoiseSpec
-from voxbake.baker.runtime import Runtime
+from voxbake.baker.runtime import Runtime, get_runtime
+from voxbake.baker.sparse import bake_dense_streamed, bake_sparse
 from voxbake.baker.vdb import VolumeGrid, write_vdb
 
-OUTPUT_SUFFIXES = (".vdb",)
+OUTPUT_SUFFIXES = (".vdb", ".exr")
+MODES = ("dense", "streamed", "sparse")
+
+
+@dataclasses.dataclass
+class BakeSummary:
+    mode: str
+    grid: Grid
+    min: float
+    max: float
+    active_voxels: int
+    kernel_seconds: float
+    total_seconds: float
 
 
 def bake_to_files(spec: NoiseSpec, grid: Grid, outputs: list, *, grid_name: str = "density",
-                  gradient: bool = False, runtime: Runtime | None = None) -> tuple[DenseBake, list[Path]]:
-    """Dense-bake `spec` on `grid` and write it to every path in `outputs` (a fog volume named
-    `grid_name`, plus a Vec3 grid "gradient" when asked). Paths are checked before the bake."""
+                  gradient: bool = False, mode: str = "dense", bricks: BrickSet | None = None,
+                  exr_layout: str = "slices", half: bool = False, runtime: Runtime | None = None,
+                  quiet: bool = False) -> tuple[BakeSummary, list[Path]]:
+    """Bake `spec` on `grid` and write it to every path in `outputs` (.vdb: a fog volume named
+    `grid_name`, plus a Vec3 grid "gradient" when asked; .exr: `exr_layout` slices or atlas).
+    mode "dense" bakes in one launch, "streamed" in slabs into the VDB tree, "sparse" only the
+    bricks of `bricks`. Every path is checked before the bake starts."""
+    if mode not in MODES:
+        raise ParameterError(f"mode = {mode!r}: use one of {', '.join(MODES)}")
+    if (mode == "sparse") != (bricks is not None):
+        raise ParameterError("a sparse bake needs bricks (a band, inside or cutoff mask), and only it")
+    if gradient and mode != "dense":
+        raise ParameterError("the gradient grid is baked by dense bakes only")
     paths = [check_output_path(p, OUTPUT_SUFFIXES) for p in outputs]
-    result = bake_dense(spec, grid, gradient=gradient, runtime=runtime)
-    grids = [VolumeGrid(grid_name, result.values, grid,
-                        metadata={"noise": spec.noise, "fractal": spec.fractal})]
-    if gradient:
-        grids.append(VolumeGrid("gradient", result.gradient, grid))
-    params = {**spec.to_dict(), "grid": grid.to_dict()}
-    return result, [write_vdb(p, grids, params) for p in paths]
+    runtime = runtime or get_runtime()
+    params = {**spec.to_dict(), "grid": grid.to_dict(), "mode": mode}
+    meta = {"noise": spec.noise, "fractal": spec.fractal}
+    if mode == "dense":
+        result = bake_dense(spec, grid, gradient=gradient, runtime=runtime)
+        dense = result.values
+        grids = [VolumeGrid(grid_name, dense, grid, metadata=meta)]
+        if gradient:
+            grids.append(VolumeGrid("gradient", result.gradient, grid))
+        summary = BakeSummary(mode, grid, result.min, result.max, grid.voxel_count,
+                              result.kernel_seconds, result.total_seconds)
+    else:
+        tree_bake = (bake_sparse(spec, bricks, runtime=runtime, quiet=quiet) if mode == "sparse"
+                     else bake_dense_streamed(spec, grid, runtime=runtime, quiet=quiet))
+        lo, hi = tree_bake.tree.evalMinMax()
+        grids = [VolumeGrid(grid_name, None, grid, metadata=meta, tree=tree_bake.tree)]
+        summary = BakeSummary(mode, grid, float(lo), float(hi), tree_bake.active_voxels,
+                              tree_bake.kernel_seconds, tree_bake.total_seconds)
+        dense = None
+        if any(p.suffix.lower() == ".exr" for p in paths):  # EXR stores every voxel
+            check_dense_fits(runtime, grid.voxel_count, 1, "EXR output")
+            dense = np.zeros(grid.dims, dtype=np.float32)
+            tree_bake.tree.copyToArray(dense, ijk=(0, 0, 0))
+    written = []
+    for p in paths:
+        if p.suffix.lower() == ".vdb":
+            written.append(write_vdb(p, grids, params, half=half))
+        else:
+            written.append(write_exr(p, dense, grid, layout=exr_layout, half=half))
+    return summary, written

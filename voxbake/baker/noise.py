@@ -115,10 +115,11 @@ class NoiseSpec:
 class NoiseKernels:
     """The built program and uploaded tables and parameters of one spec on one runtime."""
 
-    def __init__(self, spec: NoiseSpec, runtime: Runtime):
+    def __init__(self, spec: NoiseSpec, runtime: Runtime, row_width: int = 16):
         self.spec = spec
         self.runtime = runtime
-        self.program: Program = get_program(runtime, "vb_bake.cl", spec.build_defines())
+        defines = {**spec.build_defines(), "VB_W": str(row_width)}  # lanes of the row kernels
+        self.program: Program = get_program(runtime, "vb_bake.cl", defines)
         mf = cl.mem_flags
         self.tables = cl.Buffer(runtime.context, mf.READ_ONLY | mf.COPY_HOST_PTR,
                                 hostbuf=tables.device_tables(spec.seed))

@@ -9,9 +9,18 @@
     bounds_max = [1, 1, 1]
     resolution = 128        # or voxel_size = 0.02
     [output]
-    files = ["out/perlin.vdb"]
+    files = ["out/perlin.vdb", "out/perlin.exr"]
     grid_name = "density"
     gradient = false        # also write the analytic gradient as a Vec3 grid "gradient"
+    exr_layout = "slices"   # or "atlas"
+    half = false            # 16-bit floats in the files
+    streamed = false        # bake in slabs straight into the VDB tree
+    [sparse]                # only bricks near or inside a mesh, or where the value can pass a cutoff
+    mask = "band"           # "band", "inside" or "above"
+    mesh = "donut.obj"      # band and inside; relative to the preset file
+    band = 0.05             # band half-width, world units
+    cutoff = 0.3            # above
+    margin = 0.0            # above: added to the first-order bound
 
 Every key is checked: an unknown key, a wrong type or a value out of range is refused with the
 file, the key and what is allowed.
@@ -31,8 +40,24 @@ from voxbake.baker.registry import NOISE_PARAMS_BY_NAME
 
 GRID_KEYS = {"bounds_min": "three numbers", "bounds_max": "three numbers",
              "resolution": "an integer >= 1", "voxel_size": "a positive number"}
-OUTPUT_KEYS = {"files": "a list of .vdb paths", "grid_name": "a string", "gradient": "true or false"}
-SECTIONS = {"noise": NOISE_PARAMS_BY_NAME, "grid": GRID_KEYS, "output": OUTPUT_KEYS}
+OUTPUT_KEYS = {"files": "a list of .vdb or .exr paths", "grid_name": "a string", "gradient": "true or false",
+               "exr_layout": "\"slices\" or \"atlas\"", "half": "true or false", "streamed": "true or false"}
+SPARSE_KEYS = {"mask": "\"band\", \"inside\" or \"above\"", "mesh": "a mesh file path",
+               "band": "a positive number", "cutoff": "a number", "margin": "a number >= 0"}
+SECTIONS = {"noise": NOISE_PARAMS_BY_NAME, "grid": GRID_KEYS, "output": OUTPUT_KEYS, "sparse": SPARSE_KEYS}
+_CHECKS = {
+    ("output", "files"): lambda v: isinstance(v, list) and all(isinstance(f, str) for f in v),
+    ("output", "grid_name"): lambda v: isinstance(v, str) and v != "",
+    ("output", "gradient"): lambda v: isinstance(v, bool),
+    ("output", "exr_layout"): lambda v: v in ("slices", "atlas"),
+    ("output", "half"): lambda v: isinstance(v, bool),
+    ("output", "streamed"): lambda v: isinstance(v, bool),
+    ("sparse", "mask"): lambda v: v in ("band", "inside", "above"),
+    ("sparse", "mesh"): lambda v: isinstance(v, str) and v != "",
+    ("sparse", "band"): lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0,
+    ("sparse", "cutoff"): lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+    ("sparse", "margin"): lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and v >= 0,
+}
 
 
 class PresetError(VoxbakeError):
@@ -47,15 +72,17 @@ class Preset:
     grid: dict[str, Any]
     output: dict[str, Any]
     source: str | None = None  # the preset file, None for parameters given directly
+    sparse: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def merged(self, noise: dict | None = None, grid: dict | None = None,
-               output: dict | None = None) -> "Preset":
+               output: dict | None = None, sparse: dict | None = None) -> "Preset":
         g = dict(self.grid)
         if grid and ("resolution" in grid or "voxel_size" in grid):
             g.pop("resolution", None)  # an override of one replaces the other
             g.pop("voxel_size", None)
         g.update(grid or {})
-        return Preset({**self.noise, **(noise or {})}, g, {**self.output, **(output or {})}, self.source)
+        return Preset({**self.noise, **(noise or {})}, g, {**self.output, **(output or {})}, self.source,
+                      {**self.sparse, **(sparse or {})})
 
     def noise_spec(self) -> NoiseSpec:
         try:
@@ -75,6 +102,35 @@ class Preset:
         except ParameterError as err:
             raise self._error("grid", err) from None
 
+
+    @property
+    def mode(self) -> str:
+        return "sparse" if self.sparse else ("streamed" if self.output.get("streamed") else "dense")
+
+    def brick_set(self, grid: Grid, spec: NoiseSpec, runtime=None):
+        """The bricks a [sparse] section asks for, or None for a dense or streamed bake."""
+        from voxbake.baker import bricks
+        from voxbake.baker.mesh import read_mesh
+
+        if not self.sparse:
+            return None
+        mask = self.sparse.get("mask")
+        need = {"band": ("mesh", "band"), "inside": ("mesh",), "above": ("cutoff",)}
+        if mask not in need:
+            raise self._error("sparse", f"mask = {mask!r}: use band, inside or above")
+        missing = [k for k in need[mask] if k not in self.sparse]
+        if missing:
+            raise self._error("sparse", f"mask {mask} needs {' and '.join(missing)}")
+        for key, value in self.sparse.items():
+            if ("sparse", key) in _CHECKS and not _CHECKS[("sparse", key)](value):
+                raise self._error("sparse", f"{key} must be {SPARSE_KEYS[key]}, got {value!r}")
+        if mask == "above":
+            return bricks.bricks_above(spec, grid, float(self.sparse["cutoff"]),
+                                       float(self.sparse.get("margin", 0.0)), runtime=runtime)
+        mesh = read_mesh(self.sparse["mesh"])
+        if mask == "band":
+            return bricks.bricks_near_surface(mesh, grid, float(self.sparse["band"]))
+        return bricks.bricks_inside(mesh, grid)
 
     def _error(self, section: str, err) -> VoxbakeError:
         if self.source is None:
@@ -107,15 +163,14 @@ def load_preset(path) -> Preset:
             NOISE_PARAMS_BY_NAME[key].check(value)
         except ParameterError as err:
             raise PresetError(f"{path}: [noise] {err}") from None
-    output = data.get("output", {})
-    files = output.get("files", [])
-    if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
-        raise PresetError(f"{path}: [output] files must be {OUTPUT_KEYS['files']}")
-    if "grid_name" in output and not isinstance(output["grid_name"], str):
-        raise PresetError(f"{path}: [output] grid_name must be a string")
-    if "gradient" in output and not isinstance(output["gradient"], bool):
-        raise PresetError(f"{path}: [output] gradient must be true or false")
-    preset = Preset(dict(noise), dict(data.get("grid", {})), dict(output), str(path))
+    for (section, key), ok in _CHECKS.items():
+        if key in data.get(section, {}) and not ok(data[section][key]):
+            raise PresetError(f"{path}: [{section}] {key} must be {SECTIONS[section][key]}, "
+                              f"got {data[section][key]!r}")
+    sparse = dict(data.get("sparse", {}))
+    if "mesh" in sparse:  # relative to the preset, like an include
+        sparse["mesh"] = str((path.parent / sparse["mesh"]).resolve())
+    preset = Preset(dict(noise), dict(data.get("grid", {})), dict(data.get("output", {})), str(path), sparse)
     if preset.grid:
         preset.build_grid()
     return preset

@@ -21,14 +21,16 @@ GRID_CLASSES = {"fog": vdb.GridClass.FOG_VOLUME, "level_set": vdb.GridClass.LEVE
 @dataclasses.dataclass
 class VolumeGrid:
     """One named grid to write: float32 `values` indexed [x, y, z] (nx, ny, nz), or
-    [x, y, z, c] with c = 3 for a Vec3 grid, on `grid`. Dense grids keep every voxel active."""
+    [x, y, z, c] with c = 3 for a Vec3 grid, on `grid` (dense: every voxel active); or an
+    OpenVDB `tree` already filled in `grid`'s index space (sparse and streamed bakes)."""
 
     name: str
-    values: np.ndarray
+    values: np.ndarray | None
     grid: Grid
     grid_class: str = "fog"
     background: float = 0.0
     metadata: dict[str, Any] = dataclasses.field(default_factory=dict)
+    tree: object = None
 
 
 def transform_for(grid: Grid):
@@ -39,7 +41,18 @@ def transform_for(grid: Grid):
     return vdb.createLinearTransform([[s, 0, 0, 0], [0, s, 0, 0], [0, 0, s, 0], [ox, oy, oz, 1]])
 
 
-def _to_vdb(v: VolumeGrid):
+def _to_vdb(v: VolumeGrid, half: bool):
+    out = _tree(v) if v.tree is None else v.tree
+    out.name = v.name
+    out.transform = transform_for(v.grid)
+    out.gridClass = GRID_CLASSES[v.grid_class]
+    out.saveFloatAsHalf = bool(half)
+    for key, value in v.metadata.items():
+        out[key] = value
+    return out
+
+
+def _tree(v: VolumeGrid):
     values = np.asarray(v.values)
     if values.shape[:3] != tuple(v.grid.dims):
         raise ParameterError(f"grid {v.name!r}: values of shape {values.shape} do not match the "
@@ -53,25 +66,23 @@ def _to_vdb(v: VolumeGrid):
     # copyFromArray maps array[i, j, k] to voxel (i, j, k): the [x, y, z] order of our arrays.
     # A negative tolerance keeps every voxel active, also those equal to the background.
     tolerance = -1.0 if values.ndim == 3 else (-1.0, -1.0, -1.0)
-    out.copyFromArray(values.astype(np.float32, copy=False), (0, 0, 0), tolerance)
-    out.name = v.name
-    out.transform = transform_for(v.grid)
-    out.gridClass = GRID_CLASSES[v.grid_class]
-    for key, value in v.metadata.items():
-        out[key] = value
+    # contiguous: the binding misreads some strided views (sliced arrays)
+    out.copyFromArray(np.ascontiguousarray(values, dtype=np.float32), (0, 0, 0), tolerance)
     return out
 
 
-def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None = None) -> Path:
-    """Write `grids` into one .vdb file atomically. File metadata: generator, voxbake version
-    and `parameters` (as JSON, and seed on its own when present). Returns the path."""
+def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None = None,
+              half: bool = False) -> Path:
+    """Write `grids` into one .vdb file atomically (blosc-compressed, as OpenVDB writes by
+    default; `half` stores float grids as 16-bit floats). File metadata: generator, voxbake
+    version and `parameters` (as JSON, and seed on its own when present). Returns the path."""
     path = check_output_path(path, (".vdb",))
     if not grids:
         raise ParameterError("nothing to write: no grids")
     names = [g.name for g in grids]
     if len(set(names)) != len(names):
         raise ParameterError(f"grid names must be unique, got {names}")
-    vdb_grids = [_to_vdb(g) for g in grids]
+    vdb_grids = [_to_vdb(g, half) for g in grids]
     meta: dict[str, Any] = {"generator": "voxbake", "voxbake_version": voxbake.__version__}
     if parameters:
         meta["parameters"] = json.dumps(parameters, sort_keys=True)

@@ -13,7 +13,9 @@ from voxbake.cli.options import _number, add_param_options, collect_params
 EXAMPLE = """examples:
   voxbake bake perlin --frequency 4 --bounds -1 -1 -1 1 1 1 --res 128 -o out/perlin.vdb
   voxbake bake perlin --fractal fbm --octaves 6 --voxel-size 0.01 --bounds 0 0 0 1 1 1 -o fbm.vdb
-  voxbake bake examples/presets/default.toml --res 256     # a preset, with overrides"""
+  voxbake bake examples/presets/default.toml --res 256     # a preset, with overrides
+  voxbake bake perlin --fractal fbm --bounds -1.5 -1.5 -.5 1.5 1.5 .5 --res 512 \
+      --sparse band --mesh donut.obj --band 0.05 -o band.vdb   # only near the surface"""
 
 
 def add_parser(sub) -> None:
@@ -32,6 +34,19 @@ def add_parser(sub) -> None:
     p.add_argument("--grid-name", help="name of the scalar grid (default density)")
     p.add_argument("--gradient", action="store_true", default=None,
                    help="also write the analytic gradient as a Vec3 grid named gradient")
+    p.add_argument("--exr-layout", choices=["slices", "atlas"], help="EXR: one part per z slice "
+                   "(default) or a 2D atlas of slices")
+    p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
+    modes = p.add_argument_group("sparse and streamed bakes")
+    modes.add_argument("--streamed", action="store_true", default=None,
+                       help="bake in slabs straight into the VDB tree (bounded memory)")
+    modes.add_argument("--sparse", choices=["band", "inside", "above"],
+                       help="bake only 8^3 bricks near a mesh surface, inside it, or where the value "
+                            "can pass --cutoff")
+    modes.add_argument("--mesh", metavar="FILE", help="mesh for --sparse band/inside (OBJ, PLY, STL, VTK)")
+    modes.add_argument("--band", type=_number, metavar="W", help="band half-width (world units)")
+    modes.add_argument("--cutoff", type=_number, metavar="C", help="value cutoff for --sparse above")
+    modes.add_argument("--margin", type=_number, metavar="M", help="safety margin for --sparse above")
     add_param_options(p, NOISE_PARAMS, skip=("noise",))
     p.set_defaults(run=run)
 
@@ -58,7 +73,16 @@ def preset_from_args(args) -> Preset:
         output["grid_name"] = args.grid_name
     if args.gradient:
         output["gradient"] = True
-    return base.merged(noise, grid, output)
+    if args.exr_layout:
+        output["exr_layout"] = args.exr_layout
+    if args.half:
+        output["half"] = True
+    if args.streamed:
+        output["streamed"] = True
+    sparse = {k: getattr(args, k) for k in ("mesh", "band", "cutoff", "margin") if getattr(args, k) is not None}
+    if args.sparse:
+        sparse["mask"] = args.sparse
+    return base.merged(noise, grid, output, sparse)
 
 
 def run(args) -> int:
@@ -68,13 +92,19 @@ def run(args) -> int:
     files = preset.output.get("files") or []
     if not files:
         args.usage_error("no output: give -o FILE (or [output] files in the preset)")
+    if preset.sparse and preset.output.get("streamed"):
+        args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
+    runtime = get_runtime(args.device)
+    bricks = preset.brick_set(grid, spec, runtime)
     result, written = bake_to_files(spec, grid, files, grid_name=preset.output.get("grid_name", "density"),
-                                    gradient=preset.output.get("gradient", False),
-                                    runtime=get_runtime(args.device))
+                                    gradient=preset.output.get("gradient", False), mode=preset.mode,
+                                    bricks=bricks, exr_layout=preset.output.get("exr_layout", "slices"),
+                                    half=preset.output.get("half", False), runtime=runtime, quiet=args.quiet)
     if not args.quiet:
         nx, ny, nz = grid.dims
-        print(f"baked {spec.noise}/{spec.fractal} on {nx}x{ny}x{nz} voxels of {grid.voxel_size:g}: "
-              f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
+        print(f"baked {spec.noise}/{spec.fractal} on {nx}x{ny}x{nz} voxels of {grid.voxel_size:g} "
+              f"({result.mode}, {result.active_voxels:,} active): min {result.min:.6g} max {result.max:.6g}, "
+              f"kernel {result.kernel_seconds * 1e3:.1f} ms")
     for path in written:
         print(path)
     return 0

@@ -76,3 +76,31 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
     out[i] = f.x;
     vstore3(f.yzw, i, out_gradient);
 }
+
+// Sparse bakes: 8^3 bricks aligned with OpenVDB leaf nodes. brick_origins[b] is the index of a
+// brick's first voxel (a multiple of 8). Build with -DVB_W=8: one work-item is one 8-voxel row
+// along z. Output: out[((b*8 + x)*8 + y)*8 + z], i.e. a C-ordered (bricks, 8, 8, 8) array
+// indexed [brick, x, y, z]; same values as the dense kernels at the same voxel indices.
+__kernel void vb_bake_bricks(__global float* restrict out, __global const int4* restrict brick_origins,
+                             __global const vb_noise_params* params, vb_tables_ptr tables,
+                             float4 origin, float voxel_size) {
+    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    vb_noise_params P = *params;
+    int4 o = brick_origins[b];
+    vb_row p;  // as vb_voxel_center: index * voxel_size + origin
+    p.x = (float)(o.x + x) * voxel_size + origin.x;
+    p.y = (float)(o.y + y) * voxel_size + origin.y;
+    p.z = vb_convert_fw(o.z + VB_LANES) * voxel_size + origin.z;
+    vb_store_w(vb_noise_row(p, &P, tables), 0, out + (((size_t)b * 8 + x) * 8 + y) * 8);
+}
+
+// The same bricks for warped noise, one voxel per work-item: global size (8, 8, 8 * bricks).
+__kernel void vb_bake_bricks_points(__global float* restrict out, __global const int4* restrict brick_origins,
+                                    __global const vb_noise_params* params, vb_tables_ptr tables,
+                                    float4 origin, float voxel_size) {
+    int z = get_global_id(0), y = get_global_id(1), xb = get_global_id(2);
+    int b = xb >> 3, x = xb & 7;
+    vb_noise_params P = *params;
+    int4 ijk = brick_origins[b] + (int4)(x, y, z, 0);
+    out[(((size_t)b * 8 + x) * 8 + y) * 8 + z] = vb_noise(vb_voxel_center(ijk, origin, voxel_size), &P, tables);
+}

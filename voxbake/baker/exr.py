@@ -1,0 +1,106 @@
+"""Writing volumes as OpenEXR images: a stack of z slices, or a 2D atlas of slices.
+
+Slices are images with rows along y and columns along x; row 0 is y = ny-1 (EXR images run
+top to bottom, volumes y up), so a slice looks as the volume does seen from +z. Every file
+carries the grid in header attributes: voxbake:voxelSize, voxbake:origin (centre of voxel
+(0, 0, 0), world units), voxbake:dims (nx, ny, nz) and voxbake:layout; slice parts carry
+voxbake:slice (their z index), atlases voxbake:tiles (columns, rows). Atlas tiles run in reading
+order from the top left: slice k is tile (k % columns, k // columns), the flipbook layout game
+engines import as 3D textures.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import OpenEXR
+
+import voxbake
+from voxbake.baker.atomic import atomic_output, check_output_path
+from voxbake.baker.errors import OutputError, ParameterError
+from voxbake.baker.grid import Grid
+
+LAYOUTS = ("slices", "atlas")
+
+
+def _channels(values: np.ndarray, names) -> list[str]:
+    if values.ndim == 3:
+        return list(names or ["Y"])
+    if values.ndim == 4 and values.shape[3] in (3, 4):
+        return list(names or ["R", "G", "B", "A"][: values.shape[3]])
+    raise ParameterError(f"EXR volumes are (nx, ny, nz) or (nx, ny, nz, 3|4), got {values.shape}")
+
+
+def _image(slice_xy: np.ndarray) -> np.ndarray:
+    """[x, y, ...] slice -> [row, column, ...] image, row 0 at the top (y = ny-1)."""
+    return np.ascontiguousarray(np.swapaxes(slice_xy, 0, 1)[::-1])
+
+
+def _header(grid: Grid, layout: str, dims) -> dict:
+    return {"compression": OpenEXR.ZIP_COMPRESSION, "voxbake:voxelSize": float(grid.voxel_size),
+            "voxbake:origin": np.array(grid.origin, dtype=np.float32),
+            "voxbake:dims": np.array(dims, dtype=np.int32), "voxbake:layout": layout,
+            "voxbake:version": voxbake.__version__}
+
+
+def write_exr(path, values: np.ndarray, grid: Grid, *, layout: str = "slices", half: bool = False,
+              channel_names=None, columns: int | None = None) -> Path:
+    """Write a volume indexed [x, y, z] (or [x, y, z, c] for colour) as EXR, atomically."""
+    path = check_output_path(path, (".exr",))
+    if layout not in LAYOUTS:
+        raise ParameterError(f"layout = {layout!r}: use one of {', '.join(LAYOUTS)}")
+    values = np.asarray(values)
+    names = _channels(values, channel_names)
+    nx, ny, nz = values.shape[:3]
+    dtype = np.float16 if half else np.float32
+    data = values.astype(dtype)
+    if layout == "slices":
+        parts = []
+        for k in range(nz):
+            img = _image(data[:, :, k])
+            chans = {names[0]: img} if img.ndim == 2 else {n: np.ascontiguousarray(img[..., c])
+                                                            for c, n in enumerate(names)}
+            header = {**_header(grid, "z-slices", (nx, ny, nz)), "voxbake:slice": k}
+            parts.append(OpenEXR.Part(header, chans, f"z{k:04d}"))
+        exr = OpenEXR.File(parts)
+    else:
+        cols = columns or math.ceil(math.sqrt(nz))
+        rows = math.ceil(nz / cols)
+        atlas = np.zeros((rows * ny, cols * nx) + data.shape[3:], dtype=dtype)
+        for k in range(nz):
+            r, c = divmod(k, cols)
+            atlas[r * ny:(r + 1) * ny, c * nx:(c + 1) * nx] = _image(data[:, :, k])
+        chans = {names[0]: atlas} if atlas.ndim == 2 else {n: np.ascontiguousarray(atlas[..., c])
+                                                            for c, n in enumerate(names)}
+        header = {**_header(grid, "atlas", (nx, ny, nz)), "voxbake:tiles": np.array([cols, rows], np.int32)}
+        exr = OpenEXR.File(header, chans)
+    with atomic_output(path) as tmp:
+        try:
+            exr.write(str(tmp))
+        except (RuntimeError, OSError) as err:
+            raise OutputError(f"{path}: writing failed ({err})") from None
+    return path
+
+
+def read_exr_volume(path) -> tuple[np.ndarray, dict]:
+    """Read a file written by write_exr back into an [x, y, z(, c)] array and its header."""
+    f = OpenEXR.File(str(path), separate_channels=True)
+    header = dict(f.parts[0].header)
+    nx, ny, nz = (int(v) for v in header["voxbake:dims"])
+
+    def stack(chans: dict):
+        names = sorted(chans, key=lambda n: "RGBAY".find(n) if n in "RGBAY" else 9)
+        arrays = [chans[n].pixels for n in names]
+        return arrays[0] if len(arrays) == 1 else np.stack(arrays, axis=-1)
+
+    if header["voxbake:layout"] == "z-slices":
+        slices = [stack(p.channels) for p in sorted(f.parts, key=lambda p: int(p.header["voxbake:slice"]))]
+    else:
+        atlas = stack(f.parts[0].channels)
+        cols = int(header["voxbake:tiles"][0])
+        slices = [atlas[(k // cols) * ny:(k // cols + 1) * ny, (k % cols) * nx:(k % cols + 1) * nx]
+                  for k in range(nz)]
+    volume = np.stack([np.swapaxes(img[::-1], 0, 1) for img in slices], axis=2)
+    return volume, header
