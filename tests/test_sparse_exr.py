@@ -92,14 +92,17 @@ def test_inside_bricks_cover_the_inside():
     assert (np.abs(centre_r - 1.0) < 0.35 + 0.3).all()  # no brick far from the tube
 
 
-def test_cutoff_bricks_hold_every_voxel_above(dense):
-    for cutoff in (0.5, 0.8):
-        bricks = bricks_above(SPEC, GRID, cutoff)
+def test_cutoff_bricks_hold_every_voxel_above():
+    # a cloud-like field, smooth at the brick scale (the bound is first order)
+    spec = NoiseSpec(fractal="fbm", octaves=3, frequency=1.0, seed=4)
+    dense = bake_dense(spec, GRID).values
+    for cutoff in (0.5, 0.7):
+        bricks = bricks_above(spec, GRID, cutoff)
         kept = np.zeros([-(-n // 8) for n in GRID.dims], bool)
         kept[tuple((bricks.origins // 8).T)] = True
         voxel_brick = kept.repeat(8, 0).repeat(8, 1).repeat(8, 2)[:100, :100, :34]
         assert voxel_brick[dense >= cutoff].all()
-        assert bricks.count < all_bricks(GRID).count
+        assert bricks.count < 0.75 * all_bricks(GRID).count
 
 
 def test_mesh_errors(tmp_path):
