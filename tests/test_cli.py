@@ -173,3 +173,16 @@ def test_bench_reports_rates_and_the_baked_range(capsys):
     baked = bake_dense(NoiseSpec(frequency=32.0), grid).values
     assert (first["min"], first["max"]) == (float(baked.min()), float(baked.max()))
     assert "Portable Computing Language" in report["device"]
+
+
+def test_bench_sparse_follows_active_voxels(capsys):
+    import json
+
+    assert main(["bench", "--sparse", "--sizes", "96", "--json"]) == 0
+    rows = {r["mode"]: r for r in json.loads(capsys.readouterr().out)}
+    assert set(rows) == {"sparse", "streamed", "dense"}
+    assert rows["dense"]["active_voxels"] == rows["streamed"]["active_voxels"] == 96 * 96 * 32
+    assert 0 < rows["sparse"]["active_voxels"] < 0.7 * rows["dense"]["active_voxels"]
+    assert rows["sparse"]["active_voxels"] == rows["sparse"]["bricks"] * 512  # whole bricks
+    assert rows["sparse"]["file_bytes"] < rows["dense"]["file_bytes"]
+    assert all(r["file_bytes"] > 0 and r["peak_rss_bytes"] > 0 for r in rows.values())

@@ -140,3 +140,63 @@ def run_peers(sizes=(128, 256), octaves=(1, 8), repeats: int = 3, progress=None)
                 if progress:
                     progress(results[-1])
     return results
+
+
+# --- sparse versus dense: a narrow band around a torus ------------------------------------
+
+TORUS_BOUNDS = ((-1.5, -1.5, -0.5), (1.5, 1.5, 0.5))
+BAND_VOXELS = 3.0
+
+
+def sparse_case(size: int, mode: str, folder, runtime: Runtime | None = None) -> dict:
+    """One case of the sparse benchmark in this process: bake fBm on the torus box at `size`
+    voxels across, as a narrow band of BAND_VOXELS around the torus ("sparse"), or the whole
+    box ("dense", in one launch; "streamed", in slabs), and write it as .vdb in `folder`."""
+    import os
+    import resource
+    from pathlib import Path
+
+    from voxbake.baker.bricks import bricks_near_surface
+    from voxbake.baker.jobs import bake_to_files
+    from voxbake.baker.mesh import torus
+
+    runtime = runtime or get_runtime()
+    grid = Grid.from_bounds(*TORUS_BOUNDS, resolution=size)
+    spec = NoiseSpec(fractal="fbm", octaves=4, frequency=4.0)
+    start = time.perf_counter()
+    bricks = None
+    if mode == "sparse":
+        bricks = bricks_near_surface(torus(), grid, BAND_VOXELS * grid.voxel_size)
+    mask_seconds = time.perf_counter() - start
+    path = Path(folder) / f"torus_{mode}_{size}.vdb"
+    summary, _ = bake_to_files(spec, grid, [path], mode=mode, bricks=bricks, runtime=runtime, quiet=True)
+    total = time.perf_counter() - start
+    return {"size": size, "mode": mode, "dims": list(grid.dims), "active_voxels": summary.active_voxels,
+            "bricks": None if bricks is None else bricks.count, "mask_seconds": mask_seconds,
+            "kernel_seconds": summary.kernel_seconds, "total_seconds": total,
+            "file_bytes": os.path.getsize(path),
+            "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+
+
+def run_sparse(sizes=(256, 512, 1024), modes=("sparse", "streamed", "dense"), progress=None) -> list[dict]:
+    """Each case in a fresh process, so that its peak memory is its own."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+
+    results = []
+    with tempfile.TemporaryDirectory(prefix="voxbake-bench-") as folder:
+        for size in sizes:
+            for mode in modes:
+                code = ("import json, sys; from voxbake.bench import sparse_case; "
+                        f"print(json.dumps(sparse_case({size}, {mode!r}, {folder!r})))")
+                proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+                if proc.returncode != 0:
+                    row = {"size": size, "mode": mode, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
+                else:
+                    row = json.loads(proc.stdout.strip().splitlines()[-1])
+                results.append(row)
+                if progress:
+                    progress(row)
+    return results

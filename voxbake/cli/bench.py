@@ -25,6 +25,9 @@ def add_parser(sub) -> None:
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
     p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
     p.add_argument("--peers", action="store_true", help="also run pyfastnoisesimd / pyfastnoiselite")
+    p.add_argument("--sparse", action="store_true",
+                   help="instead: a narrow band around a torus, sparse vs streamed vs dense bakes "
+                        "(time, active voxels, file size, peak memory); --sizes default 256 512 1024")
     p.add_argument("--json", action="store_true", help="print results as JSON")
     p.set_defaults(run=run)
 
@@ -35,7 +38,33 @@ def _row(r: bench.BenchResult) -> str:
             f"{r.total_rate / 1e6:9.1f}  [{r.min:+.3f}, {r.max:+.3f}]")
 
 
+def _sparse_row(r: dict) -> str:
+    if "error" in r:
+        return f"{r['size']:5}  {r['mode']:9} failed: {r['error']}"
+    return (f"{r['size']:5}  {r['mode']:9} {r['active_voxels']:>13,} {r['total_seconds']:8.2f} "
+            f"{r['kernel_seconds']:8.3f} {r['file_bytes'] / 2**20:9.1f} {r['peak_rss_bytes'] / 2**20:9.0f}")
+
+
+def run_sparse(args) -> int:
+    sizes = tuple(args.sizes) if args.sizes != [128, 256] else (256, 512, 1024)
+    show = None if args.json or args.quiet else (lambda r: print(_sparse_row(r), flush=True))
+    if show:
+        print(f"narrow band of {bench.BAND_VOXELS:g} voxels around a torus, fBm 4 octaves; "
+              f"device {get_runtime(args.device).label}")
+        print(f"{'size':>5}  {'mode':9} {'active voxels':>13} {'total s':>8} {'kernel s':>8} "
+              f"{'file MiB':>9} {'peak MiB':>9}")
+    results = bench.run_sparse(sizes, progress=show)
+    if args.json:
+        print(json.dumps(results, indent=2))
+    elif args.quiet:
+        for r in results:
+            print(_sparse_row(r))
+    return 0
+
+
 def run(args) -> int:
+    if args.sparse:
+        return run_sparse(args)
     if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
         args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
     runtime = get_runtime(args.device)
