@@ -178,11 +178,11 @@ def test_bench_reports_rates_and_the_baked_range(capsys):
 def test_bench_sparse_follows_active_voxels(capsys):
     import json
 
-    assert main(["bench", "--sparse", "--sizes", "96", "--json"]) == 0
+    assert main(["bench", "--sparse", "--sizes", "192", "--json"]) == 0
     rows = {r["mode"]: r for r in json.loads(capsys.readouterr().out)}
     assert set(rows) == {"sparse", "streamed", "dense"}
-    assert rows["dense"]["active_voxels"] == rows["streamed"]["active_voxels"] == 96 * 96 * 32
-    assert 0 < rows["sparse"]["active_voxels"] < 0.7 * rows["dense"]["active_voxels"]
+    assert rows["dense"]["active_voxels"] == rows["streamed"]["active_voxels"] == 192 * 192 * 64
+    assert 0 < rows["sparse"]["active_voxels"] < 0.6 * rows["dense"]["active_voxels"]
     assert rows["sparse"]["active_voxels"] == rows["sparse"]["bricks"] * 512  # whole bricks
     assert rows["sparse"]["file_bytes"] < rows["dense"]["file_bytes"]
     assert all(r["file_bytes"] > 0 and r["peak_rss_bytes"] > 0 for r in rows.values())
