@@ -43,8 +43,8 @@ def atomic_output(path):
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent,
-                                   prefix=f".{path.name}.", suffix=".part")
+        # the temporary keeps the suffix: some writers choose the format by it
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part" + path.suffix)
     except OSError as err:
         raise OutputError(f"{path}: cannot write ({err.strerror})") from None
     os.close(fd)

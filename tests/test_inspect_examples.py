@@ -1,0 +1,147 @@
+"""inspect, list and show, the renderer, and the examples gallery."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from voxbake import Grid, NoiseSpec, bake_dense
+from voxbake.analysis.inspect import InspectError, inspect_file
+from voxbake.analysis.render import render
+from voxbake.baker.bricks import bricks_near_surface
+from voxbake.baker.jobs import bake_to_files
+from voxbake.baker.mesh import torus
+from voxbake.baker.registry import BASES, FRACTALS, NOISE_PARAMS
+from voxbake.cli.main import main
+
+REPO = Path(__file__).resolve().parents[1]
+GRID = Grid.from_bounds((-1.5, -1.5, -0.5), (1.5, 1.5, 0.5), resolution=64)
+SPEC = NoiseSpec(fractal="fbm", octaves=3, frequency=2.0)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("inspect")
+    dense, paths = bake_to_files(SPEC, GRID, [folder / "d.vdb", folder / "d.exr"], gradient=True)
+    bricks = bricks_near_surface(torus(), GRID, 0.1)
+    _, (sparse,) = bake_to_files(SPEC, GRID, [folder / "s.vdb"], mode="sparse", bricks=bricks)
+    return {"dense": paths[0], "exr": paths[1], "sparse": sparse, "bricks": bricks}
+
+
+def test_inspect_dense_vdb(files):
+    reports = {r.name: r for r in inspect_file(files["dense"])}
+    assert set(reports) == {"density", "gradient"}
+    d = reports["density"]
+    values = bake_dense(SPEC, GRID).values
+    assert d.active_voxels == GRID.voxel_count and d.grid_class == "fog volume"
+    assert (d.bbox_min, d.bbox_max) == ((0, 0, 0), (63, 63, 21))
+    assert d.min == float(values.min()) and d.max == float(values.max())
+    assert d.mean == pytest.approx(float(values.astype(np.float64).mean()), abs=1e-6)
+    assert sum(d.histogram) == GRID.voxel_count and len(d.bin_edges) == len(d.histogram) + 1
+    assert d.origin == pytest.approx(GRID.origin) and d.voxel_size[0] == pytest.approx(GRID.voxel_size)
+    assert reports["gradient"].value_type == "vec3s" and reports["gradient"].min > 0
+    assert d.metadata["noise"] == "perlin"
+
+
+def test_inspect_sparse_counts_active_voxels_only(files):
+    (d,) = inspect_file(files["sparse"])
+    assert d.active_voxels == files["bricks"].voxel_count
+    assert sum(d.histogram) == d.active_voxels  # background voxels are not in the statistics
+    assert np.isnan(d.values).sum() == d.values.size - d.active_voxels
+
+
+def test_inspect_exr(files):
+    (d,) = inspect_file(files["exr"])
+    values = bake_dense(SPEC, GRID).values
+    assert d.values.shape == values.shape and np.array_equal(d.values, values)
+    assert d.grid_class == "z-slices"
+
+
+def test_inspect_errors(tmp_path):
+    with pytest.raises(InspectError, match="no such file"):
+        inspect_file(tmp_path / "none.vdb")
+    bad = tmp_path / "bad.vdb"
+    bad.write_bytes(b"not a vdb")
+    with pytest.raises(InspectError, match="not a readable OpenVDB file"):
+        inspect_file(bad)
+    txt = tmp_path / "x.txt"
+    txt.write_text("")
+    with pytest.raises(InspectError, match="unknown format"):
+        inspect_file(txt)
+
+
+@pytest.mark.parametrize("style", ["volume", "iso", "slices"])
+def test_render_draws_the_volume(tmp_path, style):
+    values = bake_dense(SPEC, GRID).values
+    path = render(values, (GRID.voxel_size,) * 3, GRID.origin, tmp_path / f"{style}.png", style=style,
+                  window=(320, 240))
+    import vtk  # noqa: F401  (pyvista's reader)
+    import pyvista
+
+    image = pyvista.read(str(path))
+    pixels = np.asarray(image.point_data[image.array_names[0]]).reshape(240, 320, -1)[..., :3]
+    assert image.dimensions[:2] == (320, 240)
+    # not a blank frame: many pixels differ from the white background
+    assert (np.abs(pixels.astype(int) - 255).sum(axis=-1) > 30).mean() > 0.05
+    assert [p.name for p in tmp_path.iterdir()] == [f"{style}.png"]
+
+
+def test_cli_inspect(files, tmp_path, capsys):
+    assert main(["inspect", str(files["dense"])]) == 0
+    out = capsys.readouterr().out
+    assert "density: float, fog volume" in out and f"active voxels {GRID.voxel_count:,}" in out
+    assert main(["inspect", str(files["sparse"]), "--json"]) == 0
+    (report,) = json.loads(capsys.readouterr().out)
+    assert report["active_voxels"] == files["bricks"].voxel_count
+    png = tmp_path / "i.png"
+    assert main(["inspect", str(files["dense"]), "--grid", "density", "--render", str(png),
+                 "--style", "iso", "--level", "0.1"]) == 0
+    assert png.is_file()
+    assert main(["inspect", str(files["dense"]), "--grid", "nope", "--render", str(png)]) == 2
+    assert main(["inspect", str(tmp_path / "none.vdb")]) == 1
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_list_and_show(capsys):
+    assert main(["list", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [n["name"] for n in data["noises"]] == list(BASES)
+    assert [f["name"] for f in data["fractals"]] == list(FRACTALS)
+    assert [p["name"] for p in data["parameters"]] == [p.name for p in NOISE_PARAMS]
+    assert main(["list", "devices"]) == 0
+    assert "Portable Computing Language" in capsys.readouterr().out
+    assert main(["show", "ridged_multifractal", "--json"]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert {p["name"] for p in shown["parameters"]} >= {"offset", "gain", "octaves"}
+    assert main(["show", "perlin"]) == 0
+    assert "--octaves" in capsys.readouterr().out
+    assert main(["show", "simplex"]) == 2
+    assert "unknown name 'simplex'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", [["inspect"], ["list"], ["show"]])
+def test_help_has_example(command, capsys):
+    with pytest.raises(SystemExit):
+        main(command + ["--help"])
+    assert "example" in capsys.readouterr().out
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, REPO / "examples" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("name,args", [("noise_donut", ["--res", "48"]), ("periodic_cloud", ["--res", "24"]),
+                                       ("inspect_volume", ["--res", "24"])])
+def test_examples_run_and_their_outputs_read_back(tmp_path, name, args):
+    module = _load(name)
+    assert module.__doc__.strip()  # a title docstring
+    written = module.main(args + ["--out", str(tmp_path)])
+    assert written and all(Path(p).is_file() for p in written)
+    for p in written:
+        if Path(p).suffix in (".vdb", ".exr"):
+            assert inspect_file(p)[0].active_voxels > 0

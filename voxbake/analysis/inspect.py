@@ -1,0 +1,135 @@
+"""What is in a .vdb or .exr file: grids, types, classes, transforms, bounds, statistics."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from voxbake.baker.errors import VoxbakeError
+from voxbake.baker.openvdb_binding import vdb
+
+HISTOGRAM_BINS = 16
+MAX_DENSE_VOXELS = 1 << 28  # statistics read the active bounding box as one array
+
+
+class InspectError(VoxbakeError):
+    """A file that cannot be inspected."""
+
+
+@dataclasses.dataclass
+class GridReport:
+    """One grid. `values` ([x, y, z] or [x, y, z, c] over the active bounding box, NaN where
+    inactive) is kept for rendering and left out of to_dict()."""
+
+    name: str
+    value_type: str
+    grid_class: str
+    voxel_size: tuple
+    origin: tuple  # world position of voxel (0, 0, 0)
+    bbox_min: tuple
+    bbox_max: tuple
+    active_voxels: int
+    min: float
+    max: float
+    mean: float
+    histogram: list  # counts over `bins` equal steps from min to max
+    bin_edges: list
+    metadata: dict
+    values: np.ndarray | None = None
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d.pop("values")
+        return d
+
+
+def _stats(values: np.ndarray):
+    finite = values[np.isfinite(values)] if values.ndim == 3 else \
+        np.linalg.norm(values[np.isfinite(values).all(axis=-1)], axis=-1)
+    if finite.size == 0:
+        return math.nan, math.nan, math.nan, [], []
+    counts, edges = np.histogram(finite, bins=HISTOGRAM_BINS)
+    return float(finite.min()), float(finite.max()), float(finite.mean()), counts.tolist(), edges.tolist()
+
+
+def _jsonable(value):
+    try:
+        json.dumps(value)
+        return value
+    except TypeError:
+        return str(value)
+
+
+def inspect_vdb(path) -> list[GridReport]:
+    try:
+        grids, _ = vdb.readAll(str(path))
+    except (RuntimeError, OSError, ValueError) as err:
+        raise InspectError(f"{path}: not a readable OpenVDB file ({err})") from None
+    reports = []
+    for g in grids:
+        count = int(g.activeVoxelCount())
+        vector = g.valueTypeName.startswith("vec3")
+        meta = {k: _jsonable(g[k]) for k in g.metadata.keys()} if hasattr(g, "metadata") else {}
+        if count:
+            lo, hi = g.evalActiveVoxelBoundingBox()
+            shape = [h - l + 1 for l, h in zip(lo, hi)]
+            if math.prod(shape) > MAX_DENSE_VOXELS:
+                raise InspectError(f"{path}: grid {g.name!r} spans {shape} voxels, too many to read "
+                                   f"densely for statistics")
+            values = np.zeros(shape + ([3] if vector else []), dtype=np.float32)
+            background = g.background
+            # inactive voxels read NaN: the binding rewrites old-background values on a new one
+            g.background = (math.nan,) * 3 if vector else math.nan
+            g.copyToArray(values, ijk=lo)
+            g.background = background
+        else:
+            lo = hi = (0, 0, 0)
+            values = np.zeros((0, 0, 0), np.float32)
+        vmin, vmax, mean, hist, edges = _stats(values)
+        t = g.transform
+        reports.append(GridReport(
+            g.name, g.valueTypeName, str(g.gridClass).split(".")[-1].lower(), tuple(t.voxelSize()),
+            tuple(t.indexToWorld((0, 0, 0))), tuple(lo), tuple(hi), count, vmin, vmax, mean, hist, edges,
+            meta, values))
+    return reports
+
+
+def inspect_exr(path) -> list[GridReport]:
+    import OpenEXR
+
+    from voxbake.baker.exr import read_exr_volume
+
+    try:
+        header = dict(OpenEXR.File(str(path), header_only=True).parts[0].header)
+    except (RuntimeError, OSError) as err:
+        raise InspectError(f"{path}: not a readable OpenEXR file ({err})") from None
+    if "voxbake:dims" not in header:
+        raise InspectError(f"{path}: an EXR image without voxbake's volume attributes "
+                           "(voxbake:dims); not a volume")
+    values, header = read_exr_volume(path)
+    values = values.astype(np.float32)
+    vs = float(header["voxbake:voxelSize"])
+    vmin, vmax, mean, hist, edges = _stats(values)
+    dims = values.shape[:3]
+    kind = "float" if values.ndim == 3 else f"vec{values.shape[3]}"
+    return [GridReport("volume", kind, header["voxbake:layout"], (vs, vs, vs),
+                       tuple(float(v) for v in header["voxbake:origin"]), (0, 0, 0),
+                       tuple(d - 1 for d in dims), int(np.prod(dims)), vmin, vmax, mean, hist, edges,
+                       {"layout": header["voxbake:layout"]}, values)]
+
+
+def inspect_file(path) -> list[GridReport]:
+    """Reports on every grid of a .vdb file, or on the volume of a voxbake .exr file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InspectError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix == ".vdb":
+        return inspect_vdb(path)
+    if suffix == ".exr":
+        return inspect_exr(path)
+    raise InspectError(f"{path}: unknown format {suffix or '(none)'!r}; inspect reads .vdb and .exr")

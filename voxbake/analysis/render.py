@@ -1,0 +1,79 @@
+"""Pictures of volumes with pyvista, off screen through EGL (no X server needed)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from voxbake.baker.atomic import atomic_output, check_output_path
+from voxbake.baker.errors import ParameterError
+
+STYLES = ("volume", "iso", "slices")
+
+
+def _pyvista():
+    # VTK segfaults off screen without EGL or X unless told which window to make.
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    import pyvista
+
+    return pyvista
+
+
+def image_data(values: np.ndarray, voxel_size, origin, name: str = "values"):
+    """pyvista ImageData with one point per voxel centre; `values` indexed [x, y, z(, c)]."""
+    pv = _pyvista()
+    img = pv.ImageData(dimensions=values.shape[:3], spacing=tuple(voxel_size), origin=tuple(origin))
+    flat = values.reshape(-1, *values.shape[3:], order="F") if values.ndim == 3 else \
+        values.reshape(-1, values.shape[3], order="F")
+    img.point_data[name] = np.nan_to_num(flat, nan=0.0)
+    return img
+
+
+def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "volume",
+           level: float | None = None, cmap: str = "magma", window=(800, 600), show: bool = False,
+           title: str | None = None):
+    """Draw a volume: "volume" rendering, an "iso"surface at `level` (default: the mean) or
+    three orthogonal "slices". Colour volumes ([x, y, z, 3] in [0, 1]) are drawn as colours.
+    Writes a PNG at `path` (atomically) and/or opens a window with `show`."""
+    if style not in STYLES:
+        raise ParameterError(f"style = {style!r}: use one of {', '.join(STYLES)}")
+    if path is not None:
+        path = check_output_path(path, (".png",))
+    pv = _pyvista()
+    colour = values.ndim == 4
+    img = image_data(values, voxel_size, origin)
+    plotter = pv.Plotter(off_screen=not show, window_size=list(window))
+    plotter.set_background("white")
+    if colour:
+        rgb = (np.clip(img.point_data["values"], 0, 1) * 255).astype(np.uint8)
+        img.point_data["rgb"] = rgb
+        if style == "volume":
+            style = "slices"  # colour volume rendering needs an opacity channel: show slices
+    if style == "volume":
+        plotter.add_volume(img, scalars="values", cmap=cmap, show_scalar_bar=True)
+    elif style == "iso":
+        finite = values[np.isfinite(values)]
+        iso = img.contour([float(level if level is not None else finite.mean())], scalars="values")
+        if iso.n_points == 0:
+            raise ParameterError(f"no surface at level {level}: the values span "
+                                 f"[{finite.min():.4g}, {finite.max():.4g}]")
+        plotter.add_mesh(iso, color="tan", smooth_shading=True)
+    else:
+        slices = img.slice_orthogonal()
+        if colour:
+            plotter.add_mesh(slices, scalars="rgb", rgb=True)
+        else:
+            plotter.add_mesh(slices, scalars="values", cmap=cmap)
+    plotter.add_bounding_box(color="gray")
+    if title:
+        plotter.add_text(title, font_size=10, color="black")
+    plotter.camera_position = "iso"
+    if path is not None:
+        with atomic_output(path) as tmp:
+            plotter.screenshot(str(tmp))
+    if show:
+        plotter.show()
+    plotter.close()
+    return path
