@@ -82,7 +82,9 @@ def _vdb_print(path, *flags):
 
 
 def test_vdb_round_trip(tmp_path):
-    result, paths = bake_to_files(SPEC, GRID, [tmp_path / "fbm.vdb"], gradient=True)
+    summary, paths = bake_to_files(SPEC, GRID, [tmp_path / "fbm.vdb"], gradient=True)
+    result = bake_dense(SPEC, GRID, gradient=True)
+    assert (summary.min, summary.max, summary.active_voxels) == (result.min, result.max, GRID.voxel_count)
     path = paths[0]
     grids, meta = vdb.readAll(str(path))
     by_name = {g.name: g for g in grids}

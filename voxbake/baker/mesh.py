@@ -56,10 +56,14 @@ def read_mesh(path) -> TriangleMesh:
         raise MeshError(f"{path}: no such mesh file")
     import pyvista
 
+    import warnings
+
     try:
-        surface = pyvista.read(str(path))
+        with warnings.catch_warnings():  # VTK's reader complaints become our one-line error
+            warnings.simplefilter("ignore")
+            surface = pyvista.read(str(path))
     except Exception as err:  # pyvista/VTK raise many types for a damaged file
-        raise MeshError(f"{path}: cannot read mesh ({err})") from None
+        raise MeshError(f"{path}: cannot read mesh ({str(err).splitlines()[0] if str(err) else type(err).__name__})") from None
     if surface is None or surface.n_points == 0 or surface.n_cells == 0:
         raise MeshError(f"{path}: the file holds no surface")
     try:
