@@ -163,12 +163,12 @@ def test_bench_reports_rates_and_the_baked_range(capsys):
     import json
 
     assert main(["bench", "--sizes", "16", "--octaves", "1", "3", "--noise", "perlin", "--fractal",
-                 "ridged_multifractal", "--repeats", "1", "--json"]) == 0
+                 "ridged_multifractal", "--repeats", "1", "--json", "--write"]) == 0
     report = json.loads(capsys.readouterr().out)
     names = [(r["name"], r["octaves"]) for r in report["results"]]
     assert names == [("perlin", 1), ("perlin fbm", 3), ("perlin ridged_multifractal", 3)]
     first = report["results"][0]
-    assert first["samples"] == 16 ** 3 and first["kernel_samples_per_s"] > 0
+    assert first["samples"] == 16 ** 3 and first["kernel_samples_per_s"] > 0 and first["write_seconds"] > 0
     grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=16)
     baked = bake_dense(NoiseSpec(frequency=32.0), grid).values
     assert (first["min"], first["max"]) == (float(baked.min()), float(baked.max()))
@@ -186,3 +186,17 @@ def test_bench_sparse_follows_active_voxels(capsys):
     assert rows["sparse"]["active_voxels"] == rows["sparse"]["bricks"] * 512  # whole bricks
     assert rows["sparse"]["file_bytes"] < rows["dense"]["file_bytes"]
     assert all(r["file_bytes"] > 0 and r["peak_rss_bytes"] > 0 for r in rows.values())
+
+
+@pytest.mark.parametrize("preset", sorted((REPO / "examples/presets").glob("*.toml")))
+def test_every_shipped_preset_bakes(tmp_path, preset, capsys):
+    from voxbake.baker.presets import load_preset
+
+    loaded = load_preset(preset)
+    outs = [str(tmp_path / Path(f).name) for f in loaded.output["files"]]
+    args = ["bake", str(preset), "--res", "16", "-q"]
+    for o in outs:
+        args += ["-o", o]
+    assert main(args) == 0
+    assert capsys.readouterr().out.split() == outs
+    assert all(Path(o).stat().st_size > 0 for o in outs)

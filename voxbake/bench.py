@@ -35,6 +35,7 @@ class BenchResult:
     total_seconds: float          # end to end, best repeat
     min: float
     max: float
+    write_seconds: float | None = None  # writing the bake as .vdb (with --write)
 
     @property
     def kernel_rate(self) -> float | None:
@@ -69,21 +70,36 @@ def case_name(spec: NoiseSpec) -> str:
 
 
 def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
-                runtime: Runtime | None = None, progress=None) -> list[BenchResult]:
+                runtime: Runtime | None = None, progress=None, write: bool = False) -> list[BenchResult]:
+    """With `write`, each case's bake is also written as a .vdb into a temporary folder and
+    the write is timed (once; it is dominated by compression and disk)."""
+    import tempfile
+    from pathlib import Path
+
+    from voxbake.baker.vdb import VolumeGrid, write_vdb
+
     runtime = runtime or get_runtime()
     results = []
+    folder = tempfile.TemporaryDirectory(prefix="voxbake-bench-") if write else None
     for size in sizes:
         grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
         out = np.empty(grid.dims, dtype=np.float32)
         for spec in cases:
             bake_dense(spec, grid, runtime=runtime, out=out)  # warm-up: build, first launch
             runs = [bake_dense(spec, grid, runtime=runtime, out=out) for _ in range(repeats)]
+            write_seconds = None
+            if folder is not None:
+                start = time.perf_counter()
+                write_vdb(Path(folder.name) / "bench.vdb", [VolumeGrid("density", out, grid)])
+                write_seconds = time.perf_counter() - start
             results.append(BenchResult(
                 case_name(spec), "voxbake", size, spec.octaves, grid.voxel_count,
                 min(r.kernel_seconds for r in runs), min(r.total_seconds for r in runs),
-                float(out.min()), float(out.max())))
+                float(out.min()), float(out.max()), write_seconds))
             if progress:
                 progress(results[-1])
+    if folder is not None:
+        folder.cleanup()
     return results
 
 

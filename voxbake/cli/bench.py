@@ -25,6 +25,8 @@ def add_parser(sub) -> None:
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
     p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
     p.add_argument("--peers", action="store_true", help="also run pyfastnoisesimd / pyfastnoiselite")
+    p.add_argument("--write", action="store_true",
+                   help="also time writing each bake as .vdb (end to end with the file write)")
     p.add_argument("--sparse", action="store_true",
                    help="instead: a narrow band around a torus, sparse vs streamed vs dense bakes "
                         "(time, active voxels, file size, peak memory); --sizes default 256 512 1024")
@@ -34,8 +36,10 @@ def add_parser(sub) -> None:
 
 def _row(r: bench.BenchResult) -> str:
     kernel = "-" if r.kernel_rate is None else f"{r.kernel_rate / 1e6:9.1f}"
+    written = "" if r.write_seconds is None else \
+        f"  +write {r.write_seconds:.3f}s = {r.samples / (r.total_seconds + r.write_seconds) / 1e6:.1f}"
     return (f"{r.name:32} {r.library:28} {r.size:4}^3 {r.octaves:4g} {kernel:>9} "
-            f"{r.total_rate / 1e6:9.1f}  [{r.min:+.3f}, {r.max:+.3f}]")
+            f"{r.total_rate / 1e6:9.1f}  [{r.min:+.3f}, {r.max:+.3f}]{written}")
 
 
 def _sparse_row(r: dict) -> str:
@@ -77,7 +81,7 @@ def run(args) -> int:
         print(f"device: {runtime.label} ({runtime.device.version}, driver {runtime.device.driver_version})")
         print(f"{'case':32} {'library':28} {'size':6} {'oct':>4} {'kernel':>9} {'total':>9}  "
               f"range   (M samples/s)")
-    results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show)
+    results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show, write=args.write)
     if args.peers:
         results += bench.run_peers(tuple(args.sizes), tuple(args.octaves), args.repeats, show)
     if args.json:

@@ -1,0 +1,38 @@
+"""The progress bar: shown on a terminal for bakes that take a moment, silent otherwise."""
+
+import io
+
+from voxbake.baker.progress import Progress
+
+
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_on_a_terminal_after_the_delay():
+    out = Terminal()
+    p = Progress(4, "baking bricks", delay=0.0, stream=out)
+    for _ in range(4):
+        p.advance()
+    p.close()
+    text = out.getvalue()
+    assert "baking bricks: [" in text and "4/4" in text and text.endswith("\n")
+    assert text.count("\r") == 4
+
+
+def test_quick_bakes_print_nothing():
+    out = Terminal()
+    p = Progress(3, "baking slabs", delay=60.0, stream=out)
+    p.advance()
+    p.advance()
+    p.close()
+    assert out.getvalue() == ""
+
+
+def test_silent_when_quiet_or_not_a_terminal():
+    for stream, quiet in ((io.StringIO(), False), (Terminal(), True)):
+        p = Progress(2, "x", delay=0.0, stream=stream, quiet=quiet)
+        p.advance(2)
+        p.close()
+        assert stream.getvalue() == ""
