@@ -141,7 +141,7 @@ def test_devices_command(capsys):
 
 def test_make_bake_command_line(tmp_path):
     """What `make bake` runs: the default preset, written where it says."""
-    env = {**os.environ}
+    env = {**os.environ, "PYTHONPATH": str(REPO)}  # also without an installed package
     proc = subprocess.run(console_script() + ["bake", str(REPO / "examples/presets/default.toml"),
                                               "-o", str(tmp_path / "perlin.vdb")],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
