@@ -11,7 +11,7 @@ import pyopencl as cl
 from voxbake.baker.errors import ParameterError
 from voxbake.baker.grid import Grid
 from voxbake.baker.memory import check_dense_fits
-from voxbake.baker.noise import NoiseKernels, NoiseSpec
+from voxbake.baker.noise import NoiseSpec, noise_kernels
 from voxbake.baker.runtime import Runtime, get_runtime
 
 ROW_WIDTH = 16  # voxels along z per work-item in vb_bake_dense_rows (VB_W, vb_row.h)
@@ -93,7 +93,7 @@ def bake_dense(spec: NoiseSpec, grid: Grid, *, gradient: bool = False, runtime: 
     runtime = runtime or get_runtime()
     index_min, (nx, ny, nz) = _check_region(grid, region)
     check_dense_fits(runtime, nx * ny * nz, 4 if gradient else 1, "grid")
-    k = NoiseKernels(spec, runtime)
+    k = noise_kernels(spec, runtime)
     values = _check_out(out, (nx, ny, nz), "out")
     grads = _check_out(out_gradient, (nx, ny, nz, 3), "out_gradient") if gradient else None
     queue = runtime.queue

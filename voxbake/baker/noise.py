@@ -112,6 +112,21 @@ class NoiseSpec:
         return abs(self.amplitude) * total
 
 
+_KERNELS: dict = {}
+_KERNELS_KEPT = 32
+
+
+def noise_kernels(spec: NoiseSpec, runtime: Runtime, row_width: int = 16) -> "NoiseKernels":
+    """NoiseKernels for a spec, kept for the most recent specs so that repeated bakes upload
+    nothing (a small bake spent 0.6 ms making and filling these buffers)."""
+    key = (spec, id(runtime.context), row_width)
+    if key not in _KERNELS:
+        if len(_KERNELS) >= _KERNELS_KEPT:
+            _KERNELS.pop(next(iter(_KERNELS)))
+        _KERNELS[key] = NoiseKernels(spec, runtime, row_width)
+    return _KERNELS[key]
+
+
 class NoiseKernels:
     """The built program and uploaded tables and parameters of one spec on one runtime."""
 
@@ -139,7 +154,7 @@ def evaluate_points(points, spec: NoiseSpec | None = None, *, gradient: bool = F
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
     runtime = runtime or get_runtime()
-    k = NoiseKernels(spec, runtime)
+    k = noise_kernels(spec, runtime)
     count = pts.shape[0]
     values = np.empty(count, dtype=np.float32)
     grads = np.empty((count, 3), dtype=np.float32) if gradient else None

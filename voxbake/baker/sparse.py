@@ -17,7 +17,7 @@ import pyopencl as cl
 from voxbake.baker.bricks import BRICK, BrickSet
 from voxbake.baker.dense import bake_dense
 from voxbake.baker.grid import Grid
-from voxbake.baker.noise import NoiseKernels, NoiseSpec
+from voxbake.baker.noise import NoiseSpec, noise_kernels
 from voxbake.baker.openvdb_binding import vdb
 from voxbake.baker.progress import Progress
 from voxbake.baker.runtime import Runtime, get_runtime
@@ -49,7 +49,7 @@ def bake_sparse(spec: NoiseSpec, bricks: BrickSet, *, background: float = 0.0,
     start = time.perf_counter()
     runtime = runtime or get_runtime()
     grid = bricks.grid
-    k = NoiseKernels(spec, runtime, row_width=BRICK)
+    k = noise_kernels(spec, runtime, row_width=BRICK)
     warped = spec.warp_amplitude > 0.0
     kernel = k.program.kernel("vb_bake_bricks_points" if warped else "vb_bake_bricks")
     tree = vdb.FloatGrid(float(background))
