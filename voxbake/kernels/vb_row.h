@@ -55,8 +55,8 @@ VB_INLINE vb_fw vb_fade_hermite_w(vb_fw t) {
     vb_fw s = m * m * (3.0f - 2.0f * m);
     return select(1.0f - s, s, t < 0.5f);
 }
-VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return a + t * (b - a); }
-VB_INLINE vb_fw vb_lerp_s(float t, vb_fw a, vb_fw b) { return a + t * (b - a); }
+VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return fma(t, b - a, a); }  // as vb_lerp
+VB_INLINE vb_fw vb_lerp_s(float t, vb_fw a, vb_fw b) { return fma((vb_fw)(t), b - a, a); }
 
 // Lane-wise table reads. Built as one vector literal of per-lane loads, which LLVM turns into
 // loads and inserts; going through a private array instead cost 40% of the bake.
@@ -169,7 +169,8 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row p, vb_tables_ptr T, int4 period) {
         xy[k] = (vb_fw)(c.fx - (float)(k & 1)) * VB_GRAD_SX + (vb_fw)(c.fy - (float)(k >> 1)) * VB_GRAD_SY;
     #pragma unroll
     for (int k = 0; k < 8; ++k)
-        v[k] = vb_permute16(xy[k & 3], h[k]) + vb_permute16(VB_GRAD_SZ, h[k]) * z[k >> 2];
+        // Z[h] z is exact (Z[h] is 0 or +-1), so fusing changes nothing but the speed
+        v[k] = fma(vb_permute16(VB_GRAD_SZ, h[k]), z[k >> 2], vb_permute16(xy[k & 3], h[k]));
 #else
     #pragma unroll
     for (int k = 0; k < 8; ++k)
