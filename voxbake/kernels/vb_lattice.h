@@ -18,6 +18,13 @@ VB_INLINE vb_cell vb_locate(float3 p, int4 period) {
     return c;
 }
 
+// The cell of a point and its corner hashes, the start of every gradient and linear value noise.
+VB_INLINE vb_cell vb_cell_hashes(float3 p, vb_tables_ptr T, int4 period, int h[8]) {
+    vb_cell c = vb_locate(p, period);
+    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    return c;
+}
+
 // T(u,v,w)=lerp(w, lerp(v, lerp(u,c0,c1), lerp(u,c2,c3)), lerp(v, lerp(u,c4,c5), lerp(u,c6,c7)))
 // in Perlin's nesting order, so the rounding matches his reference.
 VB_INLINE float vb_trilerp(const float c[8], float u, float v, float w) {

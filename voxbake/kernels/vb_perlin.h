@@ -26,9 +26,8 @@ VB_INLINE float3 vb_improved_grad_vector(int hash) {
 // n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic. Bound |n| <= 1.03636
 // (every corner's edge gradient along f - k; reached near f = (0.355, 0.481, 0.5)).
 VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
@@ -50,9 +49,8 @@ VB_INLINE float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3
 }
 
 VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     float3 g[8];
     #pragma unroll
@@ -69,9 +67,8 @@ VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
 // Perlin 1985: random unit gradients G[hash] (seeded table), cubic Hermite blend.
 // Bound |n| <= sqrt(3)/2, at the cell centre with every gradient along f - k.
 VB_INLINE float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_dot3(T->grad[h[k]].xyz, vb_corner_offset(c.f, k));
@@ -79,9 +76,8 @@ VB_INLINE float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
 }
 
 VB_INLINE float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     float3 g[8];
     #pragma unroll

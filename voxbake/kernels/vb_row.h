@@ -151,6 +151,13 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 #endif
 }
 
+// The cell of a row and its corner hashes, the start of every gradient and linear value noise.
+VB_INLINE vb_row_cell vb_row_cell_hashes(vb_row p, vb_tables_ptr T, int4 period, vb_iw h[8]) {
+    vb_row_cell c = vb_row_locate(p, period);
+    vb_row_corner_hashes(T, &c, period, h);
+    return c;
+}
+
 // T(u,v,w) of vb_trilerp with u, v shared by the row.
 VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
     return vb_lerp_w(w, vb_lerp_s(v, vb_lerp_s(u, c[0], c[1]), vb_lerp_s(u, c[2], c[3])),
@@ -158,9 +165,8 @@ VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
 }
 
 VB_INLINE vb_fw vb_perlin_improved_row(vb_row p, vb_tables_ptr T, int4 period) {
-    vb_row_cell c = vb_row_locate(p, period);
     vb_iw h[8];
-    vb_row_corner_hashes(T, &c, period, h);
+    vb_row_cell c = vb_row_cell_hashes(p, T, period, h);
     vb_fw v[8];
 #ifdef VB_PERMUTE_GRADIENTS
     vb_fw xy[4], z[2] = {c.fz, c.fz - 1.0f};
@@ -181,9 +187,8 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row p, vb_tables_ptr T, int4 period) {
 }
 
 VB_INLINE vb_fw vb_perlin_classic_row(vb_row p, vb_tables_ptr T, int4 period) {
-    vb_row_cell c = vb_row_locate(p, period);
     vb_iw h[8];
-    vb_row_corner_hashes(T, &c, period, h);
+    vb_row_cell c = vb_row_cell_hashes(p, T, period, h);
     vb_fw v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
@@ -196,9 +201,8 @@ VB_INLINE vb_fw vb_perlin_classic_row(vb_row p, vb_tables_ptr T, int4 period) {
 }
 
 VB_INLINE vb_fw vb_value_linear_row(vb_row p, vb_tables_ptr T, int4 period) {
-    vb_row_cell c = vb_row_locate(p, period);
     vb_iw h[8];
-    vb_row_corner_hashes(T, &c, period, h);
+    vb_row_cell c = vb_row_cell_hashes(p, T, period, h);
     vb_fw v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);

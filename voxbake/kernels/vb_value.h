@@ -8,9 +8,8 @@
 // Trilinear: n = T(fx,fy,fz) over the 8 corner values. C0 only: the gradient jumps across
 // cell faces. Bound: |n| <= 1.
 VB_INLINE float vb_value_linear(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = T->value[h[k]];
@@ -19,9 +18,8 @@ VB_INLINE float vb_value_linear(float3 p, vb_tables_ptr T, int4 period) {
 
 // dn/dx_i = dT/du_i (the blend weights are the fractions themselves).
 VB_INLINE float4 vb_value_linear_d(float3 p, vb_tables_ptr T, int4 period) {
-    vb_cell c = vb_locate(p, period);
     int h[8];
-    vb_corner_hashes(T, c.x0, c.x1, c.y0, c.y1, c.z0, c.z1, h);
+    vb_cell c = vb_cell_hashes(p, T, period, h);
     float v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = T->value[h[k]];
