@@ -62,8 +62,8 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "v
         plotter.add_mesh(iso, color="tan", smooth_shading=True)
     else:
         slices = img.slice_orthogonal()
-        if colour:
-            plotter.add_mesh(slices, scalars="rgb", rgb=True)
+        if colour:  # unlit, so the slices show the colours as baked
+            plotter.add_mesh(slices, scalars="rgb", rgb=True, lighting=False)
         else:
             plotter.add_mesh(slices, scalars="values", cmap=cmap)
     plotter.add_bounding_box(color="gray")

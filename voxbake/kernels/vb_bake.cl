@@ -3,11 +3,7 @@
 // [x, y, z] (what OpenVDB's copyFromArray expects); gradients interleave 3 floats per voxel.
 #include "vb_fractal.h"
 
-// World position of the centre of voxel `ijk`: origin + ijk * voxel_size, one rounding per axis,
-// shared by every bake so that dense, sparse and streamed bakes agree bit for bit.
-VB_INLINE float3 vb_voxel_center(int4 ijk, float4 origin, float voxel_size) {
-    return vb_mul_add3(convert_float3(ijk.xyz), (float3)(voxel_size), origin.xyz);
-}
+#include "vb_grid.h"
 
 __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params* params,
                             vb_tables_ptr tables, float4 origin, float voxel_size,

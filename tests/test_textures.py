@@ -1,0 +1,90 @@
+"""The solid textures against their numpy ports, golden values, properties, and colormaps."""
+
+import numpy as np
+import pytest
+
+import texture_reference as tref
+from voxbake import Grid
+from voxbake.baker.colormaps import COLORMAPS, evaluate, from_control_points
+from voxbake.baker.errors import ParameterError
+from voxbake.baker.textures import TEXTURES, TextureSpec, bake_texture, evaluate_texture
+
+PTS = np.random.default_rng(3).uniform(-2, 2, (4000, 3)).astype(np.float32)
+
+
+@pytest.mark.parametrize("name", sorted(TEXTURES))
+def test_texture_matches_reference(name):
+    spec = TextureSpec.create(name, seed=11)
+    values, colour = evaluate_texture(PTS, spec)
+    want, coord = tref.texture(name, PTS, spec.values)
+    scale = max(1.0, np.abs(want).max())
+    close = np.abs(values - want) <= 2e-5 * scale
+    assert close.mean() > 0.999  # (wood and marble take f mod 1 for colour: only the value is compared)
+    assert np.abs(values - want).max() < 2e-4 * scale
+    # colour = colormap(coordinate), away from mod-1 wraps
+    safe = (np.abs(coord - np.round(coord)) > 1e-3) | (coord == want)
+    assert np.allclose(colour[safe], evaluate(spec.colormap, coord[safe].astype(np.float32)), atol=2e-3)
+
+
+def test_golden_values():
+    # Regenerate: python tests/texture_reference.py --write tests/golden/textures.npz
+    gold = np.load(tref.Path(__file__).parent / "golden" / "textures.npz")
+    assert np.array_equal(gold["points"], tref.GOLDEN_POINTS)
+    for name, params in tref.GOLDEN_CASES.items():
+        values, _ = evaluate_texture(gold["points"], TextureSpec.create(name, **params))
+        assert np.abs(values - gold[name]).max() < 2e-5 * max(1.0, np.abs(gold[name]).max()), name
+
+
+def test_wood_rings_are_s2_plus_t2_without_warp():
+    for axis, (a, b) in {"z": (0, 1), "x": (1, 2), "y": (2, 0)}.items():
+        values, _ = evaluate_texture(PTS, TextureSpec.create("wood", rings=1.0, warp=0.0, axis=axis))
+        assert np.allclose(values, PTS[:, a] ** 2 + PTS[:, b] ** 2, rtol=1e-6)
+
+
+def test_colours_stay_in_unit_range_and_fields_finite():
+    grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=24)
+    for name in TEXTURES:
+        baked = bake_texture(TextureSpec.create(name), grid)
+        assert np.isfinite(baked.values).all() and np.isfinite(baked.colour).all()
+        assert baked.colour.min() >= 0.0 and baked.colour.max() <= 1.0
+        assert baked.colour.shape == grid.dims + (3,)
+        pts = grid.world_points().reshape(-1, 3)
+        v, c = evaluate_texture(pts, baked.spec)
+        assert np.array_equal(baked.values.reshape(-1), v) and np.array_equal(baked.colour.reshape(-1, 3), c)
+
+
+def test_clouds_coverage():
+    clear = evaluate_texture(PTS, TextureSpec.create("clouds", coverage=0.0))[0]
+    overcast = evaluate_texture(PTS, TextureSpec.create("clouds", coverage=1.0))[0]
+    half = evaluate_texture(PTS, TextureSpec.create("clouds", coverage=0.5))[0]
+    assert clear.mean() < half.mean() < overcast.mean()
+    assert (clear == 0).mean() > 0.9 and (overcast == 1).mean() > 0.9
+
+
+def test_bad_texture_parameters():
+    with pytest.raises(ParameterError, match="unknown; one of"):
+        TextureSpec.create("granite")
+    with pytest.raises(ParameterError, match="has no parameter 'veins'"):
+        TextureSpec.create("wood", veins=3)
+    with pytest.raises(ParameterError, match=r"coverage = 2 is outside \[0, 1\]"):
+        TextureSpec.create("clouds", coverage=2)
+    with pytest.raises(ParameterError, match="direction must not be zero"):
+        TextureSpec.create("marble", direction=(0, 0, 0))
+
+
+def test_colormap_rules():
+    gray = COLORMAPS["gray"]
+    assert np.allclose(evaluate(gray, [0.0, 0.25, 1.0, 2.0, -1.0]),
+                       [[0] * 3, [0.25] * 3, [1] * 3, [1] * 3, [0] * 3])
+    bozo = COLORMAPS["bozo"]  # 8 bands: each band takes the colour at its middle
+    assert np.array_equal(evaluate(bozo, [0.01, 0.12]), evaluate(bozo, [0.0625, 0.0625]))
+    custom = from_control_points([[0, 1, 0, 0], [0.5, 0, 1, 0], [1, 0, 0, 1]])
+    assert np.allclose(evaluate(custom, [0.25, 0.75]), [[0.5, 0.5, 0], [0, 0.5, 0.5]])
+    # the kernel's colours equal the numpy rule
+    spec = TextureSpec.create("bozo", colormap=custom)
+    values, colour = evaluate_texture(PTS, spec)
+    assert np.allclose(colour, evaluate(custom, values), atol=1e-6)
+    for bad in ([[0, 1, 0, 0]], [[0.5, 0, 0, 0], [0.2, 1, 1, 1]], [[0, 2, 0, 0], [1, 0, 0, 0]],
+                [[0, 0, 0], [1, 1, 1]]):
+        with pytest.raises(ParameterError):
+            from_control_points(bad)

@@ -1,0 +1,95 @@
+"""Colour ramps: the named maps of the classic textures and user ramps from control points.
+
+A ramp is a list of stops (position in [0, 1], (r, g, b) linear RGB in [0, 1]); colours are
+linear in linear RGB between stops and held beyond the ends; `bands` quantizes the position
+into equal steps first (each step takes the colour at its middle). The kernels evaluate the
+same rule (kernels/vb_colormaps.h); `evaluate` is its numpy twin.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from voxbake.baker.errors import ParameterError
+
+
+@dataclasses.dataclass(frozen=True)
+class Colormap:
+    name: str
+    stops: tuple  # ((position, (r, g, b)), ...)
+    bands: int = 0
+    description: str = ""
+
+    def device_stops(self) -> np.ndarray:
+        return np.array([[p, *rgb] for p, rgb in self.stops], dtype=np.float32)
+
+
+def _map(name, description, stops, bands=0):
+    return Colormap(name, tuple((float(p), tuple(float(c) for c in rgb)) for p, rgb in stops), bands, description)
+
+
+COLORMAPS = {m.name: m for m in (
+    _map("gray", "black to white ramp", [(0, (0, 0, 0)), (1, (1, 1, 1))]),
+    _map("bozo", "Perlin's Bozo: bands of saturated colour", [
+        (0.0, (0.9, 0.1, 0.1)), (0.25, (1.0, 0.8, 0.1)), (0.5, (0.1, 0.6, 0.2)),
+        (0.75, (0.1, 0.3, 0.9)), (1.0, (0.6, 0.1, 0.7))], bands=8),
+    _map("wood", "Woodmap: brown earlywood to tan latewood, sharp at the ring boundary", [
+        (0.0, (0.36, 0.18, 0.07)), (0.55, (0.55, 0.32, 0.14)), (0.8, (0.80, 0.60, 0.36)),
+        (0.95, (0.86, 0.68, 0.44)), (1.0, (0.36, 0.18, 0.07))]),
+    _map("marble", "white stone with dark grey-blue veins", [
+        (0.0, (0.92, 0.92, 0.90)), (0.42, (0.86, 0.86, 0.85)), (0.5, (0.18, 0.20, 0.26)),
+        (0.58, (0.80, 0.80, 0.80)), (1.0, (0.92, 0.92, 0.90))]),
+    _map("fire", "black, red, orange, yellow, white", [
+        (0.0, (0, 0, 0)), (0.3, (0.6, 0.05, 0.0)), (0.55, (1.0, 0.35, 0.0)), (0.8, (1.0, 0.8, 0.1)),
+        (1.0, (1.0, 1.0, 0.9))]),
+    _map("flesh", "pale pinks to deep red", [
+        (0.0, (0.55, 0.18, 0.18)), (0.4, (0.85, 0.52, 0.47)), (0.75, (0.95, 0.72, 0.66)),
+        (1.0, (1.0, 0.86, 0.80))]),
+    _map("planet", "deep sea, shallows, beach, lowland, highland, rock, snow", [
+        (0.0, (0.02, 0.05, 0.25)), (0.48, (0.05, 0.25, 0.55)), (0.5, (0.85, 0.80, 0.55)),
+        (0.53, (0.15, 0.45, 0.12)), (0.7, (0.35, 0.32, 0.15)), (0.85, (0.45, 0.40, 0.38)),
+        (0.92, (0.95, 0.95, 0.97)), (1.0, (1.0, 1.0, 1.0))]),
+)}
+
+
+def from_control_points(points, name: str = "custom", bands: int = 0) -> Colormap:
+    """A user ramp from [[position, r, g, b], ...] (a preset's colormap table)."""
+    try:
+        rows = [tuple(float(v) for v in p) for p in points]
+    except (TypeError, ValueError):
+        raise ParameterError("colormap control points must be [position, r, g, b] numbers") from None
+    if len(rows) < 2 or any(len(r) != 4 for r in rows):
+        raise ParameterError("a colormap needs at least 2 control points of [position, r, g, b]")
+    if not all(math.isfinite(v) for r in rows for v in r):
+        raise ParameterError("colormap control points must be finite")
+    positions = [r[0] for r in rows]
+    if positions != sorted(positions) or positions[0] < 0 or positions[-1] > 1 or len(set(positions)) != len(rows):
+        raise ParameterError(f"colormap positions must rise strictly within [0, 1], got {positions}")
+    if any(not 0 <= c <= 1 for r in rows for c in r[1:]):
+        raise ParameterError("colormap colours must lie in [0, 1] (linear RGB)")
+    if isinstance(bands, bool) or not isinstance(bands, int) or not 0 <= bands <= 256:
+        raise ParameterError(f"bands = {bands!r} must be an integer in 0..256 (0: smooth)")
+    return Colormap(name, tuple((r[0], r[1:]) for r in rows), bands, "user control points")
+
+
+def get_colormap(name_or_map) -> Colormap:
+    if isinstance(name_or_map, Colormap):
+        return name_or_map
+    if name_or_map not in COLORMAPS:
+        raise ParameterError(f"colormap = {name_or_map!r} is unknown; one of {', '.join(COLORMAPS)}")
+    return COLORMAPS[name_or_map]
+
+
+def evaluate(cmap, t) -> np.ndarray:
+    """Colours (..., 3) float32 of positions `t`, by the kernels' rule."""
+    cmap = get_colormap(cmap)
+    t = np.asarray(t, dtype=np.float32)
+    if cmap.bands:
+        b = np.float32(cmap.bands)
+        t = ((np.floor(t * b) + np.float32(0.5)) / b).astype(np.float32)
+    pos = np.array([p for p, _ in cmap.stops], dtype=np.float32)
+    rgb = np.array([c for _, c in cmap.stops], dtype=np.float32)
+    return np.stack([np.interp(t, pos, rgb[:, k]) for k in range(3)], axis=-1).astype(np.float32)

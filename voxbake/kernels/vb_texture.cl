@@ -1,0 +1,34 @@
+// vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
+// options (-DVB_BASIS ...) pick its noise. Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours
+// interleaved (r, g, b) per voxel.
+#include "vb_fractal.h"
+#include "vb_colormaps.h"
+#include "vb_grid.h"
+#include "vb_textures.h"
+
+__kernel void vb_bake_texture(__global float* out, __global float* out_colour,
+                              __global const vb_noise_params* params, vb_tables_ptr tables,
+                              __global const float* texture_params, __global const float4* stops,
+                              int stop_count, int bands, float4 origin, float voxel_size,
+                              int4 index_min, int4 dims) {
+    int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    float3 p = vb_voxel_center(index_min + (int4)(x, y, z, 0), origin, voxel_size);
+    float2 f = VB_TEXTURE(p, &P, tables, texture_params);
+    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
+    out[at] = f.x;
+    vstore3(vb_colormap(stops, stop_count, f.y, bands), at, out_colour);
+}
+
+// The same at arbitrary points xyz[3*i .. 3*i+2] (world units).
+__kernel void vb_texture_points(__global float* out, __global float* out_colour, __global const float* xyz,
+                                __global const vb_noise_params* params, vb_tables_ptr tables,
+                                __global const float* texture_params, __global const float4* stops,
+                                int stop_count, int bands, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    vb_noise_params P = *params;
+    float2 f = VB_TEXTURE(vload3(i, xyz), &P, tables, texture_params);
+    out[i] = f.x;
+    vstore3(vb_colormap(stops, stop_count, f.y, bands), i, out_colour);
+}
