@@ -88,3 +88,44 @@ def test_colormap_rules():
                 [[0, 0, 0], [1, 1, 1]]):
         with pytest.raises(ParameterError):
             from_control_points(bad)
+
+
+def test_cli_texture_bake_equals_api(tmp_path, capsys):
+    from voxbake.baker.openvdb_binding import vdb
+    from voxbake.cli.main import main
+
+    out = tmp_path / "wood.vdb"
+    assert main(["bake", "wood", "--rings", "3", "--seed", "2", "--bounds", "-1", "-1", "-1", "1", "1", "1",
+                 "--res", "20", "-o", str(out), "-q"]) == 0
+    grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=20)
+    api = bake_texture(TextureSpec.create("wood", rings=3.0, seed=2), grid)
+    density, cd = vdb.read(str(out), "density"), vdb.read(str(out), "Cd")
+    d = np.zeros(grid.dims, np.float32)
+    density.copyToArray(d)
+    c = np.zeros(grid.dims + (3,), np.float32)
+    cd.copyToArray(c)
+    assert np.array_equal(d, api.values) and np.array_equal(c, api.colour)
+    assert vdb.readMetadata(str(out))["parameters"].count('"texture": "wood"') == 1
+    capsys.readouterr()
+    assert main(["bake", "wood", "--veins", "2", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4",
+                 "-o", str(tmp_path / "x.vdb")]) == 1
+    assert "wood has no parameter 'veins'" in capsys.readouterr().err
+    assert main(["bake", "perlin", "--colormap", "fire", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4",
+                 "-o", str(tmp_path / "x.vdb")]) == 2
+    assert main(["bake", "wood", "--sparse", "above", "--cutoff", "0", "--bounds", "0", "0", "0", "1", "1", "1",
+                 "--res", "4", "-o", str(tmp_path / "x.vdb")]) == 2
+    assert not (tmp_path / "x.vdb").exists()
+
+
+def test_texture_preset_errors(tmp_path, capsys):
+    from voxbake.cli.main import main
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[texture]\nname = "wood"\nrings = -1\n[grid]\nbounds_min=[0,0,0]\nbounds_max=[1,1,1]\n'
+                   'resolution=4\n[output]\nfiles=["x.vdb"]\n')
+    assert main(["bake", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert str(bad) in err and "[texture] rings = -1 is outside (0, 10000]" in err
+    bad.write_text('[texture]\nname = "bozo"\ncolormap = [[0.5, 0, 0, 0], [0.2, 1, 1, 1]]\n')
+    assert main(["bake", str(bad), "-o", str(tmp_path / "x.vdb")]) == 1
+    assert "positions must rise" in capsys.readouterr().err

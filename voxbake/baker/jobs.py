@@ -34,6 +34,26 @@ class BakeSummary:
     total_seconds: float
 
 
+def bake_texture_to_files(spec, grid: Grid, outputs: list, *, half: bool = False,
+                          exr_layout: str = "slices", runtime: Runtime | None = None) -> tuple[BakeSummary, list[Path]]:
+    """Bake a texture (voxbake.baker.textures.TextureSpec) densely and write it: .vdb files get
+    the scalar field as FloatGrid "density" and the colour as Vec3 grid "Cd" (linear RGB, the
+    name Houdini and Blender read as colour); .exr files get the colour as R, G, B."""
+    from voxbake.baker.textures import bake_texture
+
+    paths = [check_output_path(p, OUTPUT_SUFFIXES) for p in outputs]
+    baked = bake_texture(spec, grid, runtime=runtime)
+    params = {**spec.to_dict(), "grid": grid.to_dict(), "mode": "dense"}
+    meta = {"texture": spec.texture.name, "colormap": spec.colormap.name}
+    grids = [VolumeGrid("density", baked.values, grid, metadata=meta),
+             VolumeGrid("Cd", baked.colour, grid, metadata=meta)]
+    written = [write_vdb(p, grids, params, half=half) if p.suffix.lower() == ".vdb" else
+               write_exr(p, baked.colour, grid, layout=exr_layout, half=half) for p in paths]
+    summary = BakeSummary("dense", grid, float(baked.values.min()), float(baked.values.max()),
+                          grid.voxel_count, baked.kernel_seconds, baked.total_seconds)
+    return summary, written
+
+
 def bake_to_files(spec: NoiseSpec, grid: Grid, outputs: list, *, grid_name: str = "density",
                   gradient: bool = False, mode: str = "dense", bricks: BrickSet | None = None,
                   exr_layout: str = "slices", half: bool = False, runtime: Runtime | None = None,

@@ -22,6 +22,9 @@
     cutoff = 0.3            # above
     margin = 0.0            # above: added to the first-order bound
 
+A texture preset has a [texture] section instead of [noise]: name, colormap (a name or
+[[position, r, g, b], ...]), bands, and the texture's parameters and noise controls.
+
 Every key is checked: an unknown key, a wrong type or a value out of range is refused with the
 file, the key and what is allowed.
 """
@@ -44,7 +47,8 @@ OUTPUT_KEYS = {"files": "a list of .vdb or .exr paths", "grid_name": "a string",
                "exr_layout": "\"slices\" or \"atlas\"", "half": "true or false", "streamed": "true or false"}
 SPARSE_KEYS = {"mask": "\"band\", \"inside\" or \"above\"", "mesh": "a mesh file path",
                "band": "a positive number", "cutoff": "a number", "margin": "a number >= 0"}
-SECTIONS = {"noise": NOISE_PARAMS_BY_NAME, "grid": GRID_KEYS, "output": OUTPUT_KEYS, "sparse": SPARSE_KEYS}
+SECTIONS = {"noise": NOISE_PARAMS_BY_NAME, "grid": GRID_KEYS, "output": OUTPUT_KEYS, "sparse": SPARSE_KEYS,
+            "texture": None}  # [texture]: name, colormap, bands and the texture's own parameters
 _CHECKS = {
     ("output", "files"): lambda v: isinstance(v, list) and all(isinstance(f, str) for f in v),
     ("output", "grid_name"): lambda v: isinstance(v, str) and v != "",
@@ -73,6 +77,7 @@ class Preset:
     output: dict[str, Any]
     source: str | None = None  # the preset file, None for parameters given directly
     sparse: dict[str, Any] = dataclasses.field(default_factory=dict)
+    texture: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def merged(self, noise: dict | None = None, grid: dict | None = None,
                output: dict | None = None, sparse: dict | None = None) -> "Preset":
@@ -82,7 +87,23 @@ class Preset:
             g.pop("voxel_size", None)
         g.update(grid or {})
         return Preset({**self.noise, **(noise or {})}, g, {**self.output, **(output or {})}, self.source,
-                      {**self.sparse, **(sparse or {})})
+                      {**self.sparse, **(sparse or {})}, dict(self.texture))
+
+    def texture_spec(self, overrides: dict | None = None):
+        """The TextureSpec of a [texture] section (name, colormap, bands, parameters), with
+        `overrides` (texture and noise parameters typed on the command line) on top."""
+        from voxbake.baker.colormaps import from_control_points
+        from voxbake.baker.textures import TextureSpec
+
+        t = {**self.texture, **(overrides or {})}
+        name = t.pop("name", None)
+        cmap, bands = t.pop("colormap", None), t.pop("bands", 0)
+        try:
+            if isinstance(cmap, list):
+                cmap = from_control_points(cmap, bands=bands)
+            return TextureSpec.create(name, colormap=cmap, **t)
+        except ParameterError as err:
+            raise self._error("texture", err) from None
 
     def noise_spec(self) -> NoiseSpec:
         try:
@@ -154,7 +175,7 @@ def load_preset(path) -> Preset:
         if not isinstance(value, dict):
             raise PresetError(f"{path}: {section} must be a [{section}] table")
         for key in value:
-            if key not in SECTIONS[section]:
+            if SECTIONS[section] is not None and key not in SECTIONS[section]:
                 raise PresetError(f"{path}: unknown key {key!r} in [{section}]; allowed: "
                                   + ", ".join(SECTIONS[section]))
     noise = data.get("noise", {})
@@ -170,7 +191,12 @@ def load_preset(path) -> Preset:
     sparse = dict(data.get("sparse", {}))
     if "mesh" in sparse:  # relative to the preset, like an include
         sparse["mesh"] = str((path.parent / sparse["mesh"]).resolve())
-    preset = Preset(dict(noise), dict(data.get("grid", {})), dict(data.get("output", {})), str(path), sparse)
+    preset = Preset(dict(noise), dict(data.get("grid", {})), dict(data.get("output", {})), str(path), sparse,
+                    dict(data.get("texture", {})))
+    if preset.texture:
+        if preset.noise:
+            raise PresetError(f"{path}: a texture preset takes its noise controls in [texture], not [noise]")
+        preset.texture_spec()  # checks names, types and ranges now
     if preset.grid:
         preset.build_grid()
     return preset

@@ -10,7 +10,9 @@ import argparse
 import re
 from pathlib import Path
 
+from voxbake.baker.colormaps import COLORMAPS
 from voxbake.baker.registry import BASES, FRACTALS, NOISE_PARAMS
+from voxbake.baker.textures import TEXTURES
 
 BEGIN, END = "<!-- registry:begin -->", "<!-- registry:end -->"
 
@@ -24,6 +26,14 @@ def markdown_tables() -> str:
     lines += [f"| `{b.name}` | {b.bound:g} | {b.description} |" for b in BASES.values()]
     lines += ["", "| fractal | parameters | what |", "|---|---|---|"]
     lines += [f"| `{f.name}` | {', '.join(f.uses) or '-'} | {f.description} |" for f in FRACTALS.values()]
+    lines += ["", "| texture | its own parameters (default, range) | colormap | what |", "|---|---|---|---|"]
+    for t in TEXTURES.values():
+        own = "; ".join(f"`{p.name}` {'off' if p.default is None else p.default} {p.range_text()}"
+                        for p in t.params) or "-"
+        extra = " + `octaves`" if t.uses_sum else ""
+        lines.append(f"| `{t.name}` | {own}{extra} | {t.colormap} | {t.description} |")
+    lines += ["", "| colormap | bands | what |", "|---|---|---|"]
+    lines += [f"| `{m.name}` | {m.bands or '-'} | {m.description} |" for m in COLORMAPS.values()]
     return "\n".join(lines)
 
 

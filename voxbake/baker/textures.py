@@ -73,6 +73,15 @@ TEXTURES = {t.name: t for t in (
 )}
 
 
+def texture_only_params() -> tuple[Param, ...]:
+    """Every texture's own parameters (not the noise controls), each name once."""
+    seen = {}
+    for tex in TEXTURES.values():
+        for p in tex.params:
+            seen.setdefault(p.name, p)
+    return tuple(seen.values())
+
+
 @dataclasses.dataclass(frozen=True)
 class TextureSpec:
     """A validated texture: its name, its own parameters and the noise it reads."""

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from voxbake.baker.jobs import bake_to_files
+from voxbake.baker.jobs import bake_texture_to_files, bake_to_files
+from voxbake.baker.textures import TEXTURES, texture_only_params
 from voxbake.baker.presets import Preset, load_preset
 from voxbake.baker.registry import BASES, NOISE_PARAMS
 from voxbake.baker.runtime import get_runtime
@@ -22,8 +23,8 @@ def add_parser(sub) -> None:
     p = sub.add_parser("bake", help="bake a noise or preset into volume files", epilog=EXAMPLE,
                        description="Bake a noise, or a preset file (.toml), on a grid of cubic "
                                    "voxels and write OpenVDB files.")
-    p.add_argument("what", metavar="NOISE_OR_PRESET",
-                   help=f"a noise ({', '.join(BASES)}) or a preset .toml file")
+    p.add_argument("what", metavar="TEXTURE_NOISE_OR_PRESET",
+                   help=f"a texture ({', '.join(TEXTURES)}), a noise ({', '.join(BASES)}) or a preset .toml file")
     p.add_argument("--bounds", nargs=6, type=_number, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),
                    help="world-space box to bake (world units)")
     size = p.add_mutually_exclusive_group()
@@ -48,6 +49,8 @@ def add_parser(sub) -> None:
     modes.add_argument("--cutoff", type=_number, metavar="C", help="value cutoff for --sparse above")
     modes.add_argument("--margin", type=_number, metavar="M", help="safety margin for --sparse above")
     add_param_options(p, NOISE_PARAMS, skip=("noise",))
+    p.add_argument("--colormap", help="texture colormap (voxbake list colormaps)")
+    add_param_options(p, texture_only_params(), title="texture parameters (voxbake show TEXTURE)")
     p.set_defaults(run=run)
 
 
@@ -56,6 +59,9 @@ def preset_from_args(args) -> Preset:
     if args.what.endswith(".toml") or Path(args.what).is_file():
         base = load_preset(args.what)
         noise = collect_params(args, NOISE_PARAMS)
+    elif args.what in TEXTURES:
+        base = Preset({}, {}, {}, texture={"name": args.what})
+        noise = {}
     else:
         base = Preset({}, {}, {})
         noise = {"noise": args.what, **collect_params(args, NOISE_PARAMS)}
@@ -85,13 +91,36 @@ def preset_from_args(args) -> Preset:
     return base.merged(noise, grid, output, sparse)
 
 
+def _texture_overrides(args) -> dict:
+    typed = {**collect_params(args, NOISE_PARAMS), **collect_params(args, texture_only_params())}
+    if args.colormap:
+        typed["colormap"] = args.colormap
+    return typed
+
+
 def run(args) -> int:
     preset = preset_from_args(args)
-    spec = preset.noise_spec()
     grid = preset.build_grid()
     files = preset.output.get("files") or []
     if not files:
         args.usage_error("no output: give -o FILE (or [output] files in the preset)")
+    if preset.texture:
+        if preset.sparse or preset.output.get("streamed") or preset.output.get("gradient"):
+            args.usage_error("textures bake densely: --sparse, --streamed and --gradient are for noises")
+        tspec = preset.texture_spec(_texture_overrides(args))
+        result, written = bake_texture_to_files(tspec, grid, files, half=preset.output.get("half", False),
+                                                exr_layout=preset.output.get("exr_layout", "slices"),
+                                                runtime=get_runtime(args.device))
+        if not args.quiet:
+            nx, ny, nz = grid.dims
+            print(f"baked {tspec.texture.name} ({tspec.colormap.name}) on {nx}x{ny}x{nz} voxels: "
+                  f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
+        for path in written:
+            print(path)
+        return 0
+    if args.colormap or collect_params(args, texture_only_params()):
+        args.usage_error("--colormap and texture parameters apply to textures only")
+    spec = preset.noise_spec()
     if preset.sparse and preset.output.get("streamed"):
         args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
     runtime = get_runtime(args.device)

@@ -5,16 +5,19 @@ from __future__ import annotations
 import dataclasses
 import json
 
+from voxbake.baker.colormaps import COLORMAPS
 from voxbake.baker.registry import BASES, FRACTALS, NOISE_PARAMS, NOISE_PARAMS_BY_NAME
 from voxbake.baker.runtime import list_devices
+from voxbake.baker.textures import TEXTURES
 
-KINDS = ("noises", "fractals", "parameters", "devices")
+KINDS = ("textures", "noises", "fractals", "colormaps", "parameters", "devices")
 EXAMPLE_LIST = """examples:
-  voxbake list               # noises, fractal sums and parameters
+  voxbake list               # textures, noises, fractal sums, colormaps and parameters
   voxbake list noises --json
   voxbake list devices"""
 EXAMPLE_SHOW = """examples:
-  voxbake show perlin          # a noise and every parameter it takes
+  voxbake show wood            # a texture and every parameter it takes
+  voxbake show perlin          # a noise
   voxbake show ridged_multifractal"""
 
 
@@ -24,9 +27,10 @@ def add_parser(sub) -> None:
     p.add_argument("kind", nargs="?", choices=KINDS, help="what to list (default: all but devices)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=run_list)
-    s = sub.add_parser("show", help="one noise or fractal sum with its parameters", epilog=EXAMPLE_SHOW,
-                       description="A noise or fractal sum with every parameter, default, range and description.")
-    s.add_argument("name", help="a noise or fractal name (voxbake list)")
+    s = sub.add_parser("show", help="one texture, noise or fractal sum with its parameters", epilog=EXAMPLE_SHOW,
+                       description="A texture, noise or fractal sum with every parameter, default, range "
+                                   "and description.")
+    s.add_argument("name", help="a texture, noise or fractal name (voxbake list)")
     s.add_argument("--json", action="store_true", help="print JSON")
     s.set_defaults(run=run_show)
 
@@ -37,6 +41,12 @@ def _param_dict(p) -> dict:
 
 
 def _tables(kind: str):
+    if kind == "textures":
+        return [{"name": t.name, "colormap": t.colormap, "parameters": [p.name for p in t.all_params],
+                 "description": t.description} for t in TEXTURES.values()]
+    if kind == "colormaps":
+        return [{"name": m.name, "bands": m.bands, "stops": [[p, *c] for p, c in m.stops],
+                 "description": m.description} for m in COLORMAPS.values()]
     if kind == "noises":
         return [{"name": b.name, "bound": b.bound, "description": b.description} for b in BASES.values()]
     if kind == "fractals":
@@ -48,7 +58,7 @@ def _tables(kind: str):
 
 
 def run_list(args) -> int:
-    kinds = [args.kind] if args.kind else ["noises", "fractals", "parameters"]
+    kinds = [args.kind] if args.kind else ["textures", "noises", "fractals", "colormaps", "parameters"]
     data = {k: _tables(k) for k in kinds}
     if args.json:
         print(json.dumps(data if len(kinds) > 1 else data[kinds[0]], indent=2))
@@ -67,6 +77,16 @@ def run_list(args) -> int:
 
 
 def run_show(args) -> int:
+    if args.name in TEXTURES:
+        item, kind = TEXTURES[args.name], "texture"
+        params = [_param_dict(p) for p in item.all_params]
+        if args.json:
+            print(json.dumps({"name": item.name, "kind": kind, "description": item.description,
+                              "colormap": item.colormap, "parameters": params}, indent=2))
+            return 0
+        print(f"{item.name} (texture): {item.description}; colormap {item.colormap}")
+        _print_params(params)
+        return 0
     if args.name in BASES:
         item, kind = BASES[args.name], "noise"
         names = ["noise", "fractal", "octaves", "lacunarity", "beta", "offset", "gain", "amplitude", "frequency",
@@ -75,7 +95,8 @@ def run_show(args) -> int:
         item, kind = FRACTALS[args.name], "fractal"
         names = list(item.uses) + ["amplitude", "frequency", "phase", "seed", "period"]
     else:
-        args.usage_error(f"unknown name {args.name!r}; noises: {', '.join(BASES)}; fractals: {', '.join(FRACTALS)}")
+        args.usage_error(f"unknown name {args.name!r}; textures: {', '.join(TEXTURES)}; noises: "
+                         f"{', '.join(BASES)}; fractals: {', '.join(FRACTALS)}")
     params = [_param_dict(NOISE_PARAMS_BY_NAME[n]) for n in names]
     if args.json:
         print(json.dumps({"name": item.name, "kind": kind, "description": item.description,
@@ -84,8 +105,12 @@ def run_show(args) -> int:
     print(f"{item.name} ({kind}): {item.description}")
     if kind == "noise":
         print(f"  bound: |n| <= {item.bound:g}")
+    _print_params(params)
+    return 0
+
+
+def _print_params(params) -> None:
     for p in params:
         unit = f" {p['unit']}" if p["unit"] else ""
         print(f"  --{p['name'].replace('_', '-'):16} {p['kind']:7} default {p['default']!s:16} "
               f"{p['range']}{unit}: {p['description']}")
-    return 0

@@ -21,10 +21,11 @@ def _integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
-def add_param_options(parser: argparse.ArgumentParser, params, skip=()) -> None:
+def add_param_options(parser: argparse.ArgumentParser, params, skip=(),
+                      title: str = "noise parameters (from the registry)") -> None:
     """One --option per registry parameter; defaults stay None so presets are only
     overridden by what the user typed."""
-    group = parser.add_argument_group("noise parameters (from the registry)")
+    group = parser.add_argument_group(title)
     for p in params:
         if p.name in skip:
             continue
