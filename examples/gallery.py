@@ -2,8 +2,9 @@
 
     python examples/gallery.py [--res 96] [--out docs/gallery]
 
-Writes NAME.png for every registered texture: the colour field on three orthogonal slices,
-or, for clouds, a volume rendering of the density.
+Writes NAME.png for every registered texture: the colour field on three orthogonal slices;
+for clouds and fire a volume rendering of the density; for bumpy its normals as colours
+(N * 1/2 + 1/2, the way normal maps are shown).
 """
 
 import argparse
@@ -23,10 +24,11 @@ def main(argv=None):
     written = []
     for name in TEXTURES:
         baked = bake_texture(TextureSpec.create(name), grid)
-        volume = name == "clouds"
-        written.append(render(baked.values if volume else baked.colour, (grid.voxel_size,) * 3, grid.origin,
-                              args.out / f"{name}.png", style="volume" if volume else "slices",
-                              cmap="bone", window=(480, 360), title=name))
+        volume = name in ("clouds", "fire")
+        shown = baked.values if volume else (baked.vector * 0.5 + 0.5 if name == "bumpy" else baked.colour)
+        written.append(render(shown, (grid.voxel_size,) * 3, grid.origin, args.out / f"{name}.png",
+                              style="volume" if volume else "slices", cmap="hot" if name == "fire" else "bone",
+                              window=(480, 360), title=name))
         print(written[-1])
     return written
 

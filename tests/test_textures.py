@@ -7,7 +7,7 @@ import texture_reference as tref
 from voxbake import Grid
 from voxbake.baker.colormaps import COLORMAPS, evaluate, from_control_points
 from voxbake.baker.errors import ParameterError
-from voxbake.baker.textures import TEXTURES, TextureSpec, bake_texture, evaluate_texture
+from voxbake.baker.textures import TEXTURES, TextureSpec, bake_texture, evaluate_texture, evaluate_texture_vector
 
 PTS = np.random.default_rng(3).uniform(-2, 2, (4000, 3)).astype(np.float32)
 
@@ -24,6 +24,27 @@ def test_texture_matches_reference(name):
     # colour = colormap(coordinate), away from mod-1 wraps
     safe = (np.abs(coord - np.round(coord)) > 1e-3) | (coord == want)
     assert np.allclose(colour[safe], evaluate(spec.colormap, coord[safe].astype(np.float32)), atol=2e-3)
+
+
+@pytest.mark.parametrize("name", [t for t in sorted(TEXTURES) if TEXTURES[t].vector_fn])
+def test_vector_fields_match_reference_differences(name):
+    spec = TextureSpec.create(name, seed=4)
+    pts = PTS[:800]
+    got = evaluate_texture_vector(pts, spec)
+    want = tref.vector(name, pts, spec.values)
+    err = np.linalg.norm(got - want, axis=1) / np.maximum(1.0, np.linalg.norm(want, axis=1))
+    assert np.quantile(err, 0.99) < 2e-3 and err.max() < 5e-2  # kinks of the basis are rare
+
+
+def test_fire_moves_with_time_and_repeats_exactly():
+    a = evaluate_texture(PTS, TextureSpec.create("fire", time=1.0))[0]
+    b = evaluate_texture(PTS, TextureSpec.create("fire", time=1.0))[0]
+    c = evaluate_texture(PTS, TextureSpec.create("fire", time=1.5))[0]
+    assert a.tobytes() == b.tobytes()
+    assert np.abs(a - c).max() > 0.1
+    # density falls off with height: none at or above base + height
+    top = PTS[:, 2] >= -1.0 + 2.0
+    assert np.all(a[top] == 0.0)
 
 
 def test_golden_values():

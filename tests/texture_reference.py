@@ -42,12 +42,64 @@ def texture(name, p, v):
     if name == "clouds":
         f = np.clip(v["sharpness"] * (_noise(p, v, summed=True) - (1 - 2 * v["coverage"])), 0, 1)
         return f, f
+    if name == "fire":
+        T = ref.Tables(v["seed"])
+        q = p * np.asarray(v["frequency"]) + np.asarray(v["phase"])
+        phi = v["time"] * v["speed"]
+        total = np.zeros(len(p))
+        for i in range(int(v["octaves"])):
+            pt = np.stack([2.0 ** i * q[:, 0], np.zeros(len(p)), 2.0 ** i * q[:, 2] - phi], axis=1)
+            total += 2.0 ** -i * ref.BASES[v["noise"]](pt, T, v["period"])
+        h = (p[:, 2] - v["base"]) / v["height"]
+        heat = np.clip(1 - (h + v["turbulence"] * v["amplitude"] * total), 0, 1)
+        reach = np.hypot(p[:, 0], p[:, 1]) + 0.5 * v["turbulence"] * v["radius"] * v["amplitude"] * total
+        cone = np.clip(1 - reach / (v["radius"] * (1 - 0.7 * np.clip(h, 0, 1))), 0, 1)
+        return heat * np.clip(1 - h, 0, 1) * cone, heat
+    if name == "water":
+        h = _water_height(p, v)
+        return h, np.clip(0.5 + 0.5 * h, 0, 1)
+    if name == "planet":
+        s_ = _noise(p, v, summed=True)
+        c = np.clip(0.5 + 0.5 * (s_ - v["sea_level"]), 0, 1)
+        polar = np.abs(p[:, 2]) > v["ice_latitude"] * np.linalg.norm(p, axis=1)
+        return s_, np.where(polar, 1.0, c)
+    if name in ("bumpy", "stucco", "fleshy"):
+        f = 0.5 + 0.5 * _noise(p, v)
+        return f, f
+    if name == "swiss_cheese":
+        f = np.where(_noise(p, v) > v["threshold"], 0.0, 1.0)
+        return f, f
+    raise ValueError(name)
+
+
+def _water_height(p, v):
+    flat = np.stack([p[:, 0], p[:, 1], np.zeros(len(p))], axis=1)
+    w = dict(v)
+    w["phase"] = (v["phase"][0], v["phase"][1], v["phase"][2] + v["time"] * v["speed"])
+    return _noise(flat, w, summed=True)
+
+
+def vector(name, p, v):
+    """The vector field, from central differences of the float64 reference."""
+    p = np.asarray(p, dtype=np.float64)
+    if name == "water":
+        g = ref.central_gradient(lambda q: _water_height(q, v), p, 1e-5)
+        n = np.stack([-g[:, 0], -g[:, 1], np.ones(len(p))], axis=1)
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+    g = ref.central_gradient(lambda q: _noise(q, v), p, 1e-5)
+    if name == "bumpy":
+        n = np.asarray(v["normal"]) + v["bump"] * g
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+    if name in ("stucco", "fleshy"):
+        return _noise(p, v)[:, None] * g
     raise ValueError(name)
 
 
 GOLDEN_POINTS = np.random.default_rng(7).uniform(-2, 2, (64, 3)).astype(np.float32)
 GOLDEN_CASES = {"wood": {"warp": 0.3}, "marble": {"turbulence": 0.8, "direction": (1.0, 1.0, 0.0)},
-                "spotted": {}, "bozo": {"seed": 5}, "clouds": {"coverage": 0.6}}
+                "spotted": {}, "bozo": {"seed": 5}, "clouds": {"coverage": 0.6}, "fire": {"time": 1.25},
+                "water": {"time": 0.5}, "planet": {"sea_level": 0.1}, "bumpy": {}, "stucco": {}, "fleshy": {},
+                "swiss_cheese": {"threshold": 0.2}}
 
 
 def golden():

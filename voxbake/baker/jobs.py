@@ -37,8 +37,9 @@ class BakeSummary:
 def bake_texture_to_files(spec, grid: Grid, outputs: list, *, half: bool = False,
                           exr_layout: str = "slices", runtime: Runtime | None = None) -> tuple[BakeSummary, list[Path]]:
     """Bake a texture (voxbake.baker.textures.TextureSpec) densely and write it: .vdb files get
-    the scalar field as FloatGrid "density" and the colour as Vec3 grid "Cd" (linear RGB, the
-    name Houdini and Blender read as colour); .exr files get the colour as R, G, B."""
+    the scalar field as FloatGrid "density", the colour as Vec3 grid "Cd" (linear RGB, the
+    name Houdini and Blender read as colour) and a texture's vector field under its name ("N"
+    for normals); .exr files get the colour as R, G, B."""
     from voxbake.baker.textures import bake_texture
 
     paths = [check_output_path(p, OUTPUT_SUFFIXES) for p in outputs]
@@ -47,6 +48,8 @@ def bake_texture_to_files(spec, grid: Grid, outputs: list, *, half: bool = False
     meta = {"texture": spec.texture.name, "colormap": spec.colormap.name}
     grids = [VolumeGrid("density", baked.values, grid, metadata=meta),
              VolumeGrid("Cd", baked.colour, grid, metadata=meta)]
+    if baked.vector is not None:
+        grids.append(VolumeGrid(spec.texture.vector, baked.vector, grid, metadata=meta))
     written = [write_vdb(p, grids, params, half=half) if p.suffix.lower() == ".vdb" else
                write_exr(p, baked.colour, grid, layout=exr_layout, half=half) for p in paths]
     summary = BakeSummary("dense", grid, float(baked.values.min()), float(baked.values.max()),

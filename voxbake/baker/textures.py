@@ -37,6 +37,8 @@ class Texture:
     colormap: str
     frequency: float  # default noise frequency
     uses_sum: bool    # has an octave sum S(q)
+    vector: str | None = None     # name of its vector grid, if it has one
+    vector_fn: str | None = None  # the kernel function of that vector field
 
     @property
     def all_params(self) -> tuple[Param, ...]:
@@ -70,6 +72,34 @@ TEXTURES = {t.name: t for t in (
             (Param("coverage", "float", 0.5, 0.0, 1.0, "", "0: clear sky, 1: overcast"),
              Param("sharpness", "float", 2.0, 0.0, 1e3, "", "contrast of the cloud edges", low_open=True)),
             "gray", 2.0, True),
+    Texture("fire", "vb_tex_fire", "flames rising along z: r + S(s, 0, r + phase) animated by time, "
+            "density falling off with height",
+            (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
+             Param("speed", "float", 1.5, -1e3, 1e3, "lattice units/s", "how fast the flames rise"),
+             Param("turbulence", "float", 1.0, 0.0, 100.0, "", "weight of the noise sum"),
+             Param("height", "float", 2.0, 0.0, 1e6, "world units", "flame height", low_open=True),
+             Param("base", "float", -1.0, -1e6, 1e6, "world units", "z of the flame base"),
+             Param("radius", "float", 0.7, 0.0, 1e6, "world units", "flame radius at the base", low_open=True)),
+            "fire", 2.0, True),
+    Texture("water", "vb_tex_water", "a rippled height field S(x, y, speed*t) over the xy plane, with its normal",
+            (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
+             Param("speed", "float", 0.5, -1e3, 1e3, "lattice units/s", "how fast the ripples change")),
+            "water", 3.0, True, "N", "vb_texvec_water"),
+    Texture("planet", "vb_tex_planet", "continents from fBm, a sea level and polar ice, land/sea/ice colormap",
+            (Param("sea_level", "float", 0.0, -2.0, 2.0, "", "noise level of the coast"),
+             Param("ice_latitude", "float", 0.85, 0.0, 1.0, "", "sin of the latitude where the ice begins")),
+            "planet", 1.5, True),
+    Texture("bumpy", "vb_tex_bumpy", "the spotted noise's DNoise: a perturbed normal for bump mapping",
+            (Param("bump", "float", 0.05, 0.0, 1e3, "", "strength of the perturbation"),
+             Param("normal", "vec3", (0.0, 0.0, 1.0), -1.0, 1.0, "", "unperturbed normal")),
+            "gray", 40.0, False, "N", "vb_texvec_bumpy"),
+    Texture("stucco", "vb_tex_stucco", "Noise(x) * DNoise(x): noisy direction and noisy amplitude", (),
+            "gray", 8.0, False, "displacement", "vb_texvec_stucco"),
+    Texture("fleshy", "vb_tex_stucco", "the stucco texture through a flesh colormap", (),
+            "flesh", 4.0, False, "displacement", "vb_texvec_stucco"),
+    Texture("swiss_cheese", "vb_tex_swiss_cheese", "an opacity field: holes where the noise exceeds a threshold",
+            (Param("threshold", "float", 0.25, -2.0, 2.0, "", "noise level above which there is a hole"),),
+            "cheese", 3.0, False),
 )}
 
 
@@ -101,11 +131,12 @@ class TextureSpec:
         if unknown:
             raise ParameterError(f"{name} has no parameter {unknown[0]!r}; its parameters: {', '.join(known)}")
         values = {p.name: p.check(params.get(p.name, p.default)) for p in tex.all_params}
-        if "direction" in values:
-            d = np.array(values["direction"], dtype=np.float64)
-            if np.linalg.norm(d) == 0:
-                raise ParameterError("direction must not be zero")
-            values["direction"] = tuple((d / np.linalg.norm(d)).tolist())
+        for key in ("direction", "normal"):  # unit vectors
+            if key in values:
+                d = np.array(values[key], dtype=np.float64)
+                if np.linalg.norm(d) == 0:
+                    raise ParameterError(f"{key} must not be zero")
+                values[key] = tuple((d / np.linalg.norm(d)).tolist())
         noise_params = {n: values[n] for n in NOISE_CONTROLS}
         if tex.uses_sum:  # S(q): fBm with lacunarity 2 and octave gain 1/2
             noise_params.update(fractal="fbm", octaves=values["octaves"], lacunarity=2.0, beta=3.0)
@@ -129,7 +160,8 @@ class TextureSpec:
 
 @dataclasses.dataclass
 class TextureBake:
-    """`values` float32 (nx, ny, nz) [x, y, z]; `colour` float32 (nx, ny, nz, 3) linear RGB."""
+    """`values` float32 (nx, ny, nz) [x, y, z]; `colour` float32 (nx, ny, nz, 3) linear RGB;
+    `vector` (nx, ny, nz, 3) for textures with a vector field (its grid name: spec.texture.vector)."""
 
     grid: Grid
     spec: TextureSpec
@@ -137,11 +169,14 @@ class TextureBake:
     colour: np.ndarray
     kernel_seconds: float
     total_seconds: float
+    vector: np.ndarray | None = None
 
 
 class _TextureKernels:
     def __init__(self, spec: TextureSpec, runtime: Runtime):
         defines = {**spec.noise.build_defines(), "VB_TEXTURE": spec.texture.kernel_fn, "VB_W": "16"}
+        if spec.texture.vector_fn:
+            defines["VB_TEXTURE_VECTOR"] = spec.texture.vector_fn
         self.program = get_program(runtime, "vb_texture.cl", defines)
         mf, ctx = cl.mem_flags, runtime.context
         self.tables = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR,
@@ -172,9 +207,40 @@ def bake_texture(spec: TextureSpec, grid: Grid, *, runtime: Runtime | None = Non
         np.array([nx, ny, nz, 0], np.int32))
     cl.enqueue_copy(queue, values, vbuf, wait_for=[event])
     cl.enqueue_copy(queue, colour, cbuf, wait_for=[event])
+    seconds = (event.profile.end - event.profile.start) * 1e-9
+    vector = None
+    if spec.texture.vector_fn:
+        vector = np.empty((nx, ny, nz, 3), np.float32)
+        vvbuf = cl.Buffer(ctx, mf.WRITE_ONLY | mf.USE_HOST_PTR, hostbuf=vector)
+        vevent = k.program.kernel("vb_bake_texture_vector")(
+            queue, (nz, ny, nx), None, vvbuf, k.params, k.tables, k.tex,
+            np.array([*grid.origin, 0], np.float32), np.float32(grid.voxel_size), np.zeros(4, np.int32),
+            np.array([nx, ny, nz, 0], np.int32))
+        cl.enqueue_copy(queue, vector, vvbuf, wait_for=[vevent])
+        vevent.wait()
+        seconds += (vevent.profile.end - vevent.profile.start) * 1e-9
     queue.finish()
-    return TextureBake(grid, spec, values, colour, (event.profile.end - event.profile.start) * 1e-9,
-                       time.perf_counter() - start)
+    return TextureBake(grid, spec, values, colour, seconds, time.perf_counter() - start, vector)
+
+
+def evaluate_texture_vector(points, spec: TextureSpec, *, runtime: Runtime | None = None) -> np.ndarray:
+    """The vector field (N, 3) of a texture that has one, at world points (N, 3)."""
+    if not spec.texture.vector_fn:
+        raise ParameterError(f"{spec.texture.name} has no vector field")
+    runtime = runtime or get_runtime()
+    pts = np.ascontiguousarray(points, dtype=np.float32).reshape(-1, 3)
+    out = np.empty((len(pts), 3), np.float32)
+    if len(pts) == 0:
+        return out
+    k = _TextureKernels(spec, runtime)
+    ctx, queue, mf = runtime.context, runtime.queue, cl.mem_flags
+    xyz = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=pts)
+    obuf = cl.Buffer(ctx, mf.WRITE_ONLY, out.nbytes)
+    k.program.kernel("vb_texture_vector_points")(queue, (len(pts),), None, obuf, xyz, k.params, k.tables, k.tex,
+                                                 np.int32(len(pts)))
+    cl.enqueue_copy(queue, out, obuf)
+    queue.finish()
+    return out
 
 
 def evaluate_texture(points, spec: TextureSpec, *, runtime: Runtime | None = None):

@@ -20,6 +20,27 @@ __kernel void vb_bake_texture(__global float* out, __global float* out_colour,
     vstore3(vb_colormap(stops, stop_count, f.y, bands), at, out_colour);
 }
 
+#ifdef VB_TEXTURE_VECTOR
+// The vector field of textures that have one (normals, stucco's displacement), same layout.
+__kernel void vb_bake_texture_vector(__global float* out, __global const vb_noise_params* params,
+                                     vb_tables_ptr tables, __global const float* texture_params,
+                                     float4 origin, float voxel_size, int4 index_min, int4 dims) {
+    int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    float3 p = vb_voxel_center(index_min + (int4)(x, y, z, 0), origin, voxel_size);
+    vstore3(VB_TEXTURE_VECTOR(p, &P, tables, texture_params), ((size_t)x * dims.y + y) * dims.z + z, out);
+}
+
+__kernel void vb_texture_vector_points(__global float* out, __global const float* xyz,
+                                       __global const vb_noise_params* params, vb_tables_ptr tables,
+                                       __global const float* texture_params, int count) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    vb_noise_params P = *params;
+    vstore3(VB_TEXTURE_VECTOR(vload3(i, xyz), &P, tables, texture_params), i, out);
+}
+#endif
+
 // The same at arbitrary points xyz[3*i .. 3*i+2] (world units).
 __kernel void vb_texture_points(__global float* out, __global float* out_colour, __global const float* xyz,
                                 __global const vb_noise_params* params, vb_tables_ptr tables,
