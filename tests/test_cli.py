@@ -163,10 +163,10 @@ def test_bench_reports_rates_and_the_baked_range(capsys):
     import json
 
     assert main(["bench", "--sizes", "16", "--octaves", "1", "3", "--noise", "perlin", "--fractal",
-                 "ridged_multifractal", "--repeats", "1", "--json", "--write"]) == 0
+                 "ridged_multifractal", "--repeats", "1", "--json", "--write", "--texture", "wood"]) == 0
     report = json.loads(capsys.readouterr().out)
     names = [(r["name"], r["octaves"]) for r in report["results"]]
-    assert names == [("perlin", 1), ("perlin fbm", 3), ("perlin ridged_multifractal", 3)]
+    assert names == [("perlin", 1), ("perlin fbm", 3), ("perlin ridged_multifractal", 3), ("texture wood", 1)]
     first = report["results"][0]
     assert first["samples"] == 16 ** 3 and first["kernel_samples_per_s"] > 0 and first["write_seconds"] > 0
     grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=16)

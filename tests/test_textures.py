@@ -47,6 +47,14 @@ def test_fire_moves_with_time_and_repeats_exactly():
     assert np.all(a[top] == 0.0)
 
 
+def test_planet_is_constant_along_rays():
+    spec = TextureSpec.create("planet", radius=0.8)
+    dirs = PTS / np.linalg.norm(PTS, axis=1, keepdims=True)
+    inner, _ = evaluate_texture((dirs * 0.5).astype(np.float32), spec)
+    outer, _ = evaluate_texture((dirs * 1.7).astype(np.float32), spec)
+    assert np.abs(inner - outer).max() < 1e-4
+
+
 def test_golden_values():
     # Regenerate: python tests/texture_reference.py --write tests/golden/textures.npz
     gold = np.load(tref.Path(__file__).parent / "golden" / "textures.npz")

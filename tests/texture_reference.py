@@ -59,7 +59,8 @@ def texture(name, p, v):
         h = _water_height(p, v)
         return h, np.clip(0.5 + 0.5 * h, 0, 1)
     if name == "planet":
-        s_ = _noise(p, v, summed=True)
+        length = np.linalg.norm(p, axis=1, keepdims=True)
+        s_ = _noise(np.where(length > 0, p * v["radius"] / np.maximum(length, 1e-300), p), v, summed=True)
         c = np.clip(0.5 + 0.5 * (s_ - v["sea_level"]), 0, 1)
         polar = np.abs(p[:, 2]) > v["ice_latitude"] * np.linalg.norm(p, axis=1)
         return s_, np.where(polar, 1.0, c)

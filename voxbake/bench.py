@@ -103,6 +103,29 @@ def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
     return results
 
 
+def run_textures(names, sizes=(128, 256), repeats: int = 3, runtime: Runtime | None = None,
+                 progress=None) -> list[BenchResult]:
+    """Every texture (registry defaults) on the unit box: scalar, colour and any vector field."""
+    from voxbake.baker.textures import TextureSpec, bake_texture
+
+    runtime = runtime or get_runtime()
+    results = []
+    for size in sizes:
+        grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=size)
+        values = np.empty(grid.dims, np.float32)
+        colour = np.empty(grid.dims + (3,), np.float32)
+        for name in names:
+            spec = TextureSpec.create(name)
+            bake_texture(spec, grid, runtime=runtime, out=values, out_colour=colour)
+            runs = [bake_texture(spec, grid, runtime=runtime, out=values, out_colour=colour) for _ in range(repeats)]
+            results.append(BenchResult(f"texture {name}", "voxbake", size, spec.noise.octaves if spec.texture.uses_sum
+                                       else 1, grid.voxel_count, min(r.kernel_seconds for r in runs),
+                                       min(r.total_seconds for r in runs), float(values.min()), float(values.max())))
+            if progress:
+                progress(results[-1])
+    return results
+
+
 def _time_best(fn, repeats):
     fn()
     best, value = float("inf"), None

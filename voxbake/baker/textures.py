@@ -85,9 +85,11 @@ TEXTURES = {t.name: t for t in (
             (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
              Param("speed", "float", 0.5, -1e3, 1e3, "lattice units/s", "how fast the ripples change")),
             "water", 3.0, True, "N", "vb_texvec_water"),
-    Texture("planet", "vb_tex_planet", "continents from fBm, a sea level and polar ice, land/sea/ice colormap",
+    Texture("planet", "vb_tex_planet", "continents from fBm on a sphere, a sea level and polar ice, "
+            "land/sea/ice colormap",
             (Param("sea_level", "float", 0.0, -2.0, 2.0, "", "noise level of the coast"),
-             Param("ice_latitude", "float", 0.85, 0.0, 1.0, "", "sin of the latitude where the ice begins")),
+             Param("ice_latitude", "float", 0.85, 0.0, 1.0, "", "sin of the latitude where the ice begins"),
+             Param("radius", "float", 1.0, 0.0, 1e6, "world units", "planet radius", low_open=True)),
             "planet", 1.5, True),
     Texture("bumpy", "vb_tex_bumpy", "the spotted noise's DNoise: a perturbed normal for bump mapping",
             (Param("bump", "float", 0.05, 0.0, 1e3, "", "strength of the perturbation"),

@@ -6,10 +6,11 @@ import json
 
 from voxbake import bench
 from voxbake.baker.registry import BASES, FRACTALS
+from voxbake.baker.textures import TEXTURES
 from voxbake.baker.runtime import get_runtime
 
 EXAMPLE = """examples:
-  voxbake bench                          # every noise and fractal at 128^3 and 256^3
+  voxbake bench                          # every noise, fractal and texture at 128^3 and 256^3
   voxbake bench --sizes 256 --noise perlin --fractal ridged_multifractal --peers
   voxbake bench --json > bench.json"""
 
@@ -23,6 +24,8 @@ def add_parser(sub) -> None:
     p.add_argument("--noise", nargs="+", choices=list(BASES), help="bases to measure (default all)")
     p.add_argument("--fractal", nargs="*", choices=[f for f in FRACTALS if f not in ("none", "fbm")],
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
+    p.add_argument("--texture", nargs="*", choices=list(TEXTURES),
+                   help="textures to measure (default all; give the option alone for none)")
     p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
     p.add_argument("--peers", action="store_true", help="also run pyfastnoisesimd / pyfastnoiselite")
     p.add_argument("--write", action="store_true",
@@ -82,6 +85,8 @@ def run(args) -> int:
         print(f"{'case':32} {'library':28} {'size':6} {'oct':>4} {'kernel':>9} {'total':>9}  "
               f"range   (M samples/s)")
     results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show, write=args.write)
+    textures = list(TEXTURES) if args.texture is None else args.texture
+    results += bench.run_textures(textures, tuple(args.sizes), args.repeats, runtime, show)
     if args.peers:
         results += bench.run_peers(tuple(args.sizes), tuple(args.octaves), args.repeats, show)
     if args.json:

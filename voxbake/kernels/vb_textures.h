@@ -101,13 +101,16 @@ VB_INLINE float3 vb_texvec_water(float3 p, const vb_noise_params* P, vb_tables_p
     return normalize((float3)(-d.y, -d.z, 1.0f));
 }
 
-// planet: continents from S(q); sea level; ice above |latitude| (sin of it: z / |p|). Colour
-// coordinate 1/2 + (S - sea) / 2 through the planet map (sea below 1/2), snow at the poles.
-// tp: sea_level, ice_latitude.
+// planet: a sphere of `radius` around the origin; every point takes the elevation S(q) of the
+// surface point beneath it (radius * p / |p|), so the field is constant along rays and the
+// sphere's colour reads the same at any depth. Sea level; ice where the latitude's sine
+// |z| / |p| passes ice_latitude. Colour coordinate 1/2 + (S - sea) / 2 through the planet map
+// (sea below 1/2), snow at the poles. tp: sea_level, ice_latitude, radius.
 VB_INLINE float2 vb_tex_planet(float3 p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
-    float s = vb_texture_sum(p, P, T);
-    float c = clamp(0.5f + 0.5f * (s - tp[0]), 0.0f, 1.0f);
     float len = length(p);
+    float3 surface = len > 0.0f ? p * (tp[2] / len) : p;
+    float s = vb_texture_sum(surface, P, T);
+    float c = clamp(0.5f + 0.5f * (s - tp[0]), 0.0f, 1.0f);
     if (len > 0.0f && fabs(p.z) / len > tp[1]) c = 1.0f;
     return (float2)(s, c);
 }
