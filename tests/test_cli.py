@@ -45,9 +45,8 @@ def test_console_script_bakes_and_prints_paths(tmp_path):
     proc = subprocess.run(console_script() + BAKE + ["-o", str(outs[0]), "-o", str(outs[1])],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    lines = proc.stdout.strip().splitlines()
-    assert lines[-2:] == [str(outs[0]), str(outs[1])]  # results: the paths written
-    assert lines[0].startswith("baked perlin/fbm on 16x16x8 voxels")
+    # not a terminal: only the results, the paths written
+    assert proc.stdout.splitlines() == [str(outs[0]), str(outs[1])]
     assert np.array_equal(read_density(outs[0]), read_density(outs[1]))
 
 

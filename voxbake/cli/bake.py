@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from voxbake.baker.jobs import bake_texture_to_files, bake_to_files
@@ -91,6 +92,12 @@ def preset_from_args(args) -> Preset:
     return base.merged(noise, grid, output, sparse)
 
 
+def _chatty(args) -> bool:
+    """The summary line is for people: on a terminal and without --quiet; the paths written
+    (the results) are always printed."""
+    return not args.quiet and sys.stdout.isatty()
+
+
 def _texture_overrides(args) -> dict:
     typed = {**collect_params(args, NOISE_PARAMS), **collect_params(args, texture_only_params())}
     if args.colormap:
@@ -111,7 +118,7 @@ def run(args) -> int:
         result, written = bake_texture_to_files(tspec, grid, files, half=preset.output.get("half", False),
                                                 exr_layout=preset.output.get("exr_layout", "slices"),
                                                 runtime=get_runtime(args.device))
-        if not args.quiet:
+        if _chatty(args):
             nx, ny, nz = grid.dims
             print(f"baked {tspec.texture.name} ({tspec.colormap.name}) on {nx}x{ny}x{nz} voxels: "
                   f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
@@ -129,7 +136,7 @@ def run(args) -> int:
                                     gradient=preset.output.get("gradient", False), mode=preset.mode,
                                     bricks=bricks, exr_layout=preset.output.get("exr_layout", "slices"),
                                     half=preset.output.get("half", False), runtime=runtime, quiet=args.quiet)
-    if not args.quiet:
+    if _chatty(args):
         nx, ny, nz = grid.dims
         print(f"baked {spec.noise}/{spec.fractal} on {nx}x{ny}x{nz} voxels of {grid.voxel_size:g} "
               f"({result.mode}, {result.active_voxels:,} active): min {result.min:.6g} max {result.max:.6g}, "

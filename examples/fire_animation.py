@@ -1,0 +1,50 @@
+"""Bake a fire animation: the fire texture at successive times, one VDB per frame.
+
+    python examples/fire_animation.py [--frames 24] [--fps 24] [--res 64] [--out out/examples/fire]
+
+Writes fire_0001.vdb ... (density and Cd grids, ready for Blender's or Houdini's volume
+sequence import) and fire_strip.png, a strip of volume renderings of every 4th frame.
+"""
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from voxbake import Grid
+from voxbake.analysis.render import render
+from voxbake.baker.jobs import bake_texture_to_files
+from voxbake.baker.textures import TextureSpec, bake_texture
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=24)
+    parser.add_argument("--fps", type=float, default=24.0)
+    parser.add_argument("--res", type=int, default=64)
+    parser.add_argument("--out", type=Path, default=Path("out/examples/fire"))
+    args = parser.parse_args(argv)
+    grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=args.res)
+    written, pictures = [], []
+    for frame in range(1, args.frames + 1):
+        spec = TextureSpec.create("fire", time=(frame - 1) / args.fps)
+        _, paths = bake_texture_to_files(spec, grid, [args.out / f"fire_{frame:04d}.vdb"])
+        written += paths
+        if (frame - 1) % 4 == 0:
+            baked = bake_texture(spec, grid)
+            pictures.append(render(baked.values, (grid.voxel_size,) * 3, grid.origin,
+                                   args.out / f"frame_{frame:04d}.png", style="volume", cmap="hot",
+                                   window=(240, 240), title=f"t = {spec.values['time']:.2f} s"))
+    from PIL import Image  # pyvista's own dependency
+
+    strip_path = args.out / "fire_strip.png"
+    Image.fromarray(np.concatenate([np.asarray(Image.open(p).convert("RGB")) for p in pictures], axis=1)).save(strip_path)
+    for p in pictures:
+        p.unlink()
+    print(f"{len(written)} frames: {written[0]} ... {written[-1]}")
+    print(strip_path)
+    return [*written, strip_path]
+
+
+if __name__ == "__main__":
+    main()
