@@ -50,24 +50,7 @@ VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_BASIS(p, T, P->period);
 }
 #include "vb_fractal_body.h"
-#undef VB_MODE
-#undef VB_NUM
-#undef VB_POINT
-#undef VB_NAME
-#undef VB_ZERO
-#undef VB_CONST
-#undef VB_VAL
-#undef VB_MUL
-#undef VB_ADDC
-#undef VB_NEGC
-#undef VB_ABS
-#undef VB_CLAMP01
-#undef VB_MIN1
-#undef VB_MASK
-#undef VB_ALL
-#undef VB_AND_ABOVE
-#undef VB_ANY
-#undef VB_SELECT
+#include "vb_fractal_undef.h"
 
 // Mode 1: value and gradient at one point, as dual numbers.
 #define VB_MODE 1
@@ -92,24 +75,7 @@ VB_INLINE float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T
     return VB_BASIS_D(p, T, P->period);
 }
 #include "vb_fractal_body.h"
-#undef VB_MODE
-#undef VB_NUM
-#undef VB_POINT
-#undef VB_NAME
-#undef VB_ZERO
-#undef VB_CONST
-#undef VB_VAL
-#undef VB_MUL
-#undef VB_ADDC
-#undef VB_NEGC
-#undef VB_ABS
-#undef VB_CLAMP01
-#undef VB_MIN1
-#undef VB_MASK
-#undef VB_ALL
-#undef VB_AND_ABOVE
-#undef VB_ANY
-#undef VB_SELECT
+#include "vb_fractal_undef.h"
 
 // Mode 2: values on a row of VB_W points along z (vb_row.h).
 #define VB_MODE 2
@@ -134,24 +100,7 @@ VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr 
     return VB_CAT(VB_BASIS, _row)(p, T, P->period);
 }
 #include "vb_fractal_body.h"
-#undef VB_MODE
-#undef VB_NUM
-#undef VB_POINT
-#undef VB_NAME
-#undef VB_ZERO
-#undef VB_CONST
-#undef VB_VAL
-#undef VB_MUL
-#undef VB_ADDC
-#undef VB_NEGC
-#undef VB_ABS
-#undef VB_CLAMP01
-#undef VB_MIN1
-#undef VB_MASK
-#undef VB_ALL
-#undef VB_AND_ABOVE
-#undef VB_ANY
-#undef VB_SELECT
+#include "vb_fractal_undef.h"
 
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
