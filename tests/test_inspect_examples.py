@@ -138,7 +138,8 @@ def _load(name):
 @pytest.mark.parametrize("name,args", [("noise_donut", ["--res", "48"]), ("periodic_cloud", ["--res", "24"]),
                                        ("inspect_volume", ["--res", "24"]), ("gallery", ["--res", "16"]),
                                        ("marble_donut", ["--res", "40"]),
-                                       ("fire_animation", ["--frames", "5", "--res", "16"])])
+                                       ("fire_animation", ["--frames", "5", "--res", "16"]),
+                                       ("rest_pose_demo", ["--frames", "3", "--res", "32"])])
 def test_examples_run_and_their_outputs_read_back(tmp_path, name, args):
     module = _load(name)
     assert module.__doc__.strip()  # a title docstring

@@ -88,3 +88,26 @@ def level_set(mesh: TriangleMesh, transform, half_width_voxels: float):
         raise MeshError(f"half width = {half_width_voxels} voxels must be >= 1")
     return vdb.FloatGrid.createLevelSetFromPolygons(
         mesh.points, triangles=mesh.triangles, transform=transform, halfWidth=float(half_width_voxels))
+
+
+def cylinder(radius: float = 0.4, height: float = 2.0, resolution: int = 48) -> TriangleMesh:
+    """A closed cylinder along z, centred on the origin, with rings along its height (so that
+    deformers have vertices to move)."""
+    import pyvista
+
+    surface = pyvista.CylinderStructured(radius=[radius], height=height, direction=(0, 0, 1),
+                                         theta_resolution=resolution, z_resolution=resolution)
+    tube = surface.extract_surface(algorithm="dataset_surface").triangulate()
+    caps = [pyvista.Disc(center=(0, 0, z), inner=0.0, outer=radius, normal=(0, 0, 1), c_res=resolution)
+            for z in (-height / 2, height / 2)]
+    return from_pyvista((tube + caps[0] + caps[1]).clean())
+
+
+def sphere(radius: float = 1.0, subdivisions: int = 4) -> TriangleMesh:
+    """A subdivided icosahedron (evenly spread vertices)."""
+    import pyvista
+
+    return from_pyvista(pyvista.Icosphere(radius=radius, nsub=subdivisions))
+
+
+BUILT_IN_MESHES = {"torus": lambda: torus(1.0, 0.35, 96), "cylinder": cylinder, "sphere": sphere}

@@ -1,0 +1,198 @@
+"""Rest-pose texture space: bake a solid texture once around the rest pose, carry the rest
+position with the mesh, and look the texture up there in every frame, so it sticks.
+
+Each frame's mesh is written with the rest position under both conventional names, `rest`
+(Houdini) and `Pref` (RenderMan, Alembic): as 3-component point arrays in .vtp, and as scalar
+vertex properties rest_x rest_y rest_z and Pref_x Pref_y Pref_z in .ply (PLY has no vector
+properties). The swim metric of a frame is the mean and maximum change of each vertex's
+texture value from the rest frame: through Pref it is 0 by construction; through the
+deformed position P it grows with the deformation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+import numpy as np
+
+from voxbake.baker.atomic import atomic_output
+from voxbake.baker.bricks import BRICK, BrickSet, bricks_near_surface
+from voxbake.baker.deform import deform
+from voxbake.baker.errors import ParameterError
+from voxbake.baker.grid import Grid
+from voxbake.baker.mesh import MeshError, TriangleMesh
+from voxbake.baker.openvdb_binding import vdb
+from voxbake.baker.textures import TextureSpec, evaluate_texture
+from voxbake.baker.vdb import VolumeGrid, write_vdb
+
+
+def bake_texture_sparse(spec: TextureSpec, bricks: BrickSet, batch_bricks: int = 2048):
+    """A texture on the bricks of `bricks` only: (density FloatGrid, Cd Vec3SGrid), every voxel
+    of a baked brick active; the same voxels as a dense bake (same centres, same kernel)."""
+    grid = bricks.grid
+    density, colour = vdb.FloatGrid(0.0), vdb.Vec3SGrid((0.0, 0.0, 0.0))
+    local = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    dims = np.array(grid.dims)
+    for first in range(0, bricks.count, batch_bricks):
+        chunk = bricks.origins[first:first + batch_bricks]
+        idx = (chunk[:, None, :] + local[None]).reshape(-1, 3)
+        # voxel centres as the kernels compute them: float32 index * voxel size + origin
+        pts = idx.astype(np.float32) * np.float32(grid.voxel_size) + np.array(grid.origin, np.float32)
+        values, colours = evaluate_texture(pts, spec)
+        values = values.reshape(len(chunk), BRICK, BRICK, BRICK)
+        colours = colours.reshape(len(chunk), BRICK, BRICK, BRICK, 3)
+        for b, o in enumerate(chunk):
+            ext = np.minimum(BRICK, dims - o)
+            ijk = tuple(int(v) for v in o)
+            density.copyFromArray(np.ascontiguousarray(values[b, :ext[0], :ext[1], :ext[2]]), ijk, -1.0)
+            colour.copyFromArray(np.ascontiguousarray(colours[b, :ext[0], :ext[1], :ext[2]]), ijk, (-1.0,) * 3)
+    return density, colour
+
+
+def _pyvista():
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    import pyvista
+
+    return pyvista
+
+
+def sample(volume: np.ndarray, grid: Grid, points) -> np.ndarray:
+    """Trilinear samples of a [x, y, z(, c)] volume on `grid` at world points (N, 3), in the
+    volume's own transform (voxel centres at grid.origin + index * voxel size); 0 outside."""
+    pv = _pyvista()
+    image = pv.ImageData(dimensions=grid.dims, spacing=(grid.voxel_size,) * 3, origin=grid.origin)
+    flat = volume.reshape(-1, *volume.shape[3:], order="F") if volume.ndim == 3 else \
+        volume.reshape(-1, volume.shape[3], order="F")
+    image.point_data["v"] = flat
+    probe = pv.PolyData(np.asarray(points, dtype=np.float64)).sample(image)
+    return np.asarray(probe.point_data["v"], dtype=np.float32)
+
+
+def read_sequence(paths, rest: TriangleMesh) -> list[TriangleMesh]:
+    """Meshes of the same topology as `rest` (same point count and triangles), in order."""
+    from voxbake.baker.mesh import read_mesh
+
+    frames = []
+    for p in paths:
+        m = read_mesh(p)
+        if m.points.shape != rest.points.shape or not np.array_equal(m.triangles, rest.triangles):
+            raise MeshError(f"{p}: topology differs from the rest pose ({len(m.points)} points and "
+                            f"{len(m.triangles)} triangles against {len(rest.points)} and {len(rest.triangles)})")
+        frames.append(m)
+    return frames
+
+
+def write_frame_mesh(folder: Path, name: str, points, rest: TriangleMesh, colours=None) -> list[Path]:
+    """`name`.vtp and `name`.ply with the rest position as `rest` and `Pref` (see above)."""
+    import meshio
+
+    pv = _pyvista()
+    faces = np.hstack([np.full((len(rest.triangles), 1), 3), rest.triangles]).ravel()
+    poly = pv.PolyData(np.asarray(points, dtype=np.float32), faces)
+    poly.point_data["rest"] = rest.points
+    poly.point_data["Pref"] = rest.points
+    if colours is not None:
+        poly.point_data["Cd"] = colours
+    written = []
+    vtp = folder / f"{name}.vtp"
+    with atomic_output(vtp) as tmp:
+        poly.save(str(tmp))
+    written.append(vtp)
+    data = {f"{n}_{a}": rest.points[:, i].astype(np.float32) for n in ("rest", "Pref") for i, a in enumerate("xyz")}
+    if colours is not None:
+        data.update({c: colours[:, i].astype(np.float32) for i, c in enumerate(("red", "green", "blue"))})
+    ply = folder / f"{name}.ply"
+    with atomic_output(ply) as tmp:
+        meshio.write(str(tmp), meshio.Mesh(np.asarray(points, dtype=np.float32), [("triangle", rest.triangles)],
+                                           point_data=data), file_format="ply", binary=True)
+    written.append(ply)
+    return written
+
+
+@dataclasses.dataclass
+class FrameSwim:
+    frame: int
+    pref_mean: float
+    pref_max: float
+    p_mean: float
+    p_max: float
+
+
+@dataclasses.dataclass
+class Animation:
+    volume: Path
+    meshes: list[Path]
+    pictures: list[Path]
+    animation: Path | None
+    swim: list[FrameSwim]
+    interpolation_error: float  # mean |sampled - evaluated| at the rest points
+
+
+def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "twist", frames: int = 24,
+            amount: float | None = None, sequence: list[TriangleMesh] | None = None, resolution: int = 128,
+            band: float | None = None, render: bool = True) -> Animation:
+    """The whole rest-pose pipeline: sparse bake around the rest surface, frames deformed by
+    `deformer` (or the meshes of `sequence`), meshes with rest/Pref, swim metrics, pictures."""
+    if sequence is None and frames < 2:
+        raise ParameterError(f"frames = {frames} must be at least 2")
+    folder = Path(folder)
+    lo, hi = rest.bounds
+    size = float(np.max(hi - lo))
+    voxel = size / resolution
+    band = band if band is not None else 3 * voxel
+    pad = band + 2 * BRICK * voxel
+    grid = Grid.from_bounds(lo - pad, hi + pad, voxel_size=voxel)
+    bricks = bricks_near_surface(rest, grid, band)
+    density, colour = bake_texture_sparse(spec, bricks)
+    volume_path = write_vdb(folder / "texture.vdb", [VolumeGrid("density", None, grid, tree=density),
+                                                    VolumeGrid("Cd", None, grid, tree=colour)], spec.to_dict())
+    dense = np.zeros(grid.dims, np.float32)
+    density.copyToArray(dense, ijk=(0, 0, 0))
+    dense_colour = np.zeros(grid.dims + (3,), np.float32)
+    colour.copyToArray(dense_colour, ijk=(0, 0, 0))
+    at_rest = sample(dense, grid, rest.points)
+    direct, _ = evaluate_texture(rest.points, spec)
+    poses = [m.points for m in sequence] if sequence is not None else \
+        [deform(rest.points, deformer, f / (frames - 1), amount) for f in range(frames)]
+    swim, meshes, pictures = [], [], []
+    pref_colours = sample(dense_colour, grid, rest.points)
+    for f, points in enumerate(poses):
+        via_pref = sample(dense, grid, rest.points)
+        via_p = sample(dense, grid, points)
+        swim.append(FrameSwim(f, float(np.abs(via_pref - at_rest).mean()), float(np.abs(via_pref - at_rest).max()),
+                              float(np.abs(via_p - at_rest).mean()), float(np.abs(via_p - at_rest).max())))
+        meshes += write_frame_mesh(folder, f"frame_{f:04d}", points, rest, pref_colours)
+        if render:
+            pictures.append(_render_pair(folder / f"frame_{f:04d}.png", points, rest, pref_colours,
+                                         sample(dense_colour, grid, points), f))
+    gif = None
+    if pictures:
+        from PIL import Image  # pyvista's own dependency
+
+        gif = folder / "animation.gif"
+        images = [Image.open(p).convert("RGB") for p in pictures]
+        with atomic_output(gif) as tmp:
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=80, loop=0)
+    return Animation(volume_path, meshes, pictures, gif, swim, float(np.abs(at_rest - direct).mean()))
+
+
+def _render_pair(path: Path, points, rest: TriangleMesh, stuck, swimming, frame: int) -> Path:
+    pv = _pyvista()
+    faces = np.hstack([np.full((len(rest.triangles), 1), 3), rest.triangles]).ravel()
+    plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(960, 420))
+    for col, (colours, title) in enumerate(((stuck, "looked up at Pref: sticks"),
+                                            (swimming, "looked up at P: swims"))):
+        plotter.subplot(0, col)
+        plotter.set_background("white")
+        mesh = pv.PolyData(np.asarray(points, dtype=np.float64), faces)
+        plotter.add_mesh(mesh, scalars=(np.clip(colours, 0, 1) * 255).astype(np.uint8), rgb=True,
+                         smooth_shading=True)
+        plotter.add_text(f"{title} (frame {frame})", font_size=9, color="black")
+        plotter.camera_position = "iso"
+    plotter.link_views()
+    with atomic_output(path) as tmp:
+        plotter.screenshot(str(tmp))
+    plotter.close()
+    return path

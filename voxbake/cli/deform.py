@@ -1,0 +1,69 @@
+"""voxbake deform: a solid texture that stays on a deforming mesh (rest-pose texture space)."""
+
+from __future__ import annotations
+
+import json
+
+from voxbake.baker.deform import DEFORMERS
+from voxbake.baker.mesh import BUILT_IN_MESHES, read_mesh
+from voxbake.baker.restpose import animate, read_sequence
+from voxbake.baker.textures import TEXTURES, texture_only_params
+from voxbake.baker.registry import NOISE_PARAMS_BY_NAME
+from voxbake.cli.options import _number, add_param_options, collect_params
+
+EXAMPLE = """examples:
+  voxbake deform donut.obj --texture marble --deformer twist --frames 24 -o out/deform
+  voxbake deform torus --texture wood --deformer wave --amount 0.2 -o out/wave    # built-in donut
+  voxbake deform rest.ply --sequence f1.ply f2.ply f3.ply --texture bozo -o out/seq"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("deform", help="texture a deforming mesh through its rest pose", epilog=EXAMPLE,
+                       description="Bake a texture around the rest pose (sparse), deform the mesh over "
+                                   "frames, write each frame with rest/Pref, the swim metric and pictures.")
+    p.add_argument("mesh", help="rest-pose mesh (OBJ, PLY, STL, VTK), or a built-in one: "
+                                + ", ".join(BUILT_IN_MESHES))
+    p.add_argument("--texture", required=True, choices=list(TEXTURES), help="the solid texture")
+    p.add_argument("--deformer", choices=list(DEFORMERS), default="twist", help="built-in deformer")
+    p.add_argument("--amount", type=_number, help="deformer strength (voxbake deform --help lists ranges)")
+    p.add_argument("--frames", type=int, default=24, help="frames of the built-in deformer")
+    p.add_argument("--sequence", nargs="+", metavar="MESH", help="frames as meshes of the rest pose's topology")
+    p.add_argument("--res", type=int, default=128, help="voxels across the mesh's longest side")
+    p.add_argument("--band", type=_number, help="band half-width (world units; default 3 voxels)")
+    p.add_argument("--no-render", action="store_true", help="skip the pictures")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--json", action="store_true", help="print the swim table as JSON")
+    p.add_argument("--colormap", help="texture colormap")
+    add_param_options(p, [NOISE_PARAMS_BY_NAME[n] for n in ("amplitude", "frequency", "phase", "seed")],
+                      title="noise controls")
+    add_param_options(p, texture_only_params(), title="texture parameters (voxbake show TEXTURE)")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from voxbake.baker.atomic import check_output_path
+    from voxbake.baker.textures import TextureSpec
+
+    folder = Path(args.output)
+    check_output_path(folder / "texture.vdb", (".vdb",))  # writable, before any work
+    rest = BUILT_IN_MESHES[args.mesh]() if args.mesh in BUILT_IN_MESHES else read_mesh(args.mesh)
+    sequence = read_sequence(args.sequence, rest) if args.sequence else None
+    params = {**collect_params(args, [NOISE_PARAMS_BY_NAME[n] for n in ("amplitude", "frequency", "phase", "seed")]),
+              **collect_params(args, texture_only_params())}
+    spec = TextureSpec.create(args.texture, colormap=args.colormap, **params)
+    result = animate(rest, spec, folder, deformer=args.deformer, frames=args.frames, amount=args.amount,
+                     sequence=sequence, resolution=args.res, band=args.band, render=not args.no_render)
+    if args.json:
+        print(json.dumps({"interpolation_error": result.interpolation_error,
+                          "frames": [vars(s) for s in result.swim]}, indent=2))
+        return 0
+    print(f"swim of the texture value from the rest frame (volume interpolation error at rest: "
+          f"{result.interpolation_error:.3g}):")
+    print(f"{'frame':>5} {'via Pref mean':>14} {'max':>8} {'via P mean':>11} {'max':>8}")
+    for s in result.swim:
+        print(f"{s.frame:5} {s.pref_mean:14.4g} {s.pref_max:8.4g} {s.p_mean:11.4g} {s.p_max:8.4g}")
+    for p in [result.volume, *result.meshes, *result.pictures] + ([result.animation] if result.animation else []):
+        print(p)
+    return 0
