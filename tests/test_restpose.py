@@ -73,6 +73,16 @@ def test_animation_sticks_through_pref_and_swims_through_p(tmp_path):
     assert vtp.n_points == len(DONUT.points)
 
 
+def test_inside_bakes_more_bricks(tmp_path):
+    band = animate(DONUT, SPEC, tmp_path / "a", frames=2, resolution=48, render=False)
+    full = animate(DONUT, SPEC, tmp_path / "b", frames=2, resolution=48, inside=True, render=False)
+    from voxbake.baker.openvdb_binding import vdb
+
+    n_band = vdb.read(str(band.volume), "density").activeVoxelCount()
+    n_full = vdb.read(str(full.volume), "density").activeVoxelCount()
+    assert n_full > n_band
+
+
 def test_sequence_topology_is_checked(tmp_path):
     import pyvista
 

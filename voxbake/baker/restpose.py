@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.baker.atomic import atomic_output
-from voxbake.baker.bricks import BRICK, BrickSet, bricks_near_surface
+from voxbake.baker.bricks import BRICK, BrickSet, bricks_inside, bricks_near_surface
 from voxbake.baker.deform import deform
 from voxbake.baker.errors import ParameterError
 from voxbake.baker.grid import Grid
@@ -132,9 +132,10 @@ class Animation:
 
 def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "twist", frames: int = 24,
             amount: float | None = None, sequence: list[TriangleMesh] | None = None, resolution: int = 128,
-            band: float | None = None, render: bool = True) -> Animation:
-    """The whole rest-pose pipeline: sparse bake around the rest surface, frames deformed by
-    `deformer` (or the meshes of `sequence`), meshes with rest/Pref, swim metrics, pictures."""
+            band: float | None = None, inside: bool = False, render: bool = True) -> Animation:
+    """The whole rest-pose pipeline: sparse bake in a band around the rest surface (with
+    `inside`, of the bricks inside it and that band), frames deformed by `deformer` (or the
+    meshes of `sequence`), meshes with rest/Pref, swim metrics, pictures."""
     if sequence is None and frames < 2:
         raise ParameterError(f"frames = {frames} must be at least 2")
     folder = Path(folder)
@@ -145,6 +146,10 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "t
     pad = band + 2 * BRICK * voxel
     grid = Grid.from_bounds(lo - pad, hi + pad, voxel_size=voxel)
     bricks = bricks_near_surface(rest, grid, band)
+    if inside:  # the band and the interior: vertices move inwards as well as outwards
+        inner = bricks_inside(rest, grid)
+        both = np.unique(np.concatenate([bricks.origins, inner.origins]), axis=0)
+        bricks = BrickSet(grid, both, f"{bricks.how} and inside")
     density, colour = bake_texture_sparse(spec, bricks)
     volume_path = write_vdb(folder / "texture.vdb", [VolumeGrid("density", None, grid, tree=density),
                                                     VolumeGrid("Cd", None, grid, tree=colour)], spec.to_dict())

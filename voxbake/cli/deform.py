@@ -30,6 +30,7 @@ def add_parser(sub) -> None:
     p.add_argument("--sequence", nargs="+", metavar="MESH", help="frames as meshes of the rest pose's topology")
     p.add_argument("--res", type=int, default=128, help="voxels across the mesh's longest side")
     p.add_argument("--band", type=_number, help="band half-width (world units; default 3 voxels)")
+    p.add_argument("--inside", action="store_true", help="bake the inside of the rest surface too, not only the band")
     p.add_argument("--no-render", action="store_true", help="skip the pictures")
     p.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder")
     p.add_argument("--json", action="store_true", help="print the swim table as JSON")
@@ -54,7 +55,8 @@ def run(args) -> int:
               **collect_params(args, texture_only_params())}
     spec = TextureSpec.create(args.texture, colormap=args.colormap, **params)
     result = animate(rest, spec, folder, deformer=args.deformer, frames=args.frames, amount=args.amount,
-                     sequence=sequence, resolution=args.res, band=args.band, render=not args.no_render)
+                     sequence=sequence, resolution=args.res, band=args.band, inside=args.inside,
+                     render=not args.no_render)
     if args.json:
         print(json.dumps({"interpolation_error": result.interpolation_error,
                           "frames": [vars(s) for s in result.swim]}, indent=2))
