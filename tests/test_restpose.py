@@ -74,8 +74,8 @@ def test_animation_sticks_through_pref_and_swims_through_p(tmp_path):
 
 
 def test_inside_bakes_more_bricks(tmp_path):
-    band = animate(DONUT, SPEC, tmp_path / "a", frames=2, resolution=48, render=False)
-    full = animate(DONUT, SPEC, tmp_path / "b", frames=2, resolution=48, inside=True, render=False)
+    band = animate(DONUT, SPEC, tmp_path / "a", frames=2, resolution=160, render=False)
+    full = animate(DONUT, SPEC, tmp_path / "b", frames=2, resolution=160, inside=True, render=False)
     from voxbake.baker.openvdb_binding import vdb
 
     n_band = vdb.read(str(band.volume), "density").activeVoxelCount()
