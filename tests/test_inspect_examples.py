@@ -140,7 +140,8 @@ def _load(name):
                                        ("marble_donut", ["--res", "40"]),
                                        ("fire_animation", ["--frames", "5", "--res", "16"]),
                                        ("rest_pose_demo", ["--frames", "3", "--res", "32"]),
-                                       ("brownian", ["--n", "4096", "--compare-size", "32"])])
+                                       ("brownian", ["--n", "4096", "--compare-size", "32"]),
+                                       ("bump_vs_displacement", ["--res", "48"])])
 def test_examples_run_and_their_outputs_read_back(tmp_path, name, args):
     module = _load(name)
     assert module.__doc__.strip()  # a title docstring

@@ -49,6 +49,8 @@ def add_parser(sub) -> None:
     modes.add_argument("--band", type=_number, metavar="W", help="band half-width (world units)")
     modes.add_argument("--cutoff", type=_number, metavar="C", help="value cutoff for --sparse above")
     modes.add_argument("--margin", type=_number, metavar="M", help="safety margin for --sparse above")
+    modes.add_argument("--shape", metavar="MESH", help="a displaced surface instead of a fog volume: the "
+                       "mesh (or torus, cylinder, sphere) moved by the noise, as a level set named surface")
     add_param_options(p, NOISE_PARAMS, skip=("noise",))
     p.add_argument("--colormap", help="texture colormap (voxbake list colormaps)")
     add_param_options(p, texture_only_params(), title="texture parameters (voxbake show TEXTURE)")
@@ -92,6 +94,26 @@ def preset_from_args(args) -> Preset:
     return base.merged(noise, grid, output, sparse)
 
 
+def _bake_shape(args, spec, grid, files) -> int:
+    from voxbake.baker.atomic import check_output_path
+    from voxbake.baker.mesh import BUILT_IN_MESHES, read_mesh
+    from voxbake.baker.terrain import displaced_level_set
+    from voxbake.baker.vdb import VolumeGrid, write_vdb
+
+    paths = [check_output_path(f, (".vdb",)) for f in files]
+    mesh = BUILT_IN_MESHES[args.shape]() if args.shape in BUILT_IN_MESHES else read_mesh(args.shape)
+    band = args.band if args.band is not None else 3 * grid.voxel_size
+    tree = displaced_level_set(mesh, spec, grid, band)
+    grids = [VolumeGrid("surface", None, grid, grid_class="level_set", background=band, tree=tree)]
+    params = {**spec.to_dict(), "grid": grid.to_dict(), "shape": args.shape, "band": band}
+    if _chatty(args):
+        print(f"displaced {args.shape} by {spec.noise}/{spec.fractal}: {tree.activeVoxelCount():,} active voxels "
+              f"in a band of {band:g}")
+    for p in paths:
+        print(write_vdb(p, grids, params))
+    return 0
+
+
 def _chatty(args) -> bool:
     """The summary line is for people: on a terminal and without --quiet; the paths written
     (the results) are always printed."""
@@ -128,6 +150,8 @@ def run(args) -> int:
     if args.colormap or collect_params(args, texture_only_params()):
         args.usage_error("--colormap and texture parameters apply to textures only")
     spec = preset.noise_spec()
+    if args.shape:
+        return _bake_shape(args, spec, grid, files)
     if preset.sparse and preset.output.get("streamed"):
         args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
     runtime = get_runtime(args.device)

@@ -11,7 +11,7 @@ import sys
 
 from voxbake import __version__
 from voxbake.baker.errors import VoxbakeError
-from voxbake.cli import analyze, bake, bench, deform, devices, inspect, listing
+from voxbake.cli import analyze, bake, bench, deform, devices, inspect, listing, terrain
 
 
 class UsageError(Exception):
@@ -30,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     common.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                 parser_class=lambda **kw: argparse.ArgumentParser(parents=[common], **kw))
-    for module in (analyze, bake, bench, deform, devices, inspect, listing):
+    for module in (analyze, bake, bench, deform, devices, inspect, listing, terrain):
         module.add_parser(sub)
     return parser
 

@@ -1,0 +1,52 @@
+"""voxbake terrain: fractal mountains (fBm heights or midpoint displacement) as meshes and EXRs."""
+
+from __future__ import annotations
+
+from voxbake.baker.noise import NoiseSpec
+from voxbake.baker.registry import NOISE_PARAMS
+from voxbake.baker.terrain import diamond_square, fbm_terrain, write_heightfield_exr, write_terrain
+from voxbake.cli.options import _number, add_param_options, collect_params
+
+EXAMPLE = """examples:
+  voxbake terrain --fractal ridged_multifractal --octaves 8 --frequency 0.2 --amplitude 1.5 \\
+      --size 20 --res 513 -o out/mountains.ply -o out/mountains.obj -o out/height.exr --normal-map out/normals.exr
+  voxbake terrain --generator diamond-square --roughness 0.8 --levels 9 --seed 3 -o out/ds.ply"""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("terrain", help="fractal terrain as a mesh, a heightfield EXR and a normal map",
+                       epilog=EXAMPLE, description="Heights from a noise (any basis and fractal sum) or "
+                                                   "from midpoint displacement over a square plane.")
+    p.add_argument("--generator", choices=["fbm", "diamond-square"], default="fbm",
+                   help="fbm: heights F(x, y, 0) of the noise options; diamond-square: midpoint displacement")
+    p.add_argument("--size", type=_number, default=10.0, help="edge of the square plane (world units)")
+    p.add_argument("--res", type=int, default=257, help="points per side (fbm)")
+    p.add_argument("--levels", type=int, default=8, help="diamond-square grid of 2^levels + 1 points per side")
+    p.add_argument("--roughness", type=_number, default=0.7, help="diamond-square H in (0, 1]: beta = 2H + 1")
+    p.add_argument("-o", "--output", action="append", required=True, metavar="FILE",
+                   help=".ply, .obj or .vtp mesh with normals, or .exr heightfield; repeat for several")
+    p.add_argument("--normal-map", metavar="EXR", help="also write the normals as an RGB EXR")
+    add_param_options(p, NOISE_PARAMS)
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from voxbake.baker.atomic import check_output_path
+
+    paths = [check_output_path(o, (".ply", ".obj", ".vtp", ".exr")) for o in args.output]
+    if args.normal_map:
+        check_output_path(args.normal_map, (".exr",))
+    params = collect_params(args, NOISE_PARAMS)
+    if args.generator == "fbm":
+        spec = NoiseSpec.from_params({"fractal": "fbm", **params})
+        terrain = fbm_terrain(spec, args.size, args.res)
+    else:
+        terrain = diamond_square(args.levels, args.roughness, params.get("seed", 0), args.size,
+                                 params.get("amplitude", 1.0))
+    written = [write_heightfield_exr(terrain, p) if p.suffix.lower() == ".exr" else write_terrain(terrain, p)
+               for p in paths]
+    if args.normal_map:
+        written.append(write_heightfield_exr(terrain, args.normal_map, normal_map=True))
+    for p in written:
+        print(p)
+    return 0
