@@ -92,6 +92,8 @@ def test_level_crossings_of_a_plane_and_plot(tmp_path):
     z = np.broadcast_to(np.arange(64.0), (64, 64, 64))
     crossing = level_crossings(z, 31.5)
     assert crossing.sum() == 64 * 64 and box_count(crossing).dimension == pytest.approx(2.0, abs=0.02)
+    solid = analyze(z, level=31.5, level_set="threshold")
+    assert solid.dimension == pytest.approx(3.0, abs=0.05)  # a half-space of the cube is solid
     a = analyze(np.random.default_rng(0).standard_normal((64, 64, 64)))
     png = plot(a, tmp_path / "a.png")
     assert png.stat().st_size > 10_000

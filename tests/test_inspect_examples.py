@@ -102,6 +102,11 @@ def test_cli_inspect(files, tmp_path, capsys):
     assert main(["inspect", str(files["dense"]), "--grid", "nope", "--render", str(png)]) == 2
     assert main(["inspect", str(tmp_path / "none.vdb")]) == 1
     assert "no such file" in capsys.readouterr().err
+    import os
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        assert main(["inspect", str(files["dense"]), "--show"]) == 1
+        assert "--show needs a display" in capsys.readouterr().err
 
 
 def test_list_and_show(capsys):
@@ -121,7 +126,7 @@ def test_list_and_show(capsys):
     assert "unknown name 'simplex'" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("command", [["inspect"], ["list"], ["show"]])
+@pytest.mark.parametrize("command", [["inspect"], ["list"], ["show"], ["analyze"], ["deform"], ["terrain"]])
 def test_help_has_example(command, capsys):
     with pytest.raises(SystemExit):
         main(command + ["--help"])

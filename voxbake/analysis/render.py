@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.baker.atomic import atomic_output, check_output_path
-from voxbake.baker.errors import ParameterError
+from voxbake.baker.errors import OutputError, ParameterError
 
 STYLES = ("volume", "iso", "slices")
 
@@ -41,6 +41,8 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "v
         raise ParameterError(f"style = {style!r}: use one of {', '.join(STYLES)}")
     if path is not None:
         path = check_output_path(path, (".png",))
+    if show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise OutputError("--show needs a display (DISPLAY or WAYLAND_DISPLAY is not set); use --render PNG")
     pv = _pyvista()
     colour = values.ndim == 4
     img = image_data(values, voxel_size, origin)

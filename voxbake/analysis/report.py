@@ -10,6 +10,7 @@ import numpy as np
 
 from voxbake.analysis.fractal import box_count, level_crossings
 from voxbake.analysis.spectrum import fit_loglog_slope, radial_power_spectrum
+from voxbake.baker.errors import ParameterError
 
 
 @dataclasses.dataclass
@@ -29,7 +30,7 @@ class Analysis:
     slope_ci95: tuple
     fit_range: tuple
     level: float
-    dimension: float     # box-counting dimension of the level set
+    dimension: float     # box-counting dimension of the isosurface (or of the set above the level)
     dimension_stderr: float
     box_sizes: list
     box_counts: list
@@ -39,7 +40,7 @@ class Analysis:
 
 
 def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = None,
-            fit_range: tuple | None = None, bins: int = 32) -> Analysis:
+            fit_range: tuple | None = None, bins: int = 32, level_set: str = "isosurface") -> Analysis:
     """Analyse a 1D-3D field: inactive (NaN) samples are set to the mean first. The spectral
     slope is fitted by default from 4 cycles across the shortest side to 1/4 cycle per sample
     (half the Nyquist frequency), away from the largest scales and from the voxel scale."""
@@ -52,7 +53,10 @@ def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = N
         fit_range = (4.0 / (min(v.shape) * voxel_size), 0.25 / voxel_size)
     fit = fit_loglog_slope(freq, power, *fit_range)
     level = float(finite.mean()) if level is None else float(level)
-    boxes = box_count(level_crossings(v, level)) if v.ndim >= 2 else None
+    if level_set not in ("isosurface", "threshold"):
+        raise ParameterError(f"level_set = {level_set!r}: use isosurface or threshold")
+    the_set = level_crossings(v, level) if level_set == "isosurface" else v > level
+    boxes = box_count(the_set) if v.ndim >= 2 and the_set.any() else None
     return Analysis(v.shape, voxel_size, float(finite.mean()), float(finite.var()), float(finite.min()),
                     float(finite.max()), counts.tolist(), edges.tolist(), freq.tolist(), power.tolist(),
                     fit.slope, fit.stderr, (fit.slope - 1.96 * fit.stderr, fit.slope + 1.96 * fit.stderr),

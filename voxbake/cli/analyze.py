@@ -23,6 +23,8 @@ def add_parser(sub) -> None:
     p.add_argument("--grid", help="grid of the file (default: the first scalar grid)")
     p.add_argument("--res", type=int, default=128, help="voxels across the unit box when baking")
     p.add_argument("--level", type=_number, help="isosurface level for the dimension (default: the mean)")
+    p.add_argument("--set", choices=["isosurface", "threshold"], default="isosurface",
+                   help="box-count the isosurface at --level, or the set where the field exceeds it")
     p.add_argument("--plot", metavar="PNG", help="write the three plots here")
     p.add_argument("--compare", metavar="PNG", help="write the comparison of every basis noise here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -56,7 +58,7 @@ def run(args) -> int:
     values, voxel_size = _field(args)
     if min(values.shape) < 16:
         args.usage_error(f"the field {values.shape} is too small to analyse (16 samples per axis at least)")
-    a = analyze(values, voxel_size, level=args.level)
+    a = analyze(values, voxel_size, level=args.level, level_set=args.set)
     if args.json:
         print(json.dumps({k: v for k, v in a.to_dict().items() if k not in ("frequency", "power")}, indent=2))
     else:
@@ -64,7 +66,7 @@ def run(args) -> int:
               f"range [{a.min:.4g}, {a.max:.4g}]")
         print(f"power spectrum slope {a.slope:.3f} (95% {a.slope_ci95[0]:.3f} .. {a.slope_ci95[1]:.3f}) "
               f"over {a.fit_range[0]:.3g} .. {a.fit_range[1]:.3g} cycles/unit")
-        print(f"box-counting dimension of the level-{a.level:.4g} surface: {a.dimension:.3f} "
+        print(f"box-counting dimension of the level-{a.level:.4g} {args.set}: {a.dimension:.3f} "
               f"± {1.96 * a.dimension_stderr:.3f}")
     if args.plot:
         print(plot(a, args.plot, title=str(args.what)))
