@@ -143,7 +143,35 @@ def test_cli_texture_bake_equals_api(tmp_path, capsys):
                  "-o", str(tmp_path / "x.vdb")]) == 2
     assert main(["bake", "wood", "--sparse", "above", "--cutoff", "0", "--bounds", "0", "0", "0", "1", "1", "1",
                  "--res", "4", "-o", str(tmp_path / "x.vdb")]) == 2
+    # streamed: every brick in batches, the same voxels as the dense bake
+    st = tmp_path / "wood_streamed.vdb"
+    assert main(["bake", "wood", "--rings", "3", "--seed", "2", "--bounds", "-1", "-1", "-1", "1", "1", "1",
+                 "--res", "20", "--streamed", "-o", str(st), "-q"]) == 0
+    s = np.zeros(grid.dims, np.float32)
+    vdb.read(str(st), "density").copyToArray(s)
+    assert np.array_equal(s, api.values)
     assert not (tmp_path / "x.vdb").exists()
+
+
+def test_sparse_texture_bake_in_a_band(tmp_path):
+    import pyvista
+
+    from voxbake.baker.bricks import bricks_near_surface
+    from voxbake.baker.mesh import torus
+    from voxbake.baker.openvdb_binding import vdb
+    from voxbake.cli.main import main
+
+    donut = torus(1.0, 0.35, 64)
+    mesh = tmp_path / "donut.ply"
+    pyvista.PolyData(donut.points, np.hstack([np.full((len(donut.triangles), 1), 3), donut.triangles]).ravel()
+                     ).save(str(mesh))
+    out = tmp_path / "marble_band.vdb"
+    assert main(["bake", "marble", "--bounds", "-1.5", "-1.5", "-0.5", "1.5", "1.5", "0.5", "--res", "64",
+                 "--sparse", "band", "--mesh", str(mesh), "--band", "0.1", "-o", str(out), "-q"]) == 0
+    grid = Grid.from_bounds((-1.5, -1.5, -0.5), (1.5, 1.5, 0.5), resolution=64)
+    bricks = bricks_near_surface(donut, grid, 0.1)
+    g = vdb.read(str(out), "Cd")
+    assert g.activeVoxelCount() == bricks.voxel_count < grid.voxel_count
 
 
 def test_texture_preset_errors(tmp_path, capsys):

@@ -34,26 +34,50 @@ class BakeSummary:
     total_seconds: float
 
 
-def bake_texture_to_files(spec, grid: Grid, outputs: list, *, half: bool = False,
-                          exr_layout: str = "slices", runtime: Runtime | None = None) -> tuple[BakeSummary, list[Path]]:
-    """Bake a texture (voxbake.baker.textures.TextureSpec) densely and write it: .vdb files get
-    the scalar field as FloatGrid "density", the colour as Vec3 grid "Cd" (linear RGB, the
-    name Houdini and Blender read as colour) and a texture's vector field under its name ("N"
-    for normals); .exr files get the colour as R, G, B."""
-    from voxbake.baker.textures import bake_texture
+def bake_texture_to_files(spec, grid: Grid, outputs: list, *, half: bool = False, mode: str = "dense",
+                          bricks: BrickSet | None = None, exr_layout: str = "slices",
+                          runtime: Runtime | None = None) -> tuple[BakeSummary, list[Path]]:
+    """Bake a texture (voxbake.baker.textures.TextureSpec) and write it: .vdb files get the
+    scalar field as FloatGrid "density", the colour as Vec3 grid "Cd" (linear RGB, the name
+    Houdini and Blender read as colour) and, for dense bakes, a texture's vector field under its
+    name ("N" for normals); .exr files get the colour as R, G, B. mode "sparse" bakes only the
+    bricks of `bricks`, "streamed" every brick in batches straight into the VDB trees."""
+    import time
 
+    from voxbake.baker.bricks import all_bricks
+    from voxbake.baker.textures import bake_texture, bake_texture_sparse
+
+    if mode not in MODES:
+        raise ParameterError(f"mode = {mode!r}: use one of {', '.join(MODES)}")
+    if (mode == "sparse") != (bricks is not None):
+        raise ParameterError("a sparse bake needs bricks (a band or inside mask), and only it")
     paths = [check_output_path(p, OUTPUT_SUFFIXES) for p in outputs]
-    baked = bake_texture(spec, grid, runtime=runtime)
-    params = {**spec.to_dict(), "grid": grid.to_dict(), "mode": "dense"}
+    params = {**spec.to_dict(), "grid": grid.to_dict(), "mode": mode}
     meta = {"texture": spec.texture.name, "colormap": spec.colormap.name}
-    grids = [VolumeGrid("density", baked.values, grid, metadata=meta),
-             VolumeGrid("Cd", baked.colour, grid, metadata=meta)]
-    if baked.vector is not None:
-        grids.append(VolumeGrid(spec.texture.vector, baked.vector, grid, metadata=meta))
+    if mode == "dense":
+        baked = bake_texture(spec, grid, runtime=runtime)
+        grids = [VolumeGrid("density", baked.values, grid, metadata=meta),
+                 VolumeGrid("Cd", baked.colour, grid, metadata=meta)]
+        if baked.vector is not None:
+            grids.append(VolumeGrid(spec.texture.vector, baked.vector, grid, metadata=meta))
+        colour = baked.colour
+        summary = BakeSummary("dense", grid, float(baked.values.min()), float(baked.values.max()),
+                              grid.voxel_count, baked.kernel_seconds, baked.total_seconds)
+    else:
+        start = time.perf_counter()
+        density, cd = bake_texture_sparse(spec, bricks if mode == "sparse" else all_bricks(grid))
+        grids = [VolumeGrid("density", None, grid, metadata=meta, tree=density),
+                 VolumeGrid("Cd", None, grid, metadata=meta, tree=cd)]
+        lo, hi = density.evalMinMax()
+        summary = BakeSummary(mode, grid, float(lo), float(hi), int(density.activeVoxelCount()), 0.0,
+                              time.perf_counter() - start)
+        colour = None
+        if any(p.suffix.lower() == ".exr" for p in paths):
+            check_dense_fits(runtime or get_runtime(), grid.voxel_count, 3, "EXR output")
+            colour = np.zeros(grid.dims + (3,), np.float32)
+            cd.copyToArray(colour, ijk=(0, 0, 0))
     written = [write_vdb(p, grids, params, half=half) if p.suffix.lower() == ".vdb" else
-               write_exr(p, baked.colour, grid, layout=exr_layout, half=half) for p in paths]
-    summary = BakeSummary("dense", grid, float(baked.values.min()), float(baked.values.max()),
-                          grid.voxel_count, baked.kernel_seconds, baked.total_seconds)
+               write_exr(p, colour, grid, layout=exr_layout, half=half) for p in paths]
     return summary, written
 
 

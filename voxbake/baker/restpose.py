@@ -24,31 +24,8 @@ from voxbake.baker.errors import ParameterError
 from voxbake.baker.grid import Grid
 from voxbake.baker.mesh import MeshError, TriangleMesh
 from voxbake.baker.openvdb_binding import vdb
-from voxbake.baker.textures import TextureSpec, evaluate_texture
+from voxbake.baker.textures import TextureSpec, bake_texture_sparse, evaluate_texture
 from voxbake.baker.vdb import VolumeGrid, write_vdb
-
-
-def bake_texture_sparse(spec: TextureSpec, bricks: BrickSet, batch_bricks: int = 2048):
-    """A texture on the bricks of `bricks` only: (density FloatGrid, Cd Vec3SGrid), every voxel
-    of a baked brick active; the same voxels as a dense bake (same centres, same kernel)."""
-    grid = bricks.grid
-    density, colour = vdb.FloatGrid(0.0), vdb.Vec3SGrid((0.0, 0.0, 0.0))
-    local = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1).reshape(-1, 3)
-    dims = np.array(grid.dims)
-    for first in range(0, bricks.count, batch_bricks):
-        chunk = bricks.origins[first:first + batch_bricks]
-        idx = (chunk[:, None, :] + local[None]).reshape(-1, 3)
-        # voxel centres as the kernels compute them: float32 index * voxel size + origin
-        pts = idx.astype(np.float32) * np.float32(grid.voxel_size) + np.array(grid.origin, np.float32)
-        values, colours = evaluate_texture(pts, spec)
-        values = values.reshape(len(chunk), BRICK, BRICK, BRICK)
-        colours = colours.reshape(len(chunk), BRICK, BRICK, BRICK, 3)
-        for b, o in enumerate(chunk):
-            ext = np.minimum(BRICK, dims - o)
-            ijk = tuple(int(v) for v in o)
-            density.copyFromArray(np.ascontiguousarray(values[b, :ext[0], :ext[1], :ext[2]]), ijk, -1.0)
-            colour.copyFromArray(np.ascontiguousarray(colours[b, :ext[0], :ext[1], :ext[2]]), ijk, (-1.0,) * 3)
-    return density, colour
 
 
 def _pyvista():

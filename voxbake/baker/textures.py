@@ -265,3 +265,29 @@ def evaluate_texture(points, spec: TextureSpec, *, runtime: Runtime | None = Non
     cl.enqueue_copy(queue, colour, cbuf)
     queue.finish()
     return values, colour
+
+
+def bake_texture_sparse(spec: TextureSpec, bricks, batch_bricks: int = 2048):
+    """A texture on the bricks of `bricks` only: (density FloatGrid, Cd Vec3SGrid), every voxel
+    of a baked brick active; the same voxels as a dense bake (same centres, same kernel)."""
+    from voxbake.baker.bricks import BRICK
+    from voxbake.baker.openvdb_binding import vdb
+
+    grid = bricks.grid
+    density, colour = vdb.FloatGrid(0.0), vdb.Vec3SGrid((0.0, 0.0, 0.0))
+    local = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    dims = np.array(grid.dims)
+    for first in range(0, bricks.count, batch_bricks):
+        chunk = bricks.origins[first:first + batch_bricks]
+        idx = (chunk[:, None, :] + local[None]).reshape(-1, 3)
+        # voxel centres as the kernels compute them: float32 index * voxel size + origin
+        pts = idx.astype(np.float32) * np.float32(grid.voxel_size) + np.array(grid.origin, np.float32)
+        values, colours = evaluate_texture(pts, spec)
+        values = values.reshape(len(chunk), BRICK, BRICK, BRICK)
+        colours = colours.reshape(len(chunk), BRICK, BRICK, BRICK, 3)
+        for b, o in enumerate(chunk):
+            ext = np.minimum(BRICK, dims - o)
+            ijk = tuple(int(v) for v in o)
+            density.copyFromArray(np.ascontiguousarray(values[b, :ext[0], :ext[1], :ext[2]]), ijk, -1.0)
+            colour.copyFromArray(np.ascontiguousarray(colours[b, :ext[0], :ext[1], :ext[2]]), ijk, (-1.0,) * 3)
+    return density, colour

@@ -134,15 +134,21 @@ def run(args) -> int:
     if not files:
         args.usage_error("no output: give -o FILE (or [output] files in the preset)")
     if preset.texture:
-        if preset.sparse or preset.output.get("streamed") or preset.output.get("gradient"):
-            args.usage_error("textures bake densely: --sparse, --streamed and --gradient are for noises")
+        if preset.output.get("gradient") or preset.sparse.get("mask") == "above" or args.shape:
+            args.usage_error("--gradient, --sparse above and --shape are for noises; textures take "
+                             "--sparse band|inside and --streamed")
+        if preset.sparse and preset.output.get("streamed"):
+            args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
         tspec = preset.texture_spec(_texture_overrides(args))
+        bricks = preset.brick_set(grid, tspec.noise)
         result, written = bake_texture_to_files(tspec, grid, files, half=preset.output.get("half", False),
+                                                mode=preset.mode, bricks=bricks,
                                                 exr_layout=preset.output.get("exr_layout", "slices"),
                                                 runtime=get_runtime(args.device))
         if _chatty(args):
             nx, ny, nz = grid.dims
-            print(f"baked {tspec.texture.name} ({tspec.colormap.name}) on {nx}x{ny}x{nz} voxels: "
+            print(f"baked {tspec.texture.name} ({tspec.colormap.name}, {result.mode}, {result.active_voxels:,} "
+                  f"active) on {nx}x{ny}x{nz} voxels: "
                   f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
         for path in written:
             print(path)
