@@ -13,6 +13,7 @@ from voxbake.baker.runtime import get_runtime
 from voxbake.cli.options import _number, add_param_options, collect_params
 
 EXAMPLE = """examples:
+  voxbake bake marble --veins 3 --bounds -1 -1 -1 1 1 1 --res 128 -o out/marble.vdb -o out/marble.exr
   voxbake bake perlin --frequency 4 --bounds -1 -1 -1 1 1 1 --res 128 -o out/perlin.vdb
   voxbake bake perlin --fractal fbm --octaves 6 --voxel-size 0.01 --bounds 0 0 0 1 1 1 -o fbm.vdb
   voxbake bake examples/presets/default.toml --res 256     # a preset, with overrides
@@ -21,9 +22,9 @@ EXAMPLE = """examples:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("bake", help="bake a noise or preset into volume files", epilog=EXAMPLE,
-                       description="Bake a noise, or a preset file (.toml), on a grid of cubic "
-                                   "voxels and write OpenVDB files.")
+    p = sub.add_parser("bake", help="bake a texture, noise or preset into volume files", epilog=EXAMPLE,
+                       description="Bake a texture, a noise, or a preset file (.toml), on a grid of cubic "
+                                   "voxels and write OpenVDB or OpenEXR files.")
     p.add_argument("what", metavar="TEXTURE_NOISE_OR_PRESET",
                    help=f"a texture ({', '.join(TEXTURES)}), a noise ({', '.join(BASES)}) or a preset .toml file")
     p.add_argument("--bounds", nargs=6, type=_number, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),

@@ -16,7 +16,7 @@ EXAMPLE = """examples:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("bench", help="measure samples/s of the noises and fractals", epilog=EXAMPLE,
+    p = sub.add_parser("bench", help="measure samples/s of the noises, fractals and textures", epilog=EXAMPLE,
                        description=bench.__doc__.strip().splitlines()[0])
     p.add_argument("--sizes", nargs="+", type=int, default=[128, 256], metavar="N", help="grid sizes (N^3)")
     p.add_argument("--octaves", nargs="+", type=float, default=[1, 8], metavar="K",

@@ -22,7 +22,8 @@ EXAMPLE_SHOW = """examples:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("list", help="list noises, fractal sums, parameters or devices", epilog=EXAMPLE_LIST,
+    p = sub.add_parser("list", help="list textures, noises, fractal sums, colormaps, parameters or devices",
+                       epilog=EXAMPLE_LIST,
                        description="List what the registry holds.")
     p.add_argument("kind", nargs="?", choices=KINDS, help="what to list (default: all but devices)")
     p.add_argument("--json", action="store_true", help="print JSON")

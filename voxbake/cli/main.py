@@ -20,7 +20,7 @@ class UsageError(Exception):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="voxbake", description="Bake procedural solid textures with OpenCL into OpenVDB volumes.",
+        prog="voxbake", description="Bake procedural solid textures with OpenCL into OpenVDB and OpenEXR volumes.",
         epilog="run 'voxbake COMMAND --help' for a command's options and an example")
     parser.add_argument("--version", action="version", version=f"voxbake {__version__}")
     common = argparse.ArgumentParser(add_help=False)
