@@ -134,42 +134,37 @@ def run(args) -> int:
     files = preset.output.get("files") or []
     if not files:
         args.usage_error("no output: give -o FILE (or [output] files in the preset)")
+    if preset.sparse and preset.output.get("streamed"):
+        args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
+    runtime = get_runtime(args.device)
     if preset.texture:
         if preset.output.get("gradient") or preset.sparse.get("mask") == "above" or args.shape:
             args.usage_error("--gradient, --sparse above and --shape are for noises; textures take "
                              "--sparse band|inside and --streamed")
-        if preset.sparse and preset.output.get("streamed"):
-            args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
         tspec = preset.texture_spec(_texture_overrides(args))
-        bricks = preset.brick_set(grid, tspec.noise)
         result, written = bake_texture_to_files(tspec, grid, files, half=preset.output.get("half", False),
-                                                mode=preset.mode, bricks=bricks,
+                                                mode=preset.mode, bricks=preset.brick_set(grid, tspec.noise),
                                                 exr_layout=preset.output.get("exr_layout", "slices"),
-                                                runtime=get_runtime(args.device))
-        if _chatty(args):
-            nx, ny, nz = grid.dims
-            print(f"baked {tspec.texture.name} ({tspec.colormap.name}, {result.mode}, {result.active_voxels:,} "
-                  f"active) on {nx}x{ny}x{nz} voxels: "
-                  f"min {result.min:.6g} max {result.max:.6g}, kernel {result.kernel_seconds * 1e3:.1f} ms")
-        for path in written:
-            print(path)
-        return 0
+                                                runtime=runtime)
+        return _report(args, f"{tspec.texture.name} ({tspec.colormap.name})", result, written)
     if args.colormap or collect_params(args, texture_only_params()):
         args.usage_error("--colormap and texture parameters apply to textures only")
     spec = preset.noise_spec()
     if args.shape:
         return _bake_shape(args, spec, grid, files)
-    if preset.sparse and preset.output.get("streamed"):
-        args.usage_error("--sparse bakes are streamed already; give one of --sparse and --streamed")
-    runtime = get_runtime(args.device)
-    bricks = preset.brick_set(grid, spec, runtime)
     result, written = bake_to_files(spec, grid, files, grid_name=preset.output.get("grid_name", "density"),
                                     gradient=preset.output.get("gradient", False), mode=preset.mode,
-                                    bricks=bricks, exr_layout=preset.output.get("exr_layout", "slices"),
+                                    bricks=preset.brick_set(grid, spec, runtime),
+                                    exr_layout=preset.output.get("exr_layout", "slices"),
                                     half=preset.output.get("half", False), runtime=runtime, quiet=args.quiet)
+    return _report(args, f"{spec.noise}/{spec.fractal}", result, written)
+
+
+def _report(args, what: str, result, written) -> int:
+    """The summary line (for people) and the paths written (the results)."""
     if _chatty(args):
-        nx, ny, nz = grid.dims
-        print(f"baked {spec.noise}/{spec.fractal} on {nx}x{ny}x{nz} voxels of {grid.voxel_size:g} "
+        nx, ny, nz = result.grid.dims
+        print(f"baked {what} on {nx}x{ny}x{nz} voxels of {result.grid.voxel_size:g} "
               f"({result.mode}, {result.active_voxels:,} active): min {result.min:.6g} max {result.max:.6g}, "
               f"kernel {result.kernel_seconds * 1e3:.1f} ms")
     for path in written:
