@@ -119,7 +119,7 @@ _KERNELS_KEPT = 32
 def noise_kernels(spec: NoiseSpec, runtime: Runtime, row_width: int = 16) -> "NoiseKernels":
     """NoiseKernels for a spec, kept for the most recent specs so that repeated bakes upload
     nothing (a small bake spent 0.6 ms making and filling these buffers)."""
-    key = (spec, id(runtime.context), row_width)
+    key = (spec, runtime.context, row_width)  # the context itself: an id could be reused once it is freed
     if key not in _KERNELS:
         if len(_KERNELS) >= _KERNELS_KEPT:
             _KERNELS.pop(next(iter(_KERNELS)))

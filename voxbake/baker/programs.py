@@ -66,7 +66,7 @@ class Program:
         return self._kernels[name]
 
 
-_programs: dict[tuple[int, str], Program] = {}
+_programs: dict[tuple, Program] = {}
 
 
 def program_key(runtime: Runtime, entry: str, options: list[str]) -> str:
@@ -82,7 +82,7 @@ def get_program(runtime: Runtime, entry: str, defines: dict[str, str | None]) ->
     """The program `entry` (a .cl file in voxbake/kernels) built with `defines` for `runtime`."""
     options = build_options(defines)
     key = program_key(runtime, entry, options)
-    memo = (id(runtime.context), key)
+    memo = (runtime.context, key)  # the context itself: an id could be reused once it is freed
     if memo not in _programs:
         _programs[memo] = _load_or_build(runtime, entry, options, key)
     return _programs[memo]
