@@ -8,7 +8,6 @@ Writes bump_vs_displacement.png and displaced_donut.vdb (the level set).
 """
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,7 @@ import numpy as np
 from voxbake import Grid, NoiseSpec, evaluate_points
 from voxbake.baker.mesh import torus
 from voxbake.baker.terrain import displaced_level_set
+from voxbake.analysis.render import pyvista_offscreen
 from voxbake.baker.vdb import VolumeGrid, write_vdb
 
 
@@ -32,8 +32,7 @@ def main(argv=None):
     volume = write_vdb(args.out / "displaced_donut.vdb",
                        [VolumeGrid("surface", None, grid, grid_class="level_set", background=band, tree=surface)],
                        spec.to_dict())
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista
+    pyvista = pyvista_offscreen()
 
     # displacement: the zero isosurface of the level set, meshed by OpenVDB
     points, triangles, quads = surface.convertToPolygons(isovalue=0.0)

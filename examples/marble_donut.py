@@ -40,10 +40,9 @@ def main(argv=None):
         spec.to_dict())
     print(path)
     # the surface, coloured by sampling the baked colour volume at its points (pyvista)
-    import os
+    from voxbake.analysis.render import pyvista_offscreen
 
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista
+    pyvista = pyvista_offscreen()
 
     volume = pyvista.ImageData(dimensions=grid.dims, spacing=(grid.voxel_size,) * 3, origin=grid.origin)
     volume.point_data["sdf"] = sdf.ravel(order="F")

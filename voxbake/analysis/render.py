@@ -13,8 +13,9 @@ from voxbake.baker.errors import OutputError, ParameterError
 STYLES = ("volume", "iso", "slices")
 
 
-def _pyvista():
-    # VTK segfaults off screen without EGL or X unless told which window to make.
+def pyvista_offscreen():
+    """pyvista, with VTK told to make EGL windows: off screen without EGL or X, VTK segfaults
+    unless told which window to make."""
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     import pyvista
 
@@ -23,7 +24,7 @@ def _pyvista():
 
 def image_data(values: np.ndarray, voxel_size, origin, name: str = "values"):
     """pyvista ImageData with one point per voxel centre; `values` indexed [x, y, z(, c)]."""
-    pv = _pyvista()
+    pv = pyvista_offscreen()
     img = pv.ImageData(dimensions=values.shape[:3], spacing=tuple(voxel_size), origin=tuple(origin))
     flat = values.reshape(-1, *values.shape[3:], order="F") if values.ndim == 3 else \
         values.reshape(-1, values.shape[3], order="F")
@@ -43,7 +44,7 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "v
         path = check_output_path(path, (".png",))
     if show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise OutputError("--show needs a display (DISPLAY or WAYLAND_DISPLAY is not set); use --render PNG")
-    pv = _pyvista()
+    pv = pyvista_offscreen()
     colour = values.ndim == 4
     img = image_data(values, voxel_size, origin)
     plotter = pv.Plotter(off_screen=not show, window_size=list(window))

@@ -12,37 +12,26 @@ deformed position P it grows with the deformation.
 from __future__ import annotations
 
 import dataclasses
-import os
 from pathlib import Path
 
 import numpy as np
 
+from voxbake.analysis.render import image_data, pyvista_offscreen
 from voxbake.baker.atomic import atomic_output
 from voxbake.baker.bricks import BRICK, BrickSet, bricks_inside, bricks_near_surface
 from voxbake.baker.deform import deform
 from voxbake.baker.errors import ParameterError
 from voxbake.baker.grid import Grid
 from voxbake.baker.mesh import MeshError, TriangleMesh
-from voxbake.baker.openvdb_binding import vdb
 from voxbake.baker.textures import TextureSpec, bake_texture_sparse, evaluate_texture
 from voxbake.baker.vdb import VolumeGrid, write_vdb
-
-
-def _pyvista():
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista
-
-    return pyvista
 
 
 def sample(volume: np.ndarray, grid: Grid, points) -> np.ndarray:
     """Trilinear samples of a [x, y, z(, c)] volume on `grid` at world points (N, 3), in the
     volume's own transform (voxel centres at grid.origin + index * voxel size); 0 outside."""
-    pv = _pyvista()
-    image = pv.ImageData(dimensions=grid.dims, spacing=(grid.voxel_size,) * 3, origin=grid.origin)
-    flat = volume.reshape(-1, *volume.shape[3:], order="F") if volume.ndim == 3 else \
-        volume.reshape(-1, volume.shape[3], order="F")
-    image.point_data["v"] = flat
+    pv = pyvista_offscreen()
+    image = image_data(volume, (grid.voxel_size,) * 3, grid.origin, name="v")
     probe = pv.PolyData(np.asarray(points, dtype=np.float64)).sample(image)
     return np.asarray(probe.point_data["v"], dtype=np.float32)
 
@@ -65,7 +54,7 @@ def write_frame_mesh(folder: Path, name: str, points, rest: TriangleMesh, colour
     """`name`.vtp and `name`.ply with the rest position as `rest` and `Pref` (see above)."""
     import meshio
 
-    pv = _pyvista()
+    pv = pyvista_offscreen()
     faces = np.hstack([np.full((len(rest.triangles), 1), 3), rest.triangles]).ravel()
     poly = pv.PolyData(np.asarray(points, dtype=np.float32), faces)
     poly.point_data["rest"] = rest.points
@@ -140,10 +129,11 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "t
         [deform(rest.points, deformer, f / (frames - 1), amount) for f in range(frames)]
     swim, meshes, pictures = [], [], []
     pref_colours = sample(dense_colour, grid, rest.points)
+    # Pref does not move, so its lookup is the same in every frame: made once
+    via_pref = np.abs(sample(dense, grid, rest.points) - at_rest)
     for f, points in enumerate(poses):
-        via_pref = sample(dense, grid, rest.points)
         via_p = sample(dense, grid, points)
-        swim.append(FrameSwim(f, float(np.abs(via_pref - at_rest).mean()), float(np.abs(via_pref - at_rest).max()),
+        swim.append(FrameSwim(f, float(via_pref.mean()), float(via_pref.max()),
                               float(np.abs(via_p - at_rest).mean()), float(np.abs(via_p - at_rest).max())))
         meshes += write_frame_mesh(folder, f"frame_{f:04d}", points, rest, pref_colours)
         if render:
@@ -161,7 +151,7 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "t
 
 
 def _render_pair(path: Path, points, rest: TriangleMesh, stuck, swimming, frame: int) -> Path:
-    pv = _pyvista()
+    pv = pyvista_offscreen()
     faces = np.hstack([np.full((len(rest.triangles), 1), 3), rest.triangles]).ravel()
     plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(960, 420))
     for col, (colours, title) in enumerate(((stuck, "looked up at Pref: sticks"),

@@ -93,11 +93,10 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
 
 def write_terrain(terrain: Terrain, path) -> Path:
     """A mesh of the terrain (.ply, .obj or .vtp) with point normals, through pyvista."""
-    import os
+    from voxbake.analysis.render import pyvista_offscreen
 
     path = check_output_path(path, (".ply", ".obj", ".vtp"))
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    import pyvista
+    pyvista = pyvista_offscreen()
 
     nx, ny = terrain.height.shape
     xx, yy = np.meshgrid(terrain.x, terrain.y, indexing="ij")
