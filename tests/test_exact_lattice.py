@@ -68,6 +68,20 @@ def test_rows_voxels_bricks_and_slabs_agree_bit_for_bit(noise, period, fractal):
 
 
 @pytest.mark.parametrize("noise", NOISES)
+@pytest.mark.parametrize("cells_per_voxel", [1 / 8, 0.3, 0.999, 1.0, 1.013, 1.1, 2.5])
+def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel):
+    """Rows whose lanes fall in at most VB_W consecutive z cells read the tables once per row
+    and permute (vb_row.h); the others read per lane. Either way the per-voxel kernel's value,
+    also at the boundary (about one cell per voxel), in the device's rows and the 8-wide brick rows."""
+    grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.57, 0.1, 1.3), voxel_size=0.01)  # 20 x 30 x 291
+    spec = NoiseSpec(noise=noise, fractal="fbm", octaves=2, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
+                     phase=(0.1, 0.2, 0.35), seed=4)
+    voxels = bake_dense(spec, grid, gradient=True).values
+    assert bake_dense(spec, grid).values.tobytes() == voxels.tobytes()
+    assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
+
+
+@pytest.mark.parametrize("noise", NOISES)
 def test_single_octave_is_the_float64_reference_within_1e_6(noise):
     grid = Grid.from_bounds((-300.0, 1000.0, -20000.0), (-299.0, 1001.0, -19999.0), resolution=12)
     spec = NoiseSpec(noise=noise, frequency=1.7, phase=(0.1, 0.2, 0.3), seed=3)

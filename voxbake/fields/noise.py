@@ -33,9 +33,10 @@ LATTICE_FIX_BITS_PERIODIC = 44  # with one: period << 44 must stay below 2^63
 MAX_OCTAVE_PERIOD = 1 << 19
 LATTICE_DTYPE = np.dtype([
     ("base", "<u8", 4), ("step", "<u8", 4), ("modulus", "<u8", 4), ("step_pow2", "<u8", (INDEX_BITS, 4)),
-    ("period", "<i4", 4),
+    ("period", "<i4", 4), ("lane_lo", "<u4", 16), ("lane_hi", "<u4", 16),
 ])
-assert LATTICE_DTYPE.itemsize == 784
+assert LATTICE_DTYPE.itemsize == 912
+ROW_LANES = 16  # the widest row (VB_W) whose lane offsets the table holds
 # Float points (evaluate_points, warped bakes, textures) are located in float32: past 2^24 a
 # float32 lattice coordinate has no fraction left (and past 2^31 its cell overflows an int).
 MAX_FLOAT_LATTICE = float(1 << 24)
@@ -176,6 +177,10 @@ class NoiseSpec:
                 step = round((s * f * v % m) * (1 << fix)) % mod_fx
                 table["base"][k, a] = base
                 table["step"][k, a] = step
+                if a == 2:  # rows run along z: lane l of a row sits l steps past lane 0
+                    lanes = [(lane * step) % mod_fx for lane in range(ROW_LANES)]
+                    table["lane_lo"][k] = [o & 0xFFFFFFFF for o in lanes]
+                    table["lane_hi"][k] = [o >> 32 for o in lanes]
                 if periods:
                     table["modulus"][k, a] = mod_fx
                     table["step_pow2"][k, :, a] = [(step << b) % mod_fx for b in range(INDEX_BITS)]

@@ -27,10 +27,17 @@ PERLIN_PERMUTATION = (
     141, 128, 195, 78, 66, 215, 61, 156, 180,
 )
 
+# Row kernels (vb_row.h) load VB_W <= 16 consecutive entries from any index a hash can reach
+# (p[p[x] + y] + z < 511, or one less than that + 4 for the cubic's 4 z values), so the
+# tables indexed by the last hash level run on past 512 entries.
+PAIR_HASHES = 528
+PERM_RUN = 544
+
 TABLES_DTYPE = np.dtype([
     ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
-    ("perm", "<i4", 512), ("pair_hash", "<i4", 512), ("value", "<f4", 256)])
-assert TABLES_DTYPE.itemsize == 33792
+    ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("value", "<f4", 256),
+    ("value_perm", "<f4", PERM_RUN), ("grad_perm", "<f4", (3, PERM_RUN))])
+assert TABLES_DTYPE.itemsize == 33856 + 4 * 4 * PERM_RUN
 SEED_MAX = 2**32 - 1
 
 _MASK64 = (1 << 64) - 1
@@ -95,11 +102,13 @@ def device_tables(seed: int) -> np.ndarray:
     perm = permutation(seed)
     grad = gradient_vectors(seed).astype(np.float32)
     value = lattice_values(seed).astype(np.float32)
-    cyclic = perm[np.arange(512 + 3) & 255]  # p[i] = perm[i & 255]
+    cyclic = perm[np.arange(PERM_RUN + 3) & 255]  # p[i] = perm[i & 255]
     tables["perm"] = cyclic[:512]
     tables["grad"][:, :3] = grad
     tables["value"] = value
-    tables["pair_hash"] = cyclic[:512] | (cyclic[1:513] << 8)
+    tables["pair_hash"] = cyclic[:PAIR_HASHES] | (cyclic[1:PAIR_HASHES + 1] << 8)
+    tables["value_perm"] = value[cyclic[:PERM_RUN]]
+    tables["grad_perm"] = grad[cyclic[:PERM_RUN]].T
     tables["value4"] = np.stack([value[cyclic[k:k + 512]] for k in range(4)], axis=1)
     tables["grad_pair"][:, 0:3] = grad[cyclic[:512]]
     tables["grad_pair"][:, 4:7] = grad[cyclic[1:513]]

@@ -5,14 +5,17 @@
 #include "vb_inline.h"
 
 // With p[i] = perm[i & 255] (the permutation repeated), the row kernels (vb_row.h) read
-// several consecutive entries with one load; fields are ordered by alignment.
+// several consecutive entries with one load; fields are ordered by alignment. Mirrored by
+// TABLES_DTYPE in voxbake/fields/tables.py (the sizes past 512 are its PAIR_HASHES, PERM_RUN).
 typedef struct {
     float8 grad_pair[512];  // (G[p[i]], 0, G[p[i+1]], 0): classic gradients of two hashes
     float4 value4[512];     // (V[p[i]], V[p[i+1]], V[p[i+2]], V[p[i+3]])
     float4 grad[256];       // unit 3-vectors for classic (1985) gradient noise; w unused
     int perm[512];          // p[i]: the permutation of 0..255, doubled
-    int pair_hash[512];     // p[i] | p[i+1] << 8
+    int pair_hash[528];     // p[i] | p[i+1] << 8
     float value[256];       // lattice values in [-1, 1] for value noise
+    float value_perm[544];  // V[p[i]]
+    float grad_perm[3][544];  // G[p[i]] by component
 } vb_tables;
 
 typedef __global const vb_tables* vb_tables_ptr;

@@ -35,4 +35,6 @@ typedef struct {
     ulong modulus[4];                      // period << VB_FIX_BITS (periodic builds)
     ulong step_pow2[VB_INDEX_BITS][4];     // (2^b step) mod modulus (periodic builds)
     int4 period;                           // the octave's period in cells (periodic builds)
+    uint lane_lo[16], lane_hi[16];         // (l step[2]) mod the repeat, low and high 32 bits:
+                                           // lane l of a row along z (vb_row.h)
 } vb_octave_lattice;

@@ -9,6 +9,9 @@
 // There are no gradient forms: gradient bakes use the scalar functions. Small fixed loops are
 // unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
 #pragma once
+// 8 lanes of ulong (periodic rows) are wider than an AVX2 register: clang warns that passing
+// them changes the call ABI, but every function here is inlined, so no call passes them.
+#pragma clang diagnostic ignored "-Wpsabi"
 #include "vb_inline.h"
 #include "vb_interp.h"
 #include "vb_lattice.h"
@@ -24,9 +27,10 @@
 #define vb_convert_iw VB_CAT(convert_int, VB_W)
 
 #define vb_ulw VB_CAT(ulong, VB_W)
-#define vb_lw VB_CAT(long, VB_W)
+#define vb_uw VB_CAT(uint, VB_W)
 #define vb_convert_ulw VB_CAT(convert_ulong, VB_W)
 #define vb_convert_uw VB_CAT(convert_uint, VB_W)
+#define vb_as_uw VB_CAT(as_uint, VB_W)
 #if VB_W == 16
 #define VB_LANE_IDS ((vb_iw)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
 #elif VB_W == 8
@@ -98,6 +102,19 @@ VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, float x, float y, vb_fw z) {
     return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
 }
 
+// Lane i of the result is table[index[i]], index[i] < VB_W: one register permute (vpermd,
+// vpermps) where the target has it, OpenCL's shuffle elsewhere.
+#if defined(__AVX512F__) && VB_W == 16
+VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return __builtin_ia32_permvarsi512(table, index); }
+VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return __builtin_ia32_permvarsf512(table, index); }
+#elif defined(__AVX2__) && VB_W == 8
+VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return __builtin_ia32_permvarsi256(table, index); }
+VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return __builtin_ia32_permvarsf256(table, index); }
+#else
+VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
+VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
+#endif
+
 #if defined(__AVX512F__) && VB_W == 16
 // With AVX-512, a 16-entry table lookup per lane is one vpermps (index bits above 4 ignored),
 // so grad() becomes A[h] + Z[h] z with A = x SX + y SY built once per (x, y) corner of the
@@ -111,55 +128,85 @@ VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, float x, float y, vb_fw z) {
 VB_INLINE vb_fw vb_permute16(vb_fw table, vb_iw index) { return __builtin_ia32_permvarsf512(table, index); }
 #endif
 
-// The lattice cell of a row: shared x and y parts, per-lane z.
+// The lattice cell of a row: shared x and y parts, per-lane z. Where the row's lanes fall in
+// at most VB_W consecutive z cells (cells at least about a voxel wide), `shared` is set, and a
+// lane's z cell is z_first + dz (mod 256): the tables indexed by the last hash level are then
+// read as one vector load from z_first and a register permute by dz, not one load per lane.
 typedef struct {
     float fx, fy;
     vb_fw fz;
     int ix, iy, x0, x1, y0, y1;
     vb_iw iz, z0;
+    int z_first, shared;
+    vb_iw dz;
 } vb_row_cell;
 
-// The fixed-point z coordinates of the row's lanes: (base + (z + l) step) mod the repeat, the
-// same integers vb_lattice_coord gives voxel by voxel.
-VB_INLINE vb_ulw vb_lattice_lanes(__global const vb_octave_lattice* L, int z) {
+// The fixed-point z coordinates of the row's lanes, the integers vb_lattice_coord gives voxel
+// by voxel: lane 0's plus the lane offsets of the table, reduced modulo the repeat. Without a
+// period the repeat is 2^64, and the coordinate's high 32 bits (cell and 24 fraction bits) are
+// all a lane needs: 32-bit lanes, the low halves' carry added.
+VB_INLINE void vb_row_z(__global const vb_octave_lattice* L, int z, vb_iw* cell, vb_fw* fraction) {
+    ulong first = vb_lattice_coord(L, 2, z);
+    vb_uw lo_off = VB_CAT(vload, VB_W)(0, L->lane_lo), hi_off = VB_CAT(vload, VB_W)(0, L->lane_hi);
 #ifdef VB_PERIODIC
     ulong m = L->modulus[2];
-    vb_ulw off = (vb_ulw)(0), mm = (vb_ulw)(m);
-    vb_iw lanes = VB_LANE_IDS;
-    for (int b = 0; (1 << b) < VB_W; ++b) {
-        vb_ulw sum = off + (vb_ulw)(L->step_pow2[b][2]);
-        sum = select(sum, sum - mm, sum >= mm);
-        off = select(off, sum, vb_convert_ulw((lanes >> b) & 1) == (vb_ulw)(1));
-    }
-    vb_ulw out = (vb_ulw)(vb_lattice_coord(L, 2, z)) + off;
-    return select(out, out - mm, out >= mm);
+    vb_ulw lanes = (vb_ulw)(first) + ((vb_convert_ulw(hi_off) << (ulong)32) | vb_convert_ulw(lo_off));
+    lanes = select(lanes, lanes - m, lanes >= m);
+    *cell = vb_convert_iw(lanes >> (ulong)VB_FIX_BITS);
+    *fraction = vb_convert_fw(vb_convert_iw(vb_convert_uw(lanes >> (ulong)(VB_FIX_BITS - 24)) & 0xFFFFFFu)) * 0x1.0p-24f;
 #else
-    return (vb_ulw)(L->base[2] + (ulong)(uint)z * L->step[2]) + vb_convert_ulw(VB_LANE_IDS) * L->step[2];
+    vb_uw lo = (vb_uw)((uint)first) + lo_off;
+    vb_uw hi = (vb_uw)((uint)(first >> 32)) + hi_off - vb_as_uw(lo < lo_off);  // + carry
+    *cell = vb_as_iw(hi >> 24u);                                                // VB_FIX_BITS 56
+    *fraction = vb_convert_fw(vb_as_iw(hi & 0xFFFFFFu)) * 0x1.0p-24f;
 #endif
 }
 
 VB_INLINE vb_row_cell vb_row_locate(vb_row p, __global const vb_octave_lattice* L, int4 period) {
     vb_row_cell c;
     ulong x = vb_lattice_coord(L, 0, p.x), y = vb_lattice_coord(L, 1, p.y);
-    vb_ulw z = vb_lattice_lanes(L, p.z);
     c.ix = vb_fix_cell(x);
     c.iy = vb_fix_cell(y);
     c.fx = vb_fix_fraction(x);
     c.fy = vb_fix_fraction(y);
-    c.iz = vb_convert_iw(z >> (ulong)VB_FIX_BITS);
-    c.fz = vb_convert_fw(vb_convert_uw(z >> (ulong)(VB_FIX_BITS - 24)) & 0xFFFFFFu) * 0x1.0p-24f;
+    vb_row_z(L, p.z, &c.iz, &c.fz);
     c.x0 = vb_wrap(c.ix, period.x); c.x1 = vb_wrap(c.ix + 1, period.x);
     c.y0 = vb_wrap(c.iy, period.y); c.y1 = vb_wrap(c.iy + 1, period.y);
     c.z0 = vb_wrap_w(c.iz, period.z);
+#ifdef VB_PERIODIC
+    c.z_first = 0; c.shared = 0;  // z wraps at the period inside a row: no run of consecutive cells
+    c.dz = (vb_iw)(0);
+#else
+    c.z_first = c.z0.s0;
+    c.dz = (c.z0 - c.z_first) & 255;
+    c.shared = all(c.dz < VB_W);
+#endif
     return c;
 }
 
-// Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
-// period z1 = z0 + 1 (the table repeats), so one pair_hash load gives both z corners.
-VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
+// p[p[x] + y] of the row's 4 (x, y) lattice columns, k = dy*2 + dx: the hash levels a row shares.
+VB_INLINE void vb_row_columns(vb_tables_ptr T, const vb_row_cell* c, int base[4]) {
     __global const int* p = T->perm;
-    int base[4] = {p[p[c->x0] + c->y0], p[p[c->x1] + c->y0], p[p[c->x0] + c->y1], p[p[c->x1] + c->y1]};
+    base[0] = p[p[c->x0] + c->y0]; base[1] = p[p[c->x1] + c->y0];
+    base[2] = p[p[c->x0] + c->y1]; base[3] = p[p[c->x1] + c->y1];
+}
+
+// t[i + z0] for each lane, i + z0 < the table's length: a load and a permute where the row's
+// cells are shared, a load per lane elsewhere.
+VB_INLINE vb_iw vb_row_read_int(__global const int* t, int i, const vb_row_cell* c) {
+    return c->shared ? vb_permute_int(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz) : vb_gather_int(t, i + c->z0);
+}
+VB_INLINE vb_fw vb_row_read_float(__global const float* t, int i, const vb_row_cell* c) {
+    return c->shared ? vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz) : vb_gather_float(t, i + c->z0);
+}
+
+// Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
+// period z1 = z0 + 1 (the table repeats), so one pair_hash read gives both z corners.
+VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
+    int base[4];
+    vb_row_columns(T, c, base);
 #ifdef VB_PERIODIC
+    __global const int* p = T->perm;
     vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
@@ -169,17 +216,11 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 #else
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
-        vb_iw pair = vb_gather_int(T->pair_hash, base[k] + c->z0);
+        vb_iw pair = vb_row_read_int(T->pair_hash, base[k], c);
         h[k] = pair & 255;
         h[k + 4] = pair >> 8;
     }
 #endif
-}
-
-// The corner hashes of a row's cell, the start of every gradient and linear value noise.
-VB_INLINE vb_row_cell vb_row_cell_hashes(vb_row_cell c, vb_tables_ptr T, int4 period, vb_iw h[8]) {
-    vb_row_corner_hashes(T, &c, period, h);
-    return c;
 }
 
 // T(u,v,w) of vb_trilerp with u, v shared by the row.
@@ -188,9 +229,9 @@ VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
                         vb_lerp_s(v, vb_lerp_s(u, c[4], c[5]), vb_lerp_s(u, c[6], c[7])));
 }
 
-VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell cell, vb_tables_ptr T, int4 period) {
+VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
-    vb_row_cell c = vb_row_cell_hashes(cell, T, period, h);
+    vb_row_corner_hashes(T, &c, period, h);
     vb_fw v[8];
 #ifdef VB_PERMUTE_GRADIENTS
     vb_fw xy[4], z[2] = {c.fz, c.fz - 1.0f};
@@ -210,10 +251,24 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell cell, vb_tables_ptr T, int4 p
     return vb_trilerp_row(v, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy), vb_fade_quintic_w(c.fz));
 }
 
-VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell cell, vb_tables_ptr T, int4 period) {
-    vb_iw h[8];
-    vb_row_cell c = vb_row_cell_hashes(cell, T, period, h);
+VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw v[8];
+#ifndef VB_PERIODIC
+    if (c.shared) {  // G[p[column + z]] by component, no hash values needed
+        int base[4];
+        vb_row_columns(T, &c, base);
+        #pragma unroll
+        for (int k = 0; k < 8; ++k) {
+            int i = base[k & 3] + (k >> 2);
+            float dx = c.fx - (float)(k & 1), dy = c.fy - (float)((k >> 1) & 1);
+            v[k] = vb_row_read_float(T->grad_perm[0], i, &c) * dx + vb_row_read_float(T->grad_perm[1], i, &c) * dy
+                 + vb_row_read_float(T->grad_perm[2], i, &c) * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
+        }
+        return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
+    }
+#endif
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
         vb_fw g[4];
@@ -224,10 +279,19 @@ VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell cell, vb_tables_ptr T, int4 pe
     return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
 }
 
-VB_INLINE vb_fw vb_value_linear_row(vb_row_cell cell, vb_tables_ptr T, int4 period) {
-    vb_iw h[8];
-    vb_row_cell c = vb_row_cell_hashes(cell, T, period, h);
+VB_INLINE vb_fw vb_value_linear_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw v[8];
+#ifndef VB_PERIODIC
+    if (c.shared) {  // V[p[column + z]], no hash values needed
+        int base[4];
+        vb_row_columns(T, &c, base);
+        #pragma unroll
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_read_float(T->value_perm, base[k & 3] + (k >> 2), &c);
+        return vb_trilerp_row(v, c.fx, c.fy, c.fz);
+    }
+#endif
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);
     return vb_trilerp_row(v, c.fx, c.fy, c.fz);
@@ -266,7 +330,14 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) 
             #pragma unroll
             for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(P, column + zs[k]));
 #else
-            vb_gather_float4(T->value4, column + z_first, v);
+            if (c.shared) {  // lane l's first z value is V[p[column + z_first - 1 + dz_l]] (mod 256)
+                int at = column + ((c.z_first - 1) & 255);
+                #pragma unroll
+                for (int k = 0; k < 4; ++k)
+                    v[k] = vb_permute_float(VB_CAT(vload, VB_W)(0, T->value_perm + at + k), c.dz);
+            } else {
+                vb_gather_float4(T->value4, column + z_first, v);
+            }
 #endif
             vb_fw edge = wz0 * v[0] + wz1 * v[1] + wz2 * v[2] + wz3 * v[3];  // as vb_weigh4
             face += wyb[b] * edge;
