@@ -92,9 +92,38 @@ def test_colours_stay_in_unit_range_and_fields_finite():
         assert baked.values.min() >= 0.0, name  # a fog density
         assert baked.colour.min() >= 0.0 and baked.colour.max() <= 1.0
         assert baked.colour.shape == grid.dims + (3,)
-        pts = grid.world_points().reshape(-1, 3)
-        v, c = evaluate_texture(pts, baked.spec)
-        assert np.array_equal(baked.values.reshape(-1), v) and np.array_equal(baked.colour.reshape(-1, 3), c)
+
+
+def _centres(grid: Grid) -> np.ndarray:
+    """float64 voxel centres origin + index * voxel size, (N, 3) in [x, y, z] C order."""
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in grid.dims], indexing="ij"), -1).reshape(-1, 3)
+    return np.array(grid.origin) + idx * grid.voxel_size
+
+
+@pytest.mark.parametrize("name", sorted(TEXTURES))
+def test_grid_bakes_are_the_reference_at_exact_voxel_centres(name):
+    """Grid bakes read a texture's noise term on the grid's exact lattice (planet's per voxel),
+    so they follow the float64 reference at the exact voxel centres, within what float32
+    sums allow, as closely as evaluations at the (rounded) float32 points do."""
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.8), resolution=20)
+    spec = TextureSpec.create(name, seed=11, **({"time": 0.7} if name in ("fire", "water") else {}))
+    baked = bake_texture(spec, grid)
+    centres = _centres(grid)
+    want = tref.channels(name, centres, spec.values)
+    scale = max(1.0, np.abs(want["pattern"]).max())
+    grid_error = np.abs(baked.channels["pattern"].reshape(-1) - want["pattern"])
+    points_error = np.abs(evaluate_field(centres.astype(np.float32), spec)["pattern"] - want["pattern"])
+    assert grid_error.max() < 2e-5 * scale, name
+    if spec.texture.lattice_term:  # planet's centres are float32 sums, as its points are
+        assert grid_error.max() <= max(points_error.max(), 3e-6 * scale), name
+    steps = ("water", "planet", "swiss_cheese")  # density may differ where the pattern sits on the step
+    density_error = np.abs(baked.values.reshape(-1) - want["density"])
+    assert (density_error < 1e-4).mean() > (0.999 if name in steps else 1.0 - 1e-9), name
+    if spec.texture.vector:
+        got = baked.channels[spec.texture.vector].reshape(-1, 3)
+        ref_vec = tref.vector(name, centres, spec.values)
+        vscale = max(1.0, np.abs(ref_vec).max())
+        assert np.abs(got - ref_vec).max() < 5e-4 * vscale, name  # the reference is central differences
 
 
 def test_clouds_coverage():

@@ -150,8 +150,8 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     out = out or {}
     arrays = {name: _check_out(out.get(name), (nx, ny, nz) + ((3,) if comps == 3 else ()), f"out[{name!r}]")
               for name, comps in channels}
-    width = row_width(runtime)
-    k = field_kernels(spec, runtime, row_width=width)
+    k = field_kernels(spec, runtime)
+    width = k.program.row_width if spec.kind == "texture" else row_width(runtime)
     queue, ctx = runtime.queue, runtime.context
     check_float_points(spec, grid)
     place = (np.array([*grid.origin, 0.0], dtype=np.float32), np.float32(grid.voxel_size),
@@ -160,12 +160,23 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     noise_args = () if spec.kind == "texture" else (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
     bufs = {name: _host_buffer(ctx, a) for name, a in arrays.items()}
     events = []
+    group = row_group or device_row_group(runtime)
     if spec.kind == "texture":
-        events.append(k.program.kernel("vb_bake_texture")(
-            queue, (nz, ny, nx), None, *[bufs[n] for n in texel_outputs(spec)], k.params, k.tables,
-            *k.texture_args, *place))
+        texels = [bufs[n] for n in texel_outputs(spec)]
+        if k.term_params is not None:  # the noise term on lattice rows, then each voxel shaded
+            global_size, local_size = row_launch(nx, ny, nz, width, group)
+            events.append(k.program.kernel("vb_bake_texture_rows")(
+                queue, global_size, local_size, *texels, k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), *k.texture_args, *place))
+        else:
+            events.append(k.program.kernel("vb_bake_texture")(
+                queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
         vec = spec.texture.vector
-        if vec:
+        if vec and k.term_params is not None and spec.texture.vector_on_lattice:
+            events.append(k.program.kernel("vb_bake_texture_vector_lattice")(
+                queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), k.tex, *place[2:]))
+        elif vec:
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
     elif gradient:
@@ -175,7 +186,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         events.append(k.program.kernel("vb_bake_dense")(
             queue, (nz, ny, nx), None, bufs["density"], *noise_args, *place))
     else:
-        global_size, local_size = row_launch(nx, ny, nz, width, row_group or device_row_group(runtime))
+        global_size, local_size = row_launch(nx, ny, nz, width, group)
         events.append(k.program.kernel("vb_bake_dense_rows")(
             queue, global_size, local_size, bufs["density"], *noise_args, *place))
     for name, a in arrays.items():

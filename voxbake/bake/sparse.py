@@ -49,16 +49,26 @@ class TreeBake:
 
 
 def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: bool) -> list:
-    """Enqueue the brick kernels of `spec` for `n` bricks; returns their events. Noises locate
-    their voxels through the grid's exact lattice table, textures at float voxel centres."""
+    """Enqueue the brick kernels of `spec` for `n` bricks; returns their events. Noises and the
+    noise terms of textures locate their voxels through the grid's exact lattice table (a
+    texture is shaded at its float voxel centres); planet's term is read per voxel."""
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)
     if spec.kind == "texture":
-        events = [k.program.kernel("vb_bake_texture_bricks")(
-            queue, per_voxel, None, *[bufs[n] for n in texel_outputs(spec)], obuf, k.params, k.tables,
-            *k.texture_args, *place)]
-        if spec.texture.vector:
+        texels = [bufs[n] for n in texel_outputs(spec)]
+        if k.term_params is not None:
+            events = [k.program.kernel("vb_bake_texture_brick_rows")(
+                queue, (BRICK, BRICK, n), (BRICK, 2, 1), *texels, obuf, k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), *k.texture_args, *place)]
+        else:
+            events = [k.program.kernel("vb_bake_texture_bricks")(
+                queue, per_voxel, None, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
+        if spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice:
+            events.append(k.program.kernel("vb_bake_texture_vector_lattice_bricks")(
+                queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), k.tex))
+        elif spec.texture.vector:
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
                 queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.params, k.tables, k.tex, *place))
         return events

@@ -32,6 +32,18 @@ class Texture:
     vector: str | None = None     # name of its vector grid, if it has one
     vector_fn: str | None = None  # the kernel function of that vector field
     heat: bool = False            # also writes temperature and flame (fire)
+    lattice_term: bool = True     # its noise term is affine in the point: baked on lattice rows
+    vector_on_lattice: bool = False  # its vector field is shaded from the term's gradient there
+
+    @property
+    def shade_fn(self) -> str:
+        """The kernel function shading a voxel from its noise term (vb_textures.h)."""
+        return self.kernel_fn.replace("vb_tex_", "vb_shade_", 1)
+
+    @property
+    def vector_shade_fn(self) -> str:
+        """The kernel function shading the vector field from the term's value and gradient."""
+        return self.vector_fn.replace("vb_texvec_", "vb_vecshade_", 1)
 
     @property
     def channels(self) -> list[tuple[str, int]]:
@@ -89,21 +101,21 @@ TEXTURES = {t.name: t for t in (
     Texture("water", "vb_tex_water", "a rippled height field S(x, y, speed*t) over the xy plane, with its normal",
             (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
              Param("speed", "float", 0.5, -1e3, 1e3, "lattice units/s", "how fast the ripples change")),
-            "water", 3.0, True, "N", "vb_texvec_water"),
+            "water", 3.0, True, "N", "vb_texvec_water", vector_on_lattice=True),
     Texture("planet", "vb_tex_planet", "continents from fBm on a sphere, a sea level and polar ice, "
             "land/sea/ice colormap",
             (Param("sea_level", "float", 0.0, -2.0, 2.0, "", "noise level of the coast"),
              Param("ice_latitude", "float", 0.85, 0.0, 1.0, "", "sin of the latitude where the ice begins"),
              Param("radius", "float", 1.0, 0.0, 1e6, "world units", "planet radius", low_open=True)),
-            "planet", 1.5, True),
+            "planet", 1.5, True, lattice_term=False),
     Texture("bumpy", "vb_tex_bumpy", "the spotted noise's DNoise: a perturbed normal for bump mapping",
             (Param("bump", "float", 0.05, 0.0, 1e3, "", "strength of the perturbation"),
              Param("normal", "vec3", (0.0, 0.0, 1.0), -1.0, 1.0, "", "unperturbed normal")),
-            "gray", 40.0, False, "N", "vb_texvec_bumpy"),
+            "gray", 40.0, False, "N", "vb_texvec_bumpy", vector_on_lattice=True),
     Texture("stucco", "vb_tex_stucco", "Noise(x) * DNoise(x): noisy direction and noisy amplitude", (),
-            "gray", 8.0, False, "displacement", "vb_texvec_stucco"),
+            "gray", 8.0, False, "displacement", "vb_texvec_stucco", vector_on_lattice=True),
     Texture("fleshy", "vb_tex_stucco", "the stucco texture through a flesh colormap", (),
-            "flesh", 4.0, False, "displacement", "vb_texvec_stucco"),
+            "flesh", 4.0, False, "displacement", "vb_texvec_stucco", vector_on_lattice=True),
     Texture("swiss_cheese", "vb_tex_swiss_cheese", "an opacity field: holes where the noise exceeds a threshold",
             (Param("threshold", "float", 0.25, -2.0, 2.0, "", "noise level above which there is a hole"),),
             "cheese", 3.0, False),
@@ -184,7 +196,31 @@ class TextureSpec:
             defines["VB_TEXTURE_VECTOR"] = self.texture.vector_fn
         if self.texture.heat:
             defines["VB_TEXTURE_HEAT"] = None
+        if self.texture.lattice_term:
+            defines["VB_TEXTURE_SHADE"] = self.texture.shade_fn
+            if self.texture.vector_on_lattice:
+                defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
         return defines
+
+    def term_noise(self) -> NoiseSpec | None:
+        """The noise whose value a grid bake's row kernels shade (vb_bake_texture_rows): its
+        lattice table and parameters stand for the texture's noise term at voxel centres. The
+        texture's noise itself, except for fire (its whole octaves at (q.x, q.y, (q.z - speed
+        t) / 2)) and water (the height at z = 0, the phase moved by speed t). None for planet,
+        whose term is read at the surface point above each voxel, off the grid's lattice."""
+        if not self.texture.lattice_term:
+            return None
+        n, v = self.noise, self.values
+        (fx, fy, fz), (px, py, pz) = n.frequency, n.phase
+        if self.texture.name == "fire":
+            return dataclasses.replace(n, frequency=(fx, fy, 0.5 * fz), phase=(px, py, 0.5 * (pz - v["time"] * v["speed"])),
+                                       octaves=float(int(n.octaves)))
+        if self.texture.name == "water":
+            term = dataclasses.replace(n, phase=(px, py, pz + v["time"] * v["speed"]))
+            # constant along z: a zero frequency, which the range users are held to excludes
+            object.__setattr__(term, "frequency", (fx, fy, 0.0))
+            return term
+        return n
 
     def replace_values(self, **changes) -> "TextureSpec":
         """The same texture with some of its parameters (its own or noise controls) changed."""

@@ -1,6 +1,8 @@
 // vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
-// outputs (fire). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
+// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> (textures whose noise term lies on
+// the grid's lattice: all but planet) adds the row kernels: the term on rows of VB_W voxels
+// along z through the exact lattice table (vb_row.h), then each voxel shaded at its centre. Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
 // per voxel. Every bake kernel writes the same channels, in this argument order (the host's
 // voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame].
 #include "vb_fractal.h"
@@ -35,6 +37,77 @@ __kernel void vb_bake_texture(VB_TEXEL_OUTS,
     size_t at = ((size_t)x * dims.y + y) * dims.z + z;
     VB_STORE_TEXEL(t, at)
 }
+
+#ifdef VB_TEXTURE_SHADE
+// Dense rows: work-item (z / VB_W, y, x); `params` and `lattice` are those of the texture's
+// noise term (TextureSpec.term_noise), which for fire and water differ from its noise's.
+__kernel void vb_bake_texture_rows(VB_TEXEL_OUTS,
+                                   __global const vb_noise_params* params, vb_tables_ptr tables,
+                                   __global const vb_octave_lattice* lattice,
+                                   __global const float* texture_params, __global const float4* stops,
+                                   int stop_count, int bands, float4 origin, float voxel_size,
+                                   int4 index_min, int4 dims) {
+    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
+    float term[VB_W];
+    vb_store_w(vb_noise_row(p, &P, tables), 0, term);
+    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
+    int lanes = min(VB_W, dims.z - z);
+    for (int l = 0; l < lanes; ++l) {
+        float3 c = vb_voxel_center(index_min + (int4)(x, y, z + l, 0), origin, voxel_size);
+        vb_texel t = VB_TEXTURE_SHADE(c, term[l], texture_params);
+        VB_STORE_TEXEL(t, at + l)
+    }
+}
+
+#ifdef VB_TEXTURE_VECTOR_SHADE
+// Vector fields shaded from the term's value and gradient at each voxel of the exact lattice
+// (vb_noise_lat_d): dense (global size (nz, ny, nx)) and on bricks (global size (8, 8, 8 b)).
+__kernel void vb_bake_texture_vector_lattice(__global float* out, __global const vb_noise_params* params,
+                                             vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
+                                             __global const float* texture_params, int4 index_min, int4 dims) {
+    int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    vb_voxel v = {index_min + (int4)(x, y, z, 0), lattice};
+    vstore3(VB_TEXTURE_VECTOR_SHADE(vb_noise_lat_d(v, &P, tables), texture_params),
+            ((size_t)x * dims.y + y) * dims.z + z, out);
+}
+
+__kernel void vb_bake_texture_vector_lattice_bricks(__global float* out, __global const int4* brick_origins,
+                                                    __global const vb_noise_params* params, vb_tables_ptr tables,
+                                                    __global const vb_octave_lattice* lattice,
+                                                    __global const float* texture_params) {
+    vb_noise_params P = *params;
+    size_t at;
+    vb_voxel v = {vb_brick_voxel(brick_origins, &at), lattice};
+    vstore3(VB_TEXTURE_VECTOR_SHADE(vb_noise_lat_d(v, &P, tables), texture_params), at, out);
+}
+#endif
+
+#if VB_W == 8
+// Brick rows: global size (8, 8, bricks), work-item (y, x, b) the row (x, y) of brick b; output
+// [brick, x, y, z] as vb_bake_texture_bricks, same values as the dense rows.
+__kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins,
+                                         __global const vb_noise_params* params, vb_tables_ptr tables,
+                                         __global const vb_octave_lattice* lattice,
+                                         __global const float* texture_params, __global const float4* stops,
+                                         int stop_count, int bands, float4 origin, float voxel_size) {
+    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    vb_noise_params P = *params;
+    int4 o = brick_origins[b] + (int4)(x, y, 0, 0);
+    vb_row p = {o.x, o.y, o.z, lattice};
+    float term[8];
+    vb_store_w(vb_noise_row(p, &P, tables), 0, term);
+    size_t at = (((size_t)b * 8 + x) * 8 + y) * 8;
+    for (int l = 0; l < 8; ++l) {
+        vb_texel t = VB_TEXTURE_SHADE(vb_voxel_center(o + (int4)(0, 0, l, 0), origin, voxel_size), term[l],
+                                      texture_params);
+        VB_STORE_TEXEL(t, at + l)
+    }
+}
+#endif
+#endif
 
 #ifdef VB_TEXTURE_VECTOR
 // The vector field of textures that have one (normals, stucco's displacement, fire's vel), same layout.

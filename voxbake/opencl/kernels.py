@@ -61,6 +61,12 @@ class FieldKernels:
         self.texture_args: tuple = ()
         self.tex = None
         self._lattices: dict = {}
+        # the noise located through the lattice table: a texture's term (TextureSpec.term_noise)
+        self.lattice_noise = noise if spec.kind != "texture" else spec.term_noise()
+        self.term_params = None
+        if spec.kind == "texture" and self.lattice_noise is not None:
+            self.term_params = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR,
+                                         hostbuf=self.lattice_noise.device_params())
         if spec.kind == "texture":
             self.tex = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=spec.texture_params())
             stops = spec.colormap.device_stops()
@@ -78,7 +84,7 @@ class FieldKernels:
             if len(self._lattices) >= 4:
                 self._lattices.pop(next(iter(self._lattices)))
             self._lattices[key] = cl.Buffer(self.runtime.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
-                                            hostbuf=self.spec.noise_spec.lattice_table(origin, voxel_size))
+                                            hostbuf=self.lattice_noise.lattice_table(origin, voxel_size))
         return self._lattices[key]
 
 
@@ -89,7 +95,7 @@ def field_kernels(spec, runtime: Runtime, row_width: int | None = None) -> Field
     (voxbake.opencl.tuning.row_width)."""
     row_width = row_width or device_row_width(runtime)
     if spec.kind == "texture":
-        row_width = 16  # texture kernels are per voxel: one program serves every launch shape
+        row_width = 8  # one program: the brick rows are 8 wide, and so the dense rows
     key = (spec.kind, spec, runtime.context, row_width)  # the context itself: an id could be reused
     if key not in _KERNELS:
         if len(_KERNELS) >= _KERNELS_KEPT:
