@@ -87,9 +87,11 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
                   runtime: Runtime | None = None, extra_channels=()):
     """Evaluate `spec` on the bricks of `bricks` in batches, yielding (batch, origins,
     kernel_seconds) per batch: `batch` maps each channel name to float32 [b, x, y, z(, 3)]
-    (reused by the next batch: copy what must outlive it), with `extra_channels` ((name,
-    components) pairs) allocated but left for the caller to fill; `origins` (b, 3) int32. What
-    bake_bricks writes into trees, and what distributed workers send back."""
+    (valid until the next batch is asked for: copy what must outlive it), with
+    `extra_channels` ((name, components) pairs) allocated but left for the caller to fill;
+    `origins` (b, 3) int32. What bake_bricks writes into trees, and what distributed workers
+    send back. Two sets of buffers alternate: the device bakes batch i + 1 while the caller
+    takes batch i (into trees, over the network)."""
     runtime = runtime or get_runtime()
     grid = bricks.grid
     channels = field_channels(spec, gradient)
@@ -98,26 +100,45 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
     k = field_kernels(spec, runtime, row_width=BRICK)
     ctx, queue = runtime.context, runtime.queue
     batch_bricks = max(1, min(batch_bricks, bricks.count or 1))
-    host = {name: np.empty((batch_bricks, BRICK, BRICK, BRICK) + ((3,) if c == 3 else ()), np.float32)
-            for name, c in all_channels}
-    bufs = {name: cl.Buffer(ctx, cl.mem_flags.WRITE_ONLY, host[name].nbytes) for name, _ in channels}
-    for first in range(0, bricks.count, batch_bricks):
+    buffers = []
+    for _ in range(2 if bricks.count > batch_bricks else 1):
+        host = {name: np.empty((batch_bricks, BRICK, BRICK, BRICK) + ((3,) if c == 3 else ()), np.float32)
+                for name, c in all_channels}
+        buffers.append((host, {name: cl.Buffer(ctx, cl.mem_flags.WRITE_ONLY, host[name].nbytes)
+                               for name, _ in channels}))
+
+    def launch(number: int, first: int):
+        host, bufs = buffers[number % len(buffers)]
         chunk = bricks.origins[first:first + batch_bricks]
         n = len(chunk)
         origins = np.zeros((n, 4), dtype=np.int32)
         origins[:, :3] = chunk
         obuf = cl.Buffer(ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=origins)
         events = _launch_bricks(spec, k, queue, bufs, obuf, n, grid, gradient)
-        for name, _ in channels:
-            cl.enqueue_copy(queue, host[name][:n], bufs[name], wait_for=events)
-        queue.finish()
+        copies = [cl.enqueue_copy(queue, host[name][:n], bufs[name], wait_for=events, is_blocking=False)
+                  for name, _ in channels]
+        return host, chunk, events, copies, obuf  # obuf: kept alive until the kernels finish
+
+    def finish(launched):
+        host, chunk, events, copies, _ = launched
+        cl.wait_for_events(copies)
+        n = len(chunk)
         for name, _ in channels:
             if not proven_finite(spec, name) and not np.isfinite(host[name][:n]).all():
                 bad = np.isfinite(host[name][:n]).reshape(n, -1).all(axis=1)
                 b = int(np.argmin(bad))
                 check_finite(host[name][b], "bake" if name == "density" else name, tuple(int(v) for v in chunk[b]))
-        yield ({name: a[:n] for name, a in host.items()}, chunk,
-               sum((e.profile.end - e.profile.start) * 1e-9 for e in events))
+        return ({name: a[:n] for name, a in host.items()}, chunk,
+                sum((e.profile.end - e.profile.start) * 1e-9 for e in events))
+
+    pending = None
+    for number, first in enumerate(range(0, bricks.count, batch_bricks)):
+        launched = launch(number, first)
+        if pending is not None:
+            yield finish(pending)
+        pending = launched
+    if pending is not None:
+        yield finish(pending)
 
 
 def bake_bricks(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks: int = BATCH_BRICKS,

@@ -40,12 +40,22 @@ class Trees:
 
     def add_bricks(self, name: str, bricks: np.ndarray, origins: np.ndarray, dims, keep_all: bool = True) -> None:
         """Copy a batch of bricks `bricks` [b, x, y, z(, 3)] at `origins` (b, 3); bricks on the
-        far faces of a grid of `dims` voxels are cut to the grid."""
+        far faces of a grid of `dims` voxels are cut to the grid. Consecutive bricks that
+        continue one another along z go in as one block: a copyFromArray call costs about 10 us
+        whatever its size, more than copying a brick (a narrow band around a torus at 512^3:
+        15,512 bricks in 3,984 runs)."""
         dims = np.asarray(dims)
-        for b, o in enumerate(origins):
-            ext = np.minimum(BRICK, dims - o)
-            block = bricks[b] if (ext == BRICK).all() else bricks[b, :ext[0], :ext[1], :ext[2]]
-            self.add_block(name, block, o, keep_all)
+        origins = np.asarray(origins)
+        starts = np.ones(len(origins), bool)
+        starts[1:] = ((origins[1:, :2] != origins[:-1, :2]).any(axis=1)
+                      | (origins[1:, 2] != origins[:-1, 2] + BRICK))
+        bounds = list(np.flatnonzero(starts)) + [len(origins)]
+        for first, end in zip(bounds[:-1], bounds[1:]):
+            o = origins[first]
+            run = bricks[first] if end - first == 1 else \
+                np.concatenate(bricks[first:end], axis=2)  # [x, y, z(, 3)] of the whole run
+            ext = np.minimum(run.shape[:3], dims - o)
+            self.add_block(name, run[:ext[0], :ext[1], :ext[2]], o, keep_all)
 
     @property
     def active_voxels(self) -> int:
