@@ -29,6 +29,8 @@ venv: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml constraints.txt
 	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -c constraints.txt -e '.[render,usd,synth,dask,test]'
+	@# the driver caches the default bake's programs now, not in the first bake (about 2 s on PoCL)
+	@$(PY) -m voxbake devices --warm || echo "note: could not build the default programs ahead (see voxbake devices)"
 	@touch $@
 
 bake: setup

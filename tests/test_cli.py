@@ -140,6 +140,19 @@ def test_devices_command(capsys):
     assert out.startswith("*0: Portable Computing Language") and "compute units" in out and "fp64" in out
 
 
+def test_devices_warm_bakes_the_default_job(capsys):
+    """What make setup runs so that a first bake finds its programs built: the default bake's
+    field (Perlin, the defaults) on the default device, through the kernel cache bakes use."""
+    from voxbake.opencl import kernels
+    from voxbake.opencl.runtime import get_runtime
+
+    assert main(["devices", "--warm"]) == 0
+    assert capsys.readouterr().out.startswith("built and cached the default bake's programs on Portable")
+    assert any(key[1] == NoiseSpec() and key[2] is get_runtime().context for key in kernels._KERNELS)
+    assert main(["devices", "--warm", "--json"]) == 1
+    assert "--json lists devices" in capsys.readouterr().err
+
+
 def test_make_bake_command_line(tmp_path):
     """What `make bake` runs: the default preset, written where it says."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}  # also without an installed package

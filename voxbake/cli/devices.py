@@ -5,11 +5,14 @@ from __future__ import annotations
 import dataclasses
 import json
 
+from voxbake.errors import ParameterError
+from voxbake.job.run import warm_up
 from voxbake.opencl.runtime import get_runtime, list_devices
 
 EXAMPLE = """example:
   voxbake devices            # numbered list; the default device is marked *
-  voxbake bake perlin --device 1 ...   # or VOXBAKE_DEVICE=1, or a name part: --device gpu"""
+  voxbake bake perlin --device 1 ...   # or VOXBAKE_DEVICE=1, or a name part: --device gpu
+  voxbake devices --warm     # build the default bake's programs now (make setup does)"""
 
 
 def add_parser(sub) -> None:
@@ -17,10 +20,20 @@ def add_parser(sub) -> None:
                        description="List OpenCL platforms and devices with their OpenCL version, "
                                    "compute units, memory and fp64 support.")
     p.add_argument("--json", action="store_true", help="print a JSON list")
+    p.add_argument("--warm", action="store_true",
+                   help="instead: bake the default job once, writing nothing, so that the driver caches "
+                        "its programs and a first bake does not pay their build (about 2 s on PoCL)")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
+    if args.warm:
+        if args.json:
+            raise ParameterError("--json lists devices; --warm prints one line: give one of them")
+        seconds = warm_up(args.device)
+        print(f"built and cached the default bake's programs on {get_runtime(args.device).label} "
+              f"in {seconds:.1f} s")
+        return 0
     devices = list_devices()
     default = get_runtime(args.device).index
     if args.json:

@@ -390,3 +390,16 @@ def bake_arrays(job: Job, *, runtime: Runtime | None = None, frame: int | None =
     t = times.get(frame, next(iter(times.values())))
     baked = bake_frame(p, frame, t)
     return {g.name: (g.values if g.values is not None else _densify(g)) for g in baked.grids}
+
+
+def warm_up(device: str | None = None) -> float:
+    """Bake the default job (Perlin noise on the default grid) once, writing nothing, so that
+    the driver builds and caches its programs now rather than in a user's first bake (on PoCL
+    a cold build is about 2 s, mostly a fixed cost per program). `make setup` runs it
+    (`voxbake devices --warm`). Returns the seconds it took."""
+    from voxbake.fields.noise import NoiseSpec
+    from voxbake.job.model import make_job
+
+    start = time.perf_counter()
+    bake_arrays(make_job(NoiseSpec(), device=device))
+    return time.perf_counter() - start

@@ -4,7 +4,7 @@ on disk beside the program cache, like a built program.
 What is tuned: the work-items per work-group of ``vb_bake_dense_rows`` (groups of up to that
 many items that divide the grid exactly, along z first, then y). A device that was never tuned
 gets ``DEFAULT_ROW_GROUP``, which was measured best on the Intel AVX-512 machine of
-docs/performance.md; ``voxbake devices --tune`` (run by ``make setup``) measures the device at
+docs/performance.md; ``voxbake bench --tune`` measures the device at
 hand and stores its choice under a key of the device name, OpenCL and driver versions, the
 platform version, the kernel sources and the voxbake version, so a driver update or a kernel
 change measures again. The values of a bake never depend on it: each work-item computes its
@@ -12,7 +12,9 @@ own row, whatever the group it is in.
 
 The row width (voxels per work-item, VB_W) is a rule, not a measurement: 16 lanes where the
 device's preferred float vector holds 16 (AVX-512, where PoCL lowers the 16-lane table
-lookups of vb_row.h to single permutes), else 8.
+lookups of vb_row.h to single permutes), else 8. Checked on both CPU families: on an AVX2 AMD
+EPYC (Zen 2) 8 lanes baked 1-octave Perlin at 543 M samples/s against 391 for 16 (256^3,
+interleaved; 8-octave fBm 45 and 45), on the AVX-512 Intel Xeon 16 was the faster.
 """
 
 from __future__ import annotations
