@@ -20,6 +20,9 @@ from conftest import NOISES  # noqa: E402
 from voxbake import Grid, NoiseSpec, bake_dense  # noqa: E402
 from voxbake.bake.bricks import all_bricks  # noqa: E402
 from voxbake.bake.sparse import bake_sparse, bake_streamed  # noqa: E402
+from voxbake.fields.registry import BASES  # noqa: E402
+from voxbake.opencl.kernels import field_kernels  # noqa: E402
+from voxbake.opencl.runtime import get_runtime  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "seeded.npz"
 GOLDEN_GRID = Grid.from_bounds((-1.25, 0.5, 3.0), (0.75, 1.5, 3.5), resolution=10)  # 10 x 5 x 3
@@ -79,6 +82,50 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     voxels = bake_dense(spec, grid, gradient=True).values
     assert bake_dense(spec, grid).values.tobytes() == voxels.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
+
+
+def _voxel_kernel_gradient(spec, grid):
+    """Value and gradient from the one-voxel-per-work-item kernel (vb_bake_dense_d), which
+    gradient bakes of bases with row gradients no longer use: the twin the rows must equal."""
+    import pyopencl as cl
+
+    rt = get_runtime()
+    k = field_kernels(spec, rt)
+    nx, ny, nz = grid.dims
+    value, gradient = np.empty(grid.dims, np.float32), np.empty(grid.dims + (3,), np.float32)
+    bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in (value, gradient)]
+    k.program.kernel("vb_bake_dense_d")(
+        rt.queue, (nz, ny, nx), None, *bufs, k.params, k.tables, k.lattice(grid.origin, grid.voxel_size),
+        np.array([*grid.origin, 0], np.float32), np.float32(grid.voxel_size), np.zeros(4, np.int32),
+        np.array([nx, ny, nz, 0], np.int32))
+    for a, b in zip((value, gradient), bufs):
+        cl.enqueue_copy(rt.queue, a, b)
+    rt.queue.finish()
+    return value, gradient
+
+
+@pytest.mark.parametrize("noise", [n for n in NOISES if BASES[n].row_gradient])
+@pytest.mark.parametrize("period", [None, (3, 2, 5)], ids=["plain", "periodic"])
+@pytest.mark.parametrize("fractal", ["none", "fbm", "turbulence", "multifractal", "hetero_terrain",
+                                     "hybrid_multifractal", "ridged_multifractal"])
+def test_gradient_rows_equal_the_voxel_kernel_bit_for_bit(noise, period, fractal):
+    """Gradient bakes run on rows (vb_row_dual, mode 5 of vb_fractal.h) for these bases: dense
+    rows, brick rows and slabs give the voxel kernel's value and gradient, every bit, over
+    cells wider and narrower than a voxel (4.5 octaves from 3 cells per unit, voxels of 0.05)."""
+    grid = Grid.from_bounds((-1.3, 0.2, -0.6), (-0.3, 0.8, 1.25), voxel_size=0.05)  # 20 x 12 x 37
+    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
+                     seed=9, period=period, offset=0.7, gain=1.7, amplitude=0.8)
+    value, gradient = _voxel_kernel_gradient(spec, grid)
+    rows = bake_dense(spec, grid, gradient=True)
+    assert rows.values.tobytes() == value.tobytes()
+    assert rows.gradient.tobytes() == gradient.tobytes()
+    assert rows.values.tobytes() == bake_dense(spec, grid).values.tobytes()  # and the value rows
+    sparse = bake_sparse(spec, all_bricks(grid), batch_bricks=5, gradient=True)
+    assert _tree(sparse.tree, grid).tobytes() == value.tobytes()
+    from_bricks = np.zeros(grid.dims + (3,), np.float32)
+    sparse.trees.grids["gradient"].copyToArray(from_bricks, ijk=(0, 0, 0))
+    assert from_bricks.tobytes() == gradient.tobytes()
+    assert np.abs(gradient).max() > 0.5  # a gradient, not zeros
 
 
 @pytest.mark.parametrize("noise", NOISES)

@@ -172,14 +172,23 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(k.program.kernel("vb_bake_texture")(
                 queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
         vec = spec.texture.vector
-        if vec and k.term_params is not None and spec.texture.vector_on_lattice:
+        if vec and k.term_params is not None and spec.texture.vector_on_lattice and k.lattice_noise.row_gradient:
+            global_size, local_size = row_launch(nx, ny, nz, width, group)
+            events.append(k.program.kernel("vb_bake_texture_vector_rows")(
+                queue, global_size, local_size, bufs[vec], k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), k.tex, *place[2:]))
+        elif vec and k.term_params is not None and spec.texture.vector_on_lattice:
             events.append(k.program.kernel("vb_bake_texture_vector_lattice")(
                 queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables,
                 k.lattice(grid.origin, grid.voxel_size), k.tex, *place[2:]))
         elif vec:
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
-    elif gradient:
+    elif gradient and spec.row_gradient:
+        global_size, local_size = row_launch(nx, ny, nz, width, group)
+        events.append(k.program.kernel("vb_bake_dense_rows_d")(
+            queue, global_size, local_size, bufs["density"], bufs["gradient"], *noise_args, *place))
+    elif gradient:  # tricubic value noise, warped noise: one work-item per voxel
         events.append(k.program.kernel("vb_bake_dense_d")(
             queue, (nz, ny, nx), None, bufs["density"], bufs["gradient"], *noise_args, *place))
     elif spec.warp_amplitude > 0.0:  # warped points leave the row: one work-item per voxel

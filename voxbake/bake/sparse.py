@@ -64,7 +64,12 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
         else:
             events = [k.program.kernel("vb_bake_texture_bricks")(
                 queue, per_voxel, None, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
-        if spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice:
+        if spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice \
+                and k.lattice_noise.row_gradient:
+            events.append(k.program.kernel("vb_bake_texture_vector_brick_rows")(
+                queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs[spec.texture.vector], obuf, k.term_params, k.tables,
+                k.lattice(grid.origin, grid.voxel_size), k.tex))
+        elif spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice:
             events.append(k.program.kernel("vb_bake_texture_vector_lattice_bricks")(
                 queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.term_params, k.tables,
                 k.lattice(grid.origin, grid.voxel_size), k.tex))
@@ -73,6 +78,9 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
                 queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.params, k.tables, k.tex, *place))
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
+    if gradient and spec.row_gradient:
+        return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
+                                                          bufs["gradient"], obuf, *noise, *place)]
     if gradient:
         return [k.program.kernel("vb_bake_bricks_d")(queue, per_voxel, None, bufs["density"], bufs["gradient"],
                                                      obuf, *noise, *place)]

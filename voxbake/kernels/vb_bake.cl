@@ -6,10 +6,12 @@
 // points leave the grid, evaluate the float voxel centres origin + index * voxel_size instead.
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
 // program): 1 dense rows, 2 one voxel per work-item, 4 gradients, 8 float points, 16 brick
-// rows (-DVB_W=8); default all. voxbake builds 16 at VB_W=8 and 15 at the device's width, so
-// sparse and dense bakes share one build of the kernels that do not depend on VB_W.
+// rows (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8; both with
+// -DVB_ROW_GRADIENT, for bases that have row gradients); default all. voxbake builds 80 at
+// VB_W=8 and 47 at the device's width, so sparse and dense bakes share one build of the
+// kernels that do not depend on VB_W.
 #ifndef VB_KERNELS
-#define VB_KERNELS 31
+#define VB_KERNELS 127
 #endif
 #include "vb_fractal.h"
 
@@ -145,4 +147,45 @@ __kernel void vb_bake_bricks_d(__global float* restrict out, __global float* res
     out[at] = f.x;
     vstore3(f.yzw, at, out_gradient);
 }
+#endif
+
+#ifdef VB_ROW_GRADIENT
+// Value and gradient (3 floats per voxel, interleaved) of a row of VB_W voxels along z: the
+// values of vb_bake_dense_d, vb_noise_row_d lane by lane.
+VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global float* out_gradient,
+                                 size_t at, int lanes) {
+    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
+    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
+    for (int l = 0; l < lanes; ++l) {
+        out[at + l] = v[l];
+        vstore3((float3)(x[l], y[l], z[l]), at + l, out_gradient);
+    }
+}
+
+#if VB_KERNELS & 32
+__kernel void vb_bake_dense_rows_d(__global float* restrict out, __global float* restrict out_gradient,
+                                   __global const vb_noise_params* params, vb_tables_ptr tables,
+                                   __global const vb_octave_lattice* lattice,
+                                   float4 origin, float voxel_size, int4 index_min, int4 dims) {
+    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
+    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, ((size_t)x * dims.y + y) * dims.z + z,
+                      min(VB_W, dims.z - z));
+}
+#endif
+
+#if VB_KERNELS & 64
+// Bricks as vb_bake_bricks (global size (8, 8, bricks)), value and gradient.
+__kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float* restrict out_gradient,
+                                    __global const int4* restrict brick_origins,
+                                    __global const vb_noise_params* params, vb_tables_ptr tables,
+                                    __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
+    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    vb_noise_params P = *params;
+    int4 o = brick_origins[b];
+    vb_row p = {o.x + x, o.y + y, o.z, lattice};
+    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, (((size_t)b * 8 + x) * 8 + y) * 8, 8);
+}
+#endif
 #endif

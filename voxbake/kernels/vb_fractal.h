@@ -157,6 +157,46 @@ VB_INLINE float4 vb_single_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables
 }
 #include "vb_fractal_undef.h"
 
+#ifdef VB_ROW_GRADIENT
+// Mode 5: value and gradient on a row (vb_row_dual), the twin of mode 4 operation for
+// operation (the dual numbers' + 0 and 0 - included, for the signs of zeros), for bases with a
+// row gradient (vb_row.h: VB_BASIS ## _row_d; voxbake.fields.registry: Basis.row_gradient).
+#define VB_MODE 5
+#define VB_NUM vb_row_dual
+#define VB_POINT vb_row
+#define VB_NAME(f) VB_CAT(f, _row_d)
+#define VB_ZERO vb_rd_const(0.0f)
+#define VB_CONST(c) vb_rd_const(c)
+#define VB_VAL(a) ((a).v)
+#define VB_MUL(a, b) vb_rd_mul((a), (b))
+#define VB_ADD(a, b) vb_rd_add((a), (b))
+#define VB_SCALE(s, a) vb_rd_scale((s), (a))
+#define VB_ADDC(a, c) vb_rd_addc((a), (c))
+#define VB_NEGC(a, c) vb_rd_negc((a), (c))
+#define VB_ABS(a) vb_rd_abs(a)
+#define VB_CLAMP01(a) vb_rd_clamp01(a)
+#define VB_MIN1(a) vb_rd_min1(a)
+#define VB_MASK vb_iw
+#define VB_ALL ((vb_iw)(-1))
+#define VB_AND_ABOVE(m, a, t) ((m) & ((a).v > (t)))
+#define VB_ANY(m) any(m)
+#define VB_SELECT(a, b, m) vb_rd_select((a), (b), (m))
+#include "vb_fractal_body.h"
+VB_INLINE vb_row_dual vb_single_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
+    return vb_octave_row_d(p, 1.0f, 0, T, P->period);
+}
+#include "vb_fractal_undef.h"
+
+// (F, dF/dx, dF/dy, dF/dz) in world units on a row, as vb_noise_lat_d voxel by voxel.
+VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_row_dual f = VB_CAT(VB_FRACTAL, _row_d)(p, P, T);
+    float a = P->amplitude;
+    f.v = a * f.v;
+    f.x = a * (f.x * P->frequency.x); f.y = a * (f.y * P->frequency.y); f.z = a * (f.z * P->frequency.z);
+    return f;
+}
+#endif
+
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
 #define VB_WARP_OFFSET_2 ((float3)(59.0f, 173.0f, 83.0f))

@@ -1,7 +1,14 @@
 // vb_fractal_body.h: the fractal sums, written once and included three times by vb_fractal.h:
 // VB_MODE 0 gives value functions (VB_NUM = float), VB_MODE 1 value+gradient functions
 // (VB_NUM = float4 (f, df/dx, df/dy, df/dz), with the product rule in VB_MUL), VB_MODE 2 row
-// functions (VB_NUM = a vector of VB_W lanes, VB_POINT = vb_row). Deliberately no #pragma once.
+// functions (VB_NUM = a vector of VB_W lanes, VB_POINT = vb_row), 3 and 4 single grid voxels,
+// 5 value+gradient rows (VB_NUM = vb_row_dual). Sums and scalings go through VB_ADD and
+// VB_SCALE, plain + and * except in mode 5. Deliberately no #pragma once.
+
+#ifndef VB_ADD
+#define VB_ADD(a, b) ((a) + (b))
+#define VB_SCALE(s, a) ((s) * (a))
+#endif
 
 // n(p * scale), chain rule: d/dp n(s p) = s n'(s p). The lattice period grows with the
 // octave's scale, so a periodic sum tiles with the base period (exactly for integer lacunarity).
@@ -30,6 +37,10 @@ VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tabl
 #elif VB_MODE == 4
     float4 n = VB_CAT(VB_BASIS_D, _l)(vb_voxel_lattice(p.ijk, L), T, period);
     return (float4)(n.x, n.yzw * scale);
+#elif VB_MODE == 5
+    vb_row_dual n = VB_CAT(VB_BASIS, _row_d)(vb_row_locate(p, L, period), T, period);
+    n.x = n.x * scale; n.y = n.y * scale; n.z = n.z * scale;
+    return n;
 #else
     return VB_BASIS(p * scale, T, period);
 #endif
@@ -41,11 +52,11 @@ VB_INLINE VB_NUM VB_NAME(vb_fbm)(VB_POINT p, const vb_noise_params* P, vb_tables
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
     for (int i = 0; i < whole; ++i) {
-        sum += amp * VB_NAME(vb_octave)(p, scale, i, T, P->period);
+        sum = VB_ADD(sum, VB_SCALE(amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f) sum += (rest * amp) * VB_NAME(vb_octave)(p, scale, whole, T, P->period);
+    if (rest > 0.0f) sum = VB_ADD(sum, VB_SCALE(rest * amp, VB_NAME(vb_octave)(p, scale, whole, T, P->period)));
     return sum;
 }
 
@@ -55,11 +66,11 @@ VB_INLINE VB_NUM VB_NAME(vb_turbulence)(VB_POINT p, const vb_noise_params* P, vb
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
     for (int i = 0; i < whole; ++i) {
-        sum += amp * VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period));
+        sum = VB_ADD(sum, VB_SCALE(amp, VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period))));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f) sum += (rest * amp) * VB_ABS(VB_NAME(vb_octave)(p, scale, whole, T, P->period));
+    if (rest > 0.0f) sum = VB_ADD(sum, VB_SCALE(rest * amp, VB_ABS(VB_NAME(vb_octave)(p, scale, whole, T, P->period))));
     return sum;
 }
 
@@ -69,12 +80,12 @@ VB_INLINE VB_NUM VB_NAME(vb_multifractal)(VB_POINT p, const vb_noise_params* P, 
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM value = VB_CONST(1.0f);
     for (int i = 0; i < whole; ++i) {
-        value = VB_MUL(value, VB_ADDC(amp * VB_NAME(vb_octave)(p, scale, i, T, P->period), 1.0f));
+        value = VB_MUL(value, VB_ADDC(VB_SCALE(amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)), 1.0f));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
     if (rest > 0.0f)
-        value = VB_MUL(value, VB_ADDC((rest * amp) * VB_NAME(vb_octave)(p, scale, whole, T, P->period), 1.0f));
+        value = VB_MUL(value, VB_ADDC(VB_SCALE(rest * amp, VB_NAME(vb_octave)(p, scale, whole, T, P->period)), 1.0f));
     return value;
 }
 
@@ -82,17 +93,17 @@ VB_INLINE VB_NUM VB_NAME(vb_multifractal)(VB_POINT p, const vb_noise_params* P, 
 VB_INLINE VB_NUM VB_NAME(vb_hetero_terrain)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
-    if (whole < 1) return VB_CONST(P->offset) + rest * VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period);
+    if (whole < 1) return VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period)));
     VB_NUM value = VB_ADDC(VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period), P->offset);
     for (int i = 1; i < whole; ++i) {
         VB_NUM signal = VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset);
-        value += amp * VB_MUL(signal, value);
+        value = VB_ADD(value, VB_SCALE(amp, VB_MUL(signal, value)));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
     if (rest > 0.0f) {
         VB_NUM signal = VB_ADDC(VB_NAME(vb_octave)(p, scale, whole, T, P->period), P->offset);
-        value += (rest * amp) * VB_MUL(signal, value);
+        value = VB_ADD(value, VB_SCALE(rest * amp, VB_MUL(signal, value)));
     }
     return value;
 }
@@ -109,17 +120,17 @@ VB_INLINE VB_NUM VB_NAME(vb_hybrid_multifractal)(VB_POINT p, const vb_noise_para
         live = VB_AND_ABOVE(live, weight, 0.001f);
         if (!VB_ANY(live)) break;
         VB_NUM w = VB_MIN1(weight);
-        VB_NUM signal = amp * VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset);
-        value = VB_SELECT(value, value + VB_MUL(w, signal), live);
-        weight = VB_SELECT(weight, P->gain * VB_MUL(w, signal), live);
+        VB_NUM signal = VB_SCALE(amp, VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset));
+        value = VB_SELECT(value, VB_ADD(value, VB_MUL(w, signal)), live);
+        weight = VB_SELECT(weight, VB_SCALE(P->gain, VB_MUL(w, signal)), live);
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
     if (rest > 0.0f) {
         live = VB_AND_ABOVE(live, weight, 0.001f);
         if (VB_ANY(live)) {
-            VB_NUM signal = amp * VB_ADDC(VB_NAME(vb_octave)(p, scale, whole, T, P->period), P->offset);
-            value = VB_SELECT(value, value + rest * VB_MUL(VB_MIN1(weight), signal), live);
+            VB_NUM signal = VB_SCALE(amp, VB_ADDC(VB_NAME(vb_octave)(p, scale, whole, T, P->period), P->offset));
+            value = VB_SELECT(value, VB_ADD(value, VB_SCALE(rest, VB_MUL(VB_MIN1(weight), signal))), live);
         }
     }
     return value;
@@ -132,14 +143,14 @@ VB_INLINE VB_NUM VB_NAME(vb_ridged_multifractal)(VB_POINT p, const vb_noise_para
     float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
     VB_NUM ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period)), P->offset);
     VB_NUM signal = VB_MUL(ridge, ridge);
-    if (whole < 1) return rest * signal;
+    if (whole < 1) return VB_SCALE(rest, signal);
     VB_NUM value = signal;
     for (int i = 1; i <= whole; ++i) {
         if (i == whole && rest <= 0.0f) break;
-        VB_NUM weight = VB_CLAMP01(P->gain * signal);
+        VB_NUM weight = VB_CLAMP01(VB_SCALE(P->gain, signal));
         ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period)), P->offset);
         signal = VB_MUL(VB_MUL(ridge, ridge), weight);
-        value += (i == whole ? rest * amp : amp) * signal;
+        value = VB_ADD(value, VB_SCALE(i == whole ? rest * amp : amp, signal));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }

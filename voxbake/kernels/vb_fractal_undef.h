@@ -18,3 +18,5 @@
 #undef VB_AND_ABOVE
 #undef VB_ANY
 #undef VB_SELECT
+#undef VB_ADD
+#undef VB_SCALE

@@ -11,6 +11,12 @@
 #define VB_CAT_(a, b) a##b
 #define VB_CAT(a, b) VB_CAT_(a, b)
 
+// fma(a, b, c) for scalars: PoCL's library fma() is a call it never inlines (remarks:
+// "_cl_fmafff not inlined"), which stalls scalar kernels and blocks their vectorization across
+// work-items; the clang builtin is the same correctly rounded fused operation, inline (vector
+// fma() is inlined already).
+#define vb_fmaf(a, b, c) __builtin_fmaf((a), (b), (c))
+
 // a*b+c per component (two roundings; see FP_CONTRACT above).
 VB_INLINE float3 vb_mul_add3(float3 a, float3 b, float3 c) { return a * b + c; }
 

@@ -23,7 +23,7 @@ VB_INLINE float vb_fade_hermite_d(float t) { return 6.0f * t * (1.0f - t); }
 // L(t,a,b)=a+t(b-a), dL/dt=b-a   (argument order of Perlin's reference)
 // One fused multiply-add (explicit, as FP_CONTRACT is off): one rounding fewer than Perlin's
 // double-precision reference takes, and on AVX-512 rows 35% faster than a mul and an add.
-VB_INLINE float vb_lerp(float t, float a, float b) { return fma(t, b - a, a); }
+VB_INLINE float vb_lerp(float t, float a, float b) { return vb_fmaf(t, b - a, a); }
 
 // Catmull-Rom weights for samples at -1,0,1,2 and t in [0,1):
 // w0=(-t^3+2t^2-t)/2, w1=(3t^3-5t^2+2)/2, w2=(-3t^3+4t^2+t)/2, w3=(t^3-t^2)/2; sum w = 1.

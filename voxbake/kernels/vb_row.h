@@ -6,8 +6,9 @@
 // row; each lane reads only the last level, several consecutive table entries per load
 // (vb_tables' pair and quad tables). Each function performs the arithmetic of its scalar twin
 // in vb_perlin.h / vb_value.h operation for operation, so rows and points agree bit for bit.
-// There are no gradient forms: gradient bakes use the scalar functions. Small fixed loops are
-// unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
+// The _row_d forms give value and gradient (vb_row_dual) for Perlin's two noises and trilinear
+// value noise; tricubic value noise has none (its gradient bakes go voxel by voxel). Small
+// fixed loops are unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
 #pragma once
 // 8 lanes of ulong (periodic rows) are wider than an AVX2 register: clang warns that passing
 // them changes the call ABI, but every function here is inlined, so no call passes them.
@@ -229,10 +230,11 @@ VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
                         vb_lerp_s(v, vb_lerp_s(u, c[4], c[5]), vb_lerp_s(u, c[6], c[7])));
 }
 
-VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_iw h[8];
+// Corner hashes h and corner values v[k] = g(h[k]) . (f - k) of Perlin 2002 noise on a row.
+VB_INLINE void vb_perlin_improved_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
+                                              vb_iw h[8], vb_fw v[8]) {
+    vb_row_cell c = *cell;
     vb_row_corner_hashes(T, &c, period, h);
-    vb_fw v[8];
 #ifdef VB_PERMUTE_GRADIENTS
     vb_fw xy[4], z[2] = {c.fz, c.fz - 1.0f};
     #pragma unroll
@@ -248,11 +250,20 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 peri
         v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
                                       c.fz - (float)((k >> 2) & 1));
 #endif
+}
+
+VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8];
+    vb_perlin_improved_row_corners(&c, T, period, h, v);
     return vb_trilerp_row(v, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy), vb_fade_quintic_w(c.fz));
 }
 
-VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw v[8];
+// The gradients G[h] of the corners by component and the corner values v[k] = G . (f - k) of
+// Perlin 1985 noise on a row.
+VB_INLINE void vb_perlin_classic_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
+                                             vb_fw gx[8], vb_fw gy[8], vb_fw gz[8], vb_fw v[8]) {
+    vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
     if (c.shared) {  // G[p[column + z]] by component, no hash values needed
         int base[4];
@@ -260,41 +271,173 @@ VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 perio
         #pragma unroll
         for (int k = 0; k < 8; ++k) {
             int i = base[k & 3] + (k >> 2);
-            float dx = c.fx - (float)(k & 1), dy = c.fy - (float)((k >> 1) & 1);
-            v[k] = vb_row_read_float(T->grad_perm[0], i, &c) * dx + vb_row_read_float(T->grad_perm[1], i, &c) * dy
-                 + vb_row_read_float(T->grad_perm[2], i, &c) * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
+            gx[k] = vb_row_read_float(T->grad_perm[0], i, &c);
+            gy[k] = vb_row_read_float(T->grad_perm[1], i, &c);
+            gz[k] = vb_row_read_float(T->grad_perm[2], i, &c);
         }
-        return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
-    }
+    } else
 #endif
-    vb_iw h[8];
-    vb_row_corner_hashes(T, &c, period, h);
+    {
+        vb_iw h[8];
+        vb_row_corner_hashes(T, &c, period, h);
+        #pragma unroll
+        for (int k = 0; k < 8; ++k) {
+            vb_fw g[4];
+            vb_gather_float4(T->grad, h[k], g);
+            gx[k] = g[0]; gy[k] = g[1]; gz[k] = g[2];
+        }
+    }
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
-        vb_fw g[4];
-        vb_gather_float4(T->grad, h[k], g);
         float dx = c.fx - (float)(k & 1), dy = c.fy - (float)((k >> 1) & 1);
-        v[k] = g[0] * dx + g[1] * dy + g[2] * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
+        v[k] = gx[k] * dx + gy[k] * dy + gz[k] * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
     }
+}
+
+VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw gx[8], gy[8], gz[8], v[8];
+    vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
     return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
 }
 
-VB_INLINE vb_fw vb_value_linear_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw v[8];
+// The corner values V[h] of trilinear value noise on a row.
+VB_INLINE void vb_value_linear_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period, vb_fw v[8]) {
+    vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
     if (c.shared) {  // V[p[column + z]], no hash values needed
         int base[4];
         vb_row_columns(T, &c, base);
         #pragma unroll
         for (int k = 0; k < 8; ++k) v[k] = vb_row_read_float(T->value_perm, base[k & 3] + (k >> 2), &c);
-        return vb_trilerp_row(v, c.fx, c.fy, c.fz);
+        return;
     }
 #endif
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);
+}
+
+VB_INLINE vb_fw vb_value_linear_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw v[8];
+    vb_value_linear_row_corners(&c, T, period, v);
     return vb_trilerp_row(v, c.fx, c.fy, c.fz);
+}
+
+// --- value and gradient on rows: vb_row_dual, the lane-wise twins of the _d functions ---------
+
+// (n, dn/dx, dn/dy, dn/dz) on a row, each a vector of its lanes.
+typedef struct {
+    vb_fw v, x, y, z;
+} vb_row_dual;
+
+// The dual-number operations of vb_fractal.h's mode 4 (float4), lane-wise and in the same
+// order, so that a gradient row equals the voxel kernel's result bit for bit.
+VB_INLINE vb_row_dual vb_rd_const(float c) {
+    vb_row_dual r = {(vb_fw)(c), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_add(vb_row_dual a, vb_row_dual b) {
+    vb_row_dual r = {a.v + b.v, a.x + b.x, a.y + b.y, a.z + b.z};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_scale(float s, vb_row_dual a) {
+    vb_row_dual r = {s * a.v, s * a.x, s * a.y, s * a.z};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_mul(vb_row_dual a, vb_row_dual b) {  // as vb_dual_mul
+    vb_row_dual r = {a.v * b.v, a.v * b.x + b.v * a.x, a.v * b.y + b.v * a.y, a.v * b.z + b.v * a.z};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_addc(vb_row_dual a, float c) {  // a + (c, 0, 0, 0)
+    vb_row_dual r = {a.v + c, a.x + 0.0f, a.y + 0.0f, a.z + 0.0f};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_negc(vb_row_dual a, float c) {  // (c, 0, 0, 0) - a
+    vb_row_dual r = {c - a.v, 0.0f - a.x, 0.0f - a.y, 0.0f - a.z};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_select(vb_row_dual a, vb_row_dual b, vb_iw m) {
+    vb_row_dual r = {select(a.v, b.v, m), select(a.x, b.x, m), select(a.y, b.y, m), select(a.z, b.z, m)};
+    return r;
+}
+VB_INLINE vb_row_dual vb_rd_abs(vb_row_dual a) {  // as vb_dual_abs: -a where a.v < 0
+    vb_row_dual n = {-a.v, -a.x, -a.y, -a.z};
+    return vb_rd_select(a, n, a.v < 0.0f);
+}
+VB_INLINE vb_row_dual vb_rd_clamp01(vb_row_dual a) {  // as vb_dual_clamp01
+    return vb_rd_select(vb_rd_select(a, vb_rd_const(1.0f), a.v >= 1.0f), vb_rd_const(0.0f), a.v <= 0.0f);
+}
+VB_INLINE vb_row_dual vb_rd_min1(vb_row_dual a) {  // as vb_dual_min1
+    return vb_rd_select(a, vb_rd_const(1.0f), a.v > 1.0f);
+}
+
+VB_INLINE vb_fw vb_fade_quintic_d_w(vb_fw t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
+VB_INLINE vb_fw vb_fade_hermite_d_w(vb_fw t) { return 6.0f * t * (1.0f - t); }
+
+// (T, dT/du, dT/dv, dT/dw) of vb_trilerp_row, as vb_trilerp_d.
+VB_INLINE vb_row_dual vb_trilerp_row_d(const vb_fw c[8], float u, float v, vb_fw w) {
+    vb_fw e00 = vb_lerp_s(u, c[0], c[1]), e10 = vb_lerp_s(u, c[2], c[3]);
+    vb_fw e01 = vb_lerp_s(u, c[4], c[5]), e11 = vb_lerp_s(u, c[6], c[7]);
+    vb_fw f0 = vb_lerp_s(v, e00, e10), f1 = vb_lerp_s(v, e01, e11);
+    vb_row_dual t;
+    t.v = vb_lerp_w(w, f0, f1);
+    t.x = vb_lerp_w(w, vb_lerp_s(v, c[1] - c[0], c[3] - c[2]), vb_lerp_s(v, c[5] - c[4], c[7] - c[6]));
+    t.y = vb_lerp_w(w, e10 - e00, e11 - e01);
+    t.z = f1 - f0;
+    return t;
+}
+
+// As vb_gradient_noise_d: the blended corner gradients plus the blend weights' change.
+VB_INLINE vb_row_dual vb_gradient_noise_row_d(const vb_fw v[8], const vb_fw gx[8], const vb_fw gy[8],
+                                              const vb_fw gz[8], float su, float sv, vb_fw sw,
+                                              float dsu, float dsv, vb_fw dsw) {
+    vb_row_dual t = vb_trilerp_row_d(v, su, sv, sw), r;
+    r.v = t.v;
+    r.x = vb_trilerp_row(gx, su, sv, sw) + (vb_fw)(dsu) * t.x;
+    r.y = vb_trilerp_row(gy, su, sv, sw) + (vb_fw)(dsv) * t.y;
+    r.z = vb_trilerp_row(gz, su, sv, sw) + dsw * t.z;
+    return r;
+}
+
+// vb_improved_grad_vector lane-wise: su eu + sv ev, signed zeros as it makes them.
+VB_INLINE void vb_improved_grad_vector_w(vb_iw hash, vb_fw* gx, vb_fw* gy, vb_fw* gz) {
+    vb_iw h = hash & 15;
+    vb_fw one = (vb_fw)(1.0f), zero = (vb_fw)(0.0f);
+    vb_fw su = select(-one, one, (h & 1) == 0), sv = select(-one, one, (h & 2) == 0);
+    vb_iw u_is_x = h < 8, v_is_y = h < 4, v_is_x = (h == 12) | (h == 14);
+    vb_fw eux = select(zero, one, u_is_x), euy = select(one, zero, u_is_x);
+    vb_fw evx = select(select(zero, one, v_is_x), zero, v_is_y);
+    vb_fw evy = select(zero, one, v_is_y);
+    vb_fw evz = select(select(one, zero, v_is_x), zero, v_is_y);
+    *gx = su * eux + sv * evx;
+    *gy = su * euy + sv * evy;
+    *gz = su * zero + sv * evz;
+}
+
+VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8], gx[8], gy[8], gz[8];
+    vb_perlin_improved_row_corners(&c, T, period, h, v);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
+    return vb_gradient_noise_row_d(v, gx, gy, gz, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy),
+                                   vb_fade_quintic_w(c.fz), vb_fade_quintic_d(c.fx), vb_fade_quintic_d(c.fy),
+                                   vb_fade_quintic_d_w(c.fz));
+}
+
+VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw gx[8], gy[8], gz[8], v[8];
+    vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
+    return vb_gradient_noise_row_d(v, gx, gy, gz, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy),
+                                   vb_fade_hermite_w(c.fz), vb_fade_hermite_d(c.fx), vb_fade_hermite_d(c.fy),
+                                   vb_fade_hermite_d_w(c.fz));
+}
+
+VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw v[8];
+    vb_value_linear_row_corners(&c, T, period, v);
+    return vb_trilerp_row_d(v, c.fx, c.fy, c.fz);
 }
 
 // As vb_value_cubic_impl: per (x, y) lattice column, the 4 z values are one value4 load

@@ -85,6 +85,41 @@ __kernel void vb_bake_texture_vector_lattice_bricks(__global float* out, __globa
 }
 #endif
 
+#if defined(VB_TEXTURE_VECTOR_SHADE) && defined(VB_ROW_GRADIENT)
+// The same vector fields from value-and-gradient rows (vb_noise_row_d, equal to vb_noise_lat_d
+// bit for bit): dense rows (global size (nz / VB_W, ny, nx)) and brick rows ((8, 8, bricks)).
+VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
+                                   int lanes) {
+    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
+    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
+    for (int l = 0; l < lanes; ++l)
+        vstore3(VB_TEXTURE_VECTOR_SHADE((float4)(v[l], x[l], y[l], z[l]), tp), at + l, out);
+}
+
+__kernel void vb_bake_texture_vector_rows(__global float* out, __global const vb_noise_params* params,
+                                          vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
+                                          __global const float* texture_params, int4 index_min, int4 dims) {
+    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    vb_noise_params P = *params;
+    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
+    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, ((size_t)x * dims.y + y) * dims.z + z,
+                        min(VB_W, dims.z - z));
+}
+
+#if VB_W == 8
+__kernel void vb_bake_texture_vector_brick_rows(__global float* out, __global const int4* brick_origins,
+                                                __global const vb_noise_params* params, vb_tables_ptr tables,
+                                                __global const vb_octave_lattice* lattice,
+                                                __global const float* texture_params) {
+    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    vb_noise_params P = *params;
+    int4 o = brick_origins[b];
+    vb_row p = {o.x + x, o.y + y, o.z, lattice};
+    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, (((size_t)b * 8 + x) * 8 + y) * 8, 8);
+}
+#endif
+#endif
+
 #if VB_W == 8
 // Brick rows: global size (8, 8, bricks), work-item (y, x, b) the row (x, y) of brick b; output
 // [brick, x, y, z] as vb_bake_texture_bricks, same values as the dense rows.

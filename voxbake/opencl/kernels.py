@@ -19,8 +19,8 @@ _KERNELS_KEPT = 32
 # vb_bake.cl is built as two programs (VB_KERNELS): the brick rows at VB_W = 8, and everything
 # else at the device's row width. Sparse bakes thus share the per-voxel, gradient and point
 # kernels of dense bakes instead of compiling all of them a second time at VB_W = 8.
-BRICK_ROWS = "vb_bake_bricks"
-_BRICKS, _REST = "16", "15"  # VB_KERNELS masks, vb_bake.cl
+BRICK_ROWS = ("vb_bake_bricks", "vb_bake_bricks_rows_d")
+_BRICKS, _REST = "80", "47"  # VB_KERNELS masks, vb_bake.cl
 
 
 class FieldPrograms:
@@ -35,7 +35,7 @@ class FieldPrograms:
         """The program holding kernel `name`."""
         if self.entry != "vb_bake.cl":
             return get_program(self.runtime, self.entry, {**self.defines, "VB_W": str(self.row_width)})
-        if name == BRICK_ROWS:
+        if name in BRICK_ROWS:
             return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _BRICKS, "VB_W": "8"})
         width = device_row_width(self.runtime)
         return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _REST, "VB_W": str(width)})
