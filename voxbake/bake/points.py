@@ -11,6 +11,8 @@ from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.runtime import Runtime, get_runtime
 
+POINTS_GROUP = 64  # work-items per group of the point kernels
+
 
 def _points(points) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float32)
@@ -52,17 +54,20 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     xyz = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=pts)
     bufs = {name: cl.Buffer(ctx, mf.WRITE_ONLY, a.nbytes) for name, a in out.items()}
     count = np.int32(n)
+    # one work-group size for every count: the driver compiles a kernel once per group size
+    # it is launched with (PoCL picked one per count); the kernels skip the padding items
+    launch = ((-(-n // POINTS_GROUP) * POINTS_GROUP,), (POINTS_GROUP,))
     if spec.kind == "noise":
         if gradient:
-            k.program.kernel("vb_eval_points_d")(queue, (n,), None, bufs["density"], bufs["gradient"], xyz,
+            k.program.kernel("vb_eval_points_d")(queue, *launch, bufs["density"], bufs["gradient"], xyz,
                                                  k.params, k.tables, count)
         else:
-            k.program.kernel("vb_eval_points")(queue, (n,), None, bufs["density"], xyz, k.params, k.tables, count)
+            k.program.kernel("vb_eval_points")(queue, *launch, bufs["density"], xyz, k.params, k.tables, count)
     else:
-        k.program.kernel("vb_texture_points")(queue, (n,), None, *[bufs[c] for c in texel_outputs(spec)], xyz,
+        k.program.kernel("vb_texture_points")(queue, *launch, *[bufs[c] for c in texel_outputs(spec)], xyz,
                                               k.params, k.tables, *k.texture_args, count)
         if vector:
-            k.program.kernel("vb_texture_vector_points")(queue, (n,), None, bufs[spec.texture.vector], xyz,
+            k.program.kernel("vb_texture_vector_points")(queue, *launch, bufs[spec.texture.vector], xyz,
                                                          k.params, k.tables, k.tex, count)
     for name, a in out.items():
         cl.enqueue_copy(queue, a, bufs[name])

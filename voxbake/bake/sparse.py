@@ -25,6 +25,7 @@ from voxbake.progress import Progress
 from voxbake.opencl.runtime import Runtime, get_runtime
 
 BATCH_BRICKS = 4096  # 8 MiB of float32 per scalar channel and batch
+PER_VOXEL_GROUP = (BRICK, BRICK, 1)  # the per-voxel brick kernels' work-group
 
 
 @dataclasses.dataclass
@@ -54,7 +55,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
     texture is shaded at its float voxel centres); planet's term is read per voxel."""
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
     place = (origin, np.float32(grid.voxel_size))
-    per_voxel = (BRICK, BRICK, BRICK * n)
+    per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
         texels = [bufs[n] for n in texel_outputs(spec)]
         if k.term_params is not None:
@@ -63,7 +64,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
                 k.lattice(grid.origin, grid.voxel_size), *k.texture_args, *place)]
         else:
             events = [k.program.kernel("vb_bake_texture_bricks")(
-                queue, per_voxel, None, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
+                queue, per_voxel, PER_VOXEL_GROUP, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
         if spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice \
                 and k.lattice_noise.row_gradient:
             events.append(k.program.kernel("vb_bake_texture_vector_brick_rows")(
@@ -71,21 +72,21 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
                 k.lattice(grid.origin, grid.voxel_size), k.tex))
         elif spec.texture.vector and k.term_params is not None and spec.texture.vector_on_lattice:
             events.append(k.program.kernel("vb_bake_texture_vector_lattice_bricks")(
-                queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.term_params, k.tables,
+                queue, per_voxel, PER_VOXEL_GROUP, bufs[spec.texture.vector], obuf, k.term_params, k.tables,
                 k.lattice(grid.origin, grid.voxel_size), k.tex))
         elif spec.texture.vector:
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
-                queue, per_voxel, None, bufs[spec.texture.vector], obuf, k.params, k.tables, k.tex, *place))
+                queue, per_voxel, PER_VOXEL_GROUP, bufs[spec.texture.vector], obuf, k.params, k.tables, k.tex, *place))
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
     if gradient and spec.row_gradient:
         return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
                                                           bufs["gradient"], obuf, *noise, *place)]
     if gradient:
-        return [k.program.kernel("vb_bake_bricks_d")(queue, per_voxel, None, bufs["density"], bufs["gradient"],
-                                                     obuf, *noise, *place)]
+        return [k.program.kernel("vb_bake_bricks_d")(queue, per_voxel, PER_VOXEL_GROUP, bufs["density"],
+                                                     bufs["gradient"], obuf, *noise, *place)]
     if spec.warp_amplitude > 0.0:  # warped points leave the row: one voxel per work-item
-        return [k.program.kernel("vb_bake_bricks_points")(queue, per_voxel, None, bufs["density"], obuf,
+        return [k.program.kernel("vb_bake_bricks_points")(queue, per_voxel, PER_VOXEL_GROUP, bufs["density"], obuf,
                                                           *noise, *place)]
     return [k.program.kernel("vb_bake_bricks")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"], obuf,
                                                *noise, *place)]

@@ -213,7 +213,8 @@ class TextureSpec:
         n, v = self.noise, self.values
         (fx, fy, fz), (px, py, pz) = n.frequency, n.phase
         if self.texture.name == "fire":
-            return dataclasses.replace(n, frequency=(fx, fy, 0.5 * fz), phase=(px, py, 0.5 * (pz - v["time"] * v["speed"])),
+            return dataclasses.replace(n, frequency=(fx, fy, 0.5 * fz),
+                                       phase=(px, py, 0.5 * (pz - v["time"] * v["speed"])),
                                        octaves=float(int(n.octaves)))
         if self.texture.name == "water":
             term = dataclasses.replace(n, phase=(px, py, pz + v["time"] * v["speed"]))

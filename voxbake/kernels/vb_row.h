@@ -133,6 +133,15 @@ VB_INLINE vb_fw vb_permute16(vb_fw table, vb_iw index) { return __builtin_ia32_p
 // at most VB_W consecutive z cells (cells at least about a voxel wide), `shared` is set, and a
 // lane's z cell is z_first + dz (mod 256): the tables indexed by the last hash level are then
 // read as one vector load from z_first and a register permute by dz, not one load per lane.
+// A rule per target, as measured: on AVX2 without AVX-512 (AMD Zen 2) the shared reads made
+// 1-octave Perlin rows 1.5x faster; on AVX-512 an earlier measurement found the per-lane
+// reads (vpgatherdd) faster than a load and vpermd for Perlin's hashes (0.74-0.79x), and
+// other devices (GPUs) gather well, so there rows keep reading per lane.
+#if defined(__AVX2__) && !defined(__AVX512F__)
+#define VB_SHARE_CELLS 1
+#else
+#define VB_SHARE_CELLS 0
+#endif
 typedef struct {
     float fx, fy;
     vb_fw fz;
@@ -180,7 +189,7 @@ VB_INLINE vb_row_cell vb_row_locate(vb_row p, __global const vb_octave_lattice* 
 #else
     c.z_first = c.z0.s0;
     c.dz = (c.z0 - c.z_first) & 255;
-    c.shared = all(c.dz < VB_W);
+    c.shared = VB_SHARE_CELLS && all(c.dz < VB_W);
 #endif
     return c;
 }
