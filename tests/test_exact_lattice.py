@@ -104,10 +104,17 @@ def _voxel_kernel_gradient(spec, grid):
     return value, gradient
 
 
-@pytest.mark.parametrize("noise", [n for n in NOISES if BASES[n].row_gradient])
-@pytest.mark.parametrize("period", [None, (3, 2, 5)], ids=["plain", "periodic"])
-@pytest.mark.parametrize("fractal", ["none", "fbm", "turbulence", "multifractal", "hetero_terrain",
-                                     "hybrid_multifractal", "ridged_multifractal"])
+# Every dual-number operation of mode 5 on Perlin noise (the sums use all of them between them),
+# and each other basis with row gradients through fBm, plain and periodic, and the ridged sum:
+# programs the other tests build anyway (a cold build is seconds).
+GRADIENT_ROW_CASES = (
+    [("perlin", f, None) for f in ("none", "fbm", "turbulence", "multifractal", "hetero_terrain",
+                                   "hybrid_multifractal", "ridged_multifractal")]
+    + [(n, f, p) for n in NOISES if BASES[n].row_gradient
+       for f, p in (("fbm", (3, 2, 5)), ("fbm", None), ("hybrid_multifractal", (3, 2, 5)))])
+
+
+@pytest.mark.parametrize("noise, fractal, period", sorted(set(GRADIENT_ROW_CASES), key=str))
 def test_gradient_rows_equal_the_voxel_kernel_bit_for_bit(noise, period, fractal):
     """Gradient bakes run on rows (vb_row_dual, mode 5 of vb_fractal.h) for these bases: dense
     rows, brick rows and slabs give the voxel kernel's value and gradient, every bit, over

@@ -130,14 +130,14 @@ def test_build_error_shows_the_log(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("width", ["8", "16"])
-@pytest.mark.parametrize("periodic", [False, True], ids=["plain", "periodic"])
-def test_kernels_build_without_warnings(width, periodic):
+def test_kernels_build_without_warnings(width):
     """PoCL prints the compiler's warnings on the process's stderr, where a command's one-line
     error message must stand alone (an AVX2 build of 8-lane ulong rows once warned there). A
-    define no other build uses makes the driver compile afresh instead of reading its cache."""
+    define no other build uses makes the driver compile afresh instead of reading its cache. The
+    periodic rows are the ones with 64-bit lanes."""
     rt = get_runtime()
     defines = {"VB_BASIS": "vb_perlin_improved", "VB_BASIS_D": "vb_perlin_improved_d", "VB_FRACTAL": "vb_fbm",
-               "VB_W": width, "VB_TEST_NONCE": uuid.uuid4().hex[:8], **({"VB_PERIODIC": None} if periodic else {})}
+               "VB_W": width, "VB_TEST_NONCE": uuid.uuid4().hex[:8], "VB_PERIODIC": None}
     built = programs.get_program(rt, "vb_bake.cl", defines).program
     log = built.get_build_info(rt.device, cl.program_build_info.LOG)
     assert "warning" not in log, log

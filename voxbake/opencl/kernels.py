@@ -18,9 +18,11 @@ _KERNELS_KEPT = 32
 
 # vb_bake.cl is built as two programs (VB_KERNELS): the brick rows at VB_W = 8, and everything
 # else at the device's row width. Sparse bakes thus share the per-voxel, gradient and point
-# kernels of dense bakes instead of compiling all of them a second time at VB_W = 8.
+# kernels of dense bakes instead of compiling all of them a second time at VB_W = 8. Where the
+# device's width is 8 anyway, one program holds them all: a build costs about the same whatever
+# kernels it holds (2.6 s for the default noise here, 0.8 s of it PoCL's fixed cost).
 BRICK_ROWS = ("vb_bake_bricks", "vb_bake_bricks_rows_d")
-_BRICKS, _REST = "80", "47"  # VB_KERNELS masks, vb_bake.cl
+_BRICKS, _REST, _ALL = "80", "47", "127"  # VB_KERNELS masks, vb_bake.cl
 
 
 class FieldPrograms:
@@ -35,9 +37,11 @@ class FieldPrograms:
         """The program holding kernel `name`."""
         if self.entry != "vb_bake.cl":
             return get_program(self.runtime, self.entry, {**self.defines, "VB_W": str(self.row_width)})
+        width = device_row_width(self.runtime)
+        if width == 8:
+            return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _ALL, "VB_W": "8"})
         if name in BRICK_ROWS:
             return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _BRICKS, "VB_W": "8"})
-        width = device_row_width(self.runtime)
         return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _REST, "VB_W": str(width)})
 
     def kernel(self, name: str) -> cl.Kernel:
