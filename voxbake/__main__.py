@@ -20,12 +20,7 @@ def run() -> None:
         signal.signal(s, _stop_while_starting)
     from voxbake.cli.main import main
 
-    code = main()
-    if code in [128 + s for s in _STARTUP_SIGNALS]:
-        # an interrupt can leave a library's object half made (pytools' persistent dict, stopped
-        # inside its __init__): its destructor's complaint at exit is noise after our one line
-        sys.unraisablehook = lambda unraisable: None
-    sys.exit(code)
+    sys.exit(main())  # after a signal, main has silenced destructors' complaints (_quiet_destructors)
 
 
 if __name__ == "__main__":  # not in the worker processes a local Dask cluster spawns

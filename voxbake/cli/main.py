@@ -137,11 +137,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         if args.debug:
             raise
+        _quiet_destructors()
         _say(f"{command}: interrupted")
         return 130
     except Terminated as err:
         if args.debug:
             raise
+        _quiet_destructors()
         _say(f"{command}: terminated by {signal.Signals(err.signum).name}")
         return 128 + err.signum
     except BrokenPipeError:  # `voxbake list | head`: the reader left; not an error of ours
@@ -171,6 +173,14 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
         return 1
+
+
+def _quiet_destructors() -> None:
+    """After a signal the process is leaving: an interrupt can leave a library's object half
+    made (pytools' persistent dict, stopped inside its __init__, under pyopencl's build), and
+    its destructor's complaint when the traceback is dropped, here or at exit, would be noise
+    after our one line."""
+    sys.unraisablehook = lambda unraisable: None
 
 
 def _one_line(err: BaseException) -> str:
