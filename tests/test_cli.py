@@ -151,6 +151,8 @@ def test_devices_warm_bakes_the_default_job(capsys):
     assert any(key[1] == NoiseSpec() and key[2] is get_runtime().context for key in kernels._KERNELS)
     assert main(["devices", "--warm", "--json"]) == 1
     assert "--json lists devices" in capsys.readouterr().err
+    assert main(["devices", "--warm", "--device", "0"]) == 0  # it opens a device: --device applies
+    assert main(["devices", "--device", "0"]) == 2  # the list opens none
 
 
 def test_make_bake_command_line(tmp_path):

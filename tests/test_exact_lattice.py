@@ -79,7 +79,7 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.57, 0.1, 1.3), voxel_size=0.01)  # 20 x 30 x 291
     spec = NoiseSpec(noise=noise, fractal="fbm", octaves=2, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 0.35), seed=4)
-    voxels = bake_dense(spec, grid, gradient=True).values
+    voxels = _voxel_kernel_gradient(spec, grid)[0]  # one voxel per work-item, no rows
     assert bake_dense(spec, grid).values.tobytes() == voxels.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 

@@ -126,6 +126,22 @@ def test_grid_bakes_are_the_reference_at_exact_voxel_centres(name):
         assert np.abs(got - ref_vec).max() < 5e-4 * vscale, name  # the reference is central differences
 
 
+@pytest.mark.parametrize("name", ["fire", "water"])
+def test_derived_terms_keep_periods_and_late_times(name):
+    """Fire and water bake their own noise term (TextureSpec.term_noise): with a period (a
+    periodic sum scales it with each octave), and at a time whose phase passes the range users'
+    phases keep to, grid bakes follow the reference at the exact voxel centres; points (float32,
+    so at a modest time) follow it too."""
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.8), resolution=12)
+    late = TextureSpec.create(name, period=(4, 3, 5), time=1e4, speed=200.0, seed=2)
+    want = tref.channels(name, _centres(grid), late.values)["pattern"]
+    scale = max(1.0, np.abs(want).max())
+    assert np.abs(bake_texture(late, grid).channels["pattern"].reshape(-1) - want).max() < 2e-5 * scale
+    early = late.replace_values(time=1.0)
+    want = tref.channels(name, PTS[:500], early.values)["pattern"]
+    assert np.abs(evaluate_field(PTS[:500], early)["pattern"] - want).max() < 2e-4 * max(1.0, np.abs(want).max())
+
+
 def test_clouds_coverage():
     clear = evaluate_texture(PTS, TextureSpec.create("clouds", coverage=0.0))[0]
     overcast = evaluate_texture(PTS, TextureSpec.create("clouds", coverage=1.0))[0]

@@ -52,8 +52,9 @@ def channels(name, p, v):
         q = p * np.asarray(v["frequency"]) + np.asarray(v["phase"])
         r = np.stack([q[:, 0], q[:, 1], 0.5 * (q[:, 2] - v["time"] * v["speed"])], axis=1)
         total = np.zeros(len(p))
-        for i in range(int(v["octaves"])):
-            total += 2.0 ** -i * ref.BASES[v["noise"]](2.0 ** i * r, T, v["period"])
+        for i in range(int(v["octaves"])):  # a period grows with the octave, as in every fractal sum
+            per = None if v["period"] is None else np.maximum(np.rint(np.asarray(v["period"]) * 2.0 ** i), 1)
+            total += 2.0 ** -i * ref.BASES[v["noise"]](2.0 ** i * r, T, per)
         h = (p[:, 2] - v["base"]) / v["height"]
         w = v["radius"] * (1 - 0.7 * np.clip(h, 0, 1))
         F = 1 - np.hypot(p[:, 0], p[:, 1]) / w - h + v["turbulence"] * v["amplitude"] * total * (0.25 + h)

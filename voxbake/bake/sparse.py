@@ -1,7 +1,8 @@
 """Sparse and streamed bakes of any field, written into OpenVDB trees as they go.
 
 A sparse bake evaluates only the bricks of a BrickSet, in batches: device and host memory
-hold one batch at a time (batch_bricks * 2 KiB per scalar channel), and the trees grow with
+hold two batches at a time (the one being written, the next one baking; batch_bricks * 2 KiB
+per scalar channel each), and the trees grow with
 the active voxels. A streamed dense bake does the same in slabs of the grid along x. Both give
 bit-for-bit the voxels of the dense bake at the same indices; voxels past the grid's dims are
 not written.
@@ -185,7 +186,7 @@ def bake_bricks(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks:
 def bricks_above_exact(spec, grid: Grid, cutoff: float, *, runtime: Runtime | None = None,
                        batch_bricks: int = BATCH_BRICKS, candidates: BrickSet | None = None) -> BrickSet:
     """Bricks holding a voxel whose density is >= `cutoff`, found by baking the density of every
-    brick (or of the bricks of `candidates`) in batches (one batch in memory): exact, for fields
+    brick (or of the bricks of `candidates`) in batches (two in memory): exact, for fields
     such as textures whose clamps and thresholds no first-order bound can follow. Costs one
     density pass over the grid."""
     import math

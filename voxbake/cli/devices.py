@@ -6,7 +6,6 @@ import dataclasses
 import json
 
 from voxbake.errors import ParameterError
-from voxbake.job.run import warm_up
 from voxbake.opencl.runtime import get_runtime, list_devices
 
 EXAMPLE = """example:
@@ -30,6 +29,8 @@ def run(args) -> int:
     if args.warm:
         if args.json:
             raise ParameterError("--json lists devices; --warm prints one line: give one of them")
+        from voxbake.job.run import warm_up  # the bake stack, for this option only
+
         seconds = warm_up(args.device)
         print(f"built and cached the default bake's programs on {get_runtime(args.device).label} "
               f"in {seconds:.1f} s")

@@ -213,15 +213,19 @@ class TextureSpec:
         n, v = self.noise, self.values
         (fx, fy, fz), (px, py, pz) = n.frequency, n.phase
         if self.texture.name == "fire":
-            return dataclasses.replace(n, frequency=(fx, fy, 0.5 * fz),
-                                       phase=(px, py, 0.5 * (pz - v["time"] * v["speed"])),
-                                       octaves=float(int(n.octaves)))
-        if self.texture.name == "water":
-            term = dataclasses.replace(n, phase=(px, py, pz + v["time"] * v["speed"]))
-            # constant along z: a zero frequency, which the range users are held to excludes
-            object.__setattr__(term, "frequency", (fx, fy, 0.0))
-            return term
-        return n
+            frequency, phase = (fx, fy, 0.5 * fz), (px, py, 0.5 * (pz - v["time"] * v["speed"]))
+            term = dataclasses.replace(n, octaves=float(int(n.octaves)))
+        elif self.texture.name == "water":
+            frequency, phase = (fx, fy, 0.0), (px, py, pz + v["time"] * v["speed"])
+            term = dataclasses.replace(n)
+        else:
+            return n
+        # Set past the checks users' values pass: water's z frequency is 0 (the height does not
+        # depend on z) and time * speed may carry the phase past the users' range; the lattice
+        # table takes both exactly.
+        object.__setattr__(term, "frequency", frequency)
+        object.__setattr__(term, "phase", phase)
+        return term
 
     def replace_values(self, **changes) -> "TextureSpec":
         """The same texture with some of its parameters (its own or noise controls) changed."""

@@ -7,9 +7,9 @@
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
 // program): 1 dense rows, 2 one voxel per work-item, 4 gradients, 8 float points, 16 brick
 // rows (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8; both with
-// -DVB_ROW_GRADIENT, for bases that have row gradients); default all. voxbake builds 80 at
-// VB_W=8 and 47 at the device's width, so sparse and dense bakes share one build of the
-// kernels that do not depend on VB_W.
+// -DVB_ROW_GRADIENT, for bases that have row gradients); default all. On a 16-lane device
+// voxbake builds 80 at VB_W=8 and 47 at VB_W=16, so sparse and dense bakes share one build of
+// the kernels that do not depend on VB_W; on an 8-lane device one program of all (127).
 #ifndef VB_KERNELS
 #define VB_KERNELS 127
 #endif

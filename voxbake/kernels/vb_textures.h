@@ -102,14 +102,20 @@ VB_INLINE vb_texel vb_tex_clouds(float3 p, const vb_noise_params* P, vb_tables_p
 // clamp(1 + 8 h, 0, 1) (none above base + height, fading out just below the base);
 // temperature = sqrt(flame) (0 ambient, 1 the hottest); colour fire(flame).
 // tp: time, speed, turbulence, height, base, radius. The term is n, the whole octaves only: on
-// the lattice, the fBm of frequency (f.x, f.y, f.z / 2) and phase (ph.x, ph.y, (ph.z - phi) / 2).
+// the lattice, the fBm of frequency (f.x, f.y, f.z / 2) and phase (ph.x, ph.y, (ph.z - phi) / 2),
+// its period (if any) scaled with each octave like every fractal sum's.
 VB_INLINE float vb_term_fire(float3 p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
     float3 q = vb_texture_q(p, P);
     float3 r = (float3)(q.x, q.y, 0.5f * (q.z - tp[0] * tp[1]));
     float amp = 1.0f, scale = 1.0f, sum = 0.0f;
     int whole = (int)P->octaves;
     for (int i = 0; i < whole; ++i) {
-        sum += amp * VB_BASIS(scale * r, T, P->period);
+#ifdef VB_PERIODIC  // the period grows with the octave, as in every fractal sum (vb_fractal_body.h)
+        int4 period = max(convert_int4_rte(convert_float4(P->period) * scale), (int4)(1));
+#else
+        int4 period = P->period;
+#endif
+        sum += amp * VB_BASIS(scale * r, T, period);
         amp *= 0.5f;
         scale *= 2.0f;
     }
