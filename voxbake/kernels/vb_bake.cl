@@ -54,17 +54,17 @@ __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params*
 __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb_noise_params* params,
                                  vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
                                  float4 origin, float voxel_size, int4 index_min, int4 dims) {
-    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    size_t at;
+    int lanes;
+    vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
     vb_fw v = vb_noise_row(p, &P, tables);
-    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
-    if (z + VB_W <= dims.z) {
+    if (lanes == VB_W) {
         vb_store_w(v, 0, out + at);
     } else {
-        float lanes[VB_W];
-        vb_store_w(v, 0, lanes);
-        for (int l = 0; l < dims.z - z; ++l) out[at + l] = lanes[l];
+        float values[VB_W];
+        vb_store_w(v, 0, values);
+        for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
     }
 }
 #endif
@@ -108,16 +108,15 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
 #if VB_KERNELS & 16
 // Sparse bakes: 8^3 bricks aligned with OpenVDB leaf nodes. brick_origins[b] is the index of a
 // brick's first voxel (a multiple of 8). Build with -DVB_W=8: one work-item is one 8-voxel row
-// along z. Output: out[((b*8 + x)*8 + y)*8 + z], i.e. a C-ordered (bricks, 8, 8, 8) array
+// along z (vb_brick_row). Output: out[((b*8 + x)*8 + y)*8 + z], i.e. a C-ordered (bricks, 8, 8, 8) array
 // indexed [brick, x, y, z]; same values as the dense kernels at the same voxel indices.
 __kernel void vb_bake_bricks(__global float* restrict out, __global const int4* restrict brick_origins,
                              __global const vb_noise_params* params, vb_tables_ptr tables,
                              __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
-    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    size_t at;
+    vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    int4 o = brick_origins[b];
-    vb_row p = {o.x + x, o.y + y, o.z, lattice};
-    vb_store_w(vb_noise_row(p, &P, tables), 0, out + (((size_t)b * 8 + x) * 8 + y) * 8);
+    vb_store_w(vb_noise_row(p, &P, tables), 0, out + at);
 }
 #endif
 
@@ -167,11 +166,11 @@ __kernel void vb_bake_dense_rows_d(__global float* restrict out, __global float*
                                    __global const vb_noise_params* params, vb_tables_ptr tables,
                                    __global const vb_octave_lattice* lattice,
                                    float4 origin, float voxel_size, int4 index_min, int4 dims) {
-    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    size_t at;
+    int lanes;
+    vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
-    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, ((size_t)x * dims.y + y) * dims.z + z,
-                      min(VB_W, dims.z - z));
+    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, at, lanes);
 }
 #endif
 
@@ -181,11 +180,10 @@ __kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float
                                     __global const int4* restrict brick_origins,
                                     __global const vb_noise_params* params, vb_tables_ptr tables,
                                     __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
-    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    size_t at;
+    vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    int4 o = brick_origins[b];
-    vb_row p = {o.x + x, o.y + y, o.z, lattice};
-    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, (((size_t)b * 8 + x) * 8 + y) * 8, 8);
+    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, at, 8);
 }
 #endif
 #endif

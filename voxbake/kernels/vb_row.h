@@ -44,6 +44,30 @@ typedef struct {
     __global const vb_octave_lattice* lattice;  // per octave: the grid's lattice coordinates
 } vb_row;
 
+// The row of a row kernel's work-item. Dense rows run on global size (ceil(nz / VB_W), ny, nx):
+// work-item (r, y, x) is the row at voxel (x, y, r VB_W) of a block whose first voxel is
+// `index_min` in the grid; `*at` is its first voxel's offset in the block's [x, y, z] output and
+// `*lanes` how many of its lanes lie in the block (fewer than VB_W in the last row).
+VB_INLINE vb_row vb_dense_row(int4 index_min, int4 dims, __global const vb_octave_lattice* lattice,
+                              size_t* at, int* lanes) {
+    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    *at = ((size_t)x * dims.y + y) * dims.z + z;
+    *lanes = min(VB_W, dims.z - z);
+    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
+    return p;
+}
+// Brick rows (VB_W = 8) run on global size (8, 8, bricks): work-item (y, x, b) is the row (x, y)
+// of brick b (brick_origins[b] its first voxel, a multiple of 8); `*at` is the row's offset in
+// the [brick, x, y, z] output, ((b*8 + x)*8 + y)*8.
+VB_INLINE vb_row vb_brick_row(__global const int4* brick_origins, __global const vb_octave_lattice* lattice,
+                              size_t* at) {
+    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    int4 o = brick_origins[b];
+    *at = (((size_t)b * 8 + x) * 8 + y) * 8;
+    vb_row p = {o.x + x, o.y + y, o.z, lattice};
+    return p;
+}
+
 // Vector twins of vb_wrap, the fades and the lerp.
 #ifdef VB_PERIODIC
 VB_INLINE vb_iw vb_wrap_w(vb_iw c, int period) {

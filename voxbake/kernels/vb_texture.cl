@@ -19,6 +19,11 @@
 #endif
 
 #define VB_TEXEL_OUTS __global float* out, __global float* out_colour, __global float* out_pattern VB_HEAT_ARGS
+#ifdef VB_TEXTURE_HEAT
+#define VB_TEXEL_ARGS out, out_colour, out_pattern, out_temperature, out_flame
+#else
+#define VB_TEXEL_ARGS out, out_colour, out_pattern
+#endif
 #define VB_STORE_TEXEL(t, at)                                                  \
     out[at] = (t).density;                                                     \
     out_pattern[at] = (t).pattern;                                             \
@@ -39,6 +44,19 @@ __kernel void vb_bake_texture(VB_TEXEL_OUTS,
 }
 
 #ifdef VB_TEXTURE_SHADE
+// Each voxel of a row shaded at its centre from the row's noise term, into the texel outputs.
+VB_INLINE void vb_shade_row(vb_row p, vb_fw term_row, int lanes, size_t at, VB_TEXEL_OUTS,
+                            __global const float* texture_params, __global const float4* stops, int stop_count,
+                            int bands, float4 origin, float voxel_size) {
+    float term[VB_W];
+    vb_store_w(term_row, 0, term);
+    for (int l = 0; l < lanes; ++l) {
+        float3 c = vb_voxel_center((int4)(p.x, p.y, p.z + l, 0), origin, voxel_size);
+        vb_texel t = VB_TEXTURE_SHADE(c, term[l], texture_params);
+        VB_STORE_TEXEL(t, at + l)
+    }
+}
+
 // Dense rows: work-item (z / VB_W, y, x); `params` and `lattice` are those of the texture's
 // noise term (TextureSpec.term_noise), which for fire and water differ from its noise's.
 __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS,
@@ -47,18 +65,12 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS,
                                    __global const float* texture_params, __global const float4* stops,
                                    int stop_count, int bands, float4 origin, float voxel_size,
                                    int4 index_min, int4 dims) {
-    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    size_t at;
+    int lanes;
+    vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
-    float term[VB_W];
-    vb_store_w(vb_noise_row(p, &P, tables), 0, term);
-    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
-    int lanes = min(VB_W, dims.z - z);
-    for (int l = 0; l < lanes; ++l) {
-        float3 c = vb_voxel_center(index_min + (int4)(x, y, z + l, 0), origin, voxel_size);
-        vb_texel t = VB_TEXTURE_SHADE(c, term[l], texture_params);
-        VB_STORE_TEXEL(t, at + l)
-    }
+    vb_shade_row(p, vb_noise_row(p, &P, tables), lanes, at, VB_TEXEL_ARGS, texture_params, stops, stop_count,
+                 bands, origin, voxel_size);
 }
 
 #ifdef VB_TEXTURE_VECTOR_SHADE
@@ -99,11 +111,11 @@ VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global 
 __kernel void vb_bake_texture_vector_rows(__global float* out, __global const vb_noise_params* params,
                                           vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
                                           __global const float* texture_params, int4 index_min, int4 dims) {
-    int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
+    size_t at;
+    int lanes;
+    vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};
-    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, ((size_t)x * dims.y + y) * dims.z + z,
-                        min(VB_W, dims.z - z));
+    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, at, lanes);
 }
 
 #if VB_W == 8
@@ -111,11 +123,10 @@ __kernel void vb_bake_texture_vector_brick_rows(__global float* out, __global co
                                                 __global const vb_noise_params* params, vb_tables_ptr tables,
                                                 __global const vb_octave_lattice* lattice,
                                                 __global const float* texture_params) {
-    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    size_t at;
+    vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    int4 o = brick_origins[b];
-    vb_row p = {o.x + x, o.y + y, o.z, lattice};
-    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, (((size_t)b * 8 + x) * 8 + y) * 8, 8);
+    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, at, 8);
 }
 #endif
 #endif
@@ -128,18 +139,11 @@ __kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* bri
                                          __global const vb_octave_lattice* lattice,
                                          __global const float* texture_params, __global const float4* stops,
                                          int stop_count, int bands, float4 origin, float voxel_size) {
-    int y = get_global_id(0), x = get_global_id(1), b = get_global_id(2);
+    size_t at;
+    vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    int4 o = brick_origins[b] + (int4)(x, y, 0, 0);
-    vb_row p = {o.x, o.y, o.z, lattice};
-    float term[8];
-    vb_store_w(vb_noise_row(p, &P, tables), 0, term);
-    size_t at = (((size_t)b * 8 + x) * 8 + y) * 8;
-    for (int l = 0; l < 8; ++l) {
-        vb_texel t = VB_TEXTURE_SHADE(vb_voxel_center(o + (int4)(0, 0, l, 0), origin, voxel_size), term[l],
-                                      texture_params);
-        VB_STORE_TEXEL(t, at + l)
-    }
+    vb_shade_row(p, vb_noise_row(p, &P, tables), 8, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands,
+                 origin, voxel_size);
 }
 #endif
 #endif
