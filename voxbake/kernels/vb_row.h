@@ -473,17 +473,17 @@ VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4
     return vb_trilerp_row_d(v, c.fx, c.fy, c.fz);
 }
 
-// As vb_value_cubic_impl: per (x, y) lattice column, the 4 z values are one value4 load
-// (V[p[i]] .. V[p[i+3]]) without a period.
+// As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k, then weighed
+// per lane in z. Where the row's lanes share cells, S_k is blended once per cell slot on the
+// loaded runs V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes
+// after: the same operations on the same numbers as lane by lane.
 VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     int ix = c.ix, iy = c.iy;
     vb_iw iz = c.iz;
-    float fx = c.fx, fy = c.fy;
-    vb_fw fz = c.fz;
-    float4 wx = vb_catmull_rom_weights(fx), wy = vb_catmull_rom_weights(fy);
-    vb_fw t = fz, t2 = t * t, t3 = t2 * t;  // vb_catmull_rom_weights, lane-wise
-    vb_fw wz0 = (-t3 + 2.0f * t2 - t) * 0.5f, wz1 = (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f;
-    vb_fw wz2 = (-3.0f * t3 + 4.0f * t2 + t) * 0.5f, wz3 = (t3 - t2) * 0.5f;
+    float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
+    vb_fw t = c.fz, t2 = t * t, t3 = t2 * t;  // vb_catmull_rom_weights, lane-wise
+    vb_fw wz[4] = {(-t3 + 2.0f * t2 - t) * 0.5f, (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f,
+                   (-3.0f * t3 + 4.0f * t2 + t) * 0.5f, (t3 - t2) * 0.5f};
     float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
     __global const int* P = T->perm;
 #ifdef VB_PERIODIC
@@ -492,12 +492,13 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) 
     for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
 #else
     vb_iw z_first = vb_wrap_w(iz - 1, period.z);
+    int at_first = (c.z_first - 1) & 255;  // shared cells: slot j's first z value is V[p[column + at_first + j]]
 #endif
-    vb_fw acc = (vb_fw)(0.0f);
+    vb_fw s[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
     #pragma unroll
     for (int a = 0; a < 4; ++a) {
         int x = vb_wrap(ix + a - 1, period.x);
-        vb_fw face = (vb_fw)(0.0f);
+        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             int column = P[P[x] + vb_wrap(iy + b - 1, period.y)];
@@ -506,19 +507,24 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) 
             #pragma unroll
             for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(P, column + zs[k]));
 #else
-            if (c.shared) {  // lane l's first z value is V[p[column + z_first - 1 + dz_l]] (mod 256)
-                int at = column + ((c.z_first - 1) & 255);
+            if (c.shared) {
                 #pragma unroll
-                for (int k = 0; k < 4; ++k)
-                    v[k] = vb_permute_float(VB_CAT(vload, VB_W)(0, T->value_perm + at + k), c.dz);
+                for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + at_first + k);
             } else {
                 vb_gather_float4(T->value4, column + z_first, v);
             }
 #endif
-            vb_fw edge = wz0 * v[0] + wz1 * v[1] + wz2 * v[2] + wz3 * v[3];  // as vb_weigh4
-            face += wyb[b] * edge;
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) face[k] += wyb[b] * v[k];
         }
-        acc += wxa[a] * face;
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) s[k] += wxa[a] * face[k];
     }
-    return acc;
+#ifndef VB_PERIODIC
+    if (c.shared) {
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) s[k] = vb_permute_float(s[k], c.dz);
+    }
+#endif
+    return wz[0] * s[0] + wz[1] * s[1] + wz[2] * s[2] + wz[3] * s[3];  // as vb_weigh4
 }

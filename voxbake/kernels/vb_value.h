@@ -38,10 +38,11 @@ VB_INLINE float4 vb_value_linear_d_l(vb_lpoint q, vb_tables_ptr T, int4 period) 
     return vb_value_linear_d_c(vb_locate_cell(q.i, q.f, period), T);
 }
 
-// Tricubic Catmull-Rom over the 4x4x4 lattice points around the cell: 16 interpolations
-// along z (corners into edges), 4 along y (edges into faces), 1 along x (faces into the
-// interior). z first, so a row of points along z (vb_row.h) reads each edge's 4 values at
-// once. C1 continuous; it overshoots, bound |n| <= 1.25^3 (sum of |w| is 1.25 at t=1/2).
+// Tricubic Catmull-Rom over the 4x4x4 lattice points around the cell: for each of the 4 z
+// planes k the 16 values are blended in y (into 4 edges) and x (into the plane's S_k), then the
+// 4 planes in z: n = sum_k wz_k S_k. z last, so that a row of points along z (vb_row.h) whose
+// lanes share cells blends the planes once for all of them and weighs them per lane. C1
+// continuous; it overshoots, bound |n| <= 1.25^3 (sum of |w| is 1.25 at t=1/2).
 // Sum weights w . (a, b, c, d) in a fixed order.
 VB_INLINE float vb_weigh4(float4 w, float a, float b, float c, float d) {
     return w.x * a + w.y * b + w.z * c + w.w * d;
@@ -60,31 +61,35 @@ VB_INLINE float4 vb_value_cubic_impl(vb_lpoint q, vb_tables_ptr T, int4 period, 
     for (int c = 0; c < 4; ++c) zs[c] = vb_wrap(iz + c - 1, period.z);
     float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
     float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
-    float4 acc = (float4)(0.0f);  // (value, d/dx, d/dy, d/dz)
+    // per z plane k: S_k, and for the gradient its x and y derivatives
+    float s[4] = {0.0f, 0.0f, 0.0f, 0.0f}, sx[4] = {0.0f, 0.0f, 0.0f, 0.0f}, sy[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     #pragma unroll
     for (int a = 0; a < 4; ++a) {
         int x = vb_wrap(ix + a - 1, period.x);
-        float face = 0.0f, face_dy = 0.0f, face_dz = 0.0f;
+        float face[4] = {0.0f, 0.0f, 0.0f, 0.0f}, face_dy[4] = {0.0f, 0.0f, 0.0f, 0.0f};
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             int y = vb_wrap(iy + b - 1, period.y);
-            float v0 = T->value[vb_hash3(T, x, y, zs[0])], v1 = T->value[vb_hash3(T, x, y, zs[1])],
-                  v2 = T->value[vb_hash3(T, x, y, zs[2])], v3 = T->value[vb_hash3(T, x, y, zs[3])];
-            float edge = vb_weigh4(wz, v0, v1, v2, v3);
-            face += wyb[b] * edge;
-            if (want_gradient) {
-                face_dy += dwyb[b] * edge;
-                face_dz += wyb[b] * vb_weigh4(dwz, v0, v1, v2, v3);
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) {
+                float v = T->value[vb_hash3(T, x, y, zs[k])];
+                face[k] += wyb[b] * v;
+                if (want_gradient) face_dy[k] += dwyb[b] * v;
             }
         }
-        acc.x += wxa[a] * face;
-        if (want_gradient) {
-            acc.y += dwxa[a] * face;
-            acc.z += wxa[a] * face_dy;
-            acc.w += wxa[a] * face_dz;
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) {
+            s[k] += wxa[a] * face[k];
+            if (want_gradient) {
+                sx[k] += dwxa[a] * face[k];
+                sy[k] += wxa[a] * face_dy[k];
+            }
         }
     }
-    return acc;
+    float value = vb_weigh4(wz, s[0], s[1], s[2], s[3]);
+    if (!want_gradient) return (float4)(value, 0.0f, 0.0f, 0.0f);
+    return (float4)(value, vb_weigh4(wz, sx[0], sx[1], sx[2], sx[3]), vb_weigh4(wz, sy[0], sy[1], sy[2], sy[3]),
+                    vb_weigh4(dwz, s[0], s[1], s[2], s[3]));
 }
 
 VB_INLINE float vb_value_cubic(float3 p, vb_tables_ptr T, int4 period) {
