@@ -163,24 +163,26 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     group = row_group or device_row_group(runtime)
     if spec.kind == "texture":
         texels = [bufs[n] for n in texel_outputs(spec)]
+        vec = spec.texture.vector
+        on_lattice = k.term_params is not None and spec.texture.vector_on_lattice
+        lattice = k.lattice(grid.origin, grid.voxel_size) if k.term_params is not None else None
         if k.term_params is not None:  # the noise term on lattice rows, then each voxel shaded
             global_size, local_size = row_launch(nx, ny, nz, width, group)
-            events.append(k.program.kernel("vb_bake_texture_rows")(
-                queue, global_size, local_size, *texels, k.term_params, k.tables,
-                k.lattice(grid.origin, grid.voxel_size), *k.texture_args, *place))
+            if vec and on_lattice and k.lattice_noise.row_gradient:  # texels and vector from one dual row
+                events.append(k.program.kernel("vb_bake_texture_rows_vector")(
+                    queue, global_size, local_size, *texels, bufs[vec], k.term_params, k.tables, lattice,
+                    *k.texture_args, *place))
+                vec = None
+            else:
+                events.append(k.program.kernel("vb_bake_texture_rows")(
+                    queue, global_size, local_size, *texels, k.term_params, k.tables, lattice, *k.texture_args,
+                    *place))
         else:
             events.append(k.program.kernel("vb_bake_texture")(
                 queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
-        vec = spec.texture.vector
-        if vec and k.term_params is not None and spec.texture.vector_on_lattice and k.lattice_noise.row_gradient:
-            global_size, local_size = row_launch(nx, ny, nz, width, group)
-            events.append(k.program.kernel("vb_bake_texture_vector_rows")(
-                queue, global_size, local_size, bufs[vec], k.term_params, k.tables,
-                k.lattice(grid.origin, grid.voxel_size), k.tex, *place[2:]))
-        elif vec and k.term_params is not None and spec.texture.vector_on_lattice:
+        if vec and on_lattice:  # the term's gradient voxel by voxel (tricubic value noise)
             events.append(k.program.kernel("vb_bake_texture_vector_lattice")(
-                queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables,
-                k.lattice(grid.origin, grid.voxel_size), k.tex, *place[2:]))
+                queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables, lattice, k.tex, *place[2:]))
         elif vec:
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))

@@ -98,8 +98,9 @@ __kernel void vb_bake_texture_vector_lattice_bricks(__global float* out, __globa
 #endif
 
 #if defined(VB_TEXTURE_VECTOR_SHADE) && defined(VB_ROW_GRADIENT)
-// The same vector fields from value-and-gradient rows (vb_noise_row_d, equal to vb_noise_lat_d
-// bit for bit): dense rows (global size (nz / VB_W, ny, nx)) and brick rows ((8, 8, bricks)).
+// Textures whose vector field is shaded from the term's gradient: one value-and-gradient row
+// (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
+// field both; dense rows (as vb_bake_texture_rows) and brick rows (as vb_bake_texture_brick_rows).
 VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
                                    int lanes) {
     float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
@@ -108,25 +109,34 @@ VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global 
         vstore3(VB_TEXTURE_VECTOR_SHADE((float4)(v[l], x[l], y[l], z[l]), tp), at + l, out);
 }
 
-__kernel void vb_bake_texture_vector_rows(__global float* out, __global const vb_noise_params* params,
-                                          vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
-                                          __global const float* texture_params, int4 index_min, int4 dims) {
+__kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
+                                          __global const vb_noise_params* params, vb_tables_ptr tables,
+                                          __global const vb_octave_lattice* lattice,
+                                          __global const float* texture_params, __global const float4* stops,
+                                          int stop_count, int bands, float4 origin, float voxel_size,
+                                          int4 index_min, int4 dims) {
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, at, lanes);
+    vb_row_dual f = vb_noise_row_d(p, &P, tables);
+    vb_shade_row(p, f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands, origin, voxel_size);
+    vb_store_vector_row(f, out_vector, texture_params, at, lanes);
 }
 
 #if VB_W == 8
-__kernel void vb_bake_texture_vector_brick_rows(__global float* out, __global const int4* brick_origins,
+__kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
+                                                __global const int4* brick_origins,
                                                 __global const vb_noise_params* params, vb_tables_ptr tables,
                                                 __global const vb_octave_lattice* lattice,
-                                                __global const float* texture_params) {
+                                                __global const float* texture_params, __global const float4* stops,
+                                                int stop_count, int bands, float4 origin, float voxel_size) {
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    vb_store_vector_row(vb_noise_row_d(p, &P, tables), out, texture_params, at, 8);
+    vb_row_dual f = vb_noise_row_d(p, &P, tables);
+    vb_shade_row(p, f.v, 8, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands, origin, voxel_size);
+    vb_store_vector_row(f, out_vector, texture_params, at, 8);
 }
 #endif
 #endif
