@@ -24,6 +24,12 @@
 #else
 #define VB_TEXEL_ARGS out, out_colour, out_pattern
 #endif
+// What every row kernel takes after its outputs (and brick origins): the term's parameters,
+// tables and lattice, then the texture's parameters and colormap and the grid's placement.
+#define VB_TEXTURE_ROW_PARAMS                                                                    \
+    __global const vb_noise_params *params, vb_tables_ptr tables, __global const vb_octave_lattice *lattice, \
+    __global const float *texture_params, __global const float4 *stops, int stop_count, int bands,           \
+    float4 origin, float voxel_size
 #define VB_STORE_TEXEL(t, at)                                                  \
     out[at] = (t).density;                                                     \
     out_pattern[at] = (t).pattern;                                             \
@@ -59,12 +65,7 @@ VB_INLINE void vb_shade_row(vb_row p, vb_fw term_row, int lanes, size_t at, VB_T
 
 // Dense rows: work-item (z / VB_W, y, x); `params` and `lattice` are those of the texture's
 // noise term (TextureSpec.term_noise), which for fire and water differ from its noise's.
-__kernel void vb_bake_texture_rows(VB_TEXEL_OUTS,
-                                   __global const vb_noise_params* params, vb_tables_ptr tables,
-                                   __global const vb_octave_lattice* lattice,
-                                   __global const float* texture_params, __global const float4* stops,
-                                   int stop_count, int bands, float4 origin, float voxel_size,
-                                   int4 index_min, int4 dims) {
+__kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
@@ -109,11 +110,7 @@ VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global 
         vstore3(VB_TEXTURE_VECTOR_SHADE((float4)(v[l], x[l], y[l], z[l]), tp), at + l, out);
 }
 
-__kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
-                                          __global const vb_noise_params* params, vb_tables_ptr tables,
-                                          __global const vb_octave_lattice* lattice,
-                                          __global const float* texture_params, __global const float4* stops,
-                                          int stop_count, int bands, float4 origin, float voxel_size,
+__kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
     size_t at;
     int lanes;
@@ -126,11 +123,7 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
 
 #if VB_W == 8
 __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
-                                                __global const int4* brick_origins,
-                                                __global const vb_noise_params* params, vb_tables_ptr tables,
-                                                __global const vb_octave_lattice* lattice,
-                                                __global const float* texture_params, __global const float4* stops,
-                                                int stop_count, int bands, float4 origin, float voxel_size) {
+                                                __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
@@ -144,11 +137,7 @@ __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* o
 #if VB_W == 8
 // Brick rows: global size (8, 8, bricks), work-item (y, x, b) the row (x, y) of brick b; output
 // [brick, x, y, z] as vb_bake_texture_bricks, same values as the dense rows.
-__kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins,
-                                         __global const vb_noise_params* params, vb_tables_ptr tables,
-                                         __global const vb_octave_lattice* lattice,
-                                         __global const float* texture_params, __global const float4* stops,
-                                         int stop_count, int bands, float4 origin, float voxel_size) {
+__kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
