@@ -162,28 +162,23 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     events = []
     group = row_group or device_row_group(runtime)
     if spec.kind == "texture":
-        texels = [bufs[n] for n in texel_outputs(spec)]
-        vec = spec.texture.vector
-        on_lattice = k.term_params is not None and spec.texture.vector_on_lattice
-        lattice = k.lattice(grid.origin, grid.voxel_size) if k.term_params is not None else None
-        if k.term_params is not None:  # the noise term on lattice rows, then each voxel shaded
-            global_size, local_size = row_launch(nx, ny, nz, width, group)
-            if vec and on_lattice and k.lattice_noise.row_gradient:  # texels and vector from one dual row
-                events.append(k.program.kernel("vb_bake_texture_rows_vector")(
-                    queue, global_size, local_size, *texels, bufs[vec], k.term_params, k.tables, lattice,
-                    *k.texture_args, *place))
-                vec = None
-            else:
-                events.append(k.program.kernel("vb_bake_texture_rows")(
-                    queue, global_size, local_size, *texels, k.term_params, k.tables, lattice, *k.texture_args,
-                    *place))
+        texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
+        route, vector_route = k.texture_route
+        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "voxels" else None
+        rows = row_launch(nx, ny, nz, width, group)
+        if route == "rows_vector":
+            events.append(k.program.kernel("vb_bake_texture_rows_vector")(
+                queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
+        elif route == "rows":
+            events.append(k.program.kernel("vb_bake_texture_rows")(
+                queue, *rows, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
         else:
             events.append(k.program.kernel("vb_bake_texture")(
                 queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
-        if vec and on_lattice:  # the term's gradient voxel by voxel (tricubic value noise)
+        if vector_route == "lattice":
             events.append(k.program.kernel("vb_bake_texture_vector_lattice")(
                 queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables, lattice, k.tex, *place[2:]))
-        elif vec:
+        elif vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
     elif gradient and spec.row_gradient:

@@ -58,24 +58,23 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
-        texels = [bufs[n] for n in texel_outputs(spec)]
-        vec = spec.texture.vector
-        on_lattice = k.term_params is not None and spec.texture.vector_on_lattice
-        lattice = k.lattice(grid.origin, grid.voxel_size) if k.term_params is not None else None
+        texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
+        route, vector_route = k.texture_route
+        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "voxels" else None
         rows = ((BRICK, BRICK, n), (BRICK, 2, 1))
-        if vec and on_lattice and k.lattice_noise.row_gradient:  # texels and vector from one dual row
-            return [k.program.kernel("vb_bake_texture_brick_rows_vector")(
+        if route == "rows_vector":
+            events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
-        if k.term_params is not None:
+        elif route == "rows":
             events = [k.program.kernel("vb_bake_texture_brick_rows")(
                 queue, *rows, *texels, obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
         else:
             events = [k.program.kernel("vb_bake_texture_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
-        if vec and on_lattice:  # the term's gradient voxel by voxel (tricubic value noise)
+        if vector_route == "lattice":
             events.append(k.program.kernel("vb_bake_texture_vector_lattice_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.term_params, k.tables, lattice, k.tex))
-        elif vec:
+        elif vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))
         return events

@@ -112,7 +112,7 @@ class NoiseSpec:
             defines["VB_PERIODIC"] = None
         if self.warp_amplitude > 0.0:
             defines["VB_WARP"] = None
-        elif basis.row_gradient:
+        if self.row_gradient:
             defines["VB_ROW_GRADIENT"] = None
         return defines
 
