@@ -188,9 +188,6 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     elif gradient:  # tricubic value noise, warped noise: one work-item per voxel
         events.append(k.program.kernel("vb_bake_dense_d")(
             queue, (nz, ny, nx), None, bufs["density"], bufs["gradient"], *noise_args, *place))
-    elif spec.warp_amplitude > 0.0:  # warped points leave the row: one work-item per voxel
-        events.append(k.program.kernel("vb_bake_dense")(
-            queue, (nz, ny, nx), None, bufs["density"], *noise_args, *place))
     else:
         global_size, local_size = row_launch(nx, ny, nz, width, group)
         events.append(k.program.kernel("vb_bake_dense_rows")(

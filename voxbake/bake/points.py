@@ -10,6 +10,7 @@ from voxbake.errors import ParameterError
 from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.runtime import Runtime, get_runtime
+from voxbake.opencl.tuning import row_width as device_row_width
 
 POINTS_GROUP = 64  # work-items per group of the point kernels
 
@@ -19,6 +20,13 @@ def _points(points) -> np.ndarray:
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
     return pts
+
+
+def _launch(items: int) -> tuple[tuple, tuple]:
+    """Global and local size for `items` work-items: one work-group size for every count (the
+    driver compiles a kernel once per group size it is launched with, and PoCL picked one per
+    count); the kernels skip the padding items."""
+    return (-(-items // POINTS_GROUP) * POINTS_GROUP,), (POINTS_GROUP,)
 
 
 def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False,
@@ -54,15 +62,14 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     xyz = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=pts)
     bufs = {name: cl.Buffer(ctx, mf.WRITE_ONLY, a.nbytes) for name, a in out.items()}
     count = np.int32(n)
-    # one work-group size for every count: the driver compiles a kernel once per group size
-    # it is launched with (PoCL picked one per count); the kernels skip the padding items
-    launch = ((-(-n // POINTS_GROUP) * POINTS_GROUP,), (POINTS_GROUP,))
+    launch = _launch(n)
     if spec.kind == "noise":
         if gradient:
             k.program.kernel("vb_eval_points_d")(queue, *launch, bufs["density"], bufs["gradient"], xyz,
                                                  k.params, k.tables, count)
-        else:
-            k.program.kernel("vb_eval_points")(queue, *launch, bufs["density"], xyz, k.params, k.tables, count)
+        else:  # VB_W points per work-item
+            k.program.kernel("vb_eval_points")(queue, *_launch(-(-n // device_row_width(runtime))),
+                                               bufs["density"], xyz, k.params, k.tables, count)
     else:
         k.program.kernel("vb_texture_points")(queue, *launch, *[bufs[c] for c in texel_outputs(spec)], xyz,
                                               k.params, k.tables, *k.texture_args, count)

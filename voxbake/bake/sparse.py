@@ -85,9 +85,6 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
     if gradient:
         return [k.program.kernel("vb_bake_bricks_d")(queue, per_voxel, PER_VOXEL_GROUP, bufs["density"],
                                                      bufs["gradient"], obuf, *noise, *place)]
-    if spec.warp_amplitude > 0.0:  # warped points leave the row: one voxel per work-item
-        return [k.program.kernel("vb_bake_bricks_points")(queue, per_voxel, PER_VOXEL_GROUP, bufs["density"], obuf,
-                                                          *noise, *place)]
     return [k.program.kernel("vb_bake_bricks")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"], obuf,
                                                *noise, *place)]
 

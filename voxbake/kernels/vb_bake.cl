@@ -3,7 +3,8 @@
 // [x, y, z] (what OpenVDB's copyFromArray expects); gradients interleave 3 floats per voxel.
 // Grid kernels locate voxels exactly through `lattice` (vb_octave_lattice per octave, made by
 // the host from the float64 grid origin and voxel size); warped builds (-DVB_WARP), whose
-// points leave the grid, evaluate the float voxel centres origin + index * voxel_size instead.
+// points leave the grid, evaluate the float voxel centres origin + index * voxel_size instead,
+// their row kernels VB_W centres at once (vb_lanes.h).
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
 // program): 1 dense rows, 2 one voxel per work-item, 4 gradients, 8 float points, 16 brick
 // rows (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8; both with
@@ -38,6 +39,17 @@ VB_INLINE float4 vb_grid_noise_d(int4 ijk, __global const vb_octave_lattice* lat
 #endif
 }
 
+// F on a row of grid voxels (vb_row): the lattice rows, or for warped builds the float voxel
+// centres, VB_W points at once (vb_lanes.h); the same values as vb_grid_noise voxel by voxel.
+VB_INLINE vb_fw vb_grid_noise_row(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
+                                  vb_tables_ptr T) {
+#ifdef VB_WARP
+    return vb_noise_lanes(vb_row_centers(p, origin, voxel_size), P, T);
+#else
+    return vb_noise_row(p, P, T);
+#endif
+}
+
 #if VB_KERNELS & 2
 __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params* params,
                             vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
@@ -58,7 +70,7 @@ __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_fw v = vb_noise_row(p, &P, tables);
+    vb_fw v = vb_grid_noise_row(p, origin, voxel_size, &P, tables);
     if (lanes == VB_W) {
         vb_store_w(v, 0, out + at);
     } else {
@@ -84,13 +96,25 @@ __kernel void vb_bake_dense_d(__global float* out, __global float* out_gradient,
 #endif
 
 #if VB_KERNELS & 8
-// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table).
+// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). One
+// work-item evaluates VB_W consecutive points (global size ceil(count / VB_W), padded); the
+// last one repeats its last point in the lanes past `count` and stores only its own.
 __kernel void vb_eval_points(__global float* out, __global const float* xyz,
                              __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
-    int i = get_global_id(0);
-    if (i >= count) return;
+    int first = get_global_id(0) * VB_W;
+    if (first >= count) return;
+    vb_iw at = 3 * min(first + VB_LANE_IDS, count - 1);
+    vb_pw p = {vb_gather_float(xyz, at), vb_gather_float(xyz, at + 1), vb_gather_float(xyz, at + 2)};
     vb_noise_params P = *params;
-    out[i] = vb_noise(vload3(i, xyz), &P, tables);
+    vb_fw v = vb_noise_lanes(p, &P, tables);
+    int lanes = min(VB_W, count - first);
+    if (lanes == VB_W) {
+        vb_store_w(v, 0, out + first);
+    } else {
+        float values[VB_W];
+        vb_store_w(v, 0, values);
+        for (int l = 0; l < lanes; ++l) out[first + l] = values[l];
+    }
 }
 
 __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient,
@@ -116,19 +140,7 @@ __kernel void vb_bake_bricks(__global float* restrict out, __global const int4* 
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    vb_store_w(vb_noise_row(p, &P, tables), 0, out + at);
-}
-#endif
-
-#if VB_KERNELS & 2
-// The same bricks one voxel per work-item (warped noise): global size (8, 8, 8 * bricks).
-__kernel void vb_bake_bricks_points(__global float* restrict out, __global const int4* restrict brick_origins,
-                                    __global const vb_noise_params* params, vb_tables_ptr tables,
-                                    __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
-    vb_noise_params P = *params;
-    size_t at;
-    int4 ijk = vb_brick_voxel(brick_origins, &at);
-    out[at] = vb_grid_noise(ijk, lattice, origin, voxel_size, &P, tables);
+    vb_store_w(vb_grid_noise_row(p, origin, voxel_size, &P, tables), 0, out + at);
 }
 #endif
 

@@ -9,6 +9,7 @@
 #include "vb_perlin.h"
 #include "vb_value.h"
 #include "vb_row.h"
+#include "vb_lanes.h"
 
 #ifndef VB_BASIS
 #define VB_BASIS vb_perlin_improved
@@ -197,6 +198,31 @@ VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tabl
 }
 #endif
 
+// Mode 6: values at VB_W float points at once (vb_lanes.h), lane l as mode 0 at its point.
+#define VB_MODE 6
+#define VB_NUM vb_fw
+#define VB_POINT vb_pw
+#define VB_NAME(f) VB_CAT(f, _lanes)
+#define VB_ZERO ((vb_fw)(0.0f))
+#define VB_CONST(c) ((vb_fw)(c))
+#define VB_VAL(a) (a)
+#define VB_MUL(a, b) ((a) * (b))
+#define VB_ADDC(a, c) ((a) + (c))
+#define VB_NEGC(a, c) ((c) - (a))
+#define VB_ABS(a) fabs(a)
+#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
+#define VB_MIN1(a) fmin((a), 1.0f)
+#define VB_MASK vb_iw
+#define VB_ALL ((vb_iw)(-1))
+#define VB_AND_ABOVE(m, a, t) ((m) & ((a) > (t)))
+#define VB_ANY(m) any(m)
+#define VB_SELECT(a, b, m) select((a), (b), (m))
+VB_INLINE vb_fw vb_single_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_CAT(VB_BASIS, _lanes)(p, T, P->period);
+}
+#include "vb_fractal_body.h"
+#include "vb_fractal_undef.h"
+
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
 #define VB_WARP_OFFSET_2 ((float3)(59.0f, 173.0f, 83.0f))
@@ -212,6 +238,20 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
                                       VB_BASIS(wq + VB_WARP_OFFSET_2, T, P->period));
 #endif
     return P->amplitude * VB_FRACTAL(q, P, T);
+}
+
+// vb_noise at VB_W float points at once, lane by lane the same operations.
+VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+#ifdef VB_WARP
+    vb_pw wq = {q.x * P->warp_frequency.x, q.y * P->warp_frequency.y, q.z * P->warp_frequency.z};
+    float a = P->warp_amplitude;
+    q.x += a * VB_CAT(VB_BASIS, _lanes)(wq, T, P->period);
+    q.y += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_1), T, P->period);
+    q.z += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_2), T, P->period);
+#endif
+    return P->amplitude * VB_CAT(VB_FRACTAL, _lanes)(q, P, T);
 }
 
 // (F, dF/dx, dF/dy, dF/dz) in world units; with warp, dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).

@@ -119,11 +119,10 @@ VB_INLINE void vb_gather_float4(__global const float4* t, vb_iw i, vb_fw out[4])
 // Perlin 2002 grad() on hash vectors, as vb_improved_grad_dot, in fewer operations: h is 12 or
 // 14 exactly when (h & 13) == 12, and negation is a flip of the sign bit (bit for bit the same,
 // zeros included). 6% of a bake.
-VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, float x, float y, vb_fw z) {
+VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw z) {
     vb_iw h = hash & 15;
-    vb_fw xs = (vb_fw)(x), ys = (vb_fw)(y);
-    vb_fw u = select(ys, xs, h < 8);
-    vb_fw v = select(select(z, xs, (h & 13) == 12), ys, h < 4);
+    vb_fw u = select(y, x, h < 8);
+    vb_fw v = select(select(z, x, (h & 13) == 12), y, h < 4);
     return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
 }
 
@@ -280,7 +279,7 @@ VB_INLINE void vb_perlin_improved_row_corners(const vb_row_cell* cell, vb_tables
 #else
     #pragma unroll
     for (int k = 0; k < 8; ++k)
-        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
+        v[k] = vb_improved_grad_dot_w(h[k], (vb_fw)(c.fx - (float)(k & 1)), (vb_fw)(c.fy - (float)((k >> 1) & 1)),
                                       c.fz - (float)((k >> 2) & 1));
 #endif
 }

@@ -1,0 +1,215 @@
+// vb_lanes.h: the basis noises at VB_W float points at once, each lane its own point (x, y and
+// z per lane): the lane-wise twins of the float-point functions of vb_perlin.h and vb_value.h,
+// operation for operation, so that a lane equals the scalar function at its point bit for bit.
+// Warped bakes and point evaluations use them: a warp moves every voxel off the lattice rows of
+// vb_row.h, so nothing is shared between lanes but the arithmetic, which runs in vectors
+// instead of one work-item per point (PoCL does not vectorize the scalar kernels across
+// work-items: their table reads defeat it). Table reads are per lane; without a period each
+// pair table read (p[i] | p[i+1] << 8) gives both corners along an axis, 7 reads for Perlin's
+// 14 lookups.
+#pragma once
+#include "vb_row.h"
+
+// VB_W points, by coordinate.
+typedef struct {
+    vb_fw x, y, z;
+} vb_pw;
+
+VB_INLINE vb_pw vb_pw_scale(vb_pw p, float s) {  // p * s, as float3 * float
+    vb_pw r = {p.x * s, p.y * s, p.z * s};
+    return r;
+}
+VB_INLINE vb_pw vb_pw_offset(vb_pw p, float3 o) {  // p + o
+    vb_pw r = {p.x + o.x, p.y + o.y, p.z + o.z};
+    return r;
+}
+
+// vb_floor_int lane-wise (a true comparison is -1 in a vector, 1 in a scalar).
+VB_INLINE vb_iw vb_floor_int_w(vb_fw x) {
+    vb_iw i = vb_convert_iw(x);
+    return i + (x < vb_convert_fw(i));
+}
+
+// vb_wrap lane-wise. With a period, the float quotient corrected by one period either way:
+// a vector integer division has no instruction and runs lane by lane (periodic lanes were no
+// faster than the scalar kernel). Exact for |c| < 2^24, which float points are held to
+// (NoiseSpec.check_float_lattice).
+#ifdef VB_PERIODIC
+VB_INLINE vb_iw vb_wrap_lanes(vb_iw c, int period) {
+    vb_iw m = c - vb_floor_int_w(vb_convert_fw(c) / (float)period) * period;
+    m = select(m, m + period, m < 0);
+    m = select(m, m - period, m >= period);
+    return m & 255;
+}
+#else
+VB_INLINE vb_iw vb_wrap_lanes(vb_iw c, int period) { return c & 255; }
+#endif
+
+// A located lane cell, as vb_cell: fraction and wrapped corner coordinates per lane.
+typedef struct {
+    vb_fw fx, fy, fz;
+    vb_iw x0, x1, y0, y1, z0, z1;
+} vb_lane_cell;
+
+// vb_locate lane-wise.
+VB_INLINE vb_lane_cell vb_lanes_locate(vb_pw p, int4 period) {
+    vb_lane_cell c;
+    vb_iw ix = vb_floor_int_w(p.x), iy = vb_floor_int_w(p.y), iz = vb_floor_int_w(p.z);
+    c.fx = p.x - vb_convert_fw(ix); c.fy = p.y - vb_convert_fw(iy); c.fz = p.z - vb_convert_fw(iz);
+    c.x0 = vb_wrap_lanes(ix, period.x); c.x1 = vb_wrap_lanes(ix + 1, period.x);
+    c.y0 = vb_wrap_lanes(iy, period.y); c.y1 = vb_wrap_lanes(iy + 1, period.y);
+    c.z0 = vb_wrap_lanes(iz, period.z); c.z1 = vb_wrap_lanes(iz + 1, period.z);
+    return c;
+}
+
+// p[p[x] + y] of the 4 (x, y) columns of each lane's cell, k = dy*2 + dx. Without a period
+// x1 = x0 + 1 and y1 = y0 + 1 up to the table's repeat, so pair reads give both.
+VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw base[4]) {
+#ifdef VB_PERIODIC
+    __global const int* p = T->perm;
+    vb_iw px0 = vb_gather_int(p, c->x0), px1 = vb_gather_int(p, c->x1);
+    base[0] = vb_gather_int(p, px0 + c->y0); base[1] = vb_gather_int(p, px1 + c->y0);
+    base[2] = vb_gather_int(p, px0 + c->y1); base[3] = vb_gather_int(p, px1 + c->y1);
+#else
+    __global const int* pair = T->pair_hash;
+    vb_iw px = vb_gather_int(pair, c->x0);
+    vb_iw a = vb_gather_int(pair, (px & 255) + c->y0), b = vb_gather_int(pair, (px >> 8) + c->y0);
+    base[0] = a & 255; base[1] = b & 255; base[2] = a >> 8; base[3] = b >> 8;
+#endif
+}
+
+// The 8 corner hashes, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes.
+VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb_iw h[8]) {
+    vb_iw base[4];
+    vb_lanes_columns(T, c, base);
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+#ifdef VB_PERIODIC
+        h[k] = vb_gather_int(T->perm, base[k] + c->z0);
+        h[k + 4] = vb_gather_int(T->perm, base[k] + c->z1);
+#else
+        vb_iw pair = vb_gather_int(T->pair_hash, base[k] + c->z0);
+        h[k] = pair & 255;
+        h[k + 4] = pair >> 8;
+#endif
+    }
+}
+
+// vb_trilerp lane-wise.
+VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
+    return vb_lerp_w(w, vb_lerp_w(v, vb_lerp_w(u, c[0], c[1]), vb_lerp_w(u, c[2], c[3])),
+                        vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
+}
+
+// Perlin 2002 at each lane's point: vb_perlin_improved.
+VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_iw h[8];
+    vb_lanes_corner_hashes(T, &c, h);
+    vb_fw v[8];
+    #pragma unroll
+    for (int k = 0; k < 8; ++k)
+        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
+                                      c.fz - (float)((k >> 2) & 1));
+    return vb_trilerp_w(v, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy), vb_fade_quintic_w(c.fz));
+}
+
+// Perlin 1985 at each lane's point: vb_perlin_classic. Without a period G[p[column + z]] is
+// read by component (grad_perm), skipping the last hash level.
+VB_INLINE vb_fw vb_perlin_classic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_fw gx[8], gy[8], gz[8], v[8];
+#ifdef VB_PERIODIC
+    vb_iw h[8];
+    vb_lanes_corner_hashes(T, &c, h);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) {
+        gx[k] = VB_LANEWISE(vb_fw, T->grad, h[k], .x);
+        gy[k] = VB_LANEWISE(vb_fw, T->grad, h[k], .y);
+        gz[k] = VB_LANEWISE(vb_fw, T->grad, h[k], .z);
+    }
+#else
+    vb_iw base[4];
+    vb_lanes_columns(T, &c, base);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) {
+        vb_iw i = base[k & 3] + (k < 4 ? c.z0 : c.z0 + 1);
+        gx[k] = vb_gather_float(T->grad_perm[0], i);
+        gy[k] = vb_gather_float(T->grad_perm[1], i);
+        gz[k] = vb_gather_float(T->grad_perm[2], i);
+    }
+#endif
+    #pragma unroll
+    for (int k = 0; k < 8; ++k)  // as vb_dot3(G, f - k)
+        v[k] = gx[k] * (c.fx - (float)(k & 1)) + gy[k] * (c.fy - (float)((k >> 1) & 1))
+             + gz[k] * (c.fz - (float)((k >> 2) & 1));
+    return vb_trilerp_w(v, vb_fade_hermite_w(c.fx), vb_fade_hermite_w(c.fy), vb_fade_hermite_w(c.fz));
+}
+
+// Trilinear value noise at each lane's point: vb_value_linear (V[p[i]] read as value_perm[i]).
+VB_INLINE vb_fw vb_value_linear_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_iw base[4];
+    vb_lanes_columns(T, &c, base);
+    vb_fw v[8];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        v[k] = vb_gather_float(T->value_perm, base[k] + c.z0);
+        v[k + 4] = vb_gather_float(T->value_perm, base[k] + c.z1);
+    }
+    return vb_trilerp_w(v, c.fx, c.fy, c.fz);
+}
+
+// Tricubic value noise at each lane's point: vb_value_cubic (vb_value_cubic_impl, value only).
+VB_INLINE vb_fw vb_value_cubic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw ix = vb_floor_int_w(p.x), iy = vb_floor_int_w(p.y), iz = vb_floor_int_w(p.z);
+    vb_fw f[3] = {p.x - vb_convert_fw(ix), p.y - vb_convert_fw(iy), p.z - vb_convert_fw(iz)};
+    vb_fw w[3][4];  // vb_catmull_rom_weights per axis
+    #pragma unroll
+    for (int a = 0; a < 3; ++a) {
+        vb_fw t = f[a], t2 = t * t, t3 = t2 * t;
+        w[a][0] = (-t3 + 2.0f * t2 - t) * 0.5f;
+        w[a][1] = (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f;
+        w[a][2] = (-3.0f * t3 + 4.0f * t2 + t) * 0.5f;
+        w[a][3] = (t3 - t2) * 0.5f;
+    }
+    __global const int* P = T->perm;
+#ifdef VB_PERIODIC
+    vb_iw zs[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_lanes(iz + k - 1, period.z);
+#else
+    vb_iw z_first = vb_wrap_lanes(iz - 1, period.z);  // the 4 z values V[p[column + z_first + k]] in one value4 read
+#endif
+    vb_fw s[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    #pragma unroll
+    for (int a = 0; a < 4; ++a) {
+        vb_iw px = vb_gather_int(P, vb_wrap_lanes(ix + a - 1, period.x));
+        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) {
+            vb_iw column = vb_gather_int(P, px + vb_wrap_lanes(iy + b - 1, period.y));
+            vb_fw v[4];
+#ifdef VB_PERIODIC
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value_perm, column + zs[k]);
+#else
+            vb_gather_float4(T->value4, column + z_first, v);
+#endif
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) face[k] += w[1][b] * v[k];
+        }
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) s[k] += w[0][a] * face[k];
+    }
+    return w[2][0] * s[0] + w[2][1] * s[1] + w[2][2] * s[2] + w[2][3] * s[3];  // as vb_weigh4
+}
+
+// The centres of a grid row's voxels (vb_row: x, y shared, z + lane), as vb_voxel_center.
+VB_INLINE vb_pw vb_row_centers(vb_row r, float4 origin, float voxel_size) {
+    vb_pw p;
+    p.x = (vb_fw)((float)r.x * voxel_size + origin.x);
+    p.y = (vb_fw)((float)r.y * voxel_size + origin.y);
+    p.z = vb_convert_fw(r.z + VB_LANE_IDS) * voxel_size + origin.z;
+    return p;
+}
