@@ -191,6 +191,21 @@ def test_bench_reports_rates_and_the_baked_range(capsys):
     assert "Portable Computing Language" in report["device"]
 
 
+def test_bench_measures_warped_and_gradient_twins(capsys):
+    import json
+
+    assert main(["bench", "--sizes", "16", "--octaves", "2", "--noise", "perlin", "--fractal", "--texture",
+                 "--warp", "0.5", "--gradient", "--repeats", "1", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)["results"]
+    assert [r["name"] for r in report] == ["perlin fbm", "perlin fbm +gradient", "perlin fbm warp 0.5",
+                                           "perlin fbm warp 0.5 +gradient"]
+    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=16)
+    warped = bake_dense(NoiseSpec(frequency=bench.BENCH_FREQUENCY, fractal="fbm", octaves=2, warp_amplitude=0.5),
+                        grid).values
+    assert (report[2]["min"], report[2]["max"]) == (float(warped.min()), float(warped.max()))
+    assert report[0]["min"] != report[2]["min"]  # the warp was baked, not the plain fBm again
+
+
 def test_bench_frequency_is_not_dyadic():
     # at 2^k cells across a 2^n grid, high octaves sample lattice points only, where Perlin is 0
     for size in (128, 256, 512):
@@ -235,7 +250,9 @@ def test_bench_peers_needs_its_extra_or_runs_interleaved(capsys):
 
 
 def test_bench_refuses_options_that_do_not_apply(capsys):
-    for argv, says in ((["--peers", "--end-to-end"], "separate benchmarks"), (["--tune", "--sparse"], "separate benchmarks"), (["--peers", "--write"], "--write"),
+    for argv, says in ((["--peers", "--end-to-end"], "separate benchmarks"), (["--tune", "--sparse"], "separate benchmarks"),
+                       (["--peers", "--write"], "--write"), (["--sparse", "--warp", "0.5"], "--warp applies to the noise table"),
+                       (["--tune", "--gradient"], "not to --tune"), (["--warp", "-1"], "--warp -1"),
                        (["--rounds", "0"], "--rounds")):
         assert main(["bench", *argv]) == 2
         assert says in capsys.readouterr().err

@@ -53,9 +53,10 @@ class BenchResult:
                 "total_samples_per_s": self.total_rate}
 
 
-def default_cases(octaves=(1, 8), noises=None, fractals=None) -> list[NoiseSpec]:
+def default_cases(octaves=(1, 8), noises=None, fractals=None, warp: float = 0.0) -> list[NoiseSpec]:
     """Every basis at each octave count as fBm (one octave: the plain noise), and every other
-    fractal sum over Perlin noise at the largest octave count."""
+    fractal sum over Perlin noise at the largest octave count; with `warp` > 0 each case is
+    followed by its twin domain-warped by that amplitude (noise-space units)."""
     noises = list(noises or BASES)
     fractals = list(fractals or [f for f in FRACTALS if f not in ("none", "fbm")])
     cases = []
@@ -65,17 +66,23 @@ def default_cases(octaves=(1, 8), noises=None, fractals=None) -> list[NoiseSpec]
                                    frequency=BENCH_FREQUENCY))
     for f in fractals:
         cases.append(NoiseSpec(noise="perlin", fractal=f, octaves=max(octaves), frequency=BENCH_FREQUENCY))
+    if warp > 0.0:
+        cases = [c for case in cases for c in (case, case.replace(warp_amplitude=warp))]
     return cases
 
 
-def case_name(spec: NoiseSpec) -> str:
-    return spec.noise if spec.fractal == "none" else f"{spec.noise} {spec.fractal}"
+def case_name(spec: NoiseSpec, gradient: bool = False) -> str:
+    name = spec.noise if spec.fractal == "none" else f"{spec.noise} {spec.fractal}"
+    return name + (f" warp {spec.warp_amplitude:g}" if spec.warp_amplitude > 0 else "") + (" +gradient" if gradient else "")
 
 
 def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
-                runtime: Runtime | None = None, progress=None, write: bool = False) -> list[BenchResult]:
+                runtime: Runtime | None = None, progress=None, write: bool = False,
+                gradient: bool = False) -> list[BenchResult]:
     """With `write`, each case's bake is also written as a .vdb into a temporary folder and
-    the write is timed (once; it is dominated by compression and disk)."""
+    the write is timed (once; it is dominated by compression and disk). With `gradient`, each
+    case is followed by its bake with the analytic gradient (value and gradient, one sample per
+    voxel)."""
     import tempfile
     from pathlib import Path
 
@@ -87,16 +94,18 @@ def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
     for size in sizes:
         grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
         out = np.empty(grid.dims, dtype=np.float32)
-        for spec in cases:
-            bake_dense(spec, grid, runtime=runtime, out=out)  # warm-up: build, first launch
-            runs = [bake_dense(spec, grid, runtime=runtime, out=out) for _ in range(repeats)]
+        out_gradient = np.empty(grid.dims + (3,), dtype=np.float32) if gradient else None
+        for spec, with_gradient in ((c, g) for c in cases for g in ((False, True) if gradient else (False,))):
+            arrays = {"out": out, "out_gradient": out_gradient} if with_gradient else {"out": out}
+            bake_dense(spec, grid, runtime=runtime, gradient=with_gradient, **arrays)  # warm-up: build, first launch
+            runs = [bake_dense(spec, grid, runtime=runtime, gradient=with_gradient, **arrays) for _ in range(repeats)]
             write_seconds = None
-            if folder is not None:
+            if folder is not None and not with_gradient:
                 start = time.perf_counter()
                 write_vdb(Path(folder.name) / "bench.vdb", [VolumeGrid("density", out, grid)])
                 write_seconds = time.perf_counter() - start
             results.append(BenchResult(
-                case_name(spec), "voxbake", size, spec.octaves, grid.voxel_count,
+                case_name(spec, with_gradient), "voxbake", size, spec.octaves, grid.voxel_count,
                 min(r.kernel_seconds for r in runs), min(r.total_seconds for r in runs),
                 float(out.min()), float(out.max()), write_seconds))
             if progress:

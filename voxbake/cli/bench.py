@@ -14,6 +14,7 @@ EXAMPLE = """examples:
   voxbake bench --sizes 256 --noise perlin --fractal ridged_multifractal --peers
   voxbake bench --peers --sizes 128 256 --rounds 9    # beside pyfastnoisesimd (pip install -e '.[bench]')
   voxbake bench --end-to-end --sizes 512             # 6-octave fBm to .vdb: bake, tree build, write; frames
+  voxbake bench --sizes 128 --noise perlin --warp 0.5 --gradient --texture   # warped and gradient twins
   voxbake bench --tune                               # measure this device's launch shape once, keep it
   voxbake bench --json > bench.json"""
 
@@ -29,6 +30,10 @@ def add_parser(sub) -> None:
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
     p.add_argument("--texture", nargs="*", choices=list(TEXTURES),
                    help="textures to measure (default all; give the option alone for none)")
+    p.add_argument("--warp", type=float, default=0.0, metavar="A",
+                   help="also measure each noise case domain-warped by amplitude A (beside its unwarped twin)")
+    p.add_argument("--gradient", action="store_true",
+                   help="also measure each noise case baked with its analytic gradient")
     p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
     p.add_argument("--peers", action="store_true",
                    help="instead: Perlin and its fBm beside pyfastnoisesimd (all threads) in this process, "
@@ -153,6 +158,12 @@ def run_tune(args) -> int:
 def run(args) -> int:
     if sum((args.sparse, args.peers, args.end_to_end, args.tune)) > 1:
         args.usage_error("--sparse, --peers, --end-to-end and --tune are separate benchmarks: give one")
+    other = next((name for given, name in ((args.tune, "--tune"), (args.sparse, "--sparse"), (args.peers, "--peers"),
+                                           (args.end_to_end, "--end-to-end")) if given), None)
+    if other:
+        for given, name in ((args.write, "--write"), (args.warp, "--warp"), (args.gradient, "--gradient")):
+            if given:
+                args.usage_error(f"{name} applies to the noise table, not to {other}")
     if args.tune:
         return run_tune(args)
     if args.sparse:
@@ -160,17 +171,17 @@ def run(args) -> int:
     if args.rounds < 1:
         args.usage_error("--rounds must be >= 1")
     if args.peers or args.end_to_end:
-        if args.write:
-            args.usage_error("--write applies to the noise table, not to --peers or --end-to-end")
         if any(s < 16 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
             args.usage_error("sizes must be >= 16, octaves in 1..32")
         runtime = get_runtime(args.device)
         return run_peers(args, runtime) if args.peers else run_end_to_end(args, runtime)
     if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
         args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
+    if not 0.0 <= args.warp <= 1e3:
+        args.usage_error(f"--warp {args.warp:g}: the warp amplitude must be in [0, 1000]")
     runtime = get_runtime(args.device)
     fractals = args.fractal if args.fractal is not None else None
-    cases = bench.default_cases(tuple(args.octaves), args.noise, fractals)
+    cases = bench.default_cases(tuple(args.octaves), args.noise, fractals, args.warp)
     if args.fractal == []:
         cases = [c for c in cases if c.fractal in ("none", "fbm")]
     show = None if args.json or args.quiet else (lambda r: print(_row(r), flush=True))
@@ -179,7 +190,8 @@ def run(args) -> int:
         print(f"device: {runtime.label} ({runtime.device.version}, driver {runtime.device.driver_version})")
         print(f"{'case':32} {'library':28} {'size':6} {'oct':>4} {'kernel':>9} {'total':>9}  "
               f"range   (M samples/s)")
-    results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show, write=args.write)
+    results = bench.run_voxbake(cases, tuple(args.sizes), args.repeats, runtime, show, write=args.write,
+                                gradient=args.gradient)
     textures = list(TEXTURES) if args.texture is None else args.texture
     results += bench.run_textures(textures, tuple(args.sizes), args.repeats, runtime, show)
     if args.json:

@@ -179,8 +179,10 @@ def _quiet_destructors() -> None:
     """After a signal the process is leaving: an interrupt can leave a library's object half
     made (pytools' persistent dict, stopped inside its __init__, under pyopencl's build), and
     its destructor's complaint when the traceback is dropped, here or at exit, would be noise
-    after our one line."""
+    after our one line. Kernels still running are waited for first (finish_queues)."""
     sys.unraisablehook = lambda unraisable: None
+    if "voxbake.opencl.runtime" in sys.modules:  # no device opened: nothing runs
+        sys.modules["voxbake.opencl.runtime"].finish_queues()
 
 
 def _one_line(err: BaseException) -> str:

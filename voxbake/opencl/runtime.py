@@ -152,3 +152,14 @@ def get_runtime(device: str | int | None = None) -> Runtime:
     if index not in _runtimes:
         _runtimes[index] = Runtime(platform, dev, index)
     return _runtimes[index]
+
+
+def finish_queues() -> None:
+    """Wait for every kernel still running on the runtimes' queues. A signal stops the host
+    while a kernel writes into a numpy array (USE_HOST_PTR); leaving then frees the array under
+    the driver's threads, and the process ended with a segfault after its one-line message."""
+    for runtime in list(_runtimes.values()):
+        try:
+            runtime.queue.finish()
+        except Exception:  # noqa: BLE001 - leaving anyway: a failing driver must not hide the signal
+            pass
