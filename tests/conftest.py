@@ -14,6 +14,15 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 FRACTALS = ["none", "fbm", "turbulence", "multifractal", "hetero_terrain", "hybrid_multifractal",
             "ridged_multifractal"]
 NOISES = ["perlin", "perlin_classic", "value_linear", "value_cubic"]
+# Bases and sums in pairs: every basis plain and through fBm, every other sum over Perlin noise,
+# and two sums over other bases. A basis's code does not depend on the sum over it, nor a sum's
+# on its basis (vb_fractal_body.h is one text for every mode), so the pairs reach all of both;
+# the full product was 28 builds per test and build variant (3 to 12 s each on a cold cache),
+# most of a cold suite's time. Tests that sweep bases and sums take these pairs, so that they
+# share their programs.
+BASIS_SUM_PAIRS = ([(n, f) for n in NOISES for f in ("none", "fbm")]
+                   + [("perlin", f) for f in FRACTALS if f not in ("none", "fbm")]
+                   + [("value_cubic", "ridged_multifractal"), ("perlin_classic", "hybrid_multifractal")])
 
 
 @pytest.fixture(scope="session")

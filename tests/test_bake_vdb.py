@@ -39,25 +39,6 @@ def test_dense_bake_is_the_noise_at_voxel_centres_in_x_y_z_order():
     assert result.min == result.values.min() and result.max == result.values.max()
 
 
-@pytest.mark.parametrize("noise", ["perlin", "perlin_classic", "value_linear", "value_cubic"])
-@pytest.mark.parametrize("fractal", ["none", "fbm", "hybrid_multifractal", "ridged_multifractal"])
-@pytest.mark.parametrize("period", [None, (3, 2, 5)])
-def test_row_kernels_equal_point_kernels_bit_for_bit(noise, fractal, period):
-    """Dense bakes run 16 voxels along z per work-item (vb_row.h); 37 voxels leave a tail. The
-    per-voxel grid kernel (the gradient bake's values) locates each voxel in the same exact
-    lattice table: the same bits. Float world points (evaluate_points) round the voxel centre
-    and frequency * p + phase in float32: within 1e-5 of the field's range."""
-    grid = Grid.from_bounds((-1.3, 0.2, -2.0), (1.0, 1.0, 1.7), voxel_size=0.1)
-    assert grid.dims[2] % 16 != 0
-    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(2.0, 1.5, 3.0),
-                     phase=(0.3, 0.1, -0.2), seed=9, period=period, lacunarity=2.0, offset=0.7, gain=1.7)
-    rows = bake_dense(spec, grid).values
-    voxels = bake_dense(spec, grid, gradient=True).values
-    assert rows.tobytes() == voxels.tobytes()
-    points = evaluate_points(grid.world_points().reshape(-1, 3), spec).reshape(grid.dims)
-    assert np.abs(rows - points).max() < 1e-5 * max(1.0, np.abs(points).max())
-
-
 def test_dense_gradient_matches_point_gradient():
     result = bake_dense(SPEC, GRID, gradient=True)
     _, g = evaluate_points(GRID.world_points().reshape(-1, 3), SPEC, gradient=True)

@@ -16,19 +16,18 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 import noise_reference as ref  # noqa: E402
-from conftest import NOISES  # noqa: E402
-from voxbake import Grid, NoiseSpec, bake_dense  # noqa: E402
+from conftest import BASIS_SUM_PAIRS, NOISES  # noqa: E402
+from kernel_twins import voxel_kernel  # noqa: E402
+from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
 from voxbake.bake.bricks import all_bricks  # noqa: E402
 from voxbake.bake.sparse import bake_sparse, bake_streamed  # noqa: E402
-from voxbake.fields.registry import BASES  # noqa: E402
-from voxbake.opencl.kernels import field_kernels  # noqa: E402
-from voxbake.opencl.runtime import get_runtime  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "seeded.npz"
 GOLDEN_GRID = Grid.from_bounds((-1.25, 0.5, 3.0), (0.75, 1.5, 3.5), resolution=10)  # 10 x 5 x 3
 GOLDEN_SEED = 12345
 GOLDEN_CASES = {f"{n}_{f}": dict(noise=n, fractal=f, octaves=3.5, frequency=(2.0, 3.0, 1.5), phase=(0.25, -1.0, 7.0),
-                                 seed=GOLDEN_SEED) for n in NOISES for f in ("none", "fbm", "ridged_multifractal")}
+                                 seed=GOLDEN_SEED)
+                for n, f in BASIS_SUM_PAIRS if f in ("none", "fbm", "ridged_multifractal")}
 
 
 def _centres(grid: Grid) -> np.ndarray:
@@ -52,22 +51,29 @@ def _tree(tree, grid):
     return out
 
 
-@pytest.mark.parametrize("noise", NOISES)
-@pytest.mark.parametrize("period", [None, (3, 2, 5)], ids=["plain", "periodic"])
-@pytest.mark.parametrize("fractal", ["fbm", "hetero_terrain", "hybrid_multifractal"])
-def test_rows_voxels_bricks_and_slabs_agree_bit_for_bit(noise, period, fractal):
+# every pair plain and periodic: the builds the gradient rows below share
+GRID_CASES = [(n, f, p) for n, f in BASIS_SUM_PAIRS for p in (None, (3, 2, 5))]
+
+
+@pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)
+def test_rows_voxels_bricks_and_slabs_agree_bit_for_bit(noise, fractal, period):
     """A grid with partial edge bricks and rows (37 voxels along z), several brick batches and
-    slabs; the per-voxel twin is the gradient bake's value output."""
+    slabs, all equal to the per-voxel kernel, which locates each voxel in the same exact lattice
+    table; the values are the float64 reference's, and float world points (evaluate_points,
+    which round the voxel centre and frequency * p + phase in float32) agree within 1e-5."""
     grid = Grid.from_bounds((-1.3, 0.2, -2.0), (1.0, 1.0, 1.7), voxel_size=0.1)
-    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=3.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
-                     seed=9, period=period, offset=0.7, gain=1.7)
+    assert grid.dims[2] % 16 != 0
+    kw = dict(noise=noise, fractal=fractal, octaves=3.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
+              seed=9, period=period, offset=0.7, gain=1.7)
+    spec = NoiseSpec(**kw)
     rows = bake_dense(spec, grid).values
-    assert rows.tobytes() == bake_dense(spec, grid, gradient=True).values.tobytes()
+    assert rows.tobytes() == voxel_kernel(spec, grid).tobytes()
     assert rows.tobytes() == _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=7).tree, grid).tobytes()
     assert rows.tobytes() == _tree(bake_streamed(spec, grid, slab_voxels=3000, quiet=True).tree, grid).tobytes()
-    want = _reference(grid, noise=noise, fractal=fractal, octaves=3.5, frequency=(2.0, 1.5, 3.0),
-                      phase=(0.3, 0.1, -0.2), seed=9, period=period, offset=0.7, gain=1.7)
+    want = _reference(grid, **kw)
     assert np.abs(rows - want).max() < 1e-5 * max(1.0, np.abs(want).max())  # float32 sums of 4 octaves
+    points = evaluate_points(grid.world_points().reshape(-1, 3), spec).reshape(grid.dims)
+    assert np.abs(rows - points).max() < 1e-5 * max(1.0, np.abs(points).max())
 
 
 @pytest.mark.parametrize("noise", NOISES)
@@ -79,50 +85,20 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.57, 0.1, 1.3), voxel_size=0.01)  # 20 x 30 x 291
     spec = NoiseSpec(noise=noise, fractal="fbm", octaves=2, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 0.35), seed=4)
-    voxels = _voxel_kernel_gradient(spec, grid)[0]  # one voxel per work-item, no rows
+    voxels = voxel_kernel(spec, grid)  # one voxel per work-item, no rows
     assert bake_dense(spec, grid).values.tobytes() == voxels.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 
 
-def _voxel_kernel_gradient(spec, grid):
-    """Value and gradient from the one-voxel-per-work-item kernel (vb_bake_dense_d), which
-    gradient bakes of bases with row gradients no longer use: the twin the rows must equal."""
-    import pyopencl as cl
-
-    rt = get_runtime()
-    k = field_kernels(spec, rt)
-    nx, ny, nz = grid.dims
-    value, gradient = np.empty(grid.dims, np.float32), np.empty(grid.dims + (3,), np.float32)
-    bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in (value, gradient)]
-    k.program.kernel("vb_bake_dense_d")(
-        rt.queue, (nz, ny, nx), None, *bufs, k.params, k.tables, k.lattice(grid.origin, grid.voxel_size),
-        np.array([*grid.origin, 0], np.float32), np.float32(grid.voxel_size), np.zeros(4, np.int32),
-        np.array([nx, ny, nz, 0], np.int32))
-    for a, b in zip((value, gradient), bufs):
-        cl.enqueue_copy(rt.queue, a, b)
-    rt.queue.finish()
-    return value, gradient
-
-
-# Every dual-number operation of mode 5 on Perlin noise (the sums use all of them between them),
-# and each other basis with row gradients through fBm, plain and periodic, and the ridged sum:
-# programs the other tests build anyway (a cold build is seconds).
-GRADIENT_ROW_CASES = (
-    [("perlin", f, None) for f in ("none", "fbm", "turbulence", "multifractal", "hetero_terrain",
-                                   "hybrid_multifractal", "ridged_multifractal")]
-    + [(n, f, p) for n in NOISES if BASES[n].row_gradient
-       for f, p in (("fbm", (3, 2, 5)), ("fbm", None), ("hybrid_multifractal", (3, 2, 5)))])
-
-
-@pytest.mark.parametrize("noise, fractal, period", sorted(set(GRADIENT_ROW_CASES), key=str))
-def test_gradient_rows_equal_the_voxel_kernel_bit_for_bit(noise, period, fractal):
-    """Gradient bakes run on rows (vb_row_dual, mode 5 of vb_fractal.h) for these bases: dense
-    rows, brick rows and slabs give the voxel kernel's value and gradient, every bit, over
+@pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)
+def test_gradient_rows_equal_the_voxel_kernel_bit_for_bit(noise, fractal, period):
+    """Gradient bakes run on rows (vb_row_dual, mode 5 of vb_fractal.h): dense rows and brick
+    rows give the voxel kernel's value and gradient, every bit, over
     cells wider and narrower than a voxel (4.5 octaves from 3 cells per unit, voxels of 0.05)."""
     grid = Grid.from_bounds((-1.3, 0.2, -0.6), (-0.3, 0.8, 1.25), voxel_size=0.05)  # 20 x 12 x 37
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
                      seed=9, period=period, offset=0.7, gain=1.7, amplitude=0.8)
-    value, gradient = _voxel_kernel_gradient(spec, grid)
+    value, gradient = voxel_kernel(spec, grid, gradient=True)
     rows = bake_dense(spec, grid, gradient=True)
     assert rows.values.tobytes() == value.tobytes()
     assert rows.gradient.tobytes() == gradient.tobytes()

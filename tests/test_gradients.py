@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import noise_reference as ref
-from conftest import FRACTALS, NOISES, random_points
+from conftest import BASIS_SUM_PAIRS, NOISES, random_points
 from voxbake.fields.noise import NoiseSpec
 from voxbake.bake.points import evaluate_points
 
@@ -33,8 +33,7 @@ def smooth_mask(fn, pts, tol=1e-3):
     return ok
 
 
-@pytest.mark.parametrize("noise", NOISES)
-@pytest.mark.parametrize("fractal", FRACTALS)
+@pytest.mark.parametrize("noise, fractal", BASIS_SUM_PAIRS)
 def test_gradient_matches_differences(noise, fractal):
     kw = dict(noise=noise, fractal=fractal, octaves=3.5, frequency=(1.0, 0.7, 1.3), phase=(0.2, 0.1, 0.4),
               amplitude=0.8)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import FRACTALS, NOISES, random_points
+from conftest import BASIS_SUM_PAIRS, NOISES, random_points
 from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points
 from voxbake.analysis.spectrum import fit_loglog_slope, radial_power_spectrum
 from voxbake.fields.registry import BASES
@@ -20,8 +20,7 @@ def test_seed_is_deterministic_and_changes_the_field(noise):
     assert abs(np.corrcoef(a, c)[0, 1]) < 0.1
 
 
-@pytest.mark.parametrize("noise", NOISES)
-@pytest.mark.parametrize("fractal", ["none", "fbm", "ridged_multifractal"])
+@pytest.mark.parametrize("noise, fractal", [p for p in BASIS_SUM_PAIRS if p[1] in ("none", "fbm", "ridged_multifractal")])
 def test_period_tiles(noise, fractal):
     period = (3, 4, 5)
     freq = (2.0, 0.5, 1.0)

@@ -175,19 +175,13 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         else:
             events.append(k.program.kernel("vb_bake_texture")(
                 queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
-        if vector_route == "lattice":
-            events.append(k.program.kernel("vb_bake_texture_vector_lattice")(
-                queue, (nz, ny, nx), None, bufs[vec], k.term_params, k.tables, lattice, k.tex, *place[2:]))
-        elif vector_route == "points":
+        if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
-    elif gradient and spec.row_gradient:
+    elif gradient:
         global_size, local_size = row_launch(nx, ny, nz, width, group)
         events.append(k.program.kernel("vb_bake_dense_rows_d")(
             queue, global_size, local_size, bufs["density"], bufs["gradient"], *noise_args, *place))
-    elif gradient:  # tricubic value noise, warped noise: one work-item per voxel
-        events.append(k.program.kernel("vb_bake_dense_d")(
-            queue, (nz, ny, nx), None, bufs["density"], bufs["gradient"], *noise_args, *place))
     else:
         global_size, local_size = row_launch(nx, ny, nz, width, group)
         events.append(k.program.kernel("vb_bake_dense_rows")(

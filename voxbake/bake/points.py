@@ -64,12 +64,12 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     count = np.int32(n)
     launch = _launch(n)
     if spec.kind == "noise":
-        if gradient:
-            k.program.kernel("vb_eval_points_d")(queue, *launch, bufs["density"], bufs["gradient"], xyz,
-                                                 k.params, k.tables, count)
-        else:  # VB_W points per work-item
-            k.program.kernel("vb_eval_points")(queue, *_launch(-(-n // device_row_width(runtime))),
-                                               bufs["density"], xyz, k.params, k.tables, count)
+        lanes = _launch(-(-n // device_row_width(runtime)))  # VB_W points per work-item
+        if gradient:  # lane-wise in warped builds, one point per work-item otherwise
+            k.program.kernel("vb_eval_points_d")(queue, *(lanes if spec.warp_amplitude > 0.0 else launch),
+                                                 bufs["density"], bufs["gradient"], xyz, k.params, k.tables, count)
+        else:
+            k.program.kernel("vb_eval_points")(queue, *lanes, bufs["density"], xyz, k.params, k.tables, count)
     else:
         k.program.kernel("vb_texture_points")(queue, *launch, *[bufs[c] for c in texel_outputs(spec)], xyz,
                                               k.params, k.tables, *k.texture_args, count)

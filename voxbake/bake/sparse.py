@@ -71,20 +71,14 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
         else:
             events = [k.program.kernel("vb_bake_texture_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
-        if vector_route == "lattice":
-            events.append(k.program.kernel("vb_bake_texture_vector_lattice_bricks")(
-                queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.term_params, k.tables, lattice, k.tex))
-        elif vector_route == "points":
+        if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
-    if gradient and spec.row_gradient:
+    if gradient:
         return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
                                                           bufs["gradient"], obuf, *noise, *place)]
-    if gradient:
-        return [k.program.kernel("vb_bake_bricks_d")(queue, per_voxel, PER_VOXEL_GROUP, bufs["density"],
-                                                     bufs["gradient"], obuf, *noise, *place)]
     return [k.program.kernel("vb_bake_bricks")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"], obuf,
                                                *noise, *place)]
 

@@ -112,15 +112,7 @@ class NoiseSpec:
             defines["VB_PERIODIC"] = None
         if self.warp_amplitude > 0.0:
             defines["VB_WARP"] = None
-        if self.row_gradient:
-            defines["VB_ROW_GRADIENT"] = None
         return defines
-
-    @property
-    def row_gradient(self) -> bool:
-        """Whether gradient bakes of this noise run on rows (vb_bake_dense_rows_d): its basis
-        has row gradients and no warp moves its points off the lattice."""
-        return BASES[self.noise].row_gradient and not self.warp_amplitude > 0.0
 
     def device_params(self) -> np.ndarray:
         p = np.zeros((), dtype=NOISE_PARAMS_DTYPE)

@@ -83,7 +83,6 @@ class Basis:
     # chosen to point along (p - corner) (tests/test_noise_properties.py recomputes it), rounded up.
     bound: float
     description: str
-    row_gradient: bool = True  # has value-and-gradient row functions (vb_row.h: <value_fn>_row_d)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,7 +101,7 @@ BASES = {b.name: b for b in (
     Basis("value_linear", "vb_value_linear", "vb_value_linear_d", 1.0,
           "value noise: random lattice values, trilinear interpolation"),
     Basis("value_cubic", "vb_value_cubic", "vb_value_cubic_d", 1.25 ** 3,
-          "value noise: random lattice values, tricubic Catmull-Rom interpolation", row_gradient=False),
+          "value noise: random lattice values, tricubic Catmull-Rom interpolation"),
 )}
 
 FRACTALS = {f.name: f for f in (

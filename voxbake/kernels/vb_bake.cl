@@ -6,11 +6,12 @@
 // points leave the grid, evaluate the float voxel centres origin + index * voxel_size instead,
 // their row kernels VB_W centres at once (vb_lanes.h).
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
-// program): 1 dense rows, 2 one voxel per work-item, 4 gradients, 8 float points, 16 brick
-// rows (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8; both with
-// -DVB_ROW_GRADIENT, for bases that have row gradients); default all. On a 16-lane device
-// voxbake builds 80 at VB_W=8 and 47 at VB_W=16, so sparse and dense bakes share one build of
-// the kernels that do not depend on VB_W; on an 8-lane device one program of all (127).
+// program): 1 dense rows, 2 and 4 one voxel per work-item, value and value+gradient (the
+// scalar twins the tests hold the rows and lanes to), 8 float points, 16 brick rows
+// (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8); default all. On a
+// 16-lane device voxbake builds 80 at VB_W=8 and 47 at VB_W=16, so sparse and dense bakes
+// share one build of the kernels that do not depend on VB_W; on an 8-lane device one program
+// of all (127).
 #ifndef VB_KERNELS
 #define VB_KERNELS 127
 #endif
@@ -95,6 +96,18 @@ __kernel void vb_bake_dense_d(__global float* out, __global float* out_gradient,
 }
 #endif
 
+// Value and gradient (3 floats per voxel, interleaved) of a row of VB_W voxels along z: the
+// values of vb_bake_dense_d.
+VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global float* out_gradient,
+                                 size_t at, int lanes) {
+    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
+    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
+    for (int l = 0; l < lanes; ++l) {
+        out[at + l] = v[l];
+        vstore3((float3)(x[l], y[l], z[l]), at + l, out_gradient);
+    }
+}
+
 #if VB_KERNELS & 8
 // Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). One
 // work-item evaluates VB_W consecutive points (global size ceil(count / VB_W), padded); the
@@ -117,15 +130,25 @@ __kernel void vb_eval_points(__global float* out, __global const float* xyz,
     }
 }
 
+// Value and gradient at points: one point per work-item, or in warped builds VB_W points per
+// work-item as vb_eval_points (the lanes' dual numbers, vb_noise_lanes_d).
 __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient,
                                __global const float* xyz, __global const vb_noise_params* params,
                                vb_tables_ptr tables, int count) {
+    vb_noise_params P = *params;
+#ifdef VB_WARP
+    int first = get_global_id(0) * VB_W;
+    if (first >= count) return;
+    vb_iw at = 3 * min(first + VB_LANE_IDS, count - 1);
+    vb_pw p = {vb_gather_float(xyz, at), vb_gather_float(xyz, at + 1), vb_gather_float(xyz, at + 2)};
+    vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, min(VB_W, count - first));
+#else
     int i = get_global_id(0);
     if (i >= count) return;
-    vb_noise_params P = *params;
     float4 f = vb_noise_d(vload3(i, xyz), &P, tables);
     out[i] = f.x;
     vstore3(f.yzw, i, out_gradient);
+#endif
 }
 #endif
 
@@ -144,33 +167,15 @@ __kernel void vb_bake_bricks(__global float* restrict out, __global const int4* 
 }
 #endif
 
-#if VB_KERNELS & 4
-// The value and gradient on bricks, one voxel per work-item: global size (8, 8, 8 * bricks);
-// the gradient interleaves 3 floats at the value's index.
-__kernel void vb_bake_bricks_d(__global float* restrict out, __global float* restrict out_gradient,
-                               __global const int4* restrict brick_origins,
-                               __global const vb_noise_params* params, vb_tables_ptr tables,
-                               __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
-    vb_noise_params P = *params;
-    size_t at;
-    int4 ijk = vb_brick_voxel(brick_origins, &at);
-    float4 f = vb_grid_noise_d(ijk, lattice, origin, voxel_size, &P, tables);
-    out[at] = f.x;
-    vstore3(f.yzw, at, out_gradient);
-}
+// Value and gradient on a row of grid voxels: the lattice rows, or for warped builds the float
+// voxel centres, VB_W points at once; the values of vb_grid_noise_d voxel by voxel.
+VB_INLINE vb_row_dual vb_grid_noise_row_d(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
+                                          vb_tables_ptr T) {
+#ifdef VB_WARP
+    return vb_noise_lanes_d(vb_row_centers(p, origin, voxel_size), P, T);
+#else
+    return vb_noise_row_d(p, P, T);
 #endif
-
-#ifdef VB_ROW_GRADIENT
-// Value and gradient (3 floats per voxel, interleaved) of a row of VB_W voxels along z: the
-// values of vb_bake_dense_d, vb_noise_row_d lane by lane.
-VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global float* out_gradient,
-                                 size_t at, int lanes) {
-    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
-    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
-    for (int l = 0; l < lanes; ++l) {
-        out[at + l] = v[l];
-        vstore3((float3)(x[l], y[l], z[l]), at + l, out_gradient);
-    }
 }
 
 #if VB_KERNELS & 32
@@ -182,7 +187,7 @@ __kernel void vb_bake_dense_rows_d(__global float* restrict out, __global float*
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, at, lanes);
+    vb_store_dual_row(vb_grid_noise_row_d(p, origin, voxel_size, &P, tables), out, out_gradient, at, lanes);
 }
 #endif
 
@@ -195,7 +200,6 @@ __kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    vb_store_dual_row(vb_noise_row_d(p, &P, tables), out, out_gradient, at, 8);
+    vb_store_dual_row(vb_grid_noise_row_d(p, origin, voxel_size, &P, tables), out, out_gradient, at, 8);
 }
-#endif
 #endif

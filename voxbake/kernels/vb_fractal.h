@@ -87,23 +87,9 @@ typedef struct {
 } vb_voxel;
 
 #define VB_MODE 2
-#define VB_NUM vb_fw
 #define VB_POINT vb_row
 #define VB_NAME(f) VB_CAT(f, _row)
-#define VB_ZERO ((vb_fw)(0.0f))
-#define VB_CONST(c) ((vb_fw)(c))
-#define VB_VAL(a) (a)
-#define VB_MUL(a, b) ((a) * (b))
-#define VB_ADDC(a, c) ((a) + (c))
-#define VB_NEGC(a, c) ((c) - (a))
-#define VB_ABS(a) fabs(a)
-#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
-#define VB_MIN1(a) fmin((a), 1.0f)
-#define VB_MASK vb_iw
-#define VB_ALL ((vb_iw)(-1))
-#define VB_AND_ABOVE(m, a, t) ((m) & ((a) > (t)))
-#define VB_ANY(m) any(m)
-#define VB_SELECT(a, b, m) select((a), (b), (m))
+#include "vb_fractal_lanes_ops.h"
 #include "vb_fractal_body.h"
 VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
     return vb_octave_row(p, 1.0f, 0, T, P->period);
@@ -158,30 +144,14 @@ VB_INLINE float4 vb_single_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables
 }
 #include "vb_fractal_undef.h"
 
-#ifdef VB_ROW_GRADIENT
+#ifndef VB_WARP
 // Mode 5: value and gradient on a row (vb_row_dual), the twin of mode 4 operation for
-// operation (the dual numbers' + 0 and 0 - included, for the signs of zeros), for bases with a
-// row gradient (vb_row.h: VB_BASIS ## _row_d; voxbake.fields.registry: Basis.row_gradient).
+// operation (the dual numbers' + 0 and 0 - included, for the signs of zeros), through each
+// basis's row gradient (vb_row.h: VB_BASIS ## _row_d); builds without a warp.
 #define VB_MODE 5
-#define VB_NUM vb_row_dual
 #define VB_POINT vb_row
 #define VB_NAME(f) VB_CAT(f, _row_d)
-#define VB_ZERO vb_rd_const(0.0f)
-#define VB_CONST(c) vb_rd_const(c)
-#define VB_VAL(a) ((a).v)
-#define VB_MUL(a, b) vb_rd_mul((a), (b))
-#define VB_ADD(a, b) vb_rd_add((a), (b))
-#define VB_SCALE(s, a) vb_rd_scale((s), (a))
-#define VB_ADDC(a, c) vb_rd_addc((a), (c))
-#define VB_NEGC(a, c) vb_rd_negc((a), (c))
-#define VB_ABS(a) vb_rd_abs(a)
-#define VB_CLAMP01(a) vb_rd_clamp01(a)
-#define VB_MIN1(a) vb_rd_min1(a)
-#define VB_MASK vb_iw
-#define VB_ALL ((vb_iw)(-1))
-#define VB_AND_ABOVE(m, a, t) ((m) & ((a).v > (t)))
-#define VB_ANY(m) any(m)
-#define VB_SELECT(a, b, m) vb_rd_select((a), (b), (m))
+#include "vb_fractal_dual_ops.h"
 #include "vb_fractal_body.h"
 VB_INLINE vb_row_dual vb_single_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
     return vb_octave_row_d(p, 1.0f, 0, T, P->period);
@@ -200,23 +170,9 @@ VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tabl
 
 // Mode 6: values at VB_W float points at once (vb_lanes.h), lane l as mode 0 at its point.
 #define VB_MODE 6
-#define VB_NUM vb_fw
 #define VB_POINT vb_pw
 #define VB_NAME(f) VB_CAT(f, _lanes)
-#define VB_ZERO ((vb_fw)(0.0f))
-#define VB_CONST(c) ((vb_fw)(c))
-#define VB_VAL(a) (a)
-#define VB_MUL(a, b) ((a) * (b))
-#define VB_ADDC(a, c) ((a) + (c))
-#define VB_NEGC(a, c) ((c) - (a))
-#define VB_ABS(a) fabs(a)
-#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
-#define VB_MIN1(a) fmin((a), 1.0f)
-#define VB_MASK vb_iw
-#define VB_ALL ((vb_iw)(-1))
-#define VB_AND_ABOVE(m, a, t) ((m) & ((a) > (t)))
-#define VB_ANY(m) any(m)
-#define VB_SELECT(a, b, m) select((a), (b), (m))
+#include "vb_fractal_lanes_ops.h"
 VB_INLINE vb_fw vb_single_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_CAT(VB_BASIS, _lanes)(p, T, P->period);
 }
@@ -253,6 +209,41 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 #endif
     return P->amplitude * VB_CAT(VB_FRACTAL, _lanes)(q, P, T);
 }
+
+#ifdef VB_WARP
+// Mode 7: value and gradient at VB_W float points at once (vb_row_dual), lane l as mode 1 at
+// its point: warped gradient bakes and point gradients.
+#define VB_MODE 7
+#define VB_POINT vb_pw
+#define VB_NAME(f) VB_CAT(f, _lanes_d)
+#include "vb_fractal_dual_ops.h"
+#include "vb_fractal_body.h"
+VB_INLINE vb_row_dual vb_single_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_CAT(VB_BASIS, _lanes_d)(p, T, P->period);
+}
+#include "vb_fractal_undef.h"
+
+// vb_noise_d at VB_W float points at once, lane by lane the same operations.
+VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    float3 wf = P->warp_frequency.xyz;
+    vb_pw wq = {q.x * wf.x, q.y * wf.y, q.z * wf.z};
+    vb_row_dual w0 = VB_CAT(VB_BASIS, _lanes_d)(wq, T, P->period);
+    vb_row_dual w1 = VB_CAT(VB_BASIS, _lanes_d)(vb_pw_offset(wq, VB_WARP_OFFSET_1), T, P->period);
+    vb_row_dual w2 = VB_CAT(VB_BASIS, _lanes_d)(vb_pw_offset(wq, VB_WARP_OFFSET_2), T, P->period);
+    float a = P->warp_amplitude;
+    vb_pw moved = {q.x + a * w0.v, q.y + a * w1.v, q.z + a * w2.v};
+    vb_row_dual f = VB_CAT(VB_FRACTAL, _lanes_d)(moved, P, T);
+    // g = f' + a (f'_x W0' + f'_y W1' + f'_z W2') * wf, per component as the float3 expression
+    vb_fw gx = f.x + a * (f.x * w0.x + f.y * w1.x + f.z * w2.x) * wf.x;
+    vb_fw gy = f.y + a * (f.x * w0.y + f.y * w1.y + f.z * w2.y) * wf.y;
+    vb_fw gz = f.z + a * (f.x * w0.z + f.y * w1.z + f.z * w2.z) * wf.z;
+    float A = P->amplitude;
+    vb_row_dual r = {A * f.v, A * (gx * P->frequency.x), A * (gy * P->frequency.y), A * (gz * P->frequency.z)};
+    return r;
+}
+#endif
 
 // (F, dF/dx, dF/dy, dF/dz) in world units; with warp, dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).
 VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {

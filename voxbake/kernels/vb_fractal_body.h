@@ -2,9 +2,9 @@
 // VB_MODE 0 gives value functions (VB_NUM = float), VB_MODE 1 value+gradient functions
 // (VB_NUM = float4 (f, df/dx, df/dy, df/dz), with the product rule in VB_MUL), VB_MODE 2 row
 // functions (VB_NUM = a vector of VB_W lanes, VB_POINT = vb_row), 3 and 4 single grid voxels,
-// 5 value+gradient rows (VB_NUM = vb_row_dual), 6 VB_W float points at once (VB_POINT = vb_pw,
-// vb_lanes.h). Sums and scalings go through VB_ADD and VB_SCALE, plain + and * except in
-// mode 5. Deliberately no #pragma once.
+// 5 value+gradient rows (VB_NUM = vb_row_dual), 6 and 7 value and value+gradient at VB_W float
+// points at once (VB_POINT = vb_pw, vb_lanes.h). Sums and scalings go through VB_ADD and
+// VB_SCALE, plain + and * except in the dual modes 5 and 7. Deliberately no #pragma once.
 
 #ifndef VB_ADD
 #define VB_ADD(a, b) ((a) + (b))
@@ -13,10 +13,10 @@
 
 // n(p * scale), chain rule: d/dp n(s p) = s n'(s p). The lattice period grows with the
 // octave's scale, so a periodic sum tiles with the base period (exactly for integer lacunarity).
-// Grid modes (2-4) take the octave's exact lattice coordinates (and period) from the host's
+// Grid modes (2-5) take the octave's exact lattice coordinates (and period) from the host's
 // table (vb_octave_lattice) by the octave's index instead of scaling a float point.
 VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tables_ptr T, int4 base_period) {
-#if VB_MODE >= 2 && VB_MODE != 6
+#if VB_MODE >= 2 && VB_MODE <= 5  // grid modes
     __global const vb_octave_lattice* L = p.lattice + octave;
 #ifdef VB_PERIODIC
     int4 period = L->period;
@@ -44,6 +44,10 @@ VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tabl
     return n;
 #elif VB_MODE == 6
     return VB_CAT(VB_BASIS, _lanes)(vb_pw_scale(p, scale), T, period);
+#elif VB_MODE == 7
+    vb_row_dual n = VB_CAT(VB_BASIS, _lanes_d)(vb_pw_scale(p, scale), T, period);
+    n.x = n.x * scale; n.y = n.y * scale; n.z = n.z * scale;
+    return n;
 #else
     return VB_BASIS(p * scale, T, period);
 #endif

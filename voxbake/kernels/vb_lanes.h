@@ -95,30 +95,40 @@ VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb
     }
 }
 
-// vb_trilerp lane-wise.
-VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
-    return vb_lerp_w(w, vb_lerp_w(v, vb_lerp_w(u, c[0], c[1]), vb_lerp_w(u, c[2], c[3])),
-                        vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
-}
-
-// Perlin 2002 at each lane's point: vb_perlin_improved.
-VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+// Perlin 2002 at each lane's point: corner hashes h and values v[k] = g(h[k]) . (f - k), then
+// vb_perlin_improved and vb_perlin_improved_d.
+VB_INLINE vb_lane_cell vb_perlin_improved_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_iw h[8], vb_fw v[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
-    vb_iw h[8];
     vb_lanes_corner_hashes(T, &c, h);
-    vb_fw v[8];
     #pragma unroll
     for (int k = 0; k < 8; ++k)
         v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
                                       c.fz - (float)((k >> 2) & 1));
+    return c;
+}
+VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8];
+    vb_lane_cell c = vb_perlin_improved_lanes_corners(p, T, period, h, v);
     return vb_trilerp_w(v, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy), vb_fade_quintic_w(c.fz));
 }
+VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8], gx[8], gy[8], gz[8];
+    vb_lane_cell c = vb_perlin_improved_lanes_corners(p, T, period, h, v);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
+    return vb_gradient_noise_d_w(v, gx, gy, gz, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy),
+                                 vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fx), vb_fade_quintic_d_w(c.fy),
+                                 vb_fade_quintic_d_w(c.fz));
+}
 
-// Perlin 1985 at each lane's point: vb_perlin_classic. Without a period G[p[column + z]] is
-// read by component (grad_perm), skipping the last hash level.
-VB_INLINE vb_fw vb_perlin_classic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+// Perlin 1985 at each lane's point: gradients G[h] by component and the corner values
+// G . (f - k), then vb_perlin_classic and _d. Without a period G[p[column + z]] is read by
+// component (grad_perm), skipping the last hash level.
+VB_INLINE vb_lane_cell vb_perlin_classic_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_fw gx[8],
+                                                       vb_fw gy[8], vb_fw gz[8], vb_fw v[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
-    vb_fw gx[8], gy[8], gz[8], v[8];
 #ifdef VB_PERIODIC
     vb_iw h[8];
     vb_lanes_corner_hashes(T, &c, h);
@@ -143,35 +153,54 @@ VB_INLINE vb_fw vb_perlin_classic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
     for (int k = 0; k < 8; ++k)  // as vb_dot3(G, f - k)
         v[k] = gx[k] * (c.fx - (float)(k & 1)) + gy[k] * (c.fy - (float)((k >> 1) & 1))
              + gz[k] * (c.fz - (float)((k >> 2) & 1));
+    return c;
+}
+VB_INLINE vb_fw vb_perlin_classic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_fw gx[8], gy[8], gz[8], v[8];
+    vb_lane_cell c = vb_perlin_classic_lanes_corners(p, T, period, gx, gy, gz, v);
     return vb_trilerp_w(v, vb_fade_hermite_w(c.fx), vb_fade_hermite_w(c.fy), vb_fade_hermite_w(c.fz));
 }
+VB_INLINE vb_row_dual vb_perlin_classic_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_fw gx[8], gy[8], gz[8], v[8];
+    vb_lane_cell c = vb_perlin_classic_lanes_corners(p, T, period, gx, gy, gz, v);
+    return vb_gradient_noise_d_w(v, gx, gy, gz, vb_fade_hermite_w(c.fx), vb_fade_hermite_w(c.fy),
+                                 vb_fade_hermite_w(c.fz), vb_fade_hermite_d_w(c.fx), vb_fade_hermite_d_w(c.fy),
+                                 vb_fade_hermite_d_w(c.fz));
+}
 
-// Trilinear value noise at each lane's point: vb_value_linear (V[p[i]] read as value_perm[i]).
-VB_INLINE vb_fw vb_value_linear_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+// Trilinear value noise at each lane's point: the corner values V[p[i]] (read as value_perm[i]),
+// then vb_value_linear and _d.
+VB_INLINE vb_lane_cell vb_value_linear_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_fw v[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
     vb_iw base[4];
     vb_lanes_columns(T, &c, base);
-    vb_fw v[8];
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
         v[k] = vb_gather_float(T->value_perm, base[k] + c.z0);
         v[k + 4] = vb_gather_float(T->value_perm, base[k] + c.z1);
     }
+    return c;
+}
+VB_INLINE vb_fw vb_value_linear_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_fw v[8];
+    vb_lane_cell c = vb_value_linear_lanes_corners(p, T, period, v);
     return vb_trilerp_w(v, c.fx, c.fy, c.fz);
 }
+VB_INLINE vb_row_dual vb_value_linear_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_fw v[8];
+    vb_lane_cell c = vb_value_linear_lanes_corners(p, T, period, v);
+    return vb_trilerp_d_w(v, c.fx, c.fy, c.fz);
+}
 
-// Tricubic value noise at each lane's point: vb_value_cubic (vb_value_cubic_impl, value only).
-VB_INLINE vb_fw vb_value_cubic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+// Tricubic value noise at each lane's point: vb_value_cubic_impl lane-wise, value and, with
+// `want_gradient`, gradient.
+VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 period, bool want_gradient) {
     vb_iw ix = vb_floor_int_w(p.x), iy = vb_floor_int_w(p.y), iz = vb_floor_int_w(p.z);
-    vb_fw f[3] = {p.x - vb_convert_fw(ix), p.y - vb_convert_fw(iy), p.z - vb_convert_fw(iz)};
-    vb_fw w[3][4];  // vb_catmull_rom_weights per axis
-    #pragma unroll
-    for (int a = 0; a < 3; ++a) {
-        vb_fw t = f[a], t2 = t * t, t3 = t2 * t;
-        w[a][0] = (-t3 + 2.0f * t2 - t) * 0.5f;
-        w[a][1] = (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f;
-        w[a][2] = (-3.0f * t3 + 4.0f * t2 + t) * 0.5f;
-        w[a][3] = (t3 - t2) * 0.5f;
+    vb_fw fx = p.x - vb_convert_fw(ix), fy = p.y - vb_convert_fw(iy), fz = p.z - vb_convert_fw(iz);
+    vb_fw wx[4], wy[4], wz[4], dwx[4], dwy[4], dwz[4];
+    vb_catmull_rom_weights_w(fx, wx); vb_catmull_rom_weights_w(fy, wy); vb_catmull_rom_weights_w(fz, wz);
+    if (want_gradient) {
+        vb_catmull_rom_weights_d_w(fx, dwx); vb_catmull_rom_weights_d_w(fy, dwy); vb_catmull_rom_weights_d_w(fz, dwz);
     }
     __global const int* P = T->perm;
 #ifdef VB_PERIODIC
@@ -181,11 +210,15 @@ VB_INLINE vb_fw vb_value_cubic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
 #else
     vb_iw z_first = vb_wrap_lanes(iz - 1, period.z);  // the 4 z values V[p[column + z_first + k]] in one value4 read
 #endif
-    vb_fw s[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    vb_fw s[4], sx[4], sy[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
     #pragma unroll
     for (int a = 0; a < 4; ++a) {
         vb_iw px = vb_gather_int(P, vb_wrap_lanes(ix + a - 1, period.x));
-        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+        vb_fw face[4], face_dy[4];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) face[k] = face_dy[k] = (vb_fw)(0.0f);
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             vb_iw column = vb_gather_int(P, px + vb_wrap_lanes(iy + b - 1, period.y));
@@ -197,12 +230,31 @@ VB_INLINE vb_fw vb_value_cubic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
             vb_gather_float4(T->value4, column + z_first, v);
 #endif
             #pragma unroll
-            for (int k = 0; k < 4; ++k) face[k] += w[1][b] * v[k];
+            for (int k = 0; k < 4; ++k) {
+                face[k] += wy[b] * v[k];
+                if (want_gradient) face_dy[k] += dwy[b] * v[k];
+            }
         }
         #pragma unroll
-        for (int k = 0; k < 4; ++k) s[k] += w[0][a] * face[k];
+        for (int k = 0; k < 4; ++k) {
+            s[k] += wx[a] * face[k];
+            if (want_gradient) {
+                sx[k] += dwx[a] * face[k];
+                sy[k] += wx[a] * face_dy[k];
+            }
+        }
     }
-    return w[2][0] * s[0] + w[2][1] * s[1] + w[2][2] * s[2] + w[2][3] * s[3];  // as vb_weigh4
+    vb_row_dual r = {vb_weigh4_w(wz, s), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    if (want_gradient) {
+        r.x = vb_weigh4_w(wz, sx); r.y = vb_weigh4_w(wz, sy); r.z = vb_weigh4_w(dwz, s);
+    }
+    return r;
+}
+VB_INLINE vb_fw vb_value_cubic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    return vb_value_cubic_lanes_impl(p, T, period, false).v;
+}
+VB_INLINE vb_row_dual vb_value_cubic_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
+    return vb_value_cubic_lanes_impl(p, T, period, true);
 }
 
 // The centres of a grid row's voxels (vb_row: x, y shared, z + lane), as vb_voxel_center.

@@ -6,8 +6,7 @@
 // row; each lane reads only the last level, several consecutive table entries per load
 // (vb_tables' pair and quad tables). Each function performs the arithmetic of its scalar twin
 // in vb_perlin.h / vb_value.h operation for operation, so rows and points agree bit for bit.
-// The _row_d forms give value and gradient (vb_row_dual) for Perlin's two noises and trilinear
-// value noise; tricubic value noise has none (its gradient bakes go voxel by voxel). Small
+// The _row_d forms give value and gradient (vb_row_dual) for every basis. Small
 // fixed loops are unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
 #pragma once
 // 8 lanes of ulong (periodic rows) are wider than an AVX2 register: clang warns that passing
@@ -407,28 +406,34 @@ VB_INLINE vb_row_dual vb_rd_min1(vb_row_dual a) {  // as vb_dual_min1
 VB_INLINE vb_fw vb_fade_quintic_d_w(vb_fw t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
 VB_INLINE vb_fw vb_fade_hermite_d_w(vb_fw t) { return 6.0f * t * (1.0f - t); }
 
-// (T, dT/du, dT/dv, dT/dw) of vb_trilerp_row, as vb_trilerp_d.
-VB_INLINE vb_row_dual vb_trilerp_row_d(const vb_fw c[8], float u, float v, vb_fw w) {
-    vb_fw e00 = vb_lerp_s(u, c[0], c[1]), e10 = vb_lerp_s(u, c[2], c[3]);
-    vb_fw e01 = vb_lerp_s(u, c[4], c[5]), e11 = vb_lerp_s(u, c[6], c[7]);
-    vb_fw f0 = vb_lerp_s(v, e00, e10), f1 = vb_lerp_s(v, e01, e11);
+// vb_trilerp lane-wise (rows broadcast their shared u and v).
+VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
+    return vb_lerp_w(w, vb_lerp_w(v, vb_lerp_w(u, c[0], c[1]), vb_lerp_w(u, c[2], c[3])),
+                        vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
+}
+
+// (T, dT/du, dT/dv, dT/dw), as vb_trilerp_d, lane-wise.
+VB_INLINE vb_row_dual vb_trilerp_d_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
+    vb_fw e00 = vb_lerp_w(u, c[0], c[1]), e10 = vb_lerp_w(u, c[2], c[3]);
+    vb_fw e01 = vb_lerp_w(u, c[4], c[5]), e11 = vb_lerp_w(u, c[6], c[7]);
+    vb_fw f0 = vb_lerp_w(v, e00, e10), f1 = vb_lerp_w(v, e01, e11);
     vb_row_dual t;
     t.v = vb_lerp_w(w, f0, f1);
-    t.x = vb_lerp_w(w, vb_lerp_s(v, c[1] - c[0], c[3] - c[2]), vb_lerp_s(v, c[5] - c[4], c[7] - c[6]));
+    t.x = vb_lerp_w(w, vb_lerp_w(v, c[1] - c[0], c[3] - c[2]), vb_lerp_w(v, c[5] - c[4], c[7] - c[6]));
     t.y = vb_lerp_w(w, e10 - e00, e11 - e01);
     t.z = f1 - f0;
     return t;
 }
 
-// As vb_gradient_noise_d: the blended corner gradients plus the blend weights' change.
-VB_INLINE vb_row_dual vb_gradient_noise_row_d(const vb_fw v[8], const vb_fw gx[8], const vb_fw gy[8],
-                                              const vb_fw gz[8], float su, float sv, vb_fw sw,
-                                              float dsu, float dsv, vb_fw dsw) {
-    vb_row_dual t = vb_trilerp_row_d(v, su, sv, sw), r;
+// As vb_gradient_noise_d, lane-wise: the blended corner gradients plus the blend weights' change.
+VB_INLINE vb_row_dual vb_gradient_noise_d_w(const vb_fw v[8], const vb_fw gx[8], const vb_fw gy[8],
+                                            const vb_fw gz[8], vb_fw su, vb_fw sv, vb_fw sw,
+                                            vb_fw dsu, vb_fw dsv, vb_fw dsw) {
+    vb_row_dual t = vb_trilerp_d_w(v, su, sv, sw), r;
     r.v = t.v;
-    r.x = vb_trilerp_row(gx, su, sv, sw) + (vb_fw)(dsu) * t.x;
-    r.y = vb_trilerp_row(gy, su, sv, sw) + (vb_fw)(dsv) * t.y;
-    r.z = vb_trilerp_row(gz, su, sv, sw) + dsw * t.z;
+    r.x = vb_trilerp_w(gx, su, sv, sw) + dsu * t.x;
+    r.y = vb_trilerp_w(gy, su, sv, sw) + dsv * t.y;
+    r.z = vb_trilerp_w(gz, su, sv, sw) + dsw * t.z;
     return r;
 }
 
@@ -453,37 +458,40 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
     vb_perlin_improved_row_corners(&c, T, period, h, v);
     #pragma unroll
     for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    return vb_gradient_noise_row_d(v, gx, gy, gz, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy),
-                                   vb_fade_quintic_w(c.fz), vb_fade_quintic_d(c.fx), vb_fade_quintic_d(c.fy),
-                                   vb_fade_quintic_d_w(c.fz));
+    return vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)),
+                                 vb_fade_quintic_w(c.fz), (vb_fw)(vb_fade_quintic_d(c.fx)),
+                                 (vb_fw)(vb_fade_quintic_d(c.fy)), vb_fade_quintic_d_w(c.fz));
 }
 
 VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw gx[8], gy[8], gz[8], v[8];
     vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
-    return vb_gradient_noise_row_d(v, gx, gy, gz, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy),
-                                   vb_fade_hermite_w(c.fz), vb_fade_hermite_d(c.fx), vb_fade_hermite_d(c.fy),
-                                   vb_fade_hermite_d_w(c.fz));
+    return vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_hermite(c.fx)), (vb_fw)(vb_fade_hermite(c.fy)),
+                                 vb_fade_hermite_w(c.fz), (vb_fw)(vb_fade_hermite_d(c.fx)),
+                                 (vb_fw)(vb_fade_hermite_d(c.fy)), vb_fade_hermite_d_w(c.fz));
 }
 
 VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw v[8];
     vb_value_linear_row_corners(&c, T, period, v);
-    return vb_trilerp_row_d(v, c.fx, c.fy, c.fz);
+    return vb_trilerp_d_w(v, (vb_fw)(c.fx), (vb_fw)(c.fy), c.fz);
 }
 
-// As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k, then weighed
-// per lane in z. Where the row's lanes share cells, S_k is blended once per cell slot on the
-// loaded runs V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes
-// after: the same operations on the same numbers as lane by lane.
-VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+// As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k (and, with
+// `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
+// lanes share cells, the planes are blended once per cell slot on the loaded runs
+// V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
+// same operations on the same numbers as lane by lane.
+VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
+                                         vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+    vb_row_cell c = *cell;
     int ix = c.ix, iy = c.iy;
     vb_iw iz = c.iz;
     float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
-    vb_fw t = c.fz, t2 = t * t, t3 = t2 * t;  // vb_catmull_rom_weights, lane-wise
-    vb_fw wz[4] = {(-t3 + 2.0f * t2 - t) * 0.5f, (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f,
-                   (-3.0f * t3 + 4.0f * t2 + t) * 0.5f, (t3 - t2) * 0.5f};
+    float4 dwx = want_gradient ? vb_catmull_rom_weights_d(c.fx) : (float4)(0.0f);
+    float4 dwy = want_gradient ? vb_catmull_rom_weights_d(c.fy) : (float4)(0.0f);
     float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
+    float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
     __global const int* P = T->perm;
 #ifdef VB_PERIODIC
     vb_iw zs[4];
@@ -493,11 +501,13 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) 
     vb_iw z_first = vb_wrap_w(iz - 1, period.z);
     int at_first = (c.z_first - 1) & 255;  // shared cells: slot j's first z value is V[p[column + at_first + j]]
 #endif
-    vb_fw s[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
     #pragma unroll
     for (int a = 0; a < 4; ++a) {
         int x = vb_wrap(ix + a - 1, period.x);
         vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+        vb_fw face_dy[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             int column = P[P[x] + vb_wrap(iy + b - 1, period.y)];
@@ -514,16 +524,68 @@ VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) 
             }
 #endif
             #pragma unroll
-            for (int k = 0; k < 4; ++k) face[k] += wyb[b] * v[k];
+            for (int k = 0; k < 4; ++k) {
+                face[k] += wyb[b] * v[k];
+                if (want_gradient) face_dy[k] += dwyb[b] * v[k];
+            }
         }
         #pragma unroll
-        for (int k = 0; k < 4; ++k) s[k] += wxa[a] * face[k];
+        for (int k = 0; k < 4; ++k) {
+            s[k] += wxa[a] * face[k];
+            if (want_gradient) {
+                sx[k] += dwxa[a] * face[k];
+                sy[k] += wxa[a] * face_dy[k];
+            }
+        }
     }
 #ifndef VB_PERIODIC
     if (c.shared) {
         #pragma unroll
-        for (int k = 0; k < 4; ++k) s[k] = vb_permute_float(s[k], c.dz);
+        for (int k = 0; k < 4; ++k) {
+            s[k] = vb_permute_float(s[k], c.dz);
+            if (want_gradient) {
+                sx[k] = vb_permute_float(sx[k], c.dz);
+                sy[k] = vb_permute_float(sy[k], c.dz);
+            }
+        }
     }
 #endif
-    return wz[0] * s[0] + wz[1] * s[1] + wz[2] * s[2] + wz[3] * s[3];  // as vb_weigh4
+}
+
+VB_INLINE vb_fw vb_weigh4_w(const vb_fw w[4], const vb_fw v[4]) {  // as vb_weigh4
+    return w[0] * v[0] + w[1] * v[1] + w[2] * v[2] + w[3] * v[3];
+}
+
+// Catmull-Rom weights of t lane-wise, as vb_catmull_rom_weights and _d.
+VB_INLINE void vb_catmull_rom_weights_w(vb_fw t, vb_fw w[4]) {
+    vb_fw t2 = t * t, t3 = t2 * t;
+    w[0] = (-t3 + 2.0f * t2 - t) * 0.5f;
+    w[1] = (3.0f * t3 - 5.0f * t2 + 2.0f) * 0.5f;
+    w[2] = (-3.0f * t3 + 4.0f * t2 + t) * 0.5f;
+    w[3] = (t3 - t2) * 0.5f;
+}
+VB_INLINE void vb_catmull_rom_weights_d_w(vb_fw t, vb_fw w[4]) {
+    vb_fw t2 = t * t;
+    w[0] = (-3.0f * t2 + 4.0f * t - 1.0f) * 0.5f;
+    w[1] = (9.0f * t2 - 10.0f * t) * 0.5f;
+    w[2] = (-9.0f * t2 + 8.0f * t + 1.0f) * 0.5f;
+    w[3] = (3.0f * t2 - 2.0f * t) * 0.5f;
+}
+
+VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw s[4], sx[4], sy[4], wz[4];
+    vb_value_cubic_row_planes(&c, T, period, false, s, sx, sy);
+    vb_catmull_rom_weights_w(c.fz, wz);
+    return vb_weigh4_w(wz, s);
+}
+
+// Value and gradient, as vb_value_cubic_impl with want_gradient: (sum wz S, sum wz S_x, sum wz S_y,
+// sum wz' S).
+VB_INLINE vb_row_dual vb_value_cubic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw s[4], sx[4], sy[4], wz[4], dwz[4];
+    vb_value_cubic_row_planes(&c, T, period, true, s, sx, sy);
+    vb_catmull_rom_weights_w(c.fz, wz);
+    vb_catmull_rom_weights_d_w(c.fz, dwz);
+    vb_row_dual r = {vb_weigh4_w(wz, s), vb_weigh4_w(wz, sx), vb_weigh4_w(wz, sy), vb_weigh4_w(dwz, s)};
+    return r;
 }

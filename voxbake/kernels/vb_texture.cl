@@ -75,30 +75,6 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 }
 
 #ifdef VB_TEXTURE_VECTOR_SHADE
-// Vector fields shaded from the term's value and gradient at each voxel of the exact lattice
-// (vb_noise_lat_d): dense (global size (nz, ny, nx)) and on bricks (global size (8, 8, 8 b)).
-__kernel void vb_bake_texture_vector_lattice(__global float* out, __global const vb_noise_params* params,
-                                             vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
-                                             __global const float* texture_params, int4 index_min, int4 dims) {
-    int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
-    vb_noise_params P = *params;
-    vb_voxel v = {index_min + (int4)(x, y, z, 0), lattice};
-    vstore3(VB_TEXTURE_VECTOR_SHADE(vb_noise_lat_d(v, &P, tables), texture_params),
-            ((size_t)x * dims.y + y) * dims.z + z, out);
-}
-
-__kernel void vb_bake_texture_vector_lattice_bricks(__global float* out, __global const int4* brick_origins,
-                                                    __global const vb_noise_params* params, vb_tables_ptr tables,
-                                                    __global const vb_octave_lattice* lattice,
-                                                    __global const float* texture_params) {
-    vb_noise_params P = *params;
-    size_t at;
-    vb_voxel v = {vb_brick_voxel(brick_origins, &at), lattice};
-    vstore3(VB_TEXTURE_VECTOR_SHADE(vb_noise_lat_d(v, &P, tables), texture_params), at, out);
-}
-#endif
-
-#if defined(VB_TEXTURE_VECTOR_SHADE) && defined(VB_ROW_GRADIENT)
 // Textures whose vector field is shaded from the term's gradient: one value-and-gradient row
 // (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
 // field both; dense rows (as vb_bake_texture_rows) and brick rows (as vb_bake_texture_brick_rows).

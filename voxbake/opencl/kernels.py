@@ -84,12 +84,11 @@ class FieldKernels:
         """How grid bakes of a texture run, as (texels, vector): texels "rows_vector" (texels and
         vector field from one value-and-gradient row of the term), "rows" (the term on lattice
         rows) or "voxels" (planet: its term off the lattice); the vector field, where not from
-        that row, "lattice" (the term's gradient voxel by voxel), "points" or None."""
+        that row, "points" (at the voxel centres) or None."""
         tex = self.spec.texture
-        on_lattice = self.term_params is not None and tex.vector_on_lattice
-        if tex.vector and on_lattice and self.lattice_noise.row_gradient:
+        if tex.vector and self.term_params is not None and tex.vector_on_lattice:
             return "rows_vector", None
-        vector = None if not tex.vector else ("lattice" if on_lattice else "points")
+        vector = None if not tex.vector else "points"
         return ("rows" if self.term_params is not None else "voxels"), vector
 
     def lattice(self, origin, voxel_size: float) -> cl.Buffer:

@@ -1,0 +1,34 @@
+"""The scalar per-voxel kernels (vb_bake_dense, vb_bake_dense_d: one voxel per work-item), which
+no bake launches any more: the twins that the row, lane and brick kernels must equal bit for
+bit. Unwarped builds locate each voxel in the grid's exact lattice table; warped builds
+evaluate its float centre, index * voxel_size + origin in float32 (float_centres)."""
+
+import numpy as np
+import pyopencl as cl
+
+from voxbake.opencl.kernels import field_kernels
+from voxbake.opencl.runtime import get_runtime
+
+
+def voxel_kernel(spec, grid, gradient: bool = False):
+    """Values [x, y, z] of `spec` on `grid` from the per-voxel kernel; with `gradient`, (values,
+    gradient [x, y, z, 3]) from its value-and-gradient twin."""
+    rt = get_runtime()
+    k = field_kernels(spec, rt)
+    nx, ny, nz = grid.dims
+    arrays = [np.empty(grid.dims, np.float32)] + ([np.empty(grid.dims + (3,), np.float32)] if gradient else [])
+    bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in arrays]
+    k.program.kernel("vb_bake_dense_d" if gradient else "vb_bake_dense")(
+        rt.queue, (nz, ny, nx), None, *bufs, k.params, k.tables, k.lattice(grid.origin, grid.voxel_size),
+        np.array([*grid.origin, 0], np.float32), np.float32(grid.voxel_size), np.zeros(4, np.int32),
+        np.array([nx, ny, nz, 0], np.int32))
+    for a, b in zip(arrays, bufs):
+        cl.enqueue_copy(rt.queue, a, b)
+    rt.queue.finish()
+    return tuple(arrays) if gradient else arrays[0]
+
+
+def float_centres(grid) -> np.ndarray:
+    """The voxel centres (N, 3) as the kernels compute them: index * voxel_size + origin in float32."""
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in grid.dims], indexing="ij"), -1).reshape(-1, 3)
+    return idx.astype(np.float32) * np.float32(grid.voxel_size) + np.array(grid.origin, np.float32)
