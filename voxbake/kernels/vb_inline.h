@@ -1,8 +1,11 @@
 // vb_inline.h: every device function is force-inlined. PoCL vectorizes across work-items only
 // when the whole kernel body is one function; a call that LLVM finds "too costly to inline"
-// (the noise functions are) makes it give up (see POCL_VECTORIZER_REMARKS=1).
+// (the noise functions are) makes it give up (see POCL_VECTORIZER_REMARKS=1). Static: an
+// OpenCL C `inline` function without it is also emitted on its own, and LLVM optimised every
+// one of them, used or not, in every build (a program without kernels took 4.2 s, 7.5 s with
+// tricubic value noise; static, 1.0 s, and the default noise's program 4.8 -> 1.8 s).
 #pragma once
-#define VB_INLINE inline __attribute__((always_inline))
+#define VB_INLINE static inline __attribute__((always_inline))
 
 // No implicit a*b+c -> fma contraction: every path (points, rows, bricks) and every device
 // rounds the same expression the same way, so bakes agree bit for bit.
