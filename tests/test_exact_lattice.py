@@ -51,8 +51,11 @@ def _tree(tree, grid):
     return out
 
 
-# every pair plain and periodic: the builds the gradient rows below share
-GRID_CASES = [(n, f, p) for n, f in BASIS_SUM_PAIRS for p in (None, (3, 2, 5))]
+# every pair plain, every basis and the sums with a mask (hybrid) periodic; the gradient rows
+# below share these builds and this grid (each kernel compiles once per program and group shape)
+GRID_CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS]
+              + [(n, f, (3, 2, 5)) for n, f in BASIS_SUM_PAIRS if f == "fbm" or f == "hybrid_multifractal"])
+GRID = Grid.from_bounds((-1.3, 0.2, -2.0), (1.0, 1.0, 1.7), voxel_size=0.1)  # 23 x 8 x 37
 
 
 @pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)
@@ -61,7 +64,7 @@ def test_rows_voxels_bricks_and_slabs_agree_bit_for_bit(noise, fractal, period):
     slabs, all equal to the per-voxel kernel, which locates each voxel in the same exact lattice
     table; the values are the float64 reference's, and float world points (evaluate_points,
     which round the voxel centre and frequency * p + phase in float32) agree within 1e-5."""
-    grid = Grid.from_bounds((-1.3, 0.2, -2.0), (1.0, 1.0, 1.7), voxel_size=0.1)
+    grid = GRID
     assert grid.dims[2] % 16 != 0
     kw = dict(noise=noise, fractal=fractal, octaves=3.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
               seed=9, period=period, offset=0.7, gain=1.7)
@@ -93,10 +96,10 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
 @pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)
 def test_gradient_rows_equal_the_voxel_kernel_bit_for_bit(noise, fractal, period):
     """Gradient bakes run on rows (vb_row_dual, mode 5 of vb_fractal.h): dense rows and brick
-    rows give the voxel kernel's value and gradient, every bit, over
-    cells wider and narrower than a voxel (4.5 octaves from 3 cells per unit, voxels of 0.05)."""
-    grid = Grid.from_bounds((-1.3, 0.2, -0.6), (-0.3, 0.8, 1.25), voxel_size=0.05)  # 20 x 12 x 37
-    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
+    rows give the voxel kernel's value and gradient, every bit, over cells wider and narrower
+    than a voxel (5.5 octaves from 3 cells per unit, voxels of 0.1: 0.3 to 9.6 cells a voxel)."""
+    grid = GRID
+    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=5.5, frequency=(2.0, 1.5, 3.0), phase=(0.3, 0.1, -0.2),
                      seed=9, period=period, offset=0.7, gain=1.7, amplitude=0.8)
     value, gradient = voxel_kernel(spec, grid, gradient=True)
     rows = bake_dense(spec, grid, gradient=True)

@@ -20,9 +20,11 @@ from voxbake.bake.sparse import bake_sparse  # noqa: E402
 # the warped builds of test_noise_reference's warp test, and two periodic ones
 KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=2.0, frequency=(2.5, 1.0, 3.0),
           phase=(0.1, 2.0, -3.0), amplitude=1.5, gain=1.5, offset=0.8, lacunarity=2.1)
-CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS]
+# every basis through fBm and the sums with a mask (hybrid) or a product (ridged): their lanes
+# are the lane-wise operations (vb_lanes.h, modes 6 and 7); the sums are one text for every mode
+CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS if f in ("fbm", "hybrid_multifractal", "ridged_multifractal")]
          + [("perlin_classic", "hybrid_multifractal", (3, 2, 5)), ("perlin", "hybrid_multifractal", (4, 4, 4))])
-GRADIENT_CASES = [c for c in CASES if c[1] in ("fbm", "ridged_multifractal") or c[2] is not None]
+GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None]
 
 
 def _tree(tree, grid):

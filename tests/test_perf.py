@@ -21,6 +21,8 @@ def test_row_launch_covers_the_block_exactly(dims, group):
         assert (rows, gy, gx) == (-(-nz // width), ny, nx)  # one item per row, never padded
         assert rows % lz == 0 and gy % ly == 0 and lx == 1
         assert lz * ly <= group
+        assert lz & (lz - 1) == 0 and ly & (ly - 1) == 0  # powers of two: a few compiled shapes
+    assert tuning.row_launch(256, 256, 256, 8, 16)[1] == (16, 1, 1)  # 32 rows: the whole group along z
 
 
 def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):
