@@ -24,7 +24,8 @@ KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=
 # are the lane-wise operations (vb_lanes.h, modes 6 and 7); the sums are one text for every mode
 CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS if f in ("fbm", "hybrid_multifractal", "ridged_multifractal")]
          + [("perlin_classic", "hybrid_multifractal", (3, 2, 5)), ("perlin", "hybrid_multifractal", (4, 4, 4))])
-GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None]
+# tricubic value noise periodic here only: values and gradients share its lanes' code
+GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None] + [("value_cubic", "fbm", (3, 2, 5))]
 
 
 def _tree(tree, grid):
@@ -76,6 +77,16 @@ def test_lanes_far_from_the_origin(period):
     assert len(np.unique(want)) > want.size // 2
     assert bake_dense(spec, grid).values.tobytes() == want.tobytes()
     assert evaluate_points(float_centres(grid), spec).reshape(grid.dims).tobytes() == want.tobytes()
+
+
+@pytest.mark.parametrize("noise, fractal", BASIS_SUM_PAIRS)
+def test_point_lanes_equal_the_scalar_point_kernel(noise, fractal):
+    """Unwarped builds evaluate values at points in lanes and value-and-gradient one point per
+    work-item (vb_eval_points_d): the two values agree bit for bit, periodic too."""
+    pts = np.random.default_rng(8).uniform(-40, 40, (1001, 3)).astype(np.float32)
+    for period in (None, (3, 5, 256)):
+        spec = NoiseSpec(noise=noise, fractal=fractal, octaves=3.5, period=period, seed=2)
+        assert evaluate_points(pts, spec).tobytes() == evaluate_points(pts, spec, gradient=True)[0].tobytes()
 
 
 def test_point_counts_around_the_lane_width():

@@ -44,16 +44,21 @@ def test_periodic_field_without_period_hits_256():
     assert np.array_equal(plain, evaluate_points(PTS, noise="perlin", period=(256, 256, 256)))
 
 
-@pytest.mark.parametrize("noise", NOISES)
-def test_one_octave_reduces_to_the_noise(noise):
+ONE_OCTAVE = {"fbm": (lambda n: n, {}), "turbulence": (np.abs, {}), "multifractal": (lambda n: n + 1, {}),
+              "hetero_terrain": (lambda n: n + 0.3, {"offset": 0.3}),
+              "hybrid_multifractal": (lambda n: n + 0.3, {"offset": 0.3}),
+              "ridged_multifractal": (lambda n: (0.9 - np.abs(n)) ** 2, {"offset": 0.9})}
+
+
+@pytest.mark.parametrize("noise, fractal", [p for p in BASIS_SUM_PAIRS if p[1] != "none"])
+def test_one_octave_reduces_to_the_noise(noise, fractal):
     n = evaluate_points(PTS, noise=noise).astype(np.float64)
-    one = lambda f, **kw: evaluate_points(PTS, noise=noise, fractal=f, octaves=1, **kw)  # noqa: E731
-    assert np.array_equal(one("fbm"), n.astype(np.float32))
-    assert np.array_equal(one("turbulence"), np.abs(n).astype(np.float32))
-    assert np.allclose(one("multifractal"), n + 1, atol=1e-6)
-    assert np.allclose(one("hetero_terrain", offset=0.3), n + 0.3, atol=1e-6)
-    assert np.allclose(one("hybrid_multifractal", offset=0.3), n + 0.3, atol=1e-6)
-    assert np.allclose(one("ridged_multifractal", offset=0.9), (0.9 - np.abs(n)) ** 2, atol=1e-6)
+    reduced, kw = ONE_OCTAVE[fractal]
+    got = evaluate_points(PTS, noise=noise, fractal=fractal, octaves=1, **kw)
+    if fractal in ("fbm", "turbulence"):  # a sum of one term, exactly
+        assert np.array_equal(got, reduced(n).astype(np.float32))
+    else:
+        assert np.allclose(got, reduced(n), atol=1e-6)
 
 
 def test_fractional_octaves_blend_the_last_octave():

@@ -19,10 +19,11 @@ def test_row_launch_covers_the_block_exactly(dims, group):
     for width in (8, 16):
         (rows, gy, gx), (lz, ly, lx) = tuning.row_launch(nx, ny, nz, width, group)
         assert (rows, gy, gx) == (-(-nz // width), ny, nx)  # one item per row, never padded
-        assert rows % lz == 0 and gy % ly == 0 and lx == 1
-        assert lz * ly <= group
-        assert lz & (lz - 1) == 0 and ly & (ly - 1) == 0  # powers of two: a few compiled shapes
+        assert rows % lz == 0 and gy % ly == 0 and gx % lx == 0
+        assert lz * ly * lx <= group
+        assert all(s & (s - 1) == 0 for s in (lz, ly, lx))  # powers of two: a few compiled shapes
     assert tuning.row_launch(256, 256, 256, 8, 16)[1] == (16, 1, 1)  # 32 rows: the whole group along z
+    assert tuning.row_launch(128, 129, 129, 8, 16)[1] == (1, 1, 16)  # odd rows and columns: along x
 
 
 def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):

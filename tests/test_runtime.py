@@ -74,13 +74,14 @@ def test_program_cache_on_disk_and_in_memory(tmp_path, monkeypatch):
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(programs, "driver_caches", lambda runtime: False)  # a driver without one
     rt = get_runtime()
+    # the points kernel only: a binary is extracted, which compiles every kernel once more
     defines = {"VB_BASIS": "vb_value_linear", "VB_BASIS_D": "vb_value_linear_d",
-               "VB_FRACTAL": "vb_turbulence", "VB_TEST_ONLY": "1"}
+               "VB_FRACTAL": "vb_turbulence", "VB_TEST_ONLY": "1", "VB_KERNELS": "8"}
     first = programs.get_program(rt, "vb_bake.cl", defines)
     assert not first.from_disk
     assert (tmp_path / f"{first.key}.bin").is_file()
     assert programs.get_program(rt, "vb_bake.cl", defines) is first  # per context
-    assert first.kernel("vb_bake_dense") is first.kernel("vb_bake_dense")  # kernels kept
+    assert first.kernel("vb_eval_points") is first.kernel("vb_eval_points")  # kernels kept
     fresh = Runtime(rt.platform, rt.device, rt.index)  # a new context reads the disk cache
     again = programs.get_program(fresh, "vb_bake.cl", defines)
     assert again.from_disk and again.key == first.key

@@ -135,12 +135,14 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: {err}")
         return 1
     except KeyboardInterrupt:
+        _finish_queues()
         if args.debug:
             raise
         _quiet_destructors()
         _say(f"{command}: interrupted")
         return 130
     except Terminated as err:
+        _finish_queues()
         if args.debug:
             raise
         _quiet_destructors()
@@ -179,8 +181,13 @@ def _quiet_destructors() -> None:
     """After a signal the process is leaving: an interrupt can leave a library's object half
     made (pytools' persistent dict, stopped inside its __init__, under pyopencl's build), and
     its destructor's complaint when the traceback is dropped, here or at exit, would be noise
-    after our one line. Kernels still running are waited for first (finish_queues)."""
+    after our one line."""
     sys.unraisablehook = lambda unraisable: None
+
+
+def _finish_queues() -> None:
+    """After a signal, before leaving (with --debug too): wait for kernels still running
+    (voxbake.opencl.runtime.finish_queues)."""
     if "voxbake.opencl.runtime" in sys.modules:  # no device opened: nothing runs
         sys.modules["voxbake.opencl.runtime"].finish_queues()
 

@@ -116,8 +116,9 @@ __kernel void vb_eval_points(__global float* out, __global const float* xyz,
                              __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
     int first = get_global_id(0) * VB_W;
     if (first >= count) return;
-    vb_iw at = 3 * min(first + VB_LANE_IDS, count - 1);
-    vb_pw p = {vb_gather_float(xyz, at), vb_gather_float(xyz, at + 1), vb_gather_float(xyz, at + 2)};
+    __global const float* q = xyz + (size_t)first * 3;  // in size_t: 3 * count may pass 2^31
+    vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
+    vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
     vb_noise_params P = *params;
     vb_fw v = vb_noise_lanes(p, &P, tables);
     int lanes = min(VB_W, count - first);
@@ -139,8 +140,9 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
 #ifdef VB_WARP
     int first = get_global_id(0) * VB_W;
     if (first >= count) return;
-    vb_iw at = 3 * min(first + VB_LANE_IDS, count - 1);
-    vb_pw p = {vb_gather_float(xyz, at), vb_gather_float(xyz, at + 1), vb_gather_float(xyz, at + 2)};
+    __global const float* q = xyz + (size_t)first * 3;
+    vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
+    vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
     vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, min(VB_W, count - first));
 #else
     int i = get_global_id(0);

@@ -161,5 +161,5 @@ def finish_queues() -> None:
     for runtime in list(_runtimes.values()):
         try:
             runtime.queue.finish()
-        except Exception:  # noqa: BLE001 - leaving anyway: a failing driver must not hide the signal
-            pass
+        except (Exception, KeyboardInterrupt):  # noqa: BLE001 - leaving anyway: a failing driver or
+            pass                                # a second Ctrl-C must not hide the first signal

@@ -77,14 +77,15 @@ def row_group(runtime: Runtime) -> int:
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
     """Global and local sizes of vb_bake_dense_rows for a block of nx, ny, nz voxels at `width`
     voxels per item: groups of up to `group` items that divide the grid exactly (the launch is
-    never padded: an early return for padding items cost 20%), along z first, then y. Both
-    sides of a group are powers of two: the driver compiles a kernel once per group shape it
-    is launched with (0.5 to 3 s each on PoCL), so grids of odd sizes share a few shapes
+    never padded: an early return for padding items cost 20%), along z first, then y, then x.
+    Every side of a group is a power of two: the driver compiles a kernel once per group shape
+    it is launched with (0.5 to 3 s each on PoCL), so grids of odd sizes share a few shapes
     instead of one each."""
     rows = -(-nz // width)
     gz = _largest_power_of_two_divisor(rows, group)
     gy = _largest_power_of_two_divisor(ny, max(1, group // gz))
-    return (rows, ny, nx), (gz, gy, 1)
+    gx = _largest_power_of_two_divisor(nx, max(1, group // (gz * gy)))
+    return (rows, ny, nx), (gz, gy, gx)
 
 
 def _largest_power_of_two_divisor(n: int, limit: int) -> int:
