@@ -24,8 +24,8 @@ KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=
 # are the lane-wise operations (vb_lanes.h, modes 6 and 7); the sums are one text for every mode
 CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS if f in ("fbm", "hybrid_multifractal", "ridged_multifractal")]
          + [("perlin_classic", "hybrid_multifractal", (3, 2, 5)), ("perlin", "hybrid_multifractal", (4, 4, 4))])
-# tricubic value noise periodic here only: values and gradients share its lanes' code
-GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None] + [("value_cubic", "fbm", (3, 2, 5))]
+# (the periodic branches of every basis's lanes: test_point_lanes_equal_the_scalar_point_kernel)
+GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None]
 
 
 def _tree(tree, grid):

@@ -213,7 +213,7 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     vb_fw s[4], sx[4], sy[4];
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
-    #pragma unroll
+    #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
     for (int a = 0; a < 4; ++a) {
         vb_iw px = vb_gather_int(P, vb_wrap_lanes(ix + a - 1, period.x));
         vb_fw face[4], face_dy[4];

@@ -482,6 +482,32 @@ VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4
 // lanes share cells, the planes are blended once per cell slot on the loaded runs
 // V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
 // same operations on the same numbers as lane by lane.
+// Where a row's lanes find the 4 z values of a lattice column: per lane (periodic rows), or
+// from the row's first cell slot (shared cells) or per lane in one value4 read.
+typedef struct {
+#ifdef VB_PERIODIC
+    vb_iw zs[4];
+#else
+    vb_iw z_first;
+    int at_first;  // shared cells: slot j's first z value is V[p[column + at_first + j]]
+#endif
+} vb_cubic_z;
+
+VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, const vb_row_cell* c, int column, const vb_cubic_z* z,
+                                     vb_fw v[4]) {
+#ifdef VB_PERIODIC
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(T->perm, column + z->zs[k]));
+#else
+    if (c->shared) {
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + z->at_first + k);
+    } else {
+        vb_gather_float4(T->value4, column + z->z_first, v);
+    }
+#endif
+}
+
 VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
@@ -493,51 +519,47 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
     float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
     float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
     __global const int* P = T->perm;
+    vb_cubic_z z;
 #ifdef VB_PERIODIC
-    vb_iw zs[4];
     #pragma unroll
-    for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
+    for (int k = 0; k < 4; ++k) z.zs[k] = vb_wrap_w(iz + k - 1, period.z);
 #else
-    vb_iw z_first = vb_wrap_w(iz - 1, period.z);
-    int at_first = (c.z_first - 1) & 255;  // shared cells: slot j's first z value is V[p[column + at_first + j]]
+    z.z_first = vb_wrap_w(iz - 1, period.z);
+    z.at_first = (c.z_first - 1) & 255;
 #endif
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
-    #pragma unroll
-    for (int a = 0; a < 4; ++a) {
-        int x = vb_wrap(ix + a - 1, period.x);
-        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
-        vb_fw face_dy[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
-        #pragma unroll
-        for (int b = 0; b < 4; ++b) {
-            int column = P[P[x] + vb_wrap(iy + b - 1, period.y)];
-            vb_fw v[4];
-#ifdef VB_PERIODIC
-            #pragma unroll
-            for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(P, column + zs[k]));
-#else
-            if (c.shared) {
-                #pragma unroll
-                for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + at_first + k);
-            } else {
-                vb_gather_float4(T->value4, column + z_first, v);
-            }
-#endif
-            #pragma unroll
-            for (int k = 0; k < 4; ++k) {
-                face[k] += wyb[b] * v[k];
-                if (want_gradient) face_dy[k] += dwyb[b] * v[k];
-            }
-        }
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) {
-            s[k] += wxa[a] * face[k];
-            if (want_gradient) {
-                sx[k] += dwxa[a] * face[k];
-                sy[k] += wxa[a] * face_dy[k];
-            }
-        }
+    // the x slice a: its 4 columns blended in y into face (and face_dy), added to the planes
+#define VB_CUBIC_ROW_SLICE(a)                                                                   \
+    {                                                                                           \
+        int x = vb_wrap(ix + (a) - 1, period.x);                                                \
+        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};           \
+        vb_fw face_dy[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};        \
+        _Pragma("unroll") for (int b = 0; b < 4; ++b) {                                         \
+            vb_fw v[4];                                                                         \
+            vb_cubic_row_z_values(T, &c, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);       \
+            _Pragma("unroll") for (int k = 0; k < 4; ++k) {                                     \
+                face[k] += wyb[b] * v[k];                                                       \
+                if (want_gradient) face_dy[k] += dwyb[b] * v[k];                                \
+            }                                                                                   \
+        }                                                                                       \
+        _Pragma("unroll") for (int k = 0; k < 4; ++k) {                                         \
+            s[k] += wxa[a] * face[k];                                                           \
+            if (want_gradient) {                                                                \
+                sx[k] += dwxa[a] * face[k];                                                     \
+                sy[k] += wxa[a] * face_dy[k];                                                   \
+            }                                                                                   \
+        }                                                                                       \
     }
+    if (want_gradient) {
+        // rolled: a quarter of the code to compile, and gradient rows faster (fewer live registers)
+        #pragma unroll 1
+        for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
+    } else {
+        #pragma unroll
+        for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
+    }
+#undef VB_CUBIC_ROW_SLICE
 #ifndef VB_PERIODIC
     if (c.shared) {
         #pragma unroll
