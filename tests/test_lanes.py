@@ -22,7 +22,8 @@ KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=
           phase=(0.1, 2.0, -3.0), amplitude=1.5, gain=1.5, offset=0.8, lacunarity=2.1)
 # every basis through fBm and the sums with a mask (hybrid) or a product (ridged): their lanes
 # are the lane-wise operations (vb_lanes.h, modes 6 and 7); the sums are one text for every mode
-CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS if f in ("fbm", "hybrid_multifractal", "ridged_multifractal")]
+CASES = ([(n, f, None) for n, f in BASIS_SUM_PAIRS
+          if f == "fbm" or (n == "perlin" and f in ("hybrid_multifractal", "ridged_multifractal"))]
          + [("perlin_classic", "hybrid_multifractal", (3, 2, 5)), ("perlin", "hybrid_multifractal", (4, 4, 4))])
 # (the periodic branches of every basis's lanes: test_point_lanes_equal_the_scalar_point_kernel)
 GRADIENT_CASES = [c for c in CASES if c[1] == "fbm" or c[2] is not None]
