@@ -30,23 +30,9 @@ VB_INLINE float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0
 
 // Mode 0: values at one point.
 #define VB_MODE 0
-#define VB_NUM float
 #define VB_POINT float3
 #define VB_NAME(f) f
-#define VB_ZERO 0.0f
-#define VB_CONST(c) (c)
-#define VB_VAL(a) (a)
-#define VB_MUL(a, b) ((a) * (b))
-#define VB_ADDC(a, c) ((a) + (c))
-#define VB_NEGC(a, c) ((c) - (a))
-#define VB_ABS(a) fabs(a)
-#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
-#define VB_MIN1(a) fmin((a), 1.0f)
-#define VB_MASK bool
-#define VB_ALL true
-#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
-#define VB_ANY(m) (m)
-#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+#include "vb_fractal_scalar_ops.h"
 VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_BASIS(p, T, P->period);
 }
@@ -55,23 +41,9 @@ VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 
 // Mode 1: value and gradient at one point, as dual numbers.
 #define VB_MODE 1
-#define VB_NUM float4
 #define VB_POINT float3
 #define VB_NAME(f) VB_CAT(f, _d)
-#define VB_ZERO ((float4)(0.0f))
-#define VB_CONST(c) ((float4)((c), 0.0f, 0.0f, 0.0f))
-#define VB_VAL(a) ((a).x)
-#define VB_MUL(a, b) vb_dual_mul((a), (b))
-#define VB_ADDC(a, c) ((a) + (float4)((c), 0.0f, 0.0f, 0.0f))
-#define VB_NEGC(a, c) ((float4)((c), 0.0f, 0.0f, 0.0f) - (a))
-#define VB_ABS(a) vb_dual_abs(a)
-#define VB_CLAMP01(a) vb_dual_clamp01(a)
-#define VB_MIN1(a) vb_dual_min1(a)
-#define VB_MASK bool
-#define VB_ALL true
-#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
-#define VB_ANY(m) (m)
-#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+#include "vb_fractal_float4_ops.h"
 VB_INLINE float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return VB_BASIS_D(p, T, P->period);
 }
@@ -97,23 +69,9 @@ VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr 
 #include "vb_fractal_undef.h"
 
 #define VB_MODE 3
-#define VB_NUM float
 #define VB_POINT vb_voxel
 #define VB_NAME(f) VB_CAT(f, _lat)
-#define VB_ZERO 0.0f
-#define VB_CONST(c) (c)
-#define VB_VAL(a) (a)
-#define VB_MUL(a, b) ((a) * (b))
-#define VB_ADDC(a, c) ((a) + (c))
-#define VB_NEGC(a, c) ((c) - (a))
-#define VB_ABS(a) fabs(a)
-#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
-#define VB_MIN1(a) fmin((a), 1.0f)
-#define VB_MASK bool
-#define VB_ALL true
-#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
-#define VB_ANY(m) (m)
-#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+#include "vb_fractal_scalar_ops.h"
 #include "vb_fractal_body.h"
 VB_INLINE float vb_single_lat(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
     return vb_octave_lat(p, 1.0f, 0, T, P->period);
@@ -121,23 +79,9 @@ VB_INLINE float vb_single_lat(vb_voxel p, const vb_noise_params* P, vb_tables_pt
 #include "vb_fractal_undef.h"
 
 #define VB_MODE 4
-#define VB_NUM float4
 #define VB_POINT vb_voxel
 #define VB_NAME(f) VB_CAT(f, _lat_d)
-#define VB_ZERO ((float4)(0.0f))
-#define VB_CONST(c) ((float4)((c), 0.0f, 0.0f, 0.0f))
-#define VB_VAL(a) ((a).x)
-#define VB_MUL(a, b) vb_dual_mul((a), (b))
-#define VB_ADDC(a, c) ((a) + (float4)((c), 0.0f, 0.0f, 0.0f))
-#define VB_NEGC(a, c) ((float4)((c), 0.0f, 0.0f, 0.0f) - (a))
-#define VB_ABS(a) vb_dual_abs(a)
-#define VB_CLAMP01(a) vb_dual_clamp01(a)
-#define VB_MIN1(a) vb_dual_min1(a)
-#define VB_MASK bool
-#define VB_ALL true
-#define VB_AND_ABOVE(m, a, t) ((m) && VB_VAL(a) > (t))
-#define VB_ANY(m) (m)
-#define VB_SELECT(a, b, m) ((m) ? (b) : (a))
+#include "vb_fractal_float4_ops.h"
 #include "vb_fractal_body.h"
 VB_INLINE float4 vb_single_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
     return vb_octave_lat_d(p, 1.0f, 0, T, P->period);

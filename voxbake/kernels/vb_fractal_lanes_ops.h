@@ -4,13 +4,7 @@
 #define VB_NUM vb_fw
 #define VB_ZERO ((vb_fw)(0.0f))
 #define VB_CONST(c) ((vb_fw)(c))
-#define VB_VAL(a) (a)
-#define VB_MUL(a, b) ((a) * (b))
-#define VB_ADDC(a, c) ((a) + (c))
-#define VB_NEGC(a, c) ((c) - (a))
-#define VB_ABS(a) fabs(a)
-#define VB_CLAMP01(a) clamp((a), 0.0f, 1.0f)
-#define VB_MIN1(a) fmin((a), 1.0f)
+#include "vb_fractal_arith.h"
 #define VB_MASK vb_iw
 #define VB_ALL ((vb_iw)(-1))
 #define VB_AND_ABOVE(m, a, t) ((m) & ((a) > (t)))
