@@ -19,8 +19,9 @@ _KERNELS_KEPT = 32
 # vb_bake.cl is built as two programs (VB_KERNELS): the brick rows at VB_W = 8, and everything
 # else at the device's row width. Sparse bakes thus share the per-voxel, gradient and point
 # kernels of dense bakes instead of compiling all of them a second time at VB_W = 8. Where the
-# device's width is 8 anyway, one program holds them all: a build costs about the same whatever
-# kernels it holds (2.6 s for the default noise here, 0.8 s of it PoCL's fixed cost).
+# device's width is 8 anyway, one program holds them all: a program's fixed cost (1.0 s on the
+# AMD machine) is more than its kernels add to the build (1.8 s with all of them for Perlin
+# fBm), and each kernel is compiled for its work-group shape only when first launched.
 BRICK_ROWS = ("vb_bake_bricks", "vb_bake_bricks_rows_d")
 _BRICKS, _REST, _ALL = "80", "47", "127"  # VB_KERNELS masks, vb_bake.cl
 
