@@ -40,6 +40,17 @@ VB_INLINE float4 vb_grid_noise_d(int4 ijk, __global const vb_octave_lattice* lat
 #endif
 }
 
+// The first `lanes` values of a row at out + at: one vector store when the row is whole.
+VB_INLINE void vb_store_row(vb_fw v, __global float* out, size_t at, int lanes) {
+    if (lanes == VB_W) {
+        vb_store_w(v, 0, out + at);
+    } else {
+        float values[VB_W];
+        vb_store_w(v, 0, values);
+        for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
+    }
+}
+
 // F on a row of grid voxels (vb_row): the lattice rows, or for warped builds the float voxel
 // centres, VB_W points at once (vb_lanes.h); the same values as vb_grid_noise voxel by voxel.
 VB_INLINE vb_fw vb_grid_noise_row(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
@@ -71,14 +82,7 @@ __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_fw v = vb_grid_noise_row(p, origin, voxel_size, &P, tables);
-    if (lanes == VB_W) {
-        vb_store_w(v, 0, out + at);
-    } else {
-        float values[VB_W];
-        vb_store_w(v, 0, values);
-        for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
-    }
+    vb_store_row(vb_grid_noise_row(p, origin, voxel_size, &P, tables), out, at, lanes);
 }
 #endif
 
@@ -109,26 +113,25 @@ VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global fl
 }
 
 #if VB_KERNELS & 8
-// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). One
-// work-item evaluates VB_W consecutive points (global size ceil(count / VB_W), padded); the
-// last one repeats its last point in the lanes past `count` and stores only its own.
-__kernel void vb_eval_points(__global float* out, __global const float* xyz,
-                             __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
-    int first = get_global_id(0) * VB_W;
-    if (first >= count) return;
+// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). The
+// lane kernels evaluate VB_W consecutive points per work-item (global size ceil(count / VB_W),
+// padded): the points from `first` (`*lanes` of them lie before `count`; the lanes past it
+// repeat the last point and store nothing).
+VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, int* lanes) {
     __global const float* q = xyz + (size_t)first * 3;  // in size_t: 3 * count may pass 2^31
     vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
+    *lanes = min(VB_W, count - first);
     vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
+    return p;
+}
+
+__kernel void vb_eval_points(__global float* out, __global const float* xyz,
+                             __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
+    int first = get_global_id(0) * VB_W, lanes;
+    if (first >= count) return;
+    vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
-    vb_fw v = vb_noise_lanes(p, &P, tables);
-    int lanes = min(VB_W, count - first);
-    if (lanes == VB_W) {
-        vb_store_w(v, 0, out + first);
-    } else {
-        float values[VB_W];
-        vb_store_w(v, 0, values);
-        for (int l = 0; l < lanes; ++l) out[first + l] = values[l];
-    }
+    vb_store_row(vb_noise_lanes(p, &P, tables), out, first, lanes);
 }
 
 // Value and gradient at points: one point per work-item, or in warped builds VB_W points per
@@ -138,12 +141,10 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
                                vb_tables_ptr tables, int count) {
     vb_noise_params P = *params;
 #ifdef VB_WARP
-    int first = get_global_id(0) * VB_W;
+    int first = get_global_id(0) * VB_W, lanes;
     if (first >= count) return;
-    __global const float* q = xyz + (size_t)first * 3;
-    vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
-    vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
-    vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, min(VB_W, count - first));
+    vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
+    vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, lanes);
 #else
     int i = get_global_id(0);
     if (i >= count) return;

@@ -24,27 +24,6 @@ VB_INLINE vb_pw vb_pw_offset(vb_pw p, float3 o) {  // p + o
     return r;
 }
 
-// vb_floor_int lane-wise (a true comparison is -1 in a vector, 1 in a scalar).
-VB_INLINE vb_iw vb_floor_int_w(vb_fw x) {
-    vb_iw i = vb_convert_iw(x);
-    return i + (x < vb_convert_fw(i));
-}
-
-// vb_wrap lane-wise. With a period, the float quotient corrected by one period either way:
-// a vector integer division has no instruction and runs lane by lane (periodic lanes were no
-// faster than the scalar kernel). Exact for |c| < 2^24, which float points are held to
-// (NoiseSpec.check_float_lattice).
-#ifdef VB_PERIODIC
-VB_INLINE vb_iw vb_wrap_lanes(vb_iw c, int period) {
-    vb_iw m = c - vb_floor_int_w(vb_convert_fw(c) / (float)period) * period;
-    m = select(m, m + period, m < 0);
-    m = select(m, m - period, m >= period);
-    return m & 255;
-}
-#else
-VB_INLINE vb_iw vb_wrap_lanes(vb_iw c, int period) { return c & 255; }
-#endif
-
 // A located lane cell, as vb_cell: fraction and wrapped corner coordinates per lane.
 typedef struct {
     vb_fw fx, fy, fz;
@@ -56,9 +35,9 @@ VB_INLINE vb_lane_cell vb_lanes_locate(vb_pw p, int4 period) {
     vb_lane_cell c;
     vb_iw ix = vb_floor_int_w(p.x), iy = vb_floor_int_w(p.y), iz = vb_floor_int_w(p.z);
     c.fx = p.x - vb_convert_fw(ix); c.fy = p.y - vb_convert_fw(iy); c.fz = p.z - vb_convert_fw(iz);
-    c.x0 = vb_wrap_lanes(ix, period.x); c.x1 = vb_wrap_lanes(ix + 1, period.x);
-    c.y0 = vb_wrap_lanes(iy, period.y); c.y1 = vb_wrap_lanes(iy + 1, period.y);
-    c.z0 = vb_wrap_lanes(iz, period.z); c.z1 = vb_wrap_lanes(iz + 1, period.z);
+    c.x0 = vb_wrap_w(ix, period.x); c.x1 = vb_wrap_w(ix + 1, period.x);
+    c.y0 = vb_wrap_w(iy, period.y); c.y1 = vb_wrap_w(iy + 1, period.y);
+    c.z0 = vb_wrap_w(iz, period.z); c.z1 = vb_wrap_w(iz + 1, period.z);
     return c;
 }
 
@@ -206,22 +185,22 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
 #ifdef VB_PERIODIC
     vb_iw zs[4];
     #pragma unroll
-    for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_lanes(iz + k - 1, period.z);
+    for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
 #else
-    vb_iw z_first = vb_wrap_lanes(iz - 1, period.z);  // the 4 z values V[p[column + z_first + k]] in one value4 read
+    vb_iw z_first = vb_wrap_w(iz - 1, period.z);  // the 4 z values V[p[column + z_first + k]] in one value4 read
 #endif
     vb_fw s[4], sx[4], sy[4];
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
     #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
     for (int a = 0; a < 4; ++a) {
-        vb_iw px = vb_gather_int(P, vb_wrap_lanes(ix + a - 1, period.x));
+        vb_iw px = vb_gather_int(P, vb_wrap_w(ix + a - 1, period.x));
         vb_fw face[4], face_dy[4];
         #pragma unroll
         for (int k = 0; k < 4; ++k) face[k] = face_dy[k] = (vb_fw)(0.0f);
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
-            vb_iw column = vb_gather_int(P, px + vb_wrap_lanes(iy + b - 1, period.y));
+            vb_iw column = vb_gather_int(P, px + vb_wrap_w(iy + b - 1, period.y));
             vb_fw v[4];
 #ifdef VB_PERIODIC
             #pragma unroll

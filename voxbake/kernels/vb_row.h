@@ -68,10 +68,21 @@ VB_INLINE vb_row vb_brick_row(__global const int4* brick_origins, __global const
 }
 
 // Vector twins of vb_wrap, the fades and the lerp.
+// vb_floor_int lane-wise (a true comparison is -1 in a vector, 1 in a scalar).
+VB_INLINE vb_iw vb_floor_int_w(vb_fw x) {
+    vb_iw i = vb_convert_iw(x);
+    return i + (x < vb_convert_fw(i));
+}
+// With a period, the float quotient corrected by one period either way: a vector integer
+// division has no instruction and runs lane by lane (periodic lanes were no faster than the
+// scalar kernel with it). Exact for |c| < 2^24: float points are held to that
+// (NoiseSpec.check_float_lattice), row cells lie within one period of [0, period).
 #ifdef VB_PERIODIC
 VB_INLINE vb_iw vb_wrap_w(vb_iw c, int period) {
-    vb_iw m = c % period;
-    return select(m, m + period, m < 0) & 255;
+    vb_iw m = c - vb_floor_int_w(vb_convert_fw(c) / (float)period) * period;
+    m = select(m, m + period, m < 0);
+    m = select(m, m - period, m >= period);
+    return m & 255;
 }
 #else
 VB_INLINE vb_iw vb_wrap_w(vb_iw c, int period) { return c & 255; }
@@ -87,7 +98,6 @@ VB_INLINE vb_fw vb_fade_hermite_w(vb_fw t) {
     return select(1.0f - s, s, t < 0.5f);
 }
 VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return fma(t, b - a, a); }  // as vb_lerp
-VB_INLINE vb_fw vb_lerp_s(float t, vb_fw a, vb_fw b) { return fma((vb_fw)(t), b - a, a); }
 
 // Lane-wise table reads. Built as one vector literal of per-lane loads, which LLVM turns into
 // loads and inserts; going through a private array instead cost 40% of the bake.
@@ -255,10 +265,10 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 #endif
 }
 
-// T(u,v,w) of vb_trilerp with u, v shared by the row.
-VB_INLINE vb_fw vb_trilerp_row(const vb_fw c[8], float u, float v, vb_fw w) {
-    return vb_lerp_w(w, vb_lerp_s(v, vb_lerp_s(u, c[0], c[1]), vb_lerp_s(u, c[2], c[3])),
-                        vb_lerp_s(v, vb_lerp_s(u, c[4], c[5]), vb_lerp_s(u, c[6], c[7])));
+// vb_trilerp lane-wise (rows broadcast their shared u and v).
+VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
+    return vb_lerp_w(w, vb_lerp_w(v, vb_lerp_w(u, c[0], c[1]), vb_lerp_w(u, c[2], c[3])),
+                        vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
 }
 
 // Corner hashes h and corner values v[k] = g(h[k]) . (f - k) of Perlin 2002 noise on a row.
@@ -287,7 +297,7 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 peri
     vb_iw h[8];
     vb_fw v[8];
     vb_perlin_improved_row_corners(&c, T, period, h, v);
-    return vb_trilerp_row(v, vb_fade_quintic(c.fx), vb_fade_quintic(c.fy), vb_fade_quintic_w(c.fz));
+    return vb_trilerp_w(v, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)), vb_fade_quintic_w(c.fz));
 }
 
 // The gradients G[h] of the corners by component and the corner values v[k] = G . (f - k) of
@@ -328,7 +338,7 @@ VB_INLINE void vb_perlin_classic_row_corners(const vb_row_cell* cell, vb_tables_
 VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw gx[8], gy[8], gz[8], v[8];
     vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
-    return vb_trilerp_row(v, vb_fade_hermite(c.fx), vb_fade_hermite(c.fy), vb_fade_hermite_w(c.fz));
+    return vb_trilerp_w(v, (vb_fw)(vb_fade_hermite(c.fx)), (vb_fw)(vb_fade_hermite(c.fy)), vb_fade_hermite_w(c.fz));
 }
 
 // The corner values V[h] of trilinear value noise on a row.
@@ -352,7 +362,7 @@ VB_INLINE void vb_value_linear_row_corners(const vb_row_cell* cell, vb_tables_pt
 VB_INLINE vb_fw vb_value_linear_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_fw v[8];
     vb_value_linear_row_corners(&c, T, period, v);
-    return vb_trilerp_row(v, c.fx, c.fy, c.fz);
+    return vb_trilerp_w(v, (vb_fw)(c.fx), (vb_fw)(c.fy), c.fz);
 }
 
 // --- value and gradient on rows: vb_row_dual, the lane-wise twins of the _d functions ---------
@@ -405,12 +415,6 @@ VB_INLINE vb_row_dual vb_rd_min1(vb_row_dual a) {  // as vb_dual_min1
 
 VB_INLINE vb_fw vb_fade_quintic_d_w(vb_fw t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
 VB_INLINE vb_fw vb_fade_hermite_d_w(vb_fw t) { return 6.0f * t * (1.0f - t); }
-
-// vb_trilerp lane-wise (rows broadcast their shared u and v).
-VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
-    return vb_lerp_w(w, vb_lerp_w(v, vb_lerp_w(u, c[0], c[1]), vb_lerp_w(u, c[2], c[3])),
-                        vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
-}
 
 // (T, dT/du, dT/dv, dT/dw), as vb_trilerp_d, lane-wise.
 VB_INLINE vb_row_dual vb_trilerp_d_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
@@ -477,11 +481,6 @@ VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4
     return vb_trilerp_d_w(v, (vb_fw)(c.fx), (vb_fw)(c.fy), c.fz);
 }
 
-// As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k (and, with
-// `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
-// lanes share cells, the planes are blended once per cell slot on the loaded runs
-// V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
-// same operations on the same numbers as lane by lane.
 // Where a row's lanes find the 4 z values of a lattice column: per lane (periodic rows), or
 // from the row's first cell slot (shared cells) or per lane in one value4 read.
 typedef struct {
@@ -508,6 +507,11 @@ VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, const vb_row_cell* c, int 
 #endif
 }
 
+// As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k (and, with
+// `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
+// lanes share cells, the planes are blended once per cell slot on the loaded runs
+// V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
+// same operations on the same numbers as lane by lane.
 VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
