@@ -14,16 +14,18 @@ from voxbake.opencl.runtime import get_runtime
 
 @pytest.mark.parametrize("dims", [(5, 7, 33), (1, 1, 1), (64, 64, 64), (3, 48, 250)])
 @pytest.mark.parametrize("group", tuning.CANDIDATES)
-def test_row_launch_covers_the_block_exactly(dims, group):
+def test_row_launch_covers_the_block_in_whole_groups(dims, group):
     nx, ny, nz = dims
     for width in (8, 16):
-        (rows, gy, gx), (lz, ly, lx) = tuning.row_launch(nx, ny, nz, width, group)
-        assert (rows, gy, gx) == (-(-nz // width), ny, nx)  # one item per row, never padded
-        assert rows % lz == 0 and gy % ly == 0 and gx % lx == 0
-        assert lz * ly * lx <= group
-        assert all(s & (s - 1) == 0 for s in (lz, ly, lx))  # powers of two: a few compiled shapes
-    assert tuning.row_launch(256, 256, 256, 8, 16)[1] == (16, 1, 1)  # 32 rows: the whole group along z
-    assert tuning.row_launch(128, 129, 129, 8, 16)[1] == (1, 1, 16)  # odd rows and columns: along x
+        rows = -(-nz // width)
+        (padded, gy, gx), (lz, ly, lx) = tuning.row_launch(nx, ny, nz, width, group)
+        assert (gy, gx, ly, lx) == (ny, nx, 1, 1)  # groups along z only
+        assert padded % lz == 0 and lz <= group and lz & (lz - 1) == 0
+        assert rows <= padded < rows + lz and padded < 2 * rows  # never more than half padding
+    # one shape for every block of 16 rows or more, whatever divides its size
+    shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 129), (7, 3, 1000)]}
+    assert shapes == {(16, 1, 1)}
+    assert tuning.row_launch(23, 8, 37, 8, 16) == ((8, 8, 23), (8, 1, 1))  # 5 rows: a group of 8, 3 pad
 
 
 def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):

@@ -75,24 +75,17 @@ def row_group(runtime: Runtime) -> int:
 
 
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
-    """Global and local sizes of vb_bake_dense_rows for a block of nx, ny, nz voxels at `width`
-    voxels per item: groups of up to `group` items that divide the grid exactly (the launch is
-    never padded: an early return for padding items cost 20%), along z first, then y, then x.
-    Every side of a group is a power of two: the driver compiles a kernel once per group shape
-    it is launched with (0.5 to 3 s each on PoCL), so grids of odd sizes share a few shapes
-    instead of one each."""
+    """Global and local sizes of the dense row kernels (vb_dense_row in vb_row.h) for a block of
+    nx, ny, nz voxels at `width` voxels per item: groups of `group` rows along z, or of the
+    power of two at or above the rows of a short block, the rows padded to whole groups
+    (padding items store nothing). The driver compiles a kernel once per group shape it is
+    launched with (0.5 to 6 s each on PoCL): blocks of any size, and the slabs of a streamed
+    bake, share the one shape of their row count's class (at most log2(group) + 1 shapes);
+    groups that divided the block exactly, along z, y or x, compiled a shape for nearly every
+    size. At most half the items of a short block, and fewer than `group` per column, pad."""
     rows = -(-nz // width)
-    gz = _largest_power_of_two_divisor(rows, group)
-    gy = _largest_power_of_two_divisor(ny, max(1, group // gz))
-    gx = _largest_power_of_two_divisor(nx, max(1, group // (gz * gy)))
-    return (rows, ny, nx), (gz, gy, gx)
-
-
-def _largest_power_of_two_divisor(n: int, limit: int) -> int:
-    d = 1
-    while d * 2 <= limit and n % (d * 2) == 0:
-        d *= 2
-    return d
+    g = min(group, 1 << (rows - 1).bit_length())
+    return (-(-rows // g) * g, ny, nx), (g, 1, 1)
 
 
 def store(runtime: Runtime, record: dict) -> None:
