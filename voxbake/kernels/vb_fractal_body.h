@@ -54,16 +54,17 @@ VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tabl
 }
 
 // Spectral synthesis f = sum_i g^i n(l^i p), g = l^-H: 1D sections have spectrum 1/f^beta.
+// In every sum the fractional octave is the loop's last turn, weighted by `rest`: one call of
+// the basis, inlined (and compiled) once instead of once per call site.
 VB_INLINE VB_NUM VB_NAME(vb_fbm)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
-    for (int i = 0; i < whole; ++i) {
-        sum = VB_ADD(sum, VB_SCALE(amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)));
+    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
+        sum = VB_ADD(sum, VB_SCALE(i < whole ? amp : rest * amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f) sum = VB_ADD(sum, VB_SCALE(rest * amp, VB_NAME(vb_octave)(p, scale, whole, T, P->period)));
     return sum;
 }
 
@@ -72,12 +73,11 @@ VB_INLINE VB_NUM VB_NAME(vb_turbulence)(VB_POINT p, const vb_noise_params* P, vb
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM sum = VB_ZERO;
-    for (int i = 0; i < whole; ++i) {
-        sum = VB_ADD(sum, VB_SCALE(amp, VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period))));
+    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
+        sum = VB_ADD(sum, VB_SCALE(i < whole ? amp : rest * amp, VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period))));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f) sum = VB_ADD(sum, VB_SCALE(rest * amp, VB_ABS(VB_NAME(vb_octave)(p, scale, whole, T, P->period))));
     return sum;
 }
 
@@ -86,31 +86,31 @@ VB_INLINE VB_NUM VB_NAME(vb_multifractal)(VB_POINT p, const vb_noise_params* P, 
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM value = VB_CONST(1.0f);
-    for (int i = 0; i < whole; ++i) {
-        value = VB_MUL(value, VB_ADDC(VB_SCALE(amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)), 1.0f));
+    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
+        VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
+        value = VB_MUL(value, VB_ADDC(VB_SCALE(i < whole ? amp : rest * amp, n), 1.0f));
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
-    if (rest > 0.0f)
-        value = VB_MUL(value, VB_ADDC(VB_SCALE(rest * amp, VB_NAME(vb_octave)(p, scale, whole, T, P->period)), 1.0f));
     return value;
 }
 
-// Musgrave's heterogeneous terrain: f0 = offset + n(p), f += (n(l^i p) + offset) g^i f.
+// Musgrave's heterogeneous terrain: f0 = offset + n(p), f += (n(l^i p) + offset) g^i f. With
+// less than one octave, offset + rest n(p).
 VB_INLINE VB_NUM VB_NAME(vb_hetero_terrain)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
-    if (whole < 1) return VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period)));
-    VB_NUM value = VB_ADDC(VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period), P->offset);
-    for (int i = 1; i < whole; ++i) {
-        VB_NUM signal = VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset);
-        value = VB_ADD(value, VB_SCALE(amp, VB_MUL(signal, value)));
+    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
+    VB_NUM value = VB_ZERO;
+    for (int i = 0; i < max(1, whole + (rest > 0.0f)); ++i) {
+        VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
+        if (i == 0) {
+            value = whole < 1 ? VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, n)) : VB_ADDC(n, P->offset);
+        } else {
+            VB_NUM signal = VB_ADDC(n, P->offset);
+            value = VB_ADD(value, VB_SCALE(i < whole ? amp : rest * amp, VB_MUL(signal, value)));
+        }
         amp *= P->octave_gain;
         scale *= P->lacunarity;
-    }
-    if (rest > 0.0f) {
-        VB_NUM signal = VB_ADDC(VB_NAME(vb_octave)(p, scale, whole, T, P->period), P->offset);
-        value = VB_ADD(value, VB_SCALE(rest * amp, VB_MUL(signal, value)));
     }
     return value;
 }
@@ -123,41 +123,35 @@ VB_INLINE VB_NUM VB_NAME(vb_hybrid_multifractal)(VB_POINT p, const vb_noise_para
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
     VB_NUM value = VB_ZERO, weight = VB_CONST(1.0f);
     VB_MASK live = VB_ALL;
-    for (int i = 0; i < whole; ++i) {
+    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
         live = VB_AND_ABOVE(live, weight, 0.001f);
         if (!VB_ANY(live)) break;
-        VB_NUM w = VB_MIN1(weight);
         VB_NUM signal = VB_SCALE(amp, VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset));
-        value = VB_SELECT(value, VB_ADD(value, VB_MUL(w, signal)), live);
-        weight = VB_SELECT(weight, VB_SCALE(P->gain, VB_MUL(w, signal)), live);
+        VB_NUM term = VB_MUL(VB_MIN1(weight), signal);
+        value = VB_SELECT(value, VB_ADD(value, i < whole ? term : VB_SCALE(rest, term)), live);
+        weight = VB_SELECT(weight, VB_SCALE(P->gain, term), live);
         amp *= P->octave_gain;
         scale *= P->lacunarity;
-    }
-    if (rest > 0.0f) {
-        live = VB_AND_ABOVE(live, weight, 0.001f);
-        if (VB_ANY(live)) {
-            VB_NUM signal = VB_SCALE(amp, VB_ADDC(VB_NAME(vb_octave)(p, scale, whole, T, P->period), P->offset));
-            value = VB_SELECT(value, VB_ADD(value, VB_SCALE(rest, VB_MUL(VB_MIN1(weight), signal))), live);
-        }
     }
     return value;
 }
 
 // Musgrave's ridged multifractal: s_i = (offset - |n(l^i p)|)^2 w_i, w_i = clamp(gain s_{i-1}),
-// f = s_0 + sum_{i>0} g^i s_i.
+// f = s_0 + sum_{i>0} g^i s_i. With less than one octave, rest s_0.
 VB_INLINE VB_NUM VB_NAME(vb_ridged_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = P->octave_gain, scale = P->lacunarity;
-    VB_NUM ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period)), P->offset);
-    VB_NUM signal = VB_MUL(ridge, ridge);
-    if (whole < 1) return VB_SCALE(rest, signal);
-    VB_NUM value = signal;
-    for (int i = 1; i <= whole; ++i) {
-        if (i == whole && rest <= 0.0f) break;
-        VB_NUM weight = VB_CLAMP01(VB_SCALE(P->gain, signal));
-        ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period)), P->offset);
-        signal = VB_MUL(VB_MUL(ridge, ridge), weight);
-        value = VB_ADD(value, VB_SCALE(i == whole ? rest * amp : amp, signal));
+    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
+    VB_NUM value = VB_ZERO, signal = VB_ZERO;
+    for (int i = 0; i < max(1, whole + (rest > 0.0f)); ++i) {
+        VB_NUM ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period)), P->offset);
+        if (i == 0) {
+            signal = VB_MUL(ridge, ridge);
+            value = whole < 1 ? VB_SCALE(rest, signal) : signal;
+        } else {
+            VB_NUM weight = VB_CLAMP01(VB_SCALE(P->gain, signal));
+            signal = VB_MUL(VB_MUL(ridge, ridge), weight);
+            value = VB_ADD(value, VB_SCALE(i == whole ? rest * amp : amp, signal));
+        }
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
