@@ -126,6 +126,10 @@ VB_INLINE vb_fw vb_single_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
 #define VB_WARP_OFFSET_2 ((float3)(59.0f, 173.0f, 83.0f))
+// The warp's components are one rolled loop over k (component k at wq, wq + offset 1, wq +
+// offset 2): one call of the basis, inlined and compiled once instead of three times.
+#define VB_WARP_AT(wq, k, offset) ((k) == 0 ? (wq) : offset((wq), (k) == 1 ? VB_WARP_OFFSET_1 : VB_WARP_OFFSET_2))
+VB_INLINE float3 vb_add3_offset(float3 p, float3 o) { return p + o; }
 
 // F(p) = amplitude * fractal(q'), q = frequency*p + phase, q' = q + warp_amplitude*W(warp_frequency*q),
 // W a vector of three decorrelated basis noises.
@@ -133,9 +137,10 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     float3 q = vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
 #ifdef VB_WARP
     float3 wq = q * P->warp_frequency.xyz;
-    q += P->warp_amplitude * (float3)(VB_BASIS(wq, T, P->period),
-                                      VB_BASIS(wq + VB_WARP_OFFSET_1, T, P->period),
-                                      VB_BASIS(wq + VB_WARP_OFFSET_2, T, P->period));
+    float w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = VB_BASIS(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
+    q += P->warp_amplitude * (float3)(w[0], w[1], w[2]);
 #endif
     return P->amplitude * VB_FRACTAL(q, P, T);
 }
@@ -147,6 +152,7 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 #ifdef VB_WARP
     vb_pw wq = {q.x * P->warp_frequency.x, q.y * P->warp_frequency.y, q.z * P->warp_frequency.z};
     float a = P->warp_amplitude;
+    // three calls, unlike the scalar forms: rolled, one warped Perlin octave ran 25% slower
     q.x += a * VB_CAT(VB_BASIS, _lanes)(wq, T, P->period);
     q.y += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_1), T, P->period);
     q.z += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_2), T, P->period);
@@ -173,9 +179,10 @@ VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tab
                p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
     float3 wf = P->warp_frequency.xyz;
     vb_pw wq = {q.x * wf.x, q.y * wf.y, q.z * wf.z};
-    vb_row_dual w0 = VB_CAT(VB_BASIS, _lanes_d)(wq, T, P->period);
-    vb_row_dual w1 = VB_CAT(VB_BASIS, _lanes_d)(vb_pw_offset(wq, VB_WARP_OFFSET_1), T, P->period);
-    vb_row_dual w2 = VB_CAT(VB_BASIS, _lanes_d)(vb_pw_offset(wq, VB_WARP_OFFSET_2), T, P->period);
+    vb_row_dual w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = VB_CAT(VB_BASIS, _lanes_d)(VB_WARP_AT(wq, k, vb_pw_offset), T, P->period);
+    vb_row_dual w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
     vb_pw moved = {q.x + a * w0.v, q.y + a * w1.v, q.z + a * w2.v};
     vb_row_dual f = VB_CAT(VB_FRACTAL, _lanes_d)(moved, P, T);
@@ -195,9 +202,10 @@ VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T)
 #ifdef VB_WARP
     float3 wf = P->warp_frequency.xyz;
     float3 wq = q * wf;
-    float4 w0 = VB_BASIS_D(wq, T, P->period);
-    float4 w1 = VB_BASIS_D(wq + VB_WARP_OFFSET_1, T, P->period);
-    float4 w2 = VB_BASIS_D(wq + VB_WARP_OFFSET_2, T, P->period);
+    float4 w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = VB_BASIS_D(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
+    float4 w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
     float4 f = VB_CAT(VB_FRACTAL, _d)(q + a * (float3)(w0.x, w1.x, w2.x), P, T);
     float3 g = f.yzw + a * (f.y * w0.yzw + f.z * w1.yzw + f.w * w2.yzw) * wf;
