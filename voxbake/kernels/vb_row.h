@@ -559,14 +559,9 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
             }                                                                                   \
         }                                                                                       \
     }
-    if (want_gradient) {
-        // rolled: a quarter of the code to compile, and gradient rows faster (fewer live registers)
-        #pragma unroll 1
-        for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
-    } else {
-        #pragma unroll
-        for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
-    }
+    // rolled: a quarter of the code to compile, and gradient rows faster (fewer live registers)
+    #pragma unroll 1
+    for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
 #undef VB_CUBIC_ROW_SLICE
 #ifndef VB_PERIODIC
     if (c.shared) {
