@@ -38,34 +38,45 @@ def client():
         yield c
 
 
-def voxels(g):
+def voxels(g, mask: bool = True):
     """Grid `g` over its active bounding box: every value (active or not, as copyToArray reads
-    them) and which voxels are active."""
+    them) and, with `mask`, which voxels are active (None without: a Python loop over every
+    active voxel)."""
     lo, hi = (np.array(v) for v in g.evalActiveVoxelBoundingBox())
     shape = tuple(hi - lo + 1) + ((3,) if g.valueTypeName.startswith("vec3") else ())
     values = np.zeros(shape, np.float32)
     g.copyToArray(values, ijk=tuple(int(v) for v in lo))
+    if not mask:
+        return lo, values, None
     active = np.zeros(shape[:3], bool)
+    single = []
     for item in g.citerOnValues():  # voxels of leaves, and active tiles
-        (i0, j0, k0), (i1, j1, k1) = np.array(item["min"]) - lo, np.array(item["max"]) - lo
-        active[i0:i1 + 1, j0:j1 + 1, k0:k1 + 1] = True
+        low, high = item["min"], item["max"]
+        if low == high:
+            single.append(low)  # set at once below: numpy per voxel cost 4x the loop
+        else:
+            active[tuple(slice(a - o, b - o + 1) for a, b, o in zip(low, high, lo))] = True
+    if single:
+        active[tuple((np.array(single) - lo).T)] = True
     return lo, values, active
 
 
-def content(path):
+def content(path, mask: bool = True):
     """What a VDB file holds, without its UUID: file metadata and, per grid, metadata, class,
-    transform, background, values and active voxels."""
+    transform, background, values, active voxel count and (with `mask`) the active voxels."""
     grids, meta = vdb.readAll(str(path))
     out = {"file": dict(meta)}
     for g in grids:
-        lo, values, active = voxels(g)
+        lo, values, active = voxels(g, mask)
         out[g.name] = {"metadata": dict(g.metadata), "class": str(g.gridClass), "background": g.background,
                        "transform": [g.transform.indexToWorld(p) for p in ((0, 0, 0), (1, 2, 3))],
                        "active": g.activeVoxelCount(), "lo": tuple(lo), "values": values, "mask": active}
     return out
 
 
-def assert_same_files(ref: Path, out: Path):
+def assert_same_files(ref: Path, out: Path, masks_of=None):
+    """The same files in both folders, grid by grid bit for bit; the active voxels compared one
+    by one in the files `masks_of` names (default all), elsewhere their count and bounds."""
     names = sorted(p.name for p in ref.iterdir())
     assert names and names == sorted(p.name for p in out.iterdir())  # no extra file, no stale temporary
     for name in names:
@@ -73,7 +84,8 @@ def assert_same_files(ref: Path, out: Path):
             a, b = read_exr_volume(ref / name), read_exr_volume(out / name)
             assert np.array_equal(a[0], b[0]), name
             continue
-        a, b = content(ref / name), content(out / name)
+        mask = masks_of is None or name in masks_of
+        a, b = content(ref / name, mask), content(out / name, mask)
         assert a.keys() == b.keys(), name
         assert a["file"] == b["file"], name
         for grid in a.keys() - {"file"}:
@@ -102,7 +114,7 @@ def test_fire_sequence_equals_single_process(tmp_path, client):
                                   frames="1-24")
     builds = client.run(lambda: vd.PLAN_BUILDS)
     ref, out, result = bake_both(tmp_path, job_of, client)
-    assert_same_files(ref, out)
+    assert_same_files(ref, out, masks_of={"fire_0001.vdb", "fire_0013.vdb", "fire_0024.vdb"})
     assert len(list(out.iterdir())) == 24 and result.units == 24 and result.workers == 2
     assert [f.frame for f in result.frames] == list(range(1, 25))
     assert result.bytes_written == sum(p.stat().st_size for p in out.iterdir())
