@@ -25,7 +25,7 @@ def _points(points) -> np.ndarray:
 def _launch(items: int) -> tuple[tuple, tuple]:
     """Global and local size for `items` work-items: one work-group size for every count (the
     driver compiles a kernel once per group size it is launched with, and PoCL picked one per
-    count); the kernels skip the padding items."""
+    count); padding items store nothing."""
     return (-(-items // POINTS_GROUP) * POINTS_GROUP,), (POINTS_GROUP,)
 
 

@@ -116,7 +116,8 @@ VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global fl
 // Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). The
 // lane kernels evaluate VB_W consecutive points per work-item (global size ceil(count / VB_W),
 // padded): the points from `first` (`*lanes` of them lie before `count`; the lanes past it
-// repeat the last point and store nothing).
+// repeat the last point and store nothing, and so does a padding item past the last point:
+// no early return, which cost the row kernels 15-20%).
 VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, int* lanes) {
     __global const float* q = xyz + (size_t)first * 3;  // in size_t: 3 * count may pass 2^31
     vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
@@ -128,7 +129,6 @@ VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, 
 __kernel void vb_eval_points(__global float* out, __global const float* xyz,
                              __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
     int first = get_global_id(0) * VB_W, lanes;
-    if (first >= count) return;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
     vb_store_row(vb_noise_lanes(p, &P, tables), out, first, lanes);
@@ -142,7 +142,6 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
     vb_noise_params P = *params;
 #ifdef VB_WARP
     int first = get_global_id(0) * VB_W, lanes;
-    if (first >= count) return;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, lanes);
 #else
