@@ -1,8 +1,8 @@
 """Launch shapes of the row kernels, per device: measured once per device and driver and kept
 on disk beside the program cache, like a built program.
 
-What is tuned: the work-items per work-group of ``vb_bake_dense_rows`` (groups of up to that
-many items that divide the grid exactly, along z first, then y). A device that was never tuned
+What is tuned: the work-items per work-group of the dense row kernels (``vb_bake_dense_rows``:
+groups of that many rows along z, the rows padded to whole groups; row_launch). A device that was never tuned
 gets ``DEFAULT_ROW_GROUP``, which was measured best on the Intel AVX-512 machine of
 docs/performance.md; ``voxbake bench --tune`` measures the device at
 hand and stores its choice under a key of the device name, OpenCL and driver versions, the
