@@ -76,7 +76,7 @@ def test_program_cache_on_disk_and_in_memory(tmp_path, monkeypatch):
     rt = get_runtime()
     # the points kernel only: a binary is extracted, which compiles every kernel once more
     defines = {"VB_BASIS": "vb_value_linear", "VB_BASIS_D": "vb_value_linear_d",
-               "VB_FRACTAL": "vb_turbulence", "VB_TEST_ONLY": "1", "VB_KERNELS": "8"}
+               "VB_TEST_ONLY": "1", "VB_KERNELS": "8"}
     first = programs.get_program(rt, "vb_bake.cl", defines)
     assert not first.from_disk
     assert (tmp_path / f"{first.key}.bin").is_file()
@@ -94,7 +94,7 @@ def test_pocl_keeps_the_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()
     defines = {"VB_BASIS": "vb_value_linear", "VB_BASIS_D": "vb_value_linear_d",
-               "VB_FRACTAL": "vb_turbulence", "VB_TEST_ONLY": "2"}
+               "VB_TEST_ONLY": "2"}
     monkeypatch.setenv("POCL_KERNEL_CACHE", "1")
     assert programs.driver_caches(rt) == ("Portable Computing Language" in rt.platform.name)
     monkeypatch.setenv("POCL_KERNEL_CACHE", "0")
@@ -137,7 +137,7 @@ def test_kernels_build_without_warnings(width):
     define no other build uses makes the driver compile afresh instead of reading its cache. The
     periodic rows are the ones with 64-bit lanes."""
     rt = get_runtime()
-    defines = {"VB_BASIS": "vb_perlin_improved", "VB_BASIS_D": "vb_perlin_improved_d", "VB_FRACTAL": "vb_fbm",
+    defines = {"VB_BASIS": "vb_perlin_improved", "VB_BASIS_D": "vb_perlin_improved_d",
                "VB_W": width, "VB_TEST_NONCE": uuid.uuid4().hex[:8], "VB_PERIODIC": None}
     built = programs.get_program(rt, "vb_bake.cl", defines).program
     log = built.get_build_info(rt.device, cl.program_build_info.LOG)

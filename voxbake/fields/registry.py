@@ -88,7 +88,7 @@ class Basis:
 @dataclasses.dataclass(frozen=True)
 class Fractal:
     name: str
-    kernel_fn: str
+    sum_id: int  # vb_noise_params.fractal: VB_SUM_* in voxbake/kernels/vb_params.h
     uses: tuple[str, ...]
     description: str
 
@@ -105,19 +105,19 @@ BASES = {b.name: b for b in (
 )}
 
 FRACTALS = {f.name: f for f in (
-    Fractal("none", "vb_single", (), "the basis noise itself, one octave"),
-    Fractal("fbm", "vb_fbm", ("octaves", "lacunarity", "beta"),
+    Fractal("none", 0, (), "the basis noise itself, one octave"),
+    Fractal("fbm", 1, ("octaves", "lacunarity", "beta"),
             "fractional Brownian motion: sum g^i n(l^i p), spectrum 1/f^beta"),
-    Fractal("turbulence", "vb_turbulence", ("octaves", "lacunarity", "beta"),
+    Fractal("turbulence", 2, ("octaves", "lacunarity", "beta"),
             "Perlin's turbulence: sum g^i abs(n(l^i p))"),
-    Fractal("multifractal", "vb_multifractal", ("octaves", "lacunarity", "beta"),
+    Fractal("multifractal", 3, ("octaves", "lacunarity", "beta"),
             "Musgrave's multiplicative multifractal: prod (g^i n(l^i p) + 1)"),
-    Fractal("hetero_terrain", "vb_hetero_terrain", ("octaves", "lacunarity", "beta", "offset"),
+    Fractal("hetero_terrain", 4, ("octaves", "lacunarity", "beta", "offset"),
             "Musgrave's heterogeneous terrain: octaves scaled by the value so far"),
-    Fractal("hybrid_multifractal", "vb_hybrid_multifractal",
+    Fractal("hybrid_multifractal", 5,
             ("octaves", "lacunarity", "beta", "offset", "gain"),
             "Musgrave's hybrid multifractal: smooth valleys, rough peaks"),
-    Fractal("ridged_multifractal", "vb_ridged_multifractal",
+    Fractal("ridged_multifractal", 6,
             ("octaves", "lacunarity", "beta", "offset", "gain"),
             "Musgrave's ridged multifractal: sharp ridges from (offset - abs(n))^2"),
 )}

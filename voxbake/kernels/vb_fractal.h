@@ -1,8 +1,8 @@
 // vb_fractal.h: fractal sums over the basis noise chosen at build time, in value and
 // value+gradient form, plus the controls (frequency, phase, amplitude) and domain warp.
-// Build options: -DVB_BASIS=<value fn> -DVB_BASIS_D=<gradient fn> -DVB_FRACTAL=<sum name>
-// (vb_single, vb_fbm, vb_turbulence, vb_multifractal, vb_hetero_terrain,
-//  vb_hybrid_multifractal, vb_ridged_multifractal), optional -DVB_WARP and -DVB_PERIODIC.
+// Build options: -DVB_BASIS=<value fn> -DVB_BASIS_D=<gradient fn>, optional -DVB_WARP,
+// -DVB_PERIODIC and -DVB_SINGLE (the plain basis, no sum). The sum (vb_noise_params.fractal,
+// VB_SUM_*) is a run-time parameter.
 #pragma once
 #include "vb_inline.h"
 #include "vb_params.h"
@@ -14,9 +14,6 @@
 #ifndef VB_BASIS
 #define VB_BASIS vb_perlin_improved
 #define VB_BASIS_D vb_perlin_improved_d
-#endif
-#ifndef VB_FRACTAL
-#define VB_FRACTAL vb_single
 #endif
 
 
@@ -33,9 +30,6 @@ VB_INLINE float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0
 #define VB_POINT float3
 #define VB_NAME(f) f
 #include "vb_fractal_scalar_ops.h"
-VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
-    return VB_BASIS(p, T, P->period);
-}
 #include "vb_fractal_body.h"
 #include "vb_fractal_undef.h"
 
@@ -44,9 +38,6 @@ VB_INLINE float vb_single(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 #define VB_POINT float3
 #define VB_NAME(f) VB_CAT(f, _d)
 #include "vb_fractal_float4_ops.h"
-VB_INLINE float4 vb_single_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
-    return VB_BASIS_D(p, T, P->period);
-}
 #include "vb_fractal_body.h"
 #include "vb_fractal_undef.h"
 
@@ -63,9 +54,6 @@ typedef struct {
 #define VB_NAME(f) VB_CAT(f, _row)
 #include "vb_fractal_lanes_ops.h"
 #include "vb_fractal_body.h"
-VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
-    return vb_octave_row(p, 1.0f, 0, T, P->period);
-}
 #include "vb_fractal_undef.h"
 
 #define VB_MODE 3
@@ -73,9 +61,6 @@ VB_INLINE vb_fw vb_single_row(vb_row p, const vb_noise_params* P, vb_tables_ptr 
 #define VB_NAME(f) VB_CAT(f, _lat)
 #include "vb_fractal_scalar_ops.h"
 #include "vb_fractal_body.h"
-VB_INLINE float vb_single_lat(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
-    return vb_octave_lat(p, 1.0f, 0, T, P->period);
-}
 #include "vb_fractal_undef.h"
 
 #define VB_MODE 4
@@ -83,9 +68,6 @@ VB_INLINE float vb_single_lat(vb_voxel p, const vb_noise_params* P, vb_tables_pt
 #define VB_NAME(f) VB_CAT(f, _lat_d)
 #include "vb_fractal_float4_ops.h"
 #include "vb_fractal_body.h"
-VB_INLINE float4 vb_single_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
-    return vb_octave_lat_d(p, 1.0f, 0, T, P->period);
-}
 #include "vb_fractal_undef.h"
 
 #ifndef VB_WARP
@@ -97,14 +79,11 @@ VB_INLINE float4 vb_single_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables
 #define VB_NAME(f) VB_CAT(f, _row_d)
 #include "vb_fractal_dual_ops.h"
 #include "vb_fractal_body.h"
-VB_INLINE vb_row_dual vb_single_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
-    return vb_octave_row_d(p, 1.0f, 0, T, P->period);
-}
 #include "vb_fractal_undef.h"
 
 // (F, dF/dx, dF/dy, dF/dz) in world units on a row, as vb_noise_lat_d voxel by voxel.
 VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_row_dual f = VB_CAT(VB_FRACTAL, _row_d)(p, P, T);
+    vb_row_dual f = vb_fractal_row_d(p, P, T);
     float a = P->amplitude;
     f.v = a * f.v;
     f.x = a * (f.x * P->frequency.x); f.y = a * (f.y * P->frequency.y); f.z = a * (f.z * P->frequency.z);
@@ -117,9 +96,6 @@ VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tabl
 #define VB_POINT vb_pw
 #define VB_NAME(f) VB_CAT(f, _lanes)
 #include "vb_fractal_lanes_ops.h"
-VB_INLINE vb_fw vb_single_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    return VB_CAT(VB_BASIS, _lanes)(p, T, P->period);
-}
 #include "vb_fractal_body.h"
 #include "vb_fractal_undef.h"
 
@@ -142,7 +118,7 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     for (int k = 0; k < 3; ++k) w[k] = VB_BASIS(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
     q += P->warp_amplitude * (float3)(w[0], w[1], w[2]);
 #endif
-    return P->amplitude * VB_FRACTAL(q, P, T);
+    return P->amplitude * vb_fractal(q, P, T);
 }
 
 // vb_noise at VB_W float points at once, lane by lane the same operations.
@@ -157,7 +133,7 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
     q.y += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_1), T, P->period);
     q.z += a * VB_CAT(VB_BASIS, _lanes)(vb_pw_offset(wq, VB_WARP_OFFSET_2), T, P->period);
 #endif
-    return P->amplitude * VB_CAT(VB_FRACTAL, _lanes)(q, P, T);
+    return P->amplitude * vb_fractal_lanes(q, P, T);
 }
 
 #ifdef VB_WARP
@@ -168,9 +144,6 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 #define VB_NAME(f) VB_CAT(f, _lanes_d)
 #include "vb_fractal_dual_ops.h"
 #include "vb_fractal_body.h"
-VB_INLINE vb_row_dual vb_single_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    return VB_CAT(VB_BASIS, _lanes_d)(p, T, P->period);
-}
 #include "vb_fractal_undef.h"
 
 // vb_noise_d at VB_W float points at once, lane by lane the same operations.
@@ -185,7 +158,7 @@ VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tab
     vb_row_dual w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
     vb_pw moved = {q.x + a * w0.v, q.y + a * w1.v, q.z + a * w2.v};
-    vb_row_dual f = VB_CAT(VB_FRACTAL, _lanes_d)(moved, P, T);
+    vb_row_dual f = vb_fractal_lanes_d(moved, P, T);
     // g = f' + a (f'_x W0' + f'_y W1' + f'_z W2') * wf, per component as the float3 expression
     vb_fw gx = f.x + a * (f.x * w0.x + f.y * w1.x + f.z * w2.x) * wf.x;
     vb_fw gy = f.y + a * (f.x * w0.y + f.y * w1.y + f.z * w2.y) * wf.y;
@@ -207,10 +180,10 @@ VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T)
     for (int k = 0; k < 3; ++k) w[k] = VB_BASIS_D(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
     float4 w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
-    float4 f = VB_CAT(VB_FRACTAL, _d)(q + a * (float3)(w0.x, w1.x, w2.x), P, T);
+    float4 f = vb_fractal_d(q + a * (float3)(w0.x, w1.x, w2.x), P, T);
     float3 g = f.yzw + a * (f.y * w0.yzw + f.z * w1.yzw + f.w * w2.yzw) * wf;
 #else
-    float4 f = VB_CAT(VB_FRACTAL, _d)(q, P, T);
+    float4 f = vb_fractal_d(q, P, T);
     float3 g = f.yzw;
 #endif
     return P->amplitude * (float4)(f.x, g * P->frequency.xyz);
@@ -219,13 +192,13 @@ VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T)
 // F on a row of grid voxels along z, and at one voxel (no warp: a warp moves points off the
 // lattice table's grid; warped bakes evaluate float world points with vb_noise).
 VB_INLINE vb_fw vb_noise_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
-    return P->amplitude * VB_CAT(VB_FRACTAL, _row)(p, P, T);
+    return P->amplitude * vb_fractal_row(p, P, T);
 }
 VB_INLINE float vb_noise_lat(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
-    return P->amplitude * VB_CAT(VB_FRACTAL, _lat)(p, P, T);
+    return P->amplitude * vb_fractal_lat(p, P, T);
 }
 // (F, dF/dx, dF/dy, dF/dz) in world units at one voxel, as vb_noise_d.
 VB_INLINE float4 vb_noise_lat_d(vb_voxel p, const vb_noise_params* P, vb_tables_ptr T) {
-    float4 f = VB_CAT(VB_FRACTAL, _lat_d)(p, P, T);
+    float4 f = vb_fractal_lat_d(p, P, T);
     return P->amplitude * (float4)(f.x, f.yzw * P->frequency.xyz);
 }

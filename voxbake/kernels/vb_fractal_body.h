@@ -53,107 +53,80 @@ VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tabl
 #endif
 }
 
-// Spectral synthesis f = sum_i g^i n(l^i p), g = l^-H: 1D sections have spectrum 1/f^beta.
-// In every sum the fractional octave is the loop's last turn, weighted by `rest`: one call of
-// the basis, inlined (and compiled) once instead of once per call site.
-VB_INLINE VB_NUM VB_NAME(vb_fbm)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
+// Every fractal sum in one loop over the octaves, `kind` (VB_SUM_*, vb_params.h; a run-time
+// parameter, so one program serves every sum over a basis) choosing how each octave's
+// n_i = n(l^i p) combines into the value. One call of the basis, inlined and compiled once:
+// the fractional octave is the loop's last turn (weight rest g^i), and the sums that treat
+// octave 0 apart (hetero terrain, ridged) do so inside the loop. The sums, g = l^-H:
+//   single     n_0, the basis noise itself;
+//   fbm        sum_i g^i n_i (spectral synthesis: 1D sections have spectrum 1/f^beta);
+//   turbulence sum_i g^i |n_i| (Perlin 1985);
+//   multifractal (Musgrave) prod_i (g^i n_i + 1);
+//   hetero terrain (Musgrave) f_0 = offset + n_0, f += (n_i + offset) g^i f; with less than one
+//              octave offset + rest n_0;
+//   hybrid multifractal (Musgrave) s_i = (n_i + offset) g^i, f = sum w_i s_i, w_0 = 1,
+//              w_{i+1} = min(w_i, 1) gain s_i; a point stops once its weight falls to 0.001
+//              (a mask, so that rows of points stop lane by lane);
+//   ridged multifractal (Musgrave) s_i = (offset - |n_i|)^2 w_i, w_i = clamp(gain s_{i-1}),
+//              f = s_0 + sum_{i>0} g^i s_i; with less than one octave rest s_0.
+VB_INLINE VB_NUM VB_NAME(vb_sum)(int kind, VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
     int whole = (int)P->octaves;
     float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM sum = VB_ZERO;
-    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
-        sum = VB_ADD(sum, VB_SCALE(i < whole ? amp : rest * amp, VB_NAME(vb_octave)(p, scale, i, T, P->period)));
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-    return sum;
-}
-
-// Turbulence f = sum_i g^i |n(l^i p)|  (Perlin 1985).
-VB_INLINE VB_NUM VB_NAME(vb_turbulence)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM sum = VB_ZERO;
-    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
-        sum = VB_ADD(sum, VB_SCALE(i < whole ? amp : rest * amp, VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period))));
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-    return sum;
-}
-
-// Musgrave's multifractal: f = prod_i (g^i n(l^i p) + 1).
-VB_INLINE VB_NUM VB_NAME(vb_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM value = VB_CONST(1.0f);
-    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
-        VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
-        value = VB_MUL(value, VB_ADDC(VB_SCALE(i < whole ? amp : rest * amp, n), 1.0f));
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-    return value;
-}
-
-// Musgrave's heterogeneous terrain: f0 = offset + n(p), f += (n(l^i p) + offset) g^i f. With
-// less than one octave, offset + rest n(p).
-VB_INLINE VB_NUM VB_NAME(vb_hetero_terrain)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM value = VB_ZERO;
-    for (int i = 0; i < max(1, whole + (rest > 0.0f)); ++i) {
-        VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
-        if (i == 0) {
-            value = whole < 1 ? VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, n)) : VB_ADDC(n, P->offset);
-        } else {
-            VB_NUM signal = VB_ADDC(n, P->offset);
-            value = VB_ADD(value, VB_SCALE(i < whole ? amp : rest * amp, VB_MUL(signal, value)));
-        }
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-    return value;
-}
-
-// Musgrave's hybrid multifractal: s_i = (n(l^i p) + offset) g^i, f = sum w_i s_i,
-// w_0 = 1, w_{i+1} = min(w_i, 1) gain s_i; a point stops once its weight falls to 0.001
-// (a mask, so that rows of points stop lane by lane).
-VB_INLINE VB_NUM VB_NAME(vb_hybrid_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM value = VB_ZERO, weight = VB_CONST(1.0f);
+    int count = kind == VB_SUM_SINGLE ? 1 : whole + (rest > 0.0f);
+    if (kind == VB_SUM_HETERO_TERRAIN || kind == VB_SUM_RIDGED) count = max(1, count);
+    VB_NUM value = kind == VB_SUM_MULTIFRACTAL ? VB_CONST(1.0f) : VB_ZERO;
+    VB_NUM carry = kind == VB_SUM_HYBRID ? VB_CONST(1.0f) : VB_ZERO;  // hybrid's weight, ridged's signal
     VB_MASK live = VB_ALL;
-    for (int i = 0; i < whole + (rest > 0.0f); ++i) {
-        live = VB_AND_ABOVE(live, weight, 0.001f);
-        if (!VB_ANY(live)) break;
-        VB_NUM signal = VB_SCALE(amp, VB_ADDC(VB_NAME(vb_octave)(p, scale, i, T, P->period), P->offset));
-        VB_NUM term = VB_MUL(VB_MIN1(weight), signal);
-        value = VB_SELECT(value, VB_ADD(value, i < whole ? term : VB_SCALE(rest, term)), live);
-        weight = VB_SELECT(weight, VB_SCALE(P->gain, term), live);
+    for (int i = 0; i < count; ++i) {
+        if (kind == VB_SUM_HYBRID) {
+            live = VB_AND_ABOVE(live, carry, 0.001f);
+            if (!VB_ANY(live)) break;
+        }
+        VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
+        float w = i < whole ? amp : rest * amp;
+        if (kind == VB_SUM_SINGLE) {
+            value = n;
+        } else if (kind == VB_SUM_FBM) {
+            value = VB_ADD(value, VB_SCALE(w, n));
+        } else if (kind == VB_SUM_TURBULENCE) {
+            value = VB_ADD(value, VB_SCALE(w, VB_ABS(n)));
+        } else if (kind == VB_SUM_MULTIFRACTAL) {
+            value = VB_MUL(value, VB_ADDC(VB_SCALE(w, n), 1.0f));
+        } else if (kind == VB_SUM_HETERO_TERRAIN) {
+            if (i == 0)
+                value = whole < 1 ? VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, n)) : VB_ADDC(n, P->offset);
+            else
+                value = VB_ADD(value, VB_SCALE(w, VB_MUL(VB_ADDC(n, P->offset), value)));
+        } else if (kind == VB_SUM_HYBRID) {
+            VB_NUM term = VB_MUL(VB_MIN1(carry), VB_SCALE(amp, VB_ADDC(n, P->offset)));
+            value = VB_SELECT(value, VB_ADD(value, i < whole ? term : VB_SCALE(rest, term)), live);
+            carry = VB_SELECT(carry, VB_SCALE(P->gain, term), live);
+        } else {  // VB_SUM_RIDGED
+            VB_NUM ridge = VB_NEGC(VB_ABS(n), P->offset);
+            if (i == 0) {
+                carry = VB_MUL(ridge, ridge);
+                value = whole < 1 ? VB_SCALE(rest, carry) : carry;
+            } else {
+                carry = VB_MUL(VB_MUL(ridge, ridge), VB_CLAMP01(VB_SCALE(P->gain, carry)));
+                value = VB_ADD(value, VB_SCALE(w, carry));
+            }
+        }
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
     return value;
 }
 
-// Musgrave's ridged multifractal: s_i = (offset - |n(l^i p)|)^2 w_i, w_i = clamp(gain s_{i-1}),
-// f = s_0 + sum_{i>0} g^i s_i. With less than one octave, rest s_0.
-VB_INLINE VB_NUM VB_NAME(vb_ridged_multifractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    VB_NUM value = VB_ZERO, signal = VB_ZERO;
-    for (int i = 0; i < max(1, whole + (rest > 0.0f)); ++i) {
-        VB_NUM ridge = VB_NEGC(VB_ABS(VB_NAME(vb_octave)(p, scale, i, T, P->period)), P->offset);
-        if (i == 0) {
-            signal = VB_MUL(ridge, ridge);
-            value = whole < 1 ? VB_SCALE(rest, signal) : signal;
-        } else {
-            VB_NUM weight = VB_CLAMP01(VB_SCALE(P->gain, signal));
-            signal = VB_MUL(VB_MUL(ridge, ridge), weight);
-            value = VB_ADD(value, VB_SCALE(i == whole ? rest * amp : amp, signal));
-        }
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-    return value;
+// The noise's own sum (P->fractal), and fBm whatever it is (the textures' sum S). Builds of
+// the plain basis (-DVB_SINGLE, fractal "none") call it straight: through the loop and its
+// choices, one Perlin octave ran 30% slower (AMD Zen 2, 256^3), a 6- or 8-octave sum no slower.
+VB_INLINE VB_NUM VB_NAME(vb_fractal)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
+#ifdef VB_SINGLE
+    return VB_NAME(vb_octave)(p, 1.0f, 0, T, P->period);
+#else
+    return VB_NAME(vb_sum)(P->fractal, p, P, T);
+#endif
+}
+VB_INLINE VB_NUM VB_NAME(vb_fbm)(VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
+    return VB_NAME(vb_sum)(VB_SUM_FBM, p, P, T);
 }

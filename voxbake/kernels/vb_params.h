@@ -1,5 +1,5 @@
 // vb_params.h: the run-time parameters of a noise evaluation. Mirrored field for field by
-// NOISE_PARAMS_DTYPE in voxbake/baker/noise.py; keep the two in step.
+// NOISE_PARAMS_DTYPE in voxbake/fields/noise.py; keep the two in step.
 #pragma once
 
 typedef struct {
@@ -14,8 +14,17 @@ typedef struct {
     float offset;           // Musgrave's offset (hetero terrain, hybrid and ridged multifractal)
     float gain;             // Musgrave's gain (hybrid and ridged multifractal)
     float warp_amplitude;   // domain warp displacement, noise-space units
-    float pad_;
+    int fractal;            // the sum over the octaves: VB_SUM_* below (vb_fractal_body.h)
 } vb_noise_params;
+
+// vb_noise_params.fractal: mirrored by Fractal.sum_id in voxbake/fields/registry.py.
+#define VB_SUM_SINGLE 0
+#define VB_SUM_FBM 1
+#define VB_SUM_TURBULENCE 2
+#define VB_SUM_MULTIFRACTAL 3
+#define VB_SUM_HETERO_TERRAIN 4
+#define VB_SUM_HYBRID 5
+#define VB_SUM_RIDGED 6
 
 // Grid bakes locate voxels in the lattice exactly (vb_lattice.h): per octave and axis the host
 // computes, in exact rational arithmetic from the float64 grid origin and voxel size, the
