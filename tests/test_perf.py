@@ -48,6 +48,9 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     rt = get_runtime()
     record = tune(rt, size=32, rounds=1)
     assert set(record["rates"]) == {str(g) for g in tuning.CANDIDATES}
+    nx, ny, nz = record["grid"]
+    for g in tuning.CANDIDATES:  # each candidate measured at its own group size
+        assert tuning.row_launch(nx, ny, nz, record["row_width"], g)[1] == (g, 1, 1)
     assert all(r > 0 for r in record["rates"].values())
     assert record["row_group"] in tuning.CANDIDATES and record["row_width"] == tuning.row_width(rt)
     best = max(record["rates"].values())

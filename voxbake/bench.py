@@ -234,17 +234,22 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
 
 def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> dict:
     """Measure the row kernel's work-group size on `runtime`'s device and store the choice
-    (voxbake.opencl.tuning): a 6-octave Perlin fBm at `size`^3 into a reused array, device
-    time, every candidate once per round, rounds interleaved (order reversed every other
-    round); the choice is the smallest group whose median rate is within 3% of the best.
-    Returns the stored record (rates in M samples/s, the load during the measurement)."""
+    (voxbake.opencl.tuning): a 6-octave Perlin fBm on about `size`^3 voxels into a reused
+    array, device time, every candidate once per round, rounds interleaved (order reversed
+    every other round); the choice is the smallest group whose median rate is within 3% of
+    the best. The grid's columns hold twice the largest candidate's rows, so that every
+    candidate runs groups of its own size (row_launch caps a group at a short block's rows).
+    Returns the stored record (rates in M samples/s, the grid, the load during the measurement)."""
     import os
     import statistics
 
     from voxbake.opencl import tuning
 
     runtime = runtime or get_runtime()
-    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+    nz = 2 * max(tuning.CANDIDATES) * tuning.row_width(runtime)
+    side = max(1, round((size ** 3 / nz) ** 0.5))
+    voxel = 1.0 / 128  # a power of two: the bounds give exactly these dims
+    grid = Grid.from_bounds((0, 0, 0), (side * voxel, side * voxel, nz * voxel), voxel_size=voxel)
     spec = NoiseSpec(fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY)
     out = {"density": np.empty(grid.dims, np.float32)}
     load_before = os.getloadavg()
@@ -261,7 +266,7 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     rates = {g: grid.voxel_count / statistics.median(t) / 1e6 for g, t in times.items()}
     best = max(rates.values())
     record = {"device": runtime.label, "driver": runtime.device.driver_version, "cpu": cpu_model(),
-              "row_width": tuning.row_width(runtime), "size": size, "rounds": rounds,
+              "row_width": tuning.row_width(runtime), "grid": list(grid.dims), "rounds": rounds,
               "rates": {str(g): r for g, r in rates.items()},
               "row_group": min(g for g, r in rates.items() if r >= 0.97 * best),
               "load_before": "%.2f %.2f %.2f" % load_before, "load_after": "%.2f %.2f %.2f" % os.getloadavg(),

@@ -119,9 +119,10 @@ VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global fl
 // repeat the last point and store nothing, and so does a padding item past the last point:
 // no early return, which cost the row kernels 15-20%).
 VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, int* lanes) {
+    *lanes = min(VB_W, count - first);
+    first = min(first, count - 1);  // a padding item: the last point, so q stays in the buffer
     __global const float* q = xyz + (size_t)first * 3;  // in size_t: 3 * count may pass 2^31
     vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
-    *lanes = min(VB_W, count - first);
     vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
     return p;
 }

@@ -79,7 +79,7 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     nx, ny, nz voxels at `width` voxels per item: groups of `group` rows along z, or of the
     power of two at or above the rows of a short block, the rows padded to whole groups
     (padding items store nothing). The driver compiles a kernel once per group shape it is
-    launched with (0.5 to 6 s each on PoCL): blocks of any size, and the slabs of a streamed
+    launched with (0.5 to 3 s each on PoCL): blocks of any size, and the slabs of a streamed
     bake, share the one shape of their row count's class (at most log2(group) + 1 shapes);
     groups that divided the block exactly, along z, y or x, compiled a shape for nearly every
     size. At most half the items of a short block, and fewer than `group` per column, pad."""
