@@ -119,7 +119,7 @@ def test_key_covers_every_included_file(tmp_path, monkeypatch):
     assert programs.program_key(rt, "vb_bake.cl", ["-DX=1"]) != key
 
 
-def test_build_error_shows_the_log(tmp_path, monkeypatch):
+def test_build_error_shows_the_log(tmp_path, monkeypatch, capfd):
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     with pytest.raises(KernelBuildError) as err:
         programs.get_program(get_runtime(), "vb_bake.cl",
@@ -128,6 +128,18 @@ def test_build_error_shows_the_log(tmp_path, monkeypatch):
     assert text.startswith("building vb_bake.cl with -DVB_BASIS=vb_no_such_noise")
     assert "use of undeclared identifier 'vb_no_such_noise'" in text  # the compiler's log
     assert list(tmp_path.iterdir()) == []  # nothing cached
+    # what the compiler printed on file descriptor 2 went into the error, not beside it
+    assert "error" not in capfd.readouterr().err
+
+
+def test_compiler_output_is_captured_and_stderr_restored(capfd):
+    import os
+    printed = []
+    with programs._compiler_output(printed):
+        os.write(2, b"1 error generated.\n")
+    os.write(2, b"after\n")
+    assert printed == ["1 error generated.\n"]
+    assert capfd.readouterr().err == "after\n"
 
 
 @pytest.mark.parametrize("width", ["8", "16"])

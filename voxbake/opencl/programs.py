@@ -17,9 +17,11 @@ of vb_bake.cl, and a second process then built the same program from PoCL's cach
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.resources
 import os
+import sys
 import tempfile
 import warnings
 from pathlib import Path
@@ -115,17 +117,44 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
         except (cl.Error, OSError):
             pass  # a stale or damaged cache entry: rebuild from source below
     source = (kernels_dir() / entry).read_text()
+    printed: list[str] = []
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _compiler_output(printed):
             warnings.simplefilter("ignore", cl.CompilerWarning)
             # cache_dir=False: our own cache (below) replaces pyopencl's, which would keep a second copy.
             prg = cl.Program(runtime.context, source).build(options=options + include, cache_dir=False)
     except cl.Error as err:
+        extra = "".join(printed).strip()
         raise KernelBuildError(f"building {entry} with {' '.join(options)} failed on "
-                               f"{runtime.label}:\n{err}") from None
+                               f"{runtime.label}:\n{err}" + (f"\n{extra}" if extra else "")) from None
     if ours:
         _store(cached, prg.get_info(cl.program_info.BINARIES)[0])
     return Program(prg, key, from_disk=False)
+
+
+@contextlib.contextmanager
+def _compiler_output(printed: list[str]):
+    """File descriptor 2 into a temporary file while the driver builds, its text appended to
+    `printed`. PoCL's compiler prints its diagnostics' summary straight to stderr: a signal in
+    mid-build (LLVM's handler removes the output file it is writing, then passes the signal
+    on) printed "1 error generated." beside the command's one line. A failed build's message
+    carries what was printed; a successful one's (warnings only) is dropped."""
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr to redirect: build as is
+        yield
+        return
+    with tempfile.TemporaryFile() as capture:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            sys.stderr.flush()
+        os.dup2(capture.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            capture.seek(0)
+            printed.append(capture.read().decode(errors="replace"))
 
 
 def _store(path: Path, binary: bytes) -> None:
