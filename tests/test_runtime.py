@@ -134,8 +134,7 @@ def test_build_error_shows_the_log(tmp_path, monkeypatch, capfd):
 
 def test_compiler_output_is_captured_and_stderr_restored(capfd):
     import os
-    printed = []
-    with programs._compiler_output(printed):
+    with programs._compiler_output() as printed:
         os.write(2, b"1 error generated.\n")
     os.write(2, b"after\n")
     assert printed == ["1 error generated.\n"]

@@ -537,32 +537,31 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
 #endif
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
-    // the x slice a: its 4 columns blended in y into face (and face_dy), added to the planes
-#define VB_CUBIC_ROW_SLICE(a)                                                                   \
-    {                                                                                           \
-        int x = vb_wrap(ix + (a) - 1, period.x);                                                \
-        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};           \
-        vb_fw face_dy[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};        \
-        _Pragma("unroll") for (int b = 0; b < 4; ++b) {                                         \
-            vb_fw v[4];                                                                         \
-            vb_cubic_row_z_values(T, &c, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);       \
-            _Pragma("unroll") for (int k = 0; k < 4; ++k) {                                     \
-                face[k] += wyb[b] * v[k];                                                       \
-                if (want_gradient) face_dy[k] += dwyb[b] * v[k];                                \
-            }                                                                                   \
-        }                                                                                       \
-        _Pragma("unroll") for (int k = 0; k < 4; ++k) {                                         \
-            s[k] += wxa[a] * face[k];                                                           \
-            if (want_gradient) {                                                                \
-                sx[k] += dwxa[a] * face[k];                                                     \
-                sy[k] += wxa[a] * face_dy[k];                                                   \
-            }                                                                                   \
-        }                                                                                       \
-    }
     // rolled: a quarter of the code to compile, and gradient rows faster (fewer live registers)
     #pragma unroll 1
-    for (int a = 0; a < 4; ++a) VB_CUBIC_ROW_SLICE(a)
-#undef VB_CUBIC_ROW_SLICE
+    for (int a = 0; a < 4; ++a) {  // the x slice a: its 4 columns blended in y into face (and face_dy)
+        int x = vb_wrap(ix + a - 1, period.x);
+        vb_fw face[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+        vb_fw face_dy[4] = {(vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) {
+            vb_fw v[4];
+            vb_cubic_row_z_values(T, &c, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) {
+                face[k] += wyb[b] * v[k];
+                if (want_gradient) face_dy[k] += dwyb[b] * v[k];
+            }
+        }
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) {
+            s[k] += wxa[a] * face[k];
+            if (want_gradient) {
+                sx[k] += dwxa[a] * face[k];
+                sy[k] += wxa[a] * face_dy[k];
+            }
+        }
+    }
 #ifndef VB_PERIODIC
     if (c.shared) {
         #pragma unroll

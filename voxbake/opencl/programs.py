@@ -117,9 +117,8 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
         except (cl.Error, OSError):
             pass  # a stale or damaged cache entry: rebuild from source below
     source = (kernels_dir() / entry).read_text()
-    printed: list[str] = []
     try:
-        with warnings.catch_warnings(), _compiler_output(printed):
+        with warnings.catch_warnings(), _compiler_output() as printed:
             warnings.simplefilter("ignore", cl.CompilerWarning)
             # cache_dir=False: our own cache (below) replaces pyopencl's, which would keep a second copy.
             prg = cl.Program(runtime.context, source).build(options=options + include, cache_dir=False)
@@ -133,23 +132,25 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
 
 
 @contextlib.contextmanager
-def _compiler_output(printed: list[str]):
-    """File descriptor 2 into a temporary file while the driver builds, its text appended to
-    `printed`. PoCL's compiler prints its diagnostics' summary straight to stderr: a signal in
-    mid-build (LLVM's handler removes the output file it is writing, then passes the signal
-    on) printed "1 error generated." beside the command's one line. A failed build's message
-    carries what was printed; a successful one's (warnings only) is dropped."""
+def _compiler_output():
+    """File descriptor 2 into a temporary file while the driver builds; yields a list that
+    holds the text printed once the block is left. PoCL's compiler prints its diagnostics'
+    summary straight to stderr: a signal in mid-build (LLVM's handler removes the output file
+    it is writing, then passes the signal on) printed "1 error generated." beside the
+    command's one line. A failed build's message carries what was printed; a successful
+    one's (warnings only) is dropped."""
+    printed: list[str] = []
     try:
         saved = os.dup(2)
     except OSError:  # no stderr to redirect: build as is
-        yield
+        yield printed
         return
     with tempfile.TemporaryFile() as capture:
         with contextlib.suppress(OSError, ValueError, AttributeError):
             sys.stderr.flush()
         os.dup2(capture.fileno(), 2)
         try:
-            yield
+            yield printed
         finally:
             os.dup2(saved, 2)
             os.close(saved)
