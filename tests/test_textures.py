@@ -126,6 +126,44 @@ def test_grid_bakes_are_the_reference_at_exact_voxel_centres(name):
         assert np.abs(got - ref_vec).max() < 5e-4 * vscale, name  # the reference is central differences
 
 
+def _coord_of_grid(name: str, channels: dict, values: dict, grid: Grid) -> np.ndarray:
+    """The colour coordinate of every voxel from the written pattern and density, in float32 as
+    the kernels compute it (vb_texture_shades.h)."""
+    half, one = np.float32(0.5), np.float32(1.0)
+    pattern, density = channels["pattern"], channels["density"]
+    if name in ("wood", "marble"):
+        return pattern - np.floor(pattern)
+    if name in ("clouds", "fire", "swiss_cheese"):
+        return density
+    if name == "water":
+        return np.clip(half + half * pattern, 0, one)
+    if name == "planet":  # snow where the latitude's sine passes ice_latitude, at the float32 centres
+        idx = np.meshgrid(*[np.arange(n, dtype=np.float32) for n in grid.dims], indexing="ij")
+        p = [i * np.float32(grid.voxel_size) + np.float32(o) for i, o in zip(idx, grid.origin)]
+        length = np.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+        land = np.clip(half + half * (pattern - np.float32(values["sea_level"])), 0, one)
+        return np.where(np.abs(p[2]) / length > np.float32(values["ice_latitude"]), one, land)
+    return half + half * pattern  # spotted, bozo, bumpy, stucco, fleshy
+
+
+@pytest.mark.parametrize("name", sorted(TEXTURES))
+def test_grid_colours_are_the_colormap_at_the_written_coordinate(name):
+    """The row kernels shade VB_W voxels at once, the colormap by selects: every voxel's colour
+    (whole rows and the short last row of each column, nz = 21) is the numpy twin's colour at
+    the coordinate its own pattern or density gives."""
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
+    spec = TextureSpec.create(name, seed=5, **({"time": 0.4} if name in ("fire", "water") else {}))
+    baked = bake_texture(spec, grid)
+    assert grid.dims[2] % 8 != 0
+    coord = _coord_of_grid(name, baked.channels, spec.values, grid)
+    want = evaluate(spec.colormap, coord)
+    close = np.abs(baked.colour - want).max(axis=-1) <= 2e-6
+    # planet's snow line is a step in a float32 quotient, which may round either way on it
+    assert close.mean() >= (0.999 if name == "planet" else 1.0), name
+    # the coordinate varies (swiss cheese's is its opacity, 0 or 1): a colormap read, not a constant
+    assert len(np.unique(coord)) > (1 if name == "swiss_cheese" else 100), name
+
+
 @pytest.mark.parametrize("name", ["fire", "water"])
 def test_derived_terms_keep_periods_and_late_times(name):
     """Fire and water bake their own noise term (TextureSpec.term_noise): with a period (a

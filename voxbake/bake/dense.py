@@ -164,17 +164,14 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     if spec.kind == "texture":
         texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
         route, vector_route = k.texture_route
-        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "voxels" else None
+        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = row_launch(nx, ny, nz, width, group)
         if route == "rows_vector":
             events.append(k.program.kernel("vb_bake_texture_rows_vector")(
                 queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
-        elif route == "rows":
+        else:  # "rows" and "lanes" (no lattice)
             events.append(k.program.kernel("vb_bake_texture_rows")(
                 queue, *rows, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
-        else:
-            events.append(k.program.kernel("vb_bake_texture")(
-                queue, (nz, ny, nx), None, *texels, k.params, k.tables, *k.texture_args, *place))
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))

@@ -53,24 +53,21 @@ class TreeBake:
 def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: bool) -> list:
     """Enqueue the brick kernels of `spec` for `n` bricks; returns their events. Noises and the
     noise terms of textures locate their voxels through the grid's exact lattice table (a
-    texture is shaded at its float voxel centres); planet's term is read per voxel."""
+    texture is shaded at its float voxel centres); planet's term is read at those centres."""
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
         texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
         route, vector_route = k.texture_route
-        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "voxels" else None
+        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), (BRICK, 2, 1))
         if route == "rows_vector":
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
-        elif route == "rows":
+        else:  # "rows" and "lanes" (no lattice)
             events = [k.program.kernel("vb_bake_texture_brick_rows")(
                 queue, *rows, *texels, obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
-        else:
-            events = [k.program.kernel("vb_bake_texture_bricks")(
-                queue, per_voxel, PER_VOXEL_GROUP, *texels, obuf, k.params, k.tables, *k.texture_args, *place)]
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))

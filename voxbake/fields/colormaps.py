@@ -3,7 +3,7 @@
 A ramp is a list of stops (position in [0, 1], (r, g, b) linear RGB in [0, 1]); colours are
 linear in linear RGB between stops and held beyond the ends; `bands` quantizes the position
 into equal steps first (each step takes the colour at its middle). The kernels evaluate the
-same rule (kernels/vb_colormaps.h); `evaluate` is its numpy twin.
+same rule (vb_colormap in kernels/vb_texture_shades.h); `evaluate` is its numpy twin.
 """
 
 from __future__ import annotations

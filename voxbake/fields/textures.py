@@ -33,12 +33,18 @@ class Texture:
     vector_fn: str | None = None  # the kernel function of that vector field
     heat: bool = False            # also writes temperature and flame (fire)
     lattice_term: bool = True     # its noise term is affine in the point: baked on lattice rows
+    # (else, planet, it is read at each voxel centre's own point: vb_term_<name>_w, in lanes)
     vector_on_lattice: bool = False  # its vector field is shaded from the term's gradient there
 
     @property
     def shade_fn(self) -> str:
         """The kernel function shading a voxel from its noise term (vb_textures.h)."""
         return self.kernel_fn.replace("vb_tex_", "vb_shade_", 1)
+
+    @property
+    def lane_term_fn(self) -> str:
+        """The kernel function of a term read off the lattice, at VB_W points (vb_textures.h)."""
+        return self.kernel_fn.replace("vb_tex_", "vb_term_", 1) + "_w"
 
     @property
     def vector_shade_fn(self) -> str:
@@ -196,10 +202,11 @@ class TextureSpec:
             defines["VB_TEXTURE_VECTOR"] = self.texture.vector_fn
         if self.texture.heat:
             defines["VB_TEXTURE_HEAT"] = None
-        if self.texture.lattice_term:
-            defines["VB_TEXTURE_SHADE"] = self.texture.shade_fn
-            if self.texture.vector_on_lattice:
-                defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
+        defines["VB_TEXTURE_SHADE"] = self.texture.shade_fn
+        if not self.texture.lattice_term:
+            defines["VB_TEXTURE_LANE_TERM"] = self.texture.lane_term_fn
+        elif self.texture.vector_on_lattice:
+            defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
         return defines
 
     def term_noise(self) -> NoiseSpec | None:

@@ -40,17 +40,6 @@ VB_INLINE float4 vb_grid_noise_d(int4 ijk, __global const vb_octave_lattice* lat
 #endif
 }
 
-// The first `lanes` values of a row at out + at: one vector store when the row is whole.
-VB_INLINE void vb_store_row(vb_fw v, __global float* out, size_t at, int lanes) {
-    if (lanes == VB_W) {
-        vb_store_w(v, 0, out + at);
-    } else {
-        float values[VB_W];
-        vb_store_w(v, 0, values);
-        for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
-    }
-}
-
 // F on a row of grid voxels (vb_row): the lattice rows, or for warped builds the float voxel
 // centres, VB_W points at once (vb_lanes.h); the same values as vb_grid_noise voxel by voxel.
 VB_INLINE vb_fw vb_grid_noise_row(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,

@@ -1,21 +1,25 @@
 // vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
-// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> (textures whose noise term lies on
-// the grid's lattice: all but planet) adds the row kernels: the term on rows of VB_W voxels
-// along z through the exact lattice table (vb_row.h), then each voxel shaded at its centre. Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
+// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row kernels,
+// which bake grids: the noise term on rows of VB_W voxels along z, through the exact lattice table (vb_row.h), or, with
+// -DVB_TEXTURE_LANE_TERM=<function> (planet, whose term is read off the lattice), at the row's
+// voxel centres in lanes; then the row's voxels shaded at their centres, VB_W at once
+// (vb_shade_*_w). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
 // per voxel. Every bake kernel writes the same channels, in this argument order (the host's
 // voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame].
 #include "vb_fractal.h"
-#include "vb_colormaps.h"
 #include "vb_grid.h"
 #include "vb_textures.h"
 
 #ifdef VB_TEXTURE_HEAT
 #define VB_HEAT_ARGS , __global float* out_temperature, __global float* out_flame
 #define VB_STORE_HEAT(t, at) out_temperature[at] = (t).temperature; out_flame[at] = (t).flame;
+#define VB_STORE_HEAT_ROW(t, at, lanes) \
+    vb_store_row((t).temperature, out_temperature, at, lanes); vb_store_row((t).flame, out_flame, at, lanes);
 #else
 #define VB_HEAT_ARGS
 #define VB_STORE_HEAT(t, at)
+#define VB_STORE_HEAT_ROW(t, at, lanes)
 #endif
 
 #define VB_TEXEL_OUTS __global float* out, __global float* out_colour, __global float* out_pattern VB_HEAT_ARGS
@@ -36,54 +40,48 @@
     vstore3(vb_colormap(stops, stop_count, (t).coord, bands), at, out_colour); \
     VB_STORE_HEAT(t, at)
 
-__kernel void vb_bake_texture(VB_TEXEL_OUTS,
-                              __global const vb_noise_params* params, vb_tables_ptr tables,
-                              __global const float* texture_params, __global const float4* stops,
-                              int stop_count, int bands, float4 origin, float voxel_size,
-                              int4 index_min, int4 dims) {
-    int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
-    vb_noise_params P = *params;
-    float3 p = vb_voxel_center(index_min + (int4)(x, y, z, 0), origin, voxel_size);
-    vb_texel t = VB_TEXTURE(p, &P, tables, texture_params);
-    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
-    VB_STORE_TEXEL(t, at)
+// A row's voxels shaded at their centres, VB_W at once, from the row's noise term: the first
+// `lanes` of them stored from `at` on.
+VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_TEXEL_OUTS,
+                            __global const float* texture_params, __global const float4* stops, int stop_count,
+                            int bands) {
+    vb_texel_w t = VB_CAT(VB_TEXTURE_SHADE, _w)(centres, term, texture_params);
+    vb_store_row(t.density, out, at, lanes);
+    vb_store_row(t.pattern, out_pattern, at, lanes);
+    vb_pw c = vb_colormap_w(stops, stop_count, t.coord, bands);
+    vb_store_row3(c.x, c.y, c.z, out_colour, at, lanes);
+    VB_STORE_HEAT_ROW(t, at, lanes)
 }
 
-#ifdef VB_TEXTURE_SHADE
-// Each voxel of a row shaded at its centre from the row's noise term, into the texel outputs.
-VB_INLINE void vb_shade_row(vb_row p, vb_fw term_row, int lanes, size_t at, VB_TEXEL_OUTS,
-                            __global const float* texture_params, __global const float4* stops, int stop_count,
-                            int bands, float4 origin, float voxel_size) {
-    float term[VB_W];
-    vb_store_w(term_row, 0, term);
-    for (int l = 0; l < lanes; ++l) {
-        float3 c = vb_voxel_center((int4)(p.x, p.y, p.z + l, 0), origin, voxel_size);
-        vb_texel t = VB_TEXTURE_SHADE(c, term[l], texture_params);
-        VB_STORE_TEXEL(t, at + l)
-    }
-}
+// The noise term of a row: on the lattice rows, or (planet) at its voxel centres.
+#ifdef VB_TEXTURE_LANE_TERM
+#define VB_TERM_ROW(p, centres, P, T, tp) VB_TEXTURE_LANE_TERM(centres, P, T, tp)
+#else
+#define VB_TERM_ROW(p, centres, P, T, tp) vb_noise_row(p, P, T)
+#endif
 
 // Dense rows: work-item (z / VB_W, y, x); `params` and `lattice` are those of the texture's
-// noise term (TextureSpec.term_noise), which for fire and water differ from its noise's.
+// noise term (TextureSpec.term_noise), which for fire and water differ from its noise's
+// (planet: its noise, no lattice).
 __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
-    vb_shade_row(p, vb_noise_row(p, &P, tables), lanes, at, VB_TEXEL_ARGS, texture_params, stops, stop_count,
-                 bands, origin, voxel_size);
+    vb_pw centres = vb_row_centers(p, origin, voxel_size);
+    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), lanes, at, VB_TEXEL_ARGS,
+                 texture_params, stops, stop_count, bands);
 }
 
 #ifdef VB_TEXTURE_VECTOR_SHADE
 // Textures whose vector field is shaded from the term's gradient: one value-and-gradient row
 // (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
 // field both; dense rows (as vb_bake_texture_rows) and brick rows (as vb_bake_texture_brick_rows).
-VB_INLINE void vb_store_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
+VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
                                    int lanes) {
-    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
-    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
-    for (int l = 0; l < lanes; ++l)
-        vstore3(VB_TEXTURE_VECTOR_SHADE((float4)(v[l], x[l], y[l], z[l]), tp), at + l, out);
+    vb_pw g = {f.x, f.y, f.z};
+    vb_pw v = VB_CAT(VB_TEXTURE_VECTOR_SHADE, _w)(f.v, g, tp);
+    vb_store_row3(v.x, v.y, v.z, out, at, lanes);
 }
 
 __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
@@ -93,8 +91,9 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
-    vb_shade_row(p, f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands, origin, voxel_size);
-    vb_store_vector_row(f, out_vector, texture_params, at, lanes);
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops,
+                 stop_count, bands);
+    vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
 }
 
 #if VB_W == 8
@@ -104,23 +103,25 @@ __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* o
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
-    vb_shade_row(p, f.v, 8, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands, origin, voxel_size);
-    vb_store_vector_row(f, out_vector, texture_params, at, 8);
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, 8, at, VB_TEXEL_ARGS, texture_params, stops,
+                 stop_count, bands);
+    vb_shade_vector_row(f, out_vector, texture_params, at, 8);
 }
 #endif
 #endif
 
 #if VB_W == 8
-// Brick rows: global size (8, 8, bricks), work-item (y, x, b) the row (x, y) of brick b; output
-// [brick, x, y, z] as vb_bake_texture_bricks, same values as the dense rows.
+// Brick rows: global size (8, 8, bricks), work-item (y, x, b) the row (x, y) of brick b (8^3
+// bricks, origins a multiple of 8); output [brick, x, y, z], out[((b*8 + x)*8 + y)*8 + z]
+// (colours interleaved at the same index): the dense rows' values at the same voxels.
 __kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
-    vb_shade_row(p, vb_noise_row(p, &P, tables), 8, at, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands,
-                 origin, voxel_size);
+    vb_pw centres = vb_row_centers(p, origin, voxel_size);
+    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), 8, at, VB_TEXEL_ARGS,
+                 texture_params, stops, stop_count, bands);
 }
-#endif
 #endif
 
 #ifdef VB_TEXTURE_VECTOR
@@ -156,21 +157,8 @@ __kernel void vb_texture_points(VB_TEXEL_OUTS, __global const float* xyz,
     VB_STORE_TEXEL(t, i)
 }
 
-// Sparse bakes: 8^3 bricks (origins a multiple of 8, as in vb_bake.cl), one voxel per
-// work-item, global size (8, 8, 8 * bricks). Output [brick, x, y, z]: value
-// out[((b*8 + x)*8 + y)*8 + z], colour interleaved at the same index; same voxels as the dense
-// texture kernel at the same indices.
-__kernel void vb_bake_texture_bricks(VB_TEXEL_OUTS, __global const int4* brick_origins,
-                                     __global const vb_noise_params* params, vb_tables_ptr tables,
-                                     __global const float* texture_params, __global const float4* stops,
-                                     int stop_count, int bands, float4 origin, float voxel_size) {
-    vb_noise_params P = *params;
-    size_t at;
-    float3 p = vb_voxel_center(vb_brick_voxel(brick_origins, &at), origin, voxel_size);
-    vb_texel t = VB_TEXTURE(p, &P, tables, texture_params);
-    VB_STORE_TEXEL(t, at)
-}
-
+// Sparse bakes of a vector field (fire's vel): one voxel per work-item of 8^3 bricks (as
+// vb_bake.cl), global size (8, 8, 8 * bricks), output [brick, x, y, z] interleaved.
 #ifdef VB_TEXTURE_VECTOR
 __kernel void vb_bake_texture_vector_bricks(__global float* out, __global const int4* brick_origins,
                                             __global const vb_noise_params* params, vb_tables_ptr tables,

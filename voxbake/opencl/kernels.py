@@ -68,10 +68,10 @@ class FieldKernels:
         self._lattices: dict = {}
         # the noise located through the lattice table: a texture's term (TextureSpec.term_noise)
         self.lattice_noise = noise if spec.kind != "texture" else spec.term_noise()
-        self.term_params = None
-        if spec.kind == "texture" and self.lattice_noise is not None:
-            self.term_params = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR,
-                                         hostbuf=self.lattice_noise.device_params())
+        self.term_params = None  # a texture's row kernels' noise: its term's, or its own (planet)
+        if spec.kind == "texture":
+            self.term_params = self.params if self.lattice_noise is None else cl.Buffer(
+                ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=self.lattice_noise.device_params())
         if spec.kind == "texture":
             self.tex = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=spec.texture_params())
             stops = spec.colormap.device_stops()
@@ -84,13 +84,14 @@ class FieldKernels:
     def texture_route(self) -> tuple[str, str | None]:
         """How grid bakes of a texture run, as (texels, vector): texels "rows_vector" (texels and
         vector field from one value-and-gradient row of the term), "rows" (the term on lattice
-        rows) or "voxels" (planet: its term off the lattice); the vector field, where not from
-        that row, "points" (at the voxel centres) or None."""
+        rows) or "lanes" (planet: the row kernels read its term at the voxel centres, with no
+        lattice); the vector field, where not from that row, "points" (one voxel per
+        work-item, at its centre) or None."""
         tex = self.spec.texture
-        if tex.vector and self.term_params is not None and tex.vector_on_lattice:
+        if tex.vector and tex.vector_on_lattice:
             return "rows_vector", None
         vector = None if not tex.vector else "points"
-        return ("rows" if self.term_params is not None else "voxels"), vector
+        return ("rows" if self.lattice_noise is not None else "lanes"), vector
 
     def lattice(self, origin, voxel_size: float) -> cl.Buffer:
         """The uploaded exact lattice table (NoiseSpec.lattice_table) of a grid for the noise's

@@ -1,0 +1,158 @@
+// vb_texture_shades.h: each texture's shade of its noise term at a point, the colormap and the
+// vector fields' shades, written once for two forms. The includer defines:
+//   VB_TX          the number: float (one point: point evaluations) or vb_fw (VB_W points,
+//                  a voxel per lane: the row kernels of vb_texture.cl);
+//   VB_TX3         a point, colour or vector of three VB_TX (float3, or vb_pw by component);
+//   VB_TX3_MAKE    builds one from three VB_TX;
+//   VB_TEXEL       the texel type (vb_texel, vb_texel_w);
+//   VB_TXNAME(f)   the form's name of f (f itself, f ## _w).
+// Both forms run the same operations in the same order, lane by lane; every choice is a
+// select(), so a lane takes no branch of its own. Deliberately no #pragma once: included once
+// per form by vb_textures.h.
+
+#define VB_TXC(c) ((VB_TX)(c))
+
+VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX density) {
+    VB_TEXEL t = {pattern, coord, density, VB_TXC(0.0f), VB_TXC(0.0f)};
+    return t;
+}
+// 1/2 - cos(2 pi f)/2: a fog density in [0, 1] from a banded pattern, 1 at f = 1/2 mod 1 (where
+// the veins and rings of the colormaps sit), smooth across the wrap at whole f.
+VB_INLINE VB_TX VB_TXNAME(vb_band_density)(VB_TX f) {
+    return 0.5f - 0.5f * cospi(2.0f * f);
+}
+VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {  // in a fixed order, as vb_dot3
+    return sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+}
+// v / |v|, and 0 for the zero vector (as OpenCL's normalize()).
+VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
+    VB_TX len = VB_TXNAME(vb_length)(v);
+    return VB_TX3_MAKE(select(v.x / len, VB_TXC(0.0f), len == 0.0f), select(v.y / len, VB_TXC(0.0f), len == 0.0f),
+                       select(v.z / len, VB_TXC(0.0f), len == 0.0f));
+}
+
+// Colour ramps: `count` stops (position, r, g, b), positions strictly ascending in [0, 1],
+// colours linear RGB (voxbake/fields/colormaps.py, whose `evaluate` is the numpy twin). The
+// colour at t: linear between the stops around t (the first stop whose position is >= t ends
+// the segment), held beyond the ends (a NaN t takes the last colour); `bands` > 0 quantizes t
+// into that many steps first, each taking the colour at its middle (Bozo's map).
+VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count, VB_TX t, int bands) {
+    if (bands > 0) t = (floor(t * (float)bands) + 0.5f) / (float)bands;
+    float4 first = stops[0], last = stops[count - 1];
+    // the segment (lo, hi) per lane, chosen downwards so that the lowest one whose end is >= t
+    // is chosen last; then one interpolation (a division per lane, not one per segment)
+    VB_TX lo_x = VB_TXC(stops[count - 2].x), lo_r = VB_TXC(stops[count - 2].y), lo_g = VB_TXC(stops[count - 2].z),
+          lo_b = VB_TXC(stops[count - 2].w), hi_x = VB_TXC(last.x), hi_r = VB_TXC(last.y), hi_g = VB_TXC(last.z),
+          hi_b = VB_TXC(last.w);
+    for (int i = count - 2; i >= 1; --i) {
+        float4 lo = stops[i - 1], hi = stops[i];
+        lo_x = select(lo_x, VB_TXC(lo.x), t <= hi.x); hi_x = select(hi_x, VB_TXC(hi.x), t <= hi.x);
+        lo_r = select(lo_r, VB_TXC(lo.y), t <= hi.x); hi_r = select(hi_r, VB_TXC(hi.y), t <= hi.x);
+        lo_g = select(lo_g, VB_TXC(lo.z), t <= hi.x); hi_g = select(hi_g, VB_TXC(hi.z), t <= hi.x);
+        lo_b = select(lo_b, VB_TXC(lo.w), t <= hi.x); hi_b = select(hi_b, VB_TXC(hi.w), t <= hi.x);
+    }
+    VB_TX w = (t - lo_x) / (hi_x - lo_x);
+    VB_TX r = lo_r + w * (hi_r - lo_r), g = lo_g + w * (hi_g - lo_g), b = lo_b + w * (hi_b - lo_b);
+    // held beyond the ends (and a NaN t takes the last colour)
+    VB_TX3 c = VB_TX3_MAKE(select(VB_TXC(last.y), r, t <= last.x), select(VB_TXC(last.z), g, t <= last.x),
+                           select(VB_TXC(last.w), b, t <= last.x));
+    return VB_TX3_MAKE(select(c.x, VB_TXC(first.y), t <= first.x), select(c.y, VB_TXC(first.z), t <= first.x),
+                       select(c.z, VB_TXC(first.w), t <= first.x));
+}
+
+// wood: concentric shells f = rings * (s^2 + t^2) + warp * N around the axis through the
+// origin; colour Woodmap(f mod 1). Rings sit at radius sqrt(k / rings): closer outwards.
+// density: vb_band_density(f), the rings. tp: rings, warp, axis (0 = x, 1 = y, 2 = z).
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_wood)(VB_TX3 p, VB_TX n, __global const float* tp) {
+    int axis = (int)tp[2];
+    VB_TX s = axis == 0 ? p.y : (axis == 1 ? p.z : p.x);  // across the axis
+    VB_TX t = axis == 0 ? p.z : (axis == 1 ? p.x : p.y);
+    VB_TX f = tp[0] * (s * s + t * t);
+    if (tp[1] != 0.0f) f += tp[1] * n;
+    return VB_TXNAME(vb_texel3)(f, f - floor(f), VB_TXNAME(vb_band_density)(f));
+}
+
+// marble: f = veins * r + turbulence * S(q), r along the direction (unit vector); colour
+// marble(f mod 1), veins where f crosses 1/2. density: vb_band_density(f), the veins.
+// tp: veins, turbulence, direction x, y, z.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_marble)(VB_TX3 p, VB_TX s, __global const float* tp) {
+    VB_TX f = tp[0] * (p.x * tp[2] + p.y * tp[3] + p.z * tp[4]) + tp[1] * s;  // r as vb_dot3
+    return VB_TXNAME(vb_texel3)(f, f - floor(f), VB_TXNAME(vb_band_density)(f));
+}
+
+// spotted: Gray(N(40 p)), one high frequency (the default frequency) through a gray ramp;
+// pattern N, colour coordinate 1/2 + N/2, density clamp(1/2 + N/2, 0, 1). tp: none. bozo,
+// bumpy, stucco and fleshy share it.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_spotted)(VB_TX3 p, VB_TX n, __global const float* tp) {
+    VB_TX f = 0.5f + 0.5f * n;
+    return VB_TXNAME(vb_texel3)(n, f, clamp(f, 0.0f, 1.0f));
+}
+
+// clouds: pattern sharpness * (S(q) - (1 - 2 coverage)), fog density and colour coordinate
+// clamp(pattern, 0, 1): coverage 0 is clear sky, 1 overcast. tp: coverage, sharpness.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_clouds)(VB_TX3 p, VB_TX s, __global const float* tp) {
+    VB_TX f = tp[1] * (s - (1.0f - 2.0f * tp[0]));
+    VB_TX d = clamp(f, 0.0f, 1.0f);
+    return VB_TXNAME(vb_texel3)(f, d, d);
+}
+
+// fire (the term and its definition: vb_textures.h): h = (z - base) / height, d the distance
+// from the axis over the cone's half-width radius (1 - 0.7 clamp(h, 0, 1)); pattern
+// F = 1 - d - h + turbulence * n * (1/4 + h); flame = density = clamp(F, 0, 1) *
+// clamp(1 - h, 0, 1) * clamp(1 + 8 h, 0, 1), temperature sqrt(flame), colour fire(flame).
+// tp: time, speed, turbulence, height, base, radius.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_fire)(VB_TX3 p, VB_TX n, __global const float* tp) {
+    VB_TX h = (p.z - tp[4]) / tp[3];
+    VB_TX w = tp[5] * (1.0f - 0.7f * clamp(h, 0.0f, 1.0f));
+    VB_TX d = sqrt(p.x * p.x + p.y * p.y) / w;
+    VB_TX F = 1.0f - d - h + tp[2] * n * (0.25f + h);
+    VB_TX flame = clamp(F, 0.0f, 1.0f) * clamp(1.0f - h, 0.0f, 1.0f) * clamp(1.0f + 8.0f * h, 0.0f, 1.0f);
+    VB_TEXEL t = {F, flame, flame, sqrt(flame), flame};
+    return t;
+}
+
+// water: the height h = S(q) (vb_textures.h) at (x, y); colour by height; density 1 where
+// z <= h (the water below the surface), else 0. tp: time, speed.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_water)(VB_TX3 p, VB_TX h, __global const float* tp) {
+    return VB_TXNAME(vb_texel3)(h, clamp(0.5f + 0.5f * h, 0.0f, 1.0f), select(VB_TXC(0.0f), VB_TXC(1.0f), p.z <= h));
+}
+
+// planet: the elevation s = S(q) at the surface point above p (vb_planet_surface); colour
+// coordinate 1/2 + (s - sea) / 2 through the planet map, snow (1) where the latitude's sine
+// |z| / |p| passes ice_latitude; density 1 where |p| <= radius (the solid planet), else 0.
+// tp: sea_level, ice_latitude, radius.
+VB_INLINE VB_TX3 VB_TXNAME(vb_planet_surface)(VB_TX3 p, __global const float* tp) {
+    VB_TX len = VB_TXNAME(vb_length)(p);
+    VB_TX k = tp[2] / len;  // radius * p / |p|, and p itself at the centre
+    return VB_TX3_MAKE(select(p.x, p.x * k, len > 0.0f), select(p.y, p.y * k, len > 0.0f),
+                       select(p.z, p.z * k, len > 0.0f));
+}
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_planet)(VB_TX3 p, VB_TX s, __global const float* tp) {
+    VB_TX len = VB_TXNAME(vb_length)(p);
+    VB_TX c = clamp(0.5f + 0.5f * (s - tp[0]), 0.0f, 1.0f);
+    c = select(c, VB_TXC(1.0f), (len > 0.0f) & (fabs(p.z) / len > tp[1]));
+    return VB_TXNAME(vb_texel3)(s, c, select(VB_TXC(0.0f), VB_TXC(1.0f), len <= tp[2]));
+}
+
+// swiss cheese: pattern N; opacity (density and colour coordinate) 0 in the holes
+// (N > threshold), 1 elsewhere. tp: threshold.
+VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_swiss_cheese)(VB_TX3 p, VB_TX n, __global const float* tp) {
+    VB_TX f = select(VB_TXC(1.0f), VB_TXC(0.0f), n > tp[0]);
+    return VB_TXNAME(vb_texel3)(n, f, f);
+}
+
+// Vector fields shaded from the term's value v and gradient g (world units).
+// water: the surface normal of z = h, normalize(-dh/dx, -dh/dy, 1) (h constant along z).
+VB_INLINE VB_TX3 VB_TXNAME(vb_vecshade_water)(VB_TX v, VB_TX3 g, __global const float* tp) {
+    return VB_TXNAME(vb_normalize)(VB_TX3_MAKE(-g.x, -g.y, VB_TXC(1.0f)));
+}
+// bumpy: the perturbed normal normalize(n0 + bump * grad N). tp: bump, n0 x, y, z.
+VB_INLINE VB_TX3 VB_TXNAME(vb_vecshade_bumpy)(VB_TX v, VB_TX3 g, __global const float* tp) {
+    return VB_TXNAME(vb_normalize)(VB_TX3_MAKE(tp[1] + tp[0] * g.x, tp[2] + tp[0] * g.y, tp[3] + tp[0] * g.z));
+}
+// stucco: Noise * DNoise, noisy direction and noisy amplitude. tp: none.
+VB_INLINE VB_TX3 VB_TXNAME(vb_vecshade_stucco)(VB_TX v, VB_TX3 g, __global const float* tp) {
+    return VB_TX3_MAKE(v * g.x, v * g.y, v * g.z);
+}
+
+#undef VB_TXC
