@@ -47,22 +47,10 @@ VB_INLINE void vb_store_row(vb_fw v, __global float* out, size_t at, int lanes) 
         for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
     }
 }
-// The same for triples (x, y, z), interleaved: 3 floats per voxel from out + 3 at. A whole
-// 8-lane row is interleaved in registers (two shuffles per output vector, shuffle2's mask
-// indices 0-7 the first input, 8-15 the second; 0 where the next shuffle takes the lane from
-// its second input); through a private array instead, the stores cost a texture bake a fifth.
+// The same for triples (x, y, z), interleaved: 3 floats per voxel from out + 3 at. (Whole
+// rows interleaved in registers by shuffle2 and stored as three vectors were no faster on Zen 2:
+// a texture bake's stores are bound by the bytes, 5 to 8 floats per voxel.)
 VB_INLINE void vb_store_row3(vb_fw x, vb_fw y, vb_fw z, __global float* out, size_t at, int lanes) {
-#if VB_W == 8
-    if (lanes == 8) {
-        float8 t0 = shuffle2(x, y, (uint8)(0, 8, 0, 1, 9, 0, 2, 10));   // x0 y0 . x1 y1 . x2 y2
-        float8 t1 = shuffle2(x, y, (uint8)(0, 3, 11, 0, 4, 12, 0, 5));  // . x3 y3 . x4 y4 . x5
-        float8 t2 = shuffle2(x, y, (uint8)(13, 0, 6, 14, 0, 7, 15, 0));  // y5 . x6 y6 . x7 y7 .
-        vstore8(shuffle2(t0, z, (uint8)(0, 1, 8, 3, 4, 9, 6, 7)), 0, out + 3 * at);
-        vstore8(shuffle2(t1, z, (uint8)(10, 1, 2, 11, 4, 5, 12, 7)), 0, out + 3 * at + 8);
-        vstore8(shuffle2(t2, z, (uint8)(0, 13, 2, 3, 14, 5, 6, 15)), 0, out + 3 * at + 16);
-        return;
-    }
-#endif
     float a[VB_W], b[VB_W], c[VB_W];
     vb_store_w(x, 0, a); vb_store_w(y, 0, b); vb_store_w(z, 0, c);
     for (int l = 0; l < lanes; ++l) vstore3((float3)(a[l], b[l], c[l]), at + l, out);
