@@ -93,12 +93,8 @@ __kernel void vb_bake_dense_d(__global float* out, __global float* out_gradient,
 // values of vb_bake_dense_d.
 VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global float* out_gradient,
                                  size_t at, int lanes) {
-    float v[VB_W], x[VB_W], y[VB_W], z[VB_W];
-    vb_store_w(f.v, 0, v); vb_store_w(f.x, 0, x); vb_store_w(f.y, 0, y); vb_store_w(f.z, 0, z);
-    for (int l = 0; l < lanes; ++l) {
-        out[at + l] = v[l];
-        vstore3((float3)(x[l], y[l], z[l]), at + l, out_gradient);
-    }
+    vb_store_row(f.v, out, at, lanes);
+    vb_store_row3(f.x, f.y, f.z, out_gradient, at, lanes);
 }
 
 #if VB_KERNELS & 8
