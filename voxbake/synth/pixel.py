@@ -15,7 +15,6 @@ import dataclasses
 import time
 
 import numpy as np
-from scipy import ndimage
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
@@ -98,6 +97,8 @@ def grow(exemplar, size, *, window: int = DEFAULT_WINDOW, epsilon: float = DEFAU
     progress = Progress(rows * cols - sr * sc, "growing", quiet=quiet)
     errors_sum, searches = 0.0, 0
     box = np.ones((window, window))
+    from scipy import ndimage  # here: at module level it cost every CLI command 0.2 s (the parser reads this module)
+
     while not known[inside].all():
         frontier = ndimage.binary_dilation(known, structure=np.ones((3, 3), bool)) & ~known & inside
         counts = ndimage.convolve(known.astype(np.int32), box.astype(np.int32), mode="constant")

@@ -20,7 +20,6 @@ import dataclasses
 import time
 
 import numpy as np
-from scipy import ndimage
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
@@ -35,6 +34,8 @@ DEFAULT_BLUR = 2.0
 
 def correspondence(image: np.ndarray, blur: float) -> np.ndarray:
     """The correspondence map: luminance (YIQ Y) blurred by a Gaussian of `blur` pixels."""
+    from scipy import ndimage  # here: at module level it cost every CLI command 0.2 s (the parser reads this module)
+
     y = luminance(np.asarray(image)[:, :, None] if np.ndim(image) == 2 else image)
     return ndimage.gaussian_filter(y, blur, mode="reflect") if blur > 0 else y
 
