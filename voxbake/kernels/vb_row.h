@@ -515,17 +515,18 @@ typedef struct {
 #endif
 } vb_cubic_z;
 
-VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, const vb_row_cell* c, int column, const vb_cubic_z* z,
-                                     vb_fw v[4]) {
+VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, bool shared, int column, const vb_cubic_z* z, vb_fw v[4]) {
+// The column moves the table's base, not the lanes' indices: those are the same for all 16
+// columns, so their extraction to addresses is done once (per column, it was half of the reads).
 #ifdef VB_PERIODIC
     #pragma unroll
-    for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(T->perm, column + z->zs[k]));
+    for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(T->perm + column, z->zs[k]));
 #else
-    if (c->shared) {
+    if (shared) {
         #pragma unroll
         for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + z->at_first + k);
     } else {
-        vb_gather_float4(T->value4, column + z->z_first, v);
+        vb_gather_float4(T->value4 + column, z->z_first, v);
     }
 #endif
 }
@@ -535,8 +536,8 @@ VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, const vb_row_cell* c, int 
 // lanes share cells, the planes are blended once per cell slot on the loaded runs
 // V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
 // same operations on the same numbers as lane by lane.
-VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
-                                         vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
+                                         bool shared, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
     int ix = c.ix, iy = c.iy;
     vb_iw iz = c.iz;
@@ -565,7 +566,7 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             vb_fw v[4];
-            vb_cubic_row_z_values(T, &c, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
+            vb_cubic_row_z_values(T, shared, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 face[k] += wyb[b] * v[k];
@@ -582,7 +583,7 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
         }
     }
 #ifndef VB_PERIODIC
-    if (c.shared) {
+    if (shared) {
         #pragma unroll
         for (int k = 0; k < 4; ++k) {
             s[k] = vb_permute_float(s[k], c.dz);
@@ -593,6 +594,17 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
         }
     }
 #endif
+}
+
+// The slices' loop specialised for the two ways of reading (the choice is the row's, made once):
+// through one loop choosing per column, the per-lane reads' addresses, hoisted for all
+// columns, cost the shared reads 13% of a 1-octave bake.
+VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
+                                         vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+    if (cell->shared)
+        vb_value_cubic_row_slices(cell, T, period, want_gradient, true, s, sx, sy);
+    else
+        vb_value_cubic_row_slices(cell, T, period, want_gradient, false, s, sx, sy);
 }
 
 VB_INLINE vb_fw vb_weigh4_w(const vb_fw w[4], const vb_fw v[4]) {  // as vb_weigh4
