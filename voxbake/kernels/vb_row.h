@@ -256,13 +256,16 @@ VB_INLINE void vb_row_columns(vb_tables_ptr T, const vb_row_cell* c, int base[4]
     base[2] = p[p[c->x0] + c->y1]; base[3] = p[p[c->x1] + c->y1];
 }
 
-// t[i + z0] for each lane, i + z0 < the table's length: a load and a permute where the row's
-// cells are shared, a load per lane elsewhere.
-VB_INLINE vb_iw vb_row_read_int(__global const int* t, int i, const vb_row_cell* c) {
-    return c->shared ? vb_permute_int(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz) : vb_gather_int(t, i + c->z0);
+// t[i + z0] for each lane where the row's cells are shared (i + z_first + VB_W <= the table's
+// length): one load from the row's first cell and a register permute. Per-lane reads
+// elsewhere take t + i as their base and z0 as their indices, so that the reads of a row's
+// columns share one set of lane addresses (per column, adding i to the indices made them
+// again: 11-14% of an 8-octave bake).
+VB_INLINE vb_iw vb_row_shared_int(__global const int* t, int i, const vb_row_cell* c) {
+    return vb_permute_int(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz);
 }
-VB_INLINE vb_fw vb_row_read_float(__global const float* t, int i, const vb_row_cell* c) {
-    return c->shared ? vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz) : vb_gather_float(t, i + c->z0);
+VB_INLINE vb_fw vb_row_shared_float(__global const float* t, int i, const vb_row_cell* c) {
+    return vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz);
 }
 
 // Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
@@ -275,15 +278,22 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
     vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
-        h[k] = vb_gather_int(p, base[k] + c->z0);
-        h[k + 4] = vb_gather_int(p, base[k] + z1);
+        h[k] = vb_gather_int(p + base[k], c->z0);
+        h[k + 4] = vb_gather_int(p + base[k], z1);
     }
 #else
+    vb_iw pair[4];
+    if (c->shared) {  // one choice for the four reads
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) pair[k] = vb_row_shared_int(T->pair_hash, base[k], c);
+    } else {
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) pair[k] = vb_gather_int(T->pair_hash + base[k], c->z0);
+    }
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
-        vb_iw pair = vb_row_read_int(T->pair_hash, base[k], c);
-        h[k] = pair & 255;
-        h[k + 4] = pair >> 8;
+        h[k] = pair[k] & 255;
+        h[k + 4] = pair[k] >> 8;
     }
 #endif
 }
@@ -335,9 +345,9 @@ VB_INLINE void vb_perlin_classic_row_corners(const vb_row_cell* cell, vb_tables_
         #pragma unroll
         for (int k = 0; k < 8; ++k) {
             int i = base[k & 3] + (k >> 2);
-            gx[k] = vb_row_read_float(T->grad_perm[0], i, &c);
-            gy[k] = vb_row_read_float(T->grad_perm[1], i, &c);
-            gz[k] = vb_row_read_float(T->grad_perm[2], i, &c);
+            gx[k] = vb_row_shared_float(T->grad_perm[0], i, &c);
+            gy[k] = vb_row_shared_float(T->grad_perm[1], i, &c);
+            gz[k] = vb_row_shared_float(T->grad_perm[2], i, &c);
         }
     } else
 #endif
@@ -372,7 +382,7 @@ VB_INLINE void vb_value_linear_row_corners(const vb_row_cell* cell, vb_tables_pt
         int base[4];
         vb_row_columns(T, &c, base);
         #pragma unroll
-        for (int k = 0; k < 8; ++k) v[k] = vb_row_read_float(T->value_perm, base[k & 3] + (k >> 2), &c);
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_shared_float(T->value_perm, base[k & 3] + (k >> 2), &c);
         return;
     }
 #endif
