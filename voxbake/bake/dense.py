@@ -166,7 +166,13 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = row_launch(nx, ny, nz, width, group)
-        if route == "rows_vector":
+        if route == "columns_vector":  # the term once per column, then every row shaded from it
+            columns = cl.Buffer(ctx, cl.mem_flags.READ_WRITE, nx * ny * 16)
+            events.append(k.program.kernel("vb_texture_column_terms")(
+                queue, (1, ny, nx), (1, 1, 1), columns, k.term_params, k.tables, lattice, *place[2:]))
+            events.append(k.program.kernel("vb_bake_texture_columns_vector")(
+                queue, *rows, *texels, bufs[vec], columns, *k.texture_args, *place))
+        elif route == "rows_vector":
             events.append(k.program.kernel("vb_bake_texture_rows_vector")(
                 queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
         else:  # "rows" and "lanes" (no lattice)

@@ -62,7 +62,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), (BRICK, 2, 1))
-        if route == "rows_vector":
+        if route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
         else:  # "rows" and "lanes" (no lattice)

@@ -35,6 +35,7 @@ class Texture:
     lattice_term: bool = True     # its noise term is affine in the point: baked on lattice rows
     # (else, planet, it is read at each voxel centre's own point: vb_term_<name>_w, in lanes)
     vector_on_lattice: bool = False  # its vector field is shaded from the term's gradient there
+    term_2d: bool = False  # its term does not depend on z (water): evaluated once per column
 
     @property
     def shade_fn(self) -> str:
@@ -107,7 +108,7 @@ TEXTURES = {t.name: t for t in (
     Texture("water", "vb_tex_water", "a rippled height field S(x, y, speed*t) over the xy plane, with its normal",
             (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
              Param("speed", "float", 0.5, -1e3, 1e3, "lattice units/s", "how fast the ripples change")),
-            "water", 3.0, True, "N", "vb_texvec_water", vector_on_lattice=True),
+            "water", 3.0, True, "N", "vb_texvec_water", vector_on_lattice=True, term_2d=True),
     Texture("planet", "vb_tex_planet", "continents from fBm on a sphere, a sea level and polar ice, "
             "land/sea/ice colormap",
             (Param("sea_level", "float", 0.0, -2.0, 2.0, "", "noise level of the coast"),
@@ -207,6 +208,8 @@ class TextureSpec:
             defines["VB_TEXTURE_LANE_TERM"] = self.texture.lane_term_fn
         elif self.texture.vector_on_lattice:
             defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
+        if self.texture.term_2d:
+            defines["VB_TEXTURE_TERM_2D"] = None
         return defines
 
     def term_noise(self) -> NoiseSpec | None:

@@ -96,6 +96,37 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
     vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
 }
 
+#ifdef VB_TEXTURE_TERM_2D
+// Textures whose term does not depend on z (water: a height field over x and y): the term
+// and its gradient once per column, (v, dv/dx, dv/dy, dv/dz) at columns[x * ny + y], from lane
+// 0 of the column's row at the block's first z (every lane and every z reads the same lattice
+// coordinate, so the values are those of each row bit for bit); global size (1, ny, nx).
+__kernel void vb_texture_column_terms(__global float4* columns, __global const vb_noise_params* params,
+                                      vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
+                                      int4 index_min, int4 dims) {
+    int y = get_global_id(1), x = get_global_id(2);
+    vb_row p = {index_min.x + x, index_min.y + y, index_min.z, lattice};
+    vb_noise_params P = *params;
+    vb_row_dual f = vb_noise_row_d(p, &P, tables);
+    columns[(size_t)x * dims.y + y] = (float4)(f.v.s0, f.x.s0, f.y.s0, f.z.s0);
+}
+
+// Dense rows of such a texture (as vb_bake_texture_rows_vector) shaded from their column's term.
+__kernel void vb_bake_texture_columns_vector(VB_TEXEL_OUTS, __global float* out_vector,
+                                             __global const float4* columns, __global const float* texture_params,
+                                             __global const float4* stops, int stop_count, int bands, float4 origin,
+                                             float voxel_size, int4 index_min, int4 dims) {
+    size_t at;
+    int lanes;
+    vb_row p = vb_dense_row(index_min, dims, 0, &at, &lanes);
+    float4 c = columns[(size_t)(p.x - index_min.x) * dims.y + (p.y - index_min.y)];
+    vb_row_dual f = {(vb_fw)(c.x), (vb_fw)(c.y), (vb_fw)(c.z), (vb_fw)(c.w)};
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops,
+                 stop_count, bands);
+    vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
+}
+#endif
+
 #if VB_W == 8
 __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
                                                 __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {

@@ -83,13 +83,15 @@ class FieldKernels:
     @property
     def texture_route(self) -> tuple[str, str | None]:
         """How grid bakes of a texture run, as (texels, vector): texels "rows_vector" (texels and
-        vector field from one value-and-gradient row of the term), "rows" (the term on lattice
-        rows) or "lanes" (planet: the row kernels read its term at the voxel centres, with no
-        lattice); the vector field, where not from that row, "points" (one voxel per
-        work-item, at its centre) or None."""
+        vector field from one value-and-gradient row of the term), "columns_vector" (the same
+        from the term once per (x, y) column: water, whose term does not depend on z; brick
+        rows, one per column, take "rows_vector"), "rows" (the term on lattice rows) or "lanes"
+        (planet: the row kernels read its term at the voxel centres, with no lattice); the
+        vector field, where not from that row, "points" (one voxel per work-item, at its
+        centre) or None."""
         tex = self.spec.texture
         if tex.vector and tex.vector_on_lattice:
-            return "rows_vector", None
+            return ("columns_vector" if tex.term_2d else "rows_vector"), None
         vector = None if not tex.vector else "points"
         return ("rows" if self.lattice_noise is not None else "lanes"), vector
 
