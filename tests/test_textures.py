@@ -102,7 +102,8 @@ def _centres(grid: Grid) -> np.ndarray:
 
 @pytest.mark.parametrize("name", sorted(TEXTURES))
 def test_grid_bakes_are_the_reference_at_exact_voxel_centres(name):
-    """Grid bakes read a texture's noise term on the grid's exact lattice (planet's per voxel),
+    """Grid bakes read a texture's noise term on the grid's exact lattice (planet's at each
+    voxel centre's own surface point),
     so they follow the float64 reference at the exact voxel centres, within what float32
     sums allow, as closely as evaluations at the (rounded) float32 points do."""
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.8), resolution=20)
@@ -149,7 +150,7 @@ def _coord_of_grid(name: str, channels: dict, values: dict, grid: Grid) -> np.nd
 @pytest.mark.parametrize("name", sorted(TEXTURES))
 def test_grid_colours_are_the_colormap_at_the_written_coordinate(name):
     """The row kernels shade VB_W voxels at once, the colormap by selects: every voxel's colour
-    (whole rows and the short last row of each column, nz = 21) is the numpy twin's colour at
+    (whole rows and the short last row of each column, nz = 20) is the numpy twin's colour at
     the coordinate its own pattern or density gives."""
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
     spec = TextureSpec.create(name, seed=5, **({"time": 0.4} if name in ("fire", "water") else {}))
@@ -162,6 +163,35 @@ def test_grid_colours_are_the_colormap_at_the_written_coordinate(name):
     assert close.mean() >= (0.999 if name == "planet" else 1.0), name
     # the coordinate varies (swiss cheese's is its opacity, 0 or 1): a colormap read, not a constant
     assert len(np.unique(coord)) > (1 if name == "swiss_cheese" else 100), name
+
+
+@pytest.mark.parametrize("bands", [0, 5])
+def test_grid_colours_hold_the_ramp_ends(bands):
+    """Coordinates past either end of a ramp whose stops lie inside (0.2, 0.8) take the end
+    colours, in whole and short rows alike (spotted at amplitude 2: coordinates from about -0.4
+    to 1.4)."""
+    ramp = from_control_points([[0.2, 0.9, 0.1, 0.1], [0.45, 0.1, 0.8, 0.2], [0.8, 0.2, 0.3, 0.9]], bands=bands)
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
+    baked = bake_texture(TextureSpec.create("spotted", colormap=ramp, amplitude=2.0, frequency=3.0, seed=2), grid)
+    coord = np.float32(0.5) + np.float32(0.5) * baked.channels["pattern"]
+    assert np.abs(baked.colour - evaluate(ramp, coord)).max() <= 2e-6
+    below, above = coord < 0.0, coord > 1.0  # past the ends even after banding
+    assert below.mean() > 0.01 and above.mean() > 0.01
+    assert np.all(baked.colour[below] == np.float32([0.9, 0.1, 0.1]))
+    assert np.all(baked.colour[above] == np.float32([0.2, 0.3, 0.9]))
+
+
+def test_lengths_far_from_unit_scale():
+    """Planet's surface point and bumpy's normal divide by a length: near the origin (1e-30)
+    and far from it (1e25) the squares would underflow or overflow, and the lengths are
+    scaled first, as OpenCL's length() and normalize() are."""
+    spec = TextureSpec.create("planet", radius=0.8)
+    dirs = (PTS[:200] / np.linalg.norm(PTS[:200], axis=1, keepdims=True)).astype(np.float32)
+    unit = evaluate_field(dirs, spec)["pattern"]
+    for scale in (1e-30, 1e25):
+        assert np.abs(evaluate_field((dirs * np.float32(scale)).astype(np.float32), spec)["pattern"] - unit).max() < 1e-4
+    tiny = TextureSpec.create("bumpy", bump=0.0, normal=(3e-25, 0.0, 4e-25))
+    assert np.allclose(evaluate_texture_vector(PTS[:50], tiny), [0.6, 0.0, 0.8], atol=1e-6)
 
 
 @pytest.mark.parametrize("name", ["fire", "water"])

@@ -37,7 +37,8 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     and "flame"), and their vector field (N, 3) under its name with `vector`."""
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
-        spec.noise_spec.check_float_lattice(float(np.abs(pts).max()))
+        reach = float(np.abs(pts).max())
+        spec.noise_spec.check_float_lattice(spec.noise_reach(reach) if spec.kind == "texture" else reach)
     runtime = runtime or get_runtime()
     n = len(pts)
     k = field_kernels(spec, runtime)

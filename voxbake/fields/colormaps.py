@@ -23,6 +23,10 @@ class Colormap:
     bands: int = 0
     description: str = ""
 
+    def __post_init__(self):
+        if len(self.stops) < 2:  # the kernels read a ramp's last segment: there must be one
+            raise ParameterError(f"colormap {self.name!r} needs at least 2 stops, got {len(self.stops)}")
+
     def device_stops(self) -> np.ndarray:
         return np.array([[p, *rgb] for p, rgb in self.stops], dtype=np.float32)
 

@@ -212,6 +212,11 @@ class TextureSpec:
             defines["VB_TEXTURE_TERM_2D"] = None
         return defines
 
+    def noise_reach(self, max_abs_coordinate: float) -> float:
+        """The largest |coordinate| (world units) the texture's noise is read at for points
+        within +-max_abs_coordinate: planet reads it on its sphere, whatever the point."""
+        return self.values["radius"] if self.texture.name == "planet" else max_abs_coordinate
+
     def term_noise(self) -> NoiseSpec | None:
         """The noise whose value a grid bake's row kernels shade (vb_bake_texture_rows): its
         lattice table and parameters stand for the texture's noise term at voxel centres. The

@@ -611,10 +611,14 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 // columns, cost the shared reads 13% of a 1-octave bake.
 VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+#ifdef VB_PERIODIC  // periodic rows never share cells: one copy to compile
+    vb_value_cubic_row_slices(cell, T, period, want_gradient, false, s, sx, sy);
+#else
     if (cell->shared)
         vb_value_cubic_row_slices(cell, T, period, want_gradient, true, s, sx, sy);
     else
         vb_value_cubic_row_slices(cell, T, period, want_gradient, false, s, sx, sy);
+#endif
 }
 
 VB_INLINE vb_fw vb_weigh4_w(const vb_fw w[4], const vb_fw v[4]) {  // as vb_weigh4

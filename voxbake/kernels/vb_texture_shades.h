@@ -21,8 +21,14 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX densit
 VB_INLINE VB_TX VB_TXNAME(vb_band_density)(VB_TX f) {
     return 0.5f - 0.5f * cospi(2.0f * f);
 }
-VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {  // in a fixed order, as vb_dot3
-    return sqrt(p.x * p.x + p.y * p.y + p.z * p.z);
+// |p|, the squares summed in a fixed order (as vb_dot3); outside 2^-60 <= max |p_i| <= 2^60,
+// where the squares would underflow or overflow (as OpenCL's length() guards against), p is
+// first scaled by a power of two (exact), and the length scaled back.
+VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {
+    VB_TX m = fmax(fmax(fabs(p.x), fabs(p.y)), fabs(p.z));
+    VB_TX s = select(select(VB_TXC(1.0f), VB_TXC(0x1.0p-100f), m > 0x1.0p60f), VB_TXC(0x1.0p100f), m < 0x1.0p-60f);
+    VB_TX x = p.x * s, y = p.y * s, z = p.z * s;
+    return sqrt(x * x + y * y + z * z) / s;
 }
 // v / |v|, and 0 for the zero vector (as OpenCL's normalize()).
 VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {

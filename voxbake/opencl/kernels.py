@@ -90,7 +90,7 @@ class FieldKernels:
         vector field, where not from that row, "points" (one voxel per work-item, at its
         centre) or None."""
         tex = self.spec.texture
-        if tex.vector and tex.vector_on_lattice:
+        if tex.vector and tex.vector_on_lattice and self.lattice_noise is not None:
             return ("columns_vector" if tex.term_2d else "rows_vector"), None
         vector = None if not tex.vector else "points"
         return ("rows" if self.lattice_noise is not None else "lanes"), vector
