@@ -1,9 +1,10 @@
 // vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
-// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row kernels,
-// which bake grids: the noise term on rows of VB_W voxels along z, through the exact lattice table (vb_row.h), or, with
-// -DVB_TEXTURE_LANE_TERM=<function> (planet, whose term is read off the lattice), at the row's
-// voxel centres in lanes; then the row's voxels shaded at their centres, VB_W at once
+// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
+// kernels, which bake grids: the noise term on rows of VB_W voxels along z, through the exact
+// lattice table (vb_row.h), or, with -DVB_TEXTURE_LANE_TERM=<function> (planet, whose term is
+// read off the lattice), at the row's voxel centres in lanes, or (-DVB_TEXTURE_TERM_2D, water)
+// once per (x, y) column; then the row's voxels shaded at their centres, VB_W at once
 // (vb_shade_*_w). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
 // per voxel. Every bake kernel writes the same channels, in this argument order (the host's
 // voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame].
