@@ -55,3 +55,21 @@ def test_grid_errors(kwargs, words):
         Grid.from_bounds(kwargs.pop("bounds_min"), kwargs.pop("bounds_max"), **kwargs)
     for w in words:
         assert w in str(err.value)
+
+
+@pytest.mark.parametrize("args", [
+    ["perlin", "--amplitude", "1e6", "-o", "{dir}/p.vdb"],
+    ["perlin", "--amplitude", "1e6", "--sparse", "above", "--cutoff", "0.1", "-o", "{dir}/p.vdb"],
+    ["perlin", "--amplitude", "1e5", "--gradient", "--streamed", "-o", "{dir}/p.vdb"],
+    ["fire", "--base", "-1e5", "-o", "{dir}/f.exr"],
+])
+def test_half_floats_refuse_what_they_cannot_hold(tmp_path, capsys, args):
+    """Half floats top out at 65504: a larger value is refused by name, never written as inf."""
+    from voxbake.cli.main import main
+
+    code = main(["bake", *[a.format(dir=tmp_path) for a in args], "--res", "16", "--half"])
+    err = capsys.readouterr().err
+    assert code != 0 and "65504" in err and "past the largest half float" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+    assert main(["bake", "perlin", "--amplitude", "1e4", "--half", "--res", "16", "-o", str(tmp_path / "ok.vdb"),
+                 "-q"]) == 0

@@ -23,6 +23,7 @@ class Trees:
     def __init__(self, channels: list[tuple[str, int]], background: dict[str, float] | None = None):
         background = background or {}
         self.components = dict(channels)
+        self.max_abs = {name: 0.0 for name, _ in channels}  # the largest |value| copied in, per grid
         self.grids = {}
         for name, comps in channels:
             bg = float(background.get(name, 0.0))
@@ -35,8 +36,10 @@ class Trees:
     def add_block(self, name: str, block: np.ndarray, ijk, keep_all: bool = True) -> None:
         """Copy `block` ([x, y, z] or [x, y, z, 3]) with its first voxel at index `ijk`."""
         # the binding misreads strided views: blocks are copied contiguous
-        self.grids[name].copyFromArray(np.ascontiguousarray(block, dtype=np.float32),
-                                       tuple(int(v) for v in ijk), self._tolerance(name, keep_all))
+        block = np.ascontiguousarray(block, dtype=np.float32)
+        if block.size:  # for the writers' half-float check (a tree has no per-component extremes)
+            self.max_abs[name] = max(self.max_abs[name], float(np.abs(block).max()))
+        self.grids[name].copyFromArray(block, tuple(int(v) for v in ijk), self._tolerance(name, keep_all))
 
     def add_bricks(self, name: str, bricks: np.ndarray, origins: np.ndarray, dims, keep_all: bool = True) -> None:
         """Copy a batch of bricks `bricks` [b, x, y, z(, 3)] at `origins` (b, 3); bricks on the

@@ -20,6 +20,7 @@ import OpenEXR
 from voxbake.version import __version__
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.files.atomic import IncompleteFile
+from voxbake.files.half import check_half_range
 from voxbake.files.verify import UnreadableFile, check_exr_file, exr_verifier, quiet_native_output
 from voxbake.errors import OutputError, ParameterError
 from voxbake.domain.grid import Grid
@@ -59,6 +60,10 @@ def write_exr(path, values: np.ndarray, grid: Grid, *, layout: str = "slices", h
     values = np.asarray(values)
     names = _channels(values, channel_names)
     nx, ny, nz = values.shape[:3]
+    if half and values.size:
+        peaks = np.abs(values).reshape(-1, len(names)).max(axis=0)  # per channel, the last axis
+        for name, peak in zip(names, peaks):
+            check_half_range(f"EXR channel {name!r}", float(peak))
     dtype = np.float16 if half else np.float32
     data = values.astype(dtype)
     if layout == "slices":

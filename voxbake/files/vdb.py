@@ -11,6 +11,7 @@ import numpy as np
 
 from voxbake.version import __version__
 from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.half import check_half_range
 from voxbake.files.verify import vdb_verifier
 from voxbake.errors import OutputError, ParameterError
 from voxbake.domain.grid import Grid
@@ -44,6 +45,20 @@ class VolumeGrid:
     background: float = 0.0
     metadata: dict[str, Any] = dataclasses.field(default_factory=dict)
     tree: object = None
+    max_abs: float | None = None  # the largest |value| of `tree`, where known (voxbake.bake.trees)
+
+
+
+def _max_abs(v: VolumeGrid) -> float:
+    if v.tree is None:
+        values = np.asarray(v.values)
+        return float(np.abs(values).max()) if values.size else 0.0
+    if v.max_abs is not None:
+        return float(v.max_abs)
+    if isinstance(v.tree, vdb.FloatGrid):
+        return max(abs(float(x)) for x in v.tree.evalMinMax()) if v.tree.activeVoxelCount() else 0.0
+    raise ParameterError(f"grid {v.name!r}: half floats need the range of its values, which an OpenVDB "
+                         "vector tree does not give: set the VolumeGrid's max_abs")
 
 
 def transform_for(grid: Grid):
@@ -95,6 +110,9 @@ def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None =
     names = [g.name for g in grids]
     if len(set(names)) != len(names):
         raise ParameterError(f"grid names must be unique, got {names}")
+    if half:
+        for g in grids:
+            check_half_range(f"grid {g.name!r}", _max_abs(g))
     vdb_grids = [_to_vdb(g, half) for g in grids]
     meta: dict[str, Any] = {"generator": "voxbake", "voxbake_version": __version__}
     if parameters:

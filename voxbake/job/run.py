@@ -208,10 +208,12 @@ def tree_frame(p: Plan, frame: int | None, t: float, trees, kernel_seconds: floa
     for name, tree in trees.grids.items():
         if name == "surface":
             grids.append(VolumeGrid(name, None, p.grid, grid_class="level_set", background=p.band, tree=tree,
+                                    max_abs=trees.max_abs.get(name),
                                     metadata={**meta, "band_world": float(p.band),
                                               "band_voxels": float(p.band / p.grid.voxel_size)}))
         else:
-            grids.append(VolumeGrid(name, None, p.grid, metadata=dict(meta), tree=tree))
+            grids.append(VolumeGrid(name, None, p.grid, metadata=dict(meta), tree=tree,
+                                    max_abs=trees.max_abs.get(name)))
     density = trees.grids["density"]
     active = int(density.activeVoxelCount())
     lo, hi = (float(v) for v in density.evalMinMax()) if active else (0.0, 0.0)
