@@ -188,10 +188,25 @@ def test_lengths_far_from_unit_scale():
     spec = TextureSpec.create("planet", radius=0.8)
     dirs = (PTS[:200] / np.linalg.norm(PTS[:200], axis=1, keepdims=True)).astype(np.float32)
     unit = evaluate_field(dirs, spec)["pattern"]
-    for scale in (1e-30, 1e25):
+    for scale in (1e-30, 1e-40, 1e25):  # 1e-40: subnormal, where radius / |p| would overflow
         assert np.abs(evaluate_field((dirs * np.float32(scale)).astype(np.float32), spec)["pattern"] - unit).max() < 1e-4
     tiny = TextureSpec.create("bumpy", bump=0.0, normal=(3e-25, 0.0, 4e-25))
     assert np.allclose(evaluate_texture_vector(PTS[:50], tiny), [0.6, 0.0, 0.8], atol=1e-6)
+
+
+def test_points_refuse_what_float32_cannot_evaluate():
+    """Non-finite points, a phase moved past float32's fraction by time x speed (points only:
+    grids take it exactly), and outputs that overflow are refused, never NaN."""
+    with pytest.raises(ParameterError, match="finite float32 coordinates: 2 of them"):
+        evaluate_field(np.array([[0, 0, 0], [np.nan, 0, 0], [0, np.inf, 0]], np.float32), TextureSpec.create("wood"))
+    for name in ("fire", "water"):
+        late = TextureSpec.create(name, time=1e6, speed=1000.0)
+        with pytest.raises(ParameterError, match="time x speed, 1e"):
+            evaluate_field(PTS[:10], late)
+        grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=8)
+        assert np.isfinite(bake_texture(late, grid).channels["pattern"]).all()
+    with pytest.raises(ParameterError, match="non-finite"):
+        evaluate_field(PTS[:50], TextureSpec.create("fire", height=1e-39))
 
 
 @pytest.mark.parametrize("name", ["fire", "water"])

@@ -19,7 +19,21 @@ def _points(points) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float32)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        raise ParameterError(f"points must be finite float32 coordinates: {int(bad.sum()):,} of them are NaN or "
+                             f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
     return pts
+
+
+def _check_finite_outputs(out: dict[str, np.ndarray], spec) -> None:
+    """Point values must be finite, as a bake's are (voxbake.bake.dense.check_finite)."""
+    for name, a in out.items():
+        bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
+        if bad.any():
+            raise ParameterError(f"the {name} came out non-finite (NaN or inf) at {int(bad.sum()):,} points, the "
+                                 f"first at row {int(np.argmax(bad))}: these parameters overflow float32; lower "
+                                 "the amplitude, gain, lacunarity or octaves")
 
 
 def _launch(items: int) -> tuple[tuple, tuple]:
@@ -38,7 +52,17 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
         reach = float(np.abs(pts).max())
-        spec.noise_spec.check_float_lattice(spec.noise_reach(reach) if spec.kind == "texture" else reach)
+        if spec.kind == "texture":  # the noise the texture reads (fire's and water's moved by time)
+            try:
+                (spec.term_noise() or spec.noise_spec).check_float_lattice(spec.noise_reach(reach))
+            except ParameterError as err:
+                moved = spec.values.get("time", 0.0) * spec.values.get("speed", 0.0)
+                if moved == 0.0:
+                    raise
+                raise ParameterError(f"{err} (the phase includes {spec.name}'s time x speed, {moved:g}: "
+                                     "lower it, or bake a grid, whose lattice takes any phase exactly)") from None
+        else:
+            spec.check_float_lattice(reach)
     runtime = runtime or get_runtime()
     n = len(pts)
     k = field_kernels(spec, runtime)
@@ -80,6 +104,7 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     for name, a in out.items():
         cl.enqueue_copy(queue, a, bufs[name])
     queue.finish()
+    _check_finite_outputs(out, spec)
     return out
 
 

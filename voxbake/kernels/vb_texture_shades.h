@@ -24,9 +24,12 @@ VB_INLINE VB_TX VB_TXNAME(vb_band_density)(VB_TX f) {
 // |p|, the squares summed in a fixed order (as vb_dot3); outside 2^-60 <= max |p_i| <= 2^60,
 // where the squares would underflow or overflow (as OpenCL's length() guards against), p is
 // first scaled by a power of two (exact), and the length scaled back.
-VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {
+VB_INLINE VB_TX VB_TXNAME(vb_length_scale)(VB_TX3 p) {
     VB_TX m = fmax(fmax(fabs(p.x), fabs(p.y)), fabs(p.z));
-    VB_TX s = select(select(VB_TXC(1.0f), VB_TXC(0x1.0p-100f), m > 0x1.0p60f), VB_TXC(0x1.0p100f), m < 0x1.0p-60f);
+    return select(select(VB_TXC(1.0f), VB_TXC(0x1.0p-100f), m > 0x1.0p60f), VB_TXC(0x1.0p100f), m < 0x1.0p-60f);
+}
+VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {
+    VB_TX s = VB_TXNAME(vb_length_scale)(p);
     VB_TX x = p.x * s, y = p.y * s, z = p.z * s;
     return sqrt(x * x + y * y + z * z) / s;
 }
@@ -128,10 +131,14 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_water)(VB_TX3 p, VB_TX h, __global const f
 // |z| / |p| passes ice_latitude; density 1 where |p| <= radius (the solid planet), else 0.
 // tp: sea_level, ice_latitude, radius.
 VB_INLINE VB_TX3 VB_TXNAME(vb_planet_surface)(VB_TX3 p, __global const float* tp) {
-    VB_TX len = VB_TXNAME(vb_length)(p);
-    VB_TX k = tp[2] / len;  // radius * p / |p|, and p itself at the centre
-    return VB_TX3_MAKE(select(p.x, p.x * k, len > 0.0f), select(p.y, p.y * k, len > 0.0f),
-                       select(p.z, p.z * k, len > 0.0f));
+    // radius * p / |p| from p scaled as in vb_length (radius / |p| overflows for tiny p; the
+    // scale is 1, and the operations those of p itself, in between), and p at the centre
+    VB_TX s = VB_TXNAME(vb_length_scale)(p);
+    VB_TX x = p.x * s, y = p.y * s, z = p.z * s;
+    VB_TX len = sqrt(x * x + y * y + z * z);
+    VB_TX k = tp[2] / len;
+    return VB_TX3_MAKE(select(p.x, x * k, len > 0.0f), select(p.y, y * k, len > 0.0f),
+                       select(p.z, z * k, len > 0.0f));
 }
 VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_planet)(VB_TX3 p, VB_TX s, __global const float* tp) {
     VB_TX len = VB_TXNAME(vb_length)(p);
