@@ -119,6 +119,7 @@ def test_failure_messages_are_one_line(tmp_path, capsys):
     ("[colour]\n", "unknown section [colour]"),
     ("[noise\n", "not valid TOML"),
     ("[output]\nfiles = 'a.vdb'\n", "[output] files = 'a.vdb' must be a list"),
+    ("[texture]\nname = 'bozo'\n[texture.colormap]\nname = 'gray'\n", "[texture] colormap must be a name"),
 ])
 def test_bad_presets_name_file_and_key(tmp_path, capsys, content, message):
     preset = tmp_path / "bad.toml"

@@ -337,6 +337,13 @@ def test_defaults_a_user_expects(tmp_path, capsys):
     (["bake", "wood", "--fractal", "fbm", "-o", "{}/f.vdb"], "wood has no parameter 'fractal'"),
     (["bake", "wood", "--gradient", "-o", "{}/f.vdb"], "gradient is for noises"),
     (["bake", "nosuch", "-o", "{}/f.vdb"], "is not a texture"),
+    # options that do not apply (a hostile-input probe found them ignored)
+    (["bake", "water", "--frames", "1-2", "--time-speed", "3", "-o", "{}/w_##.vdb"], "water's time drives it"),
+    (["bake", "fire", "--time", "1", "--time-axis", "x", "-o", "{}/f.vdb"], "fire's time drives it"),
+    (["bake", "marble", "--sparse", "above", "--cutoff", "0.5", "--margin", "0.2", "-o", "{}/m.vdb"],
+     "margin widens a noise's gradient bound"),
+    (["bake", "perlin", "--exr-layout", "atlas", "-o", "{}/p.vdb"], "exr_layout applies to .exr outputs"),
+    (["bake", "bozo", "--colormap", "", "-o", "{}/b.vdb"], "colormap = '' is unknown"),
 ])
 def test_bad_jobs_are_refused_with_nothing_written(tmp_path, capsys, argv, message):
     code = main([a.format(tmp_path) for a in argv])

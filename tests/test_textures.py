@@ -1,11 +1,13 @@
 """The solid textures against their numpy ports, golden values, properties, and colormaps."""
 
+import math
+
 import numpy as np
 import pytest
 
 import texture_reference as tref
 from voxbake import Grid
-from voxbake.fields.colormaps import COLORMAPS, evaluate, from_control_points
+from voxbake.fields.colormaps import COLORMAPS, Colormap, evaluate, from_control_points
 from voxbake.errors import ParameterError
 from voxbake.fields.textures import TEXTURES, TextureSpec
 from voxbake.bake.dense import bake_texture
@@ -257,9 +259,21 @@ def test_colormap_rules():
     values, colour = evaluate_texture(PTS, spec)
     assert np.allclose(colour, evaluate(custom, values), atol=1e-6)
     for bad in ([[0, 1, 0, 0]], [[0.5, 0, 0, 0], [0.2, 1, 1, 1]], [[0, 2, 0, 0], [1, 0, 0, 0]],
-                [[0, 0, 0], [1, 1, 1]]):
+                [[0, 0, 0], [1, 1, 1]],
+                [[0.5, 0, 0, 0], [0.5 + 1e-12, 1, 1, 1]]):  # distinct in float64, one position in float32
         with pytest.raises(ParameterError):
             from_control_points(bad)
+    assert from_control_points([[0, 0, 0, 0], [1, 1, 1, 1]], bands=np.int64(4)).bands == 4
+    # a Colormap made directly keeps the same rules
+    for stops, bands in ((((0, (5, 0, 0)), (1, (0, 0, -3))), 0), (((1, (0, 0, 0)), (0, (1, 1, 1))), 0),
+                         (((0, (0, 0, 0)), (1, (1, 1, 1))), -1), (((0, (0, 0, 0)),), 0),
+                         (((0, (math.nan, 0, 0)), (1, (1, 1, 1))), 0)):
+        with pytest.raises(ParameterError):
+            Colormap("x", stops, bands)
+    # control points and names are taken where a colormap is; anything else is refused by name
+    assert TextureSpec.create("bozo", colormap=[[0, 0, 0, 0], [1, 1, 1, 1]]).colormap.stops[1] == (1.0, (1.0, 1.0, 1.0))
+    with pytest.raises(ParameterError, match="a name .* or a list of"):
+        TextureSpec.create("bozo", colormap={"name": "gray"})
 
 
 def test_cli_texture_bake_equals_api(tmp_path, capsys):

@@ -81,8 +81,9 @@ def field_sections(args: argparse.Namespace, what: str | None, base: dict | None
     from voxbake.fields.textures import TEXTURES, texture_only_params
 
     noise = collect_params(args, NOISE_PARAMS)
-    texture = collect_params(args, texture_only_params())
-    if getattr(args, "colormap", None):
+    # not "time": --time is the job's (every field's animation), not a texture parameter here
+    texture = collect_params(args, [p for p in texture_only_params() if p.name != "time"])
+    if getattr(args, "colormap", None) is not None:  # "" too: an unknown name, refused by name
         texture["colormap"] = args.colormap
     if what is not None and what in TEXTURES:
         return {"texture": {"name": what, **noise, **texture}}

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 
 import numpy as np
 
@@ -24,8 +25,26 @@ class Colormap:
     description: str = ""
 
     def __post_init__(self):
-        if len(self.stops) < 2:  # the kernels read a ramp's last segment: there must be one
-            raise ParameterError(f"colormap {self.name!r} needs at least 2 stops, got {len(self.stops)}")
+        """The ramp rules, however the map was made: at least 2 stops (the kernels read a ramp's
+        last segment), finite positions rising strictly within [0, 1] as the device's float32
+        sees them, colours in [0, 1], bands an integer in 0..256."""
+        try:
+            rows = [(float(p), *(float(c) for c in rgb)) for p, rgb in self.stops]
+        except (TypeError, ValueError):
+            raise ParameterError(f"colormap {self.name!r}: stops must be (position, (r, g, b)) numbers") from None
+        if len(rows) < 2 or any(len(r) != 4 for r in rows):
+            raise ParameterError(f"colormap {self.name!r} needs at least 2 stops of a position and (r, g, b)")
+        if not all(math.isfinite(v) for r in rows for v in r):
+            raise ParameterError(f"colormap {self.name!r}: stops must be finite")
+        positions = np.array([r[0] for r in rows], dtype=np.float32)
+        if not (np.all(np.diff(positions) > 0) and positions[0] >= 0 and positions[-1] <= 1):
+            raise ParameterError(f"colormap {self.name!r}: positions must rise strictly within [0, 1] (as float32), "
+                                 f"got {[r[0] for r in rows]}")
+        if any(not 0 <= c <= 1 for r in rows for c in r[1:]):
+            raise ParameterError(f"colormap {self.name!r}: colours must lie in [0, 1] (linear RGB)")
+        bands = self.bands
+        if isinstance(bands, bool) or not isinstance(bands, numbers.Integral) or not 0 <= bands <= 256:
+            raise ParameterError(f"bands = {bands!r} must be an integer in 0..256 (0: smooth)")
 
     def device_stops(self) -> np.ndarray:
         return np.array([[p, *rgb] for p, rgb in self.stops], dtype=np.float32)
@@ -71,21 +90,18 @@ def from_control_points(points, name: str = "custom", bands: int = 0) -> Colorma
         raise ParameterError("colormap control points must be [position, r, g, b] numbers") from None
     if len(rows) < 2 or any(len(r) != 4 for r in rows):
         raise ParameterError("a colormap needs at least 2 control points of [position, r, g, b]")
-    if not all(math.isfinite(v) for r in rows for v in r):
-        raise ParameterError("colormap control points must be finite")
-    positions = [r[0] for r in rows]
-    if positions != sorted(positions) or positions[0] < 0 or positions[-1] > 1 or len(set(positions)) != len(rows):
-        raise ParameterError(f"colormap positions must rise strictly within [0, 1], got {positions}")
-    if any(not 0 <= c <= 1 for r in rows for c in r[1:]):
-        raise ParameterError("colormap colours must lie in [0, 1] (linear RGB)")
-    if isinstance(bands, bool) or not isinstance(bands, int) or not 0 <= bands <= 256:
-        raise ParameterError(f"bands = {bands!r} must be an integer in 0..256 (0: smooth)")
     return Colormap(name, tuple((r[0], r[1:]) for r in rows), bands, "user control points")
 
 
 def get_colormap(name_or_map) -> Colormap:
+    """A Colormap from itself, a name of COLORMAPS, or control points [[position, r, g, b], ...]."""
     if isinstance(name_or_map, Colormap):
         return name_or_map
+    if isinstance(name_or_map, (list, tuple)):
+        return from_control_points(name_or_map)
+    if not isinstance(name_or_map, str):
+        raise ParameterError(f"colormap must be a name ({', '.join(COLORMAPS)}) or a list of [position, r, g, b] "
+                             f"control points, got {type(name_or_map).__name__} {name_or_map!r}")
     if name_or_map not in COLORMAPS:
         raise ParameterError(f"colormap = {name_or_map!r} is unknown; one of {', '.join(COLORMAPS)}")
     return COLORMAPS[name_or_map]

@@ -166,7 +166,7 @@ class TextureSpec:
         noise_params = {n: values[n] for n in NOISE_CONTROLS}
         if tex.uses_sum:  # S(q): fBm with lacunarity 2 and octave gain 1/2
             noise_params.update(fractal="fbm", octaves=values["octaves"], lacunarity=2.0, beta=3.0)
-        return cls(tex, values, NoiseSpec(**noise_params), get_colormap(colormap or tex.colormap))
+        return cls(tex, values, NoiseSpec(**noise_params), get_colormap(tex.colormap if colormap is None else colormap))
 
     def texture_params(self) -> np.ndarray:
         out = []

@@ -178,7 +178,8 @@ def job_to_dict(job: Job) -> dict:
                         if v is not None}
     t = job.timing
     if t.animated:
-        out["time"] = {"fps": t.fps, "axis": t.axis, "speed": t.speed}
+        out["time"] = {"fps": t.fps, **{k: v for k, v, default in (("axis", t.axis, "z"), ("speed", t.speed, 1.0))
+                                        if v != default}}
         if t.time is not None:
             out["time"]["time"] = t.time
         if t.frames is not None:
@@ -334,6 +335,15 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         raise _fail(source, "time", "needs time = SECONDS or frames = \"FIRST-LAST\"")
+    if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
+        raise _fail(source, "time", f"axis and speed move the phase of fields without a time of their own; "
+                    f"{field.name}'s time drives it (its own speed parameter sets how fast)")
+    if field.kind == "texture" and "margin" in sparse:
+        raise _fail(source, "sparse", "margin widens a noise's gradient bound; a texture's bricks come from an "
+                    f"exact density pass ({field.name} is a texture)")
+    files = [str(f) for f in output.get("files", ())]
+    if output.get("exr_layout", "slices") != "slices" and not any(f.lower().endswith(".exr") for f in files):
+        raise _fail(source, "output", "exr_layout applies to .exr outputs, and there is none")
     if field.kind == "texture":
         if output.get("gradient"):
             raise _fail(source, "output", f"gradient is for noises; {field.name} is a texture")
@@ -427,7 +437,10 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
         data["shape"] = {k: v for k, v in (("mesh", shape), ("band", band), ("displace", displace)) if v is not None}
     if time is not None or frames is not None:
         data["time"] = {k: v for k, v in (("time", time), ("frames", None if frames is None else str(frames)),
-                                          ("fps", fps), ("axis", axis), ("speed", speed)) if v is not None}
+                                          ("fps", fps)) if v is not None}
+        # as a preset says them: only where they differ from the defaults (they do not apply to
+        # fields with a time of their own)
+        data["time"].update({k: v for k, v, default in (("axis", axis, "z"), ("speed", speed, 1.0)) if v != default})
     data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
                       "exr_layout": exr_layout, "half": half, "streamed": streamed}
     if device is not None:
