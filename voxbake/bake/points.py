@@ -52,17 +52,7 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
         reach = float(np.abs(pts).max())
-        if spec.kind == "texture":  # the noise the texture reads (fire's and water's moved by time)
-            try:
-                (spec.term_noise() or spec.noise_spec).check_float_lattice(spec.noise_reach(reach))
-            except ParameterError as err:
-                moved = spec.values.get("time", 0.0) * spec.values.get("speed", 0.0)
-                if moved == 0.0:
-                    raise
-                raise ParameterError(f"{err} (the phase includes {spec.name}'s time x speed, {moved:g}: "
-                                     "lower it, or bake a grid, whose lattice takes any phase exactly)") from None
-        else:
-            spec.check_float_lattice(reach)
+        spec.check_float_lattice(reach, "points")
     runtime = runtime or get_runtime()
     n = len(pts)
     k = field_kernels(spec, runtime)

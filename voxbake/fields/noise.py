@@ -200,9 +200,11 @@ class NoiseSpec:
                         q * max(self.warp_frequency))
         return reach
 
-    def check_float_lattice(self, max_abs_coordinate: float, what: str = "points") -> None:
+    def check_float_lattice(self, max_abs_coordinate: float, what: str = "points",
+                            lever: str = "move the points nearer the origin") -> None:
         """Refuse an evaluation at float points whose lattice coordinates pass 2^24 (their float32
-        fraction is gone: the result would be zeros or, past 2^31, NaN), naming the parameters."""
+        fraction is gone: the result would be zeros or, past 2^31, NaN), naming the parameters
+        and, last, `lever` (what else the caller can change)."""
         reach = self.float_lattice_reach(max_abs_coordinate)
         if not reach < MAX_FLOAT_LATTICE:
             raise ParameterError(
@@ -211,8 +213,8 @@ class NoiseSpec:
                 + (f", lacunarity {self.lacunarity:g} and {self.octaves:g} octaves" if self.fractal != "none" else "")
                 + (f" and warp amplitude {self.warp_amplitude:g}" if self.warp_amplitude > 0 else "")
                 + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} where float32 keeps "
-                "a fraction; lower the frequency, lacunarity or octaves, or move the points nearer the origin"
-                + (" (unwarped grid bakes have no such limit)" if what != "points" or self.warp_amplitude > 0 else ""))
+                f"a fraction; lower the frequency, lacunarity or octaves, or {lever}"
+                + (" (unwarped grid bakes have no such limit)" if self.warp_amplitude > 0 else ""))
 
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""

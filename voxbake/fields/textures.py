@@ -217,6 +217,21 @@ class TextureSpec:
         within +-max_abs_coordinate: planet reads it on its sphere, whatever the point."""
         return self.values["radius"] if self.texture.name == "planet" else max_abs_coordinate
 
+    def check_float_lattice(self, max_abs_coordinate: float, what: str) -> None:
+        """Refuse evaluations at float points (within +-max_abs_coordinate world units) whose
+        noise loses its float32 fraction: the noise the texture reads (fire's and water's with
+        the phase time x speed moves), at noise_reach."""
+        noise = self.term_noise() or self.noise
+        lever = "lower the radius" if self.texture.name == "planet" else f"move the {what} nearer the origin"
+        try:
+            noise.check_float_lattice(self.noise_reach(max_abs_coordinate), what, lever)
+        except ParameterError as err:
+            moved = self.values.get("time", 0.0) * self.values.get("speed", 0.0)
+            if moved == 0.0:
+                raise
+            raise ParameterError(f"{err} (the phase includes {self.name}'s time x speed, {moved:g}: "
+                                 "lower it, or bake a grid, whose lattice takes any phase exactly)") from None
+
     def term_noise(self) -> NoiseSpec | None:
         """The noise whose value a grid bake's row kernels shade (vb_bake_texture_rows): its
         lattice table and parameters stand for the texture's noise term at voxel centres. The
