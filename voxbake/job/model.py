@@ -159,6 +159,8 @@ def _field_to_dict(field) -> tuple[str, dict]:
 
 def job_to_dict(job: Job) -> dict:
     section, field = _field_to_dict(job.field)
+    if section == "texture" and job.timing.animated:
+        field.pop("time", None)  # the [time] section gives a texture's own time (Job.field_at)
     out: dict[str, Any] = {section: field}
     d = job.domain
     grid = {}
@@ -420,6 +422,8 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
     `mask` "band" | "inside" | "above" for sparse bakes; `shape` a mesh to trim to. Checked
     exactly as a preset is."""
     section, fdict = _field_to_dict(field)
+    if section == "texture" and (time is not None or frames is not None):
+        fdict.pop("time", None)  # the job's time or frames set a texture's own time
     data: dict[str, Any] = {section: fdict}
     g: dict[str, Any] = {}
     if grid is not None:
