@@ -26,7 +26,7 @@ def _points(points) -> np.ndarray:
     return pts
 
 
-def _check_finite_outputs(out: dict[str, np.ndarray], spec) -> None:
+def _check_finite_outputs(out: dict[str, np.ndarray]) -> None:
     """Point values must be finite, as a bake's are (voxbake.bake.dense.check_finite)."""
     for name, a in out.items():
         bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
@@ -94,7 +94,7 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     for name, a in out.items():
         cl.enqueue_copy(queue, a, bufs[name])
     queue.finish()
-    _check_finite_outputs(out, spec)
+    _check_finite_outputs(out)
     return out
 
 
