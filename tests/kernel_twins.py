@@ -32,3 +32,25 @@ def float_centres(grid) -> np.ndarray:
     """The voxel centres (N, 3) as the kernels compute them: index * voxel_size + origin in float32."""
     idx = np.stack(np.meshgrid(*[np.arange(n) for n in grid.dims], indexing="ij"), -1).reshape(-1, 3)
     return idx.astype(np.float32) * np.float32(grid.voxel_size) + np.array(grid.origin, np.float32)
+
+
+def texture_point_kernel(spec, points) -> dict:
+    """The texels of texture `spec` at float points (N, 3) from the one-point kernel
+    (vb_texture_points: the scalar vb_tex_* functions), by channel name as evaluate_field."""
+    from voxbake.bake.dense import texel_outputs
+
+    rt = get_runtime()
+    k = field_kernels(spec, rt)
+    pts = np.ascontiguousarray(points, np.float32)
+    n = len(pts)
+    comps = dict(spec.texture.channels)
+    names = texel_outputs(spec)
+    out = {name: np.empty((n, 3) if comps[name] == 3 else n, np.float32) for name in names}
+    bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, out[name].nbytes) for name in names]
+    xyz = cl.Buffer(rt.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
+    k.program.kernel("vb_texture_points")(rt.queue, (-(-n // 64) * 64,), (64,), *bufs, xyz, k.params, k.tables,
+                                          *k.texture_args, np.int32(n))
+    for name, b in zip(names, bufs):
+        cl.enqueue_copy(rt.queue, out[name], b)
+    rt.queue.finish()
+    return out

@@ -38,6 +38,20 @@ def test_texture_matches_reference(name):
     assert np.allclose(colour[safe], evaluate(spec.colormap, coord[safe].astype(np.float32)), atol=2e-3)
 
 
+@pytest.mark.parametrize("name", sorted(TEXTURES))
+def test_point_lanes_equal_the_one_point_kernel(name):
+    """Points are evaluated VB_W at a time (vb_texture_point_lanes: the term in lanes, the shade
+    as a row's); the one-point kernel (vb_tex_*) is their twin: the same channels bit for bit,
+    at a count that leaves a short last work-item."""
+    from kernel_twins import texture_point_kernel
+
+    spec = TextureSpec.create(name, seed=7, **({"time": 0.6} if name in ("fire", "water") else {}))
+    pts = PTS[:1203]
+    lanes, twin = evaluate_field(pts, spec), texture_point_kernel(spec, pts)
+    for channel, values in twin.items():
+        assert lanes[channel].tobytes() == values.tobytes(), channel
+
+
 @pytest.mark.parametrize("name", [t for t in sorted(TEXTURES) if TEXTURES[t].vector_fn])
 def test_vector_fields_match_reference_differences(name):
     spec = TextureSpec.create(name, seed=4)

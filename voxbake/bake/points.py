@@ -19,16 +19,20 @@ def _points(points) -> np.ndarray:
     pts = np.ascontiguousarray(points, dtype=np.float32)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
-        raise ParameterError(f"points must be finite float32 coordinates: {int(bad.sum()):,} of them are NaN or "
-                             f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
     return pts
+
+
+def _refuse_non_finite_points(pts: np.ndarray) -> None:
+    bad = ~np.isfinite(pts).all(axis=1)
+    raise ParameterError(f"points must be finite float32 coordinates: {int(bad.sum()):,} of them are NaN or "
+                         f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
 
 
 def _check_finite_outputs(out: dict[str, np.ndarray]) -> None:
     """Point values must be finite, as a bake's are (voxbake.bake.dense.check_finite)."""
     for name, a in out.items():
+        if np.isfinite(a).all():  # one pass; the rows only to name the first
+            continue
         bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
         if bad.any():
             raise ParameterError(f"the {name} came out non-finite (NaN or inf) at {int(bad.sum()):,} points, the "
@@ -51,7 +55,9 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     and "flame"), and their vector field (N, 3) under its name with `vector`."""
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
-        reach = float(np.abs(pts).max())
+        reach = float(np.abs(pts).max())  # NaN or inf where any coordinate is
+        if not np.isfinite(reach):
+            _refuse_non_finite_points(pts)
         spec.check_float_lattice(reach, "points")
     runtime = runtime or get_runtime()
     n = len(pts)
@@ -86,8 +92,9 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
         else:
             k.program.kernel("vb_eval_points")(queue, *lanes, bufs["density"], xyz, k.params, k.tables, count)
     else:
-        k.program.kernel("vb_texture_points")(queue, *launch, *[bufs[c] for c in texel_outputs(spec)], xyz,
-                                              k.params, k.tables, *k.texture_args, count)
+        lanes = _launch(-(-n // k.program.row_width))  # VB_W points per work-item
+        k.program.kernel("vb_texture_point_lanes")(queue, *lanes, *[bufs[c] for c in texel_outputs(spec)], xyz,
+                                                   k.params, k.tables, *k.texture_args, count)
         if vector:
             k.program.kernel("vb_texture_vector_points")(queue, *launch, bufs[spec.texture.vector], xyz,
                                                          k.params, k.tables, k.tex, count)

@@ -33,7 +33,7 @@ class Texture:
     vector_fn: str | None = None  # the kernel function of that vector field
     heat: bool = False            # also writes temperature and flame (fire)
     lattice_term: bool = True     # its noise term is affine in the point: baked on lattice rows
-    # (else, planet, it is read at each voxel centre's own point: vb_term_<name>_w, in lanes)
+    # (else, planet, it is read at each voxel centre's own point: lane_term_fn, in lanes)
     vector_on_lattice: bool = False  # its vector field is shaded from the term's gradient there
     term_2d: bool = False  # its term does not depend on z (water): evaluated once per column
 
@@ -44,7 +44,8 @@ class Texture:
 
     @property
     def lane_term_fn(self) -> str:
-        """The kernel function of a term read off the lattice, at VB_W points (vb_textures.h)."""
+        """The kernel function of the term at VB_W float points (vb_textures.h): the point
+        kernels, and planet's grid bakes (its term is off the lattice)."""
         return self.kernel_fn.replace("vb_tex_", "vb_term_", 1) + "_w"
 
     @property
@@ -204,8 +205,9 @@ class TextureSpec:
         if self.texture.heat:
             defines["VB_TEXTURE_HEAT"] = None
         defines["VB_TEXTURE_SHADE"] = self.texture.shade_fn
+        defines["VB_TEXTURE_TERM_W"] = self.texture.lane_term_fn
         if not self.texture.lattice_term:
-            defines["VB_TEXTURE_LANE_TERM"] = self.texture.lane_term_fn
+            defines["VB_TEXTURE_OFF_LATTICE"] = None
         elif self.texture.vector_on_lattice:
             defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
         if self.texture.term_2d:

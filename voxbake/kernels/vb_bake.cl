@@ -98,20 +98,8 @@ VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global fl
 }
 
 #if VB_KERNELS & 8
-// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table). The
-// lane kernels evaluate VB_W consecutive points per work-item (global size ceil(count / VB_W),
-// padded): the points from `first` (`*lanes` of them lie before `count`; the lanes past it
-// repeat the last point and store nothing, and so does a padding item past the last point:
-// no early return, which cost the row kernels 15-20%).
-VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, int* lanes) {
-    *lanes = min(VB_W, count - first);
-    first = min(first, count - 1);  // a padding item: the last point, so q stays in the buffer
-    __global const float* q = xyz + (size_t)first * 3;  // in size_t: 3 * count may pass 2^31
-    vb_iw at = 3 * min(VB_LANE_IDS, count - 1 - first);
-    vb_pw p = {vb_gather_float(q, at), vb_gather_float(q, at + 1), vb_gather_float(q, at + 2)};
-    return p;
-}
-
+// Arbitrary points: xyz[3*i .. 3*i+2] in world units (float points, no lattice table), VB_W
+// consecutive points per work-item (vb_point_lanes, vb_lanes.h).
 __kernel void vb_eval_points(__global float* out, __global const float* xyz,
                              __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
     int first = get_global_id(0) * VB_W, lanes;

@@ -2,10 +2,10 @@
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
 // outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
 // kernels, which bake grids: the noise term on rows of VB_W voxels along z, through the exact
-// lattice table (vb_row.h), or, with -DVB_TEXTURE_LANE_TERM=<function> (planet, whose term is
-// read off the lattice), at the row's voxel centres in lanes, or (-DVB_TEXTURE_TERM_2D, water)
-// once per (x, y) column; then the row's voxels shaded at their centres, VB_W at once
-// (vb_shade_*_w). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
+// lattice table (vb_row.h), or, with -DVB_TEXTURE_OFF_LATTICE (planet, whose term is read off
+// the lattice), at the row's voxel centres in lanes, or (-DVB_TEXTURE_TERM_2D, water) once per
+// (x, y) column; then the row's voxels shaded at their centres, VB_W at once (vb_shade_*_w).
+// -DVB_TEXTURE_TERM_W=<vb_term_*_w function> is the term at VB_W float points (point lanes). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
 // per voxel. Every bake kernel writes the same channels, in this argument order (the host's
 // voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame].
 #include "vb_fractal.h"
@@ -55,8 +55,8 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
 }
 
 // The noise term of a row: on the lattice rows, or (planet) at its voxel centres.
-#ifdef VB_TEXTURE_LANE_TERM
-#define VB_TERM_ROW(p, centres, P, T, tp) VB_TEXTURE_LANE_TERM(centres, P, T, tp)
+#ifdef VB_TEXTURE_OFF_LATTICE
+#define VB_TERM_ROW(p, centres, P, T, tp) VB_TEXTURE_TERM_W(centres, P, T, tp)
 #else
 #define VB_TERM_ROW(p, centres, P, T, tp) vb_noise_row(p, P, T)
 #endif
@@ -177,7 +177,21 @@ __kernel void vb_texture_vector_points(__global float* out, __global const float
 }
 #endif
 
-// The same at arbitrary points xyz[3*i .. 3*i+2] (world units).
+// The texels at arbitrary points xyz[3*i .. 3*i+2] (world units), VB_W points per work-item
+// (vb_point_lanes), global size ceil(count / VB_W) padded: the term in lanes, the shade as a
+// row's.
+__kernel void vb_texture_point_lanes(VB_TEXEL_OUTS, __global const float* xyz,
+                                     __global const vb_noise_params* params, vb_tables_ptr tables,
+                                     __global const float* texture_params, __global const float4* stops,
+                                     int stop_count, int bands, int count) {
+    int first = get_global_id(0) * VB_W, lanes;
+    vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
+    vb_noise_params P = *params;
+    vb_shade_row(p, VB_TEXTURE_TERM_W(p, &P, tables, texture_params), lanes, first, VB_TEXEL_ARGS, texture_params,
+                 stops, stop_count, bands);
+}
+
+// The same one point per work-item (vb_tex_*): the scalar twin the tests hold the lanes to.
 __kernel void vb_texture_points(VB_TEXEL_OUTS, __global const float* xyz,
                                 __global const vb_noise_params* params, vb_tables_ptr tables,
                                 __global const float* texture_params, __global const float4* stops,

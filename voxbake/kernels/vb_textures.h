@@ -54,8 +54,35 @@ VB_INLINE float vb_texture_noise(float3 p, const vb_noise_params* P, vb_tables_p
 VB_INLINE float vb_texture_sum(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return P->amplitude * vb_fbm(vb_texture_q(p, P), P, T);
 }
+// The same at VB_W points at once (vb_lanes.h), lane by lane the same operations.
+VB_INLINE vb_pw vb_texture_q_w(vb_pw p, const vb_noise_params* P) {  // as vb_mul_add3
+    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+               p.z * P->frequency.z + P->phase.z};
+    return q;
+}
+VB_INLINE vb_fw vb_texture_noise_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    return P->amplitude * VB_CAT(VB_BASIS, _lanes)(vb_texture_q_w(p, P), T, P->period);
+}
+VB_INLINE vb_fw vb_texture_sum_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    return P->amplitude * vb_fbm_lanes(vb_texture_q_w(p, P), P, T);
+}
 
-// Each texture at a point: its shade (vb_texture_shades.h) of its noise term.
+// Each texture at a point: its shade (vb_texture_shades.h) of its noise term; vb_term_X_w is
+// the term at VB_W points at once (the point kernels; planet's grid bakes too).
+VB_INLINE vb_fw vb_term_wood_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
+    return tp[1] != 0.0f ? vb_texture_noise_w(p, P, T) : (vb_fw)(0.0f);
+}
+VB_INLINE vb_fw vb_term_spotted_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
+    return vb_texture_noise_w(p, P, T);
+}
+VB_INLINE vb_fw vb_term_marble_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
+    return vb_texture_sum_w(p, P, T);
+}
+#define vb_term_bozo_w vb_term_spotted_w
+#define vb_term_bumpy_w vb_term_spotted_w
+#define vb_term_stucco_w vb_term_spotted_w
+#define vb_term_swiss_cheese_w vb_term_spotted_w
+#define vb_term_clouds_w vb_term_marble_w
 VB_INLINE vb_texel vb_tex_wood(float3 p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
     return vb_shade_wood(p, tp[1] != 0.0f ? vb_texture_noise(p, P, T) : 0.0f, tp);
 }
@@ -101,6 +128,24 @@ VB_INLINE float vb_term_fire(float3 p, const vb_noise_params* P, vb_tables_ptr T
     }
     return P->amplitude * sum;
 }
+VB_INLINE vb_fw vb_term_fire_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
+    vb_pw q = vb_texture_q_w(p, P);
+    vb_pw r = {q.x, q.y, 0.5f * (q.z - tp[0] * tp[1])};
+    float amp = 1.0f, scale = 1.0f;
+    vb_fw sum = (vb_fw)(0.0f);
+    int whole = (int)P->octaves;
+    for (int i = 0; i < whole; ++i) {
+#ifdef VB_PERIODIC
+        int4 period = max(convert_int4_rte(convert_float4(P->period) * scale), (int4)(1));
+#else
+        int4 period = P->period;
+#endif
+        sum += amp * VB_CAT(VB_BASIS, _lanes)(vb_pw_scale(r, scale), T, period);
+        amp *= 0.5f;
+        scale *= 2.0f;
+    }
+    return P->amplitude * sum;
+}
 VB_INLINE vb_texel vb_tex_fire(float3 p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
     return vb_shade_fire(p, vb_term_fire(p, P, T, tp), tp);
 }
@@ -123,6 +168,12 @@ VB_INLINE vb_texel vb_tex_water(float3 p, const vb_noise_params* P, vb_tables_pt
     vb_noise_params Q = *P;
     Q.phase.z += tp[0] * tp[1];
     return vb_shade_water(p, vb_noise(vb_water_point(p, tp), &Q, T), tp);
+}
+VB_INLINE vb_fw vb_term_water_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
+    vb_noise_params Q = *P;
+    Q.phase.z += tp[0] * tp[1];
+    vb_pw at = {p.x, p.y, (vb_fw)(0.0f)};  // as vb_water_point
+    return vb_noise_lanes(at, &Q, T);
 }
 // The normal from the analytic gradient of the same height. Vector fields read on the lattice
 // are likewise shaded from the term's value and gradient: vb_vecshade_X(v, g).
