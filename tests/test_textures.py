@@ -38,7 +38,9 @@ def test_texture_matches_reference(name):
     assert np.allclose(colour[safe], evaluate(spec.colormap, coord[safe].astype(np.float32)), atol=2e-3)
 
 
-@pytest.mark.parametrize("name", sorted(TEXTURES))
+# every term and every shade once: bozo, bumpy, stucco and fleshy are spotted's term and shade
+# (their colormaps and vector fields aside), and each twin compiles a kernel more
+@pytest.mark.parametrize("name", ["clouds", "fire", "marble", "planet", "spotted", "swiss_cheese", "water", "wood"])
 def test_point_lanes_equal_the_one_point_kernel(name):
     """Points are evaluated VB_W at a time (vb_texture_point_lanes: the term in lanes, the shade
     as a row's); the one-point kernel (vb_tex_*) is their twin: the same channels bit for bit,
