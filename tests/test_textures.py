@@ -210,6 +210,7 @@ def test_lengths_far_from_unit_scale():
         assert np.abs(evaluate_field((dirs * np.float32(scale)).astype(np.float32), spec)["pattern"] - unit).max() < 1e-4
     tiny = TextureSpec.create("bumpy", bump=0.0, normal=(3e-25, 0.0, 4e-25))
     assert np.allclose(evaluate_texture_vector(PTS[:50], tiny), [0.6, 0.0, 0.8], atol=1e-6)
+    assert TextureSpec.create("marble", direction=(1e-300, 0.0, 0.0)).values["direction"] == (1.0, 0.0, 0.0)
 
 
 def test_points_refuse_what_float32_cannot_evaluate():

@@ -161,8 +161,9 @@ class TextureSpec:
         for key in ("direction", "normal"):  # unit vectors
             if key in values:
                 d = np.array(values[key], dtype=np.float64)
-                if np.linalg.norm(d) == 0:
+                if not np.abs(d).max() > 0:
                     raise ParameterError(f"{key} must not be zero")
+                d = d / np.abs(d).max()  # first: the norm of (1e-300, 0, 0) underflows to 0
                 values[key] = tuple((d / np.linalg.norm(d)).tolist())
         noise_params = {n: values[n] for n in NOISE_CONTROLS}
         if tex.uses_sum:  # S(q): fBm with lacunarity 2 and octave gain 1/2
