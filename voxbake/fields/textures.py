@@ -102,9 +102,10 @@ TEXTURES = {t.name: t for t in (
             (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
              Param("speed", "float", 1.5, -1e3, 1e3, "lattice units/s", "how fast the flames rise"),
              Param("turbulence", "float", 1.0, 0.0, 100.0, "", "weight of the noise sum"),
-             Param("height", "float", 2.0, 0.0, 1e6, "world units", "flame height", low_open=True),
+             # from 1e-6: (z - base) / height and the cone's width overflow float32 near 1e-38
+             Param("height", "float", 2.0, 1e-6, 1e6, "world units", "flame height"),
              Param("base", "float", -1.0, -1e6, 1e6, "world units", "z of the flame base"),
-             Param("radius", "float", 0.7, 0.0, 1e6, "world units", "flame radius at the base", low_open=True)),
+             Param("radius", "float", 0.7, 1e-6, 1e6, "world units", "flame radius at the base")),
             "fire", 2.0, True, "vel", "vb_texvec_fire", heat=True),
     Texture("water", "vb_tex_water", "a rippled height field S(x, y, speed*t) over the xy plane, with its normal",
             (Param("time", "float", 0.0, -1e6, 1e6, "seconds", "animation time"),
