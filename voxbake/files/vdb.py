@@ -48,7 +48,6 @@ class VolumeGrid:
     max_abs: float | None = None  # the largest |value| of `tree`, where known (voxbake.bake.trees)
 
 
-
 def _max_abs(v: VolumeGrid) -> float:
     if v.tree is None:
         values = np.asarray(v.values)

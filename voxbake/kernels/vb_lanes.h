@@ -247,9 +247,9 @@ VB_INLINE vb_pw vb_row_centers(vb_row r, float4 origin, float voxel_size) {
 
 // Points xyz[3*i .. 3*i+2] (world units) in lanes: the point kernels evaluate VB_W
 // consecutive points per work-item (global size ceil(count / VB_W), padded): the points from
-// `first` (`*lanes` of them lie before `count`; the lanes past it
-// repeat the last point and store nothing, and so does a padding item past the last point:
-// no early return, which cost the row kernels 15-20%).
+// `first` (`*lanes` of them lie before `count`; the lanes past it repeat the last point and
+// store nothing, and so does a padding item past the last point: no early return, which cost
+// the row kernels 15-20%).
 VB_INLINE vb_pw vb_point_lanes(__global const float* xyz, int first, int count, int* lanes) {
     *lanes = min(VB_W, count - first);
     first = min(first, count - 1);  // a padding item: the last point, so q stays in the buffer

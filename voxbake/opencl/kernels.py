@@ -72,7 +72,6 @@ class FieldKernels:
         if spec.kind == "texture":
             self.term_params = self.params if self.lattice_noise is None else cl.Buffer(
                 ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=self.lattice_noise.device_params())
-        if spec.kind == "texture":
             self.tex = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=spec.texture_params())
             stops = spec.colormap.device_stops()
             self.stops = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=stops)
