@@ -157,6 +157,12 @@ def _field_to_dict(field) -> tuple[str, dict]:
     return "texture", d
 
 
+def _phase_motion(axis: str, speed: float) -> dict:
+    """A timing's axis and speed as a preset says them: only where they differ from Timing's
+    defaults (they do not apply to fields with a time of their own, which refuse them)."""
+    return {k: v for k, v in (("axis", axis), ("speed", speed)) if v != getattr(Timing, k)}
+
+
 def job_to_dict(job: Job) -> dict:
     section, field = _field_to_dict(job.field)
     if section == "texture" and job.timing.animated:
@@ -180,8 +186,7 @@ def job_to_dict(job: Job) -> dict:
                         if v is not None}
     t = job.timing
     if t.animated:
-        out["time"] = {"fps": t.fps, **{k: v for k, v, default in (("axis", t.axis, "z"), ("speed", t.speed, 1.0))
-                                        if v != default}}
+        out["time"] = {"fps": t.fps, **_phase_motion(t.axis, t.speed)}
         if t.time is not None:
             out["time"]["time"] = t.time
         if t.frames is not None:
@@ -441,10 +446,7 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
         data["shape"] = {k: v for k, v in (("mesh", shape), ("band", band), ("displace", displace)) if v is not None}
     if time is not None or frames is not None:
         data["time"] = {k: v for k, v in (("time", time), ("frames", None if frames is None else str(frames)),
-                                          ("fps", fps)) if v is not None}
-        # as a preset says them: only where they differ from the defaults (they do not apply to
-        # fields with a time of their own)
-        data["time"].update({k: v for k, v, default in (("axis", axis, "z"), ("speed", speed, 1.0)) if v != default})
+                                          ("fps", fps)) if v is not None} | _phase_motion(axis, speed)
     data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
                       "exr_layout": exr_layout, "half": half, "streamed": streamed}
     if device is not None:
