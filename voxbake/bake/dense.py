@@ -108,9 +108,7 @@ def check_float_points(spec, grid: Grid) -> None:
     lattice table): refuse a grid whose lattice coordinates float32 cannot keep a fraction of."""
     reach = max(abs(b) for b in grid.bounds_min + grid.bounds_max)
     if spec.kind == "texture":
-        spec.noise_spec.check_float_lattice(spec.noise_reach(reach), "a texture's voxels",
-                                            "lower the radius" if spec.texture.name == "planet" else
-                                            "move the grid nearer the origin")
+        spec.check_float_lattice(reach, "a texture's voxels", grid=True)
     elif spec.warp_amplitude > 0.0:
         spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin")
 

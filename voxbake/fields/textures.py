@@ -221,17 +221,19 @@ class TextureSpec:
         within +-max_abs_coordinate: planet reads it on its sphere, whatever the point."""
         return self.values["radius"] if self.texture.name == "planet" else max_abs_coordinate
 
-    def check_float_lattice(self, max_abs_coordinate: float, what: str) -> None:
+    def check_float_lattice(self, max_abs_coordinate: float, what: str, *, grid: bool = False) -> None:
         """Refuse evaluations at float points (within +-max_abs_coordinate world units) whose
-        noise loses its float32 fraction: the noise the texture reads (fire's and water's with
-        the phase time x speed moves), at noise_reach."""
-        noise = self.term_noise() or self.noise
-        lever = "lower the radius" if self.texture.name == "planet" else f"move the {what} nearer the origin"
+        noise loses its float32 fraction, at noise_reach: for points the noise the texture
+        reads (fire's and water's with the phase time x speed moves); for a grid bake
+        (`grid`), whose lattice takes the term exactly, the texture's own noise."""
+        noise = self.noise if grid else (self.term_noise() or self.noise)
+        lever = "lower the radius" if self.texture.name == "planet" else \
+            f"move the {'grid' if grid else 'points'} nearer the origin"
         try:
             noise.check_float_lattice(self.noise_reach(max_abs_coordinate), what, lever)
         except ParameterError as err:
             moved = self.values.get("time", 0.0) * self.values.get("speed", 0.0)
-            if moved == 0.0:
+            if moved == 0.0 or grid:
                 raise
             raise ParameterError(f"{err} (the phase includes {self.name}'s time x speed, {moved:g}: "
                                  "lower it, or bake a grid, whose lattice takes any phase exactly)") from None
