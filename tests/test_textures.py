@@ -224,9 +224,10 @@ def test_points_refuse_what_float32_cannot_evaluate():
             evaluate_field(PTS[:10], late)
         grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=8)
         assert np.isfinite(bake_texture(late, grid).channels["pattern"]).all()
-    from voxbake.bake.points import _check_finite_outputs  # what reaches no parameter now: the check itself
+    from voxbake.bake.dense import check_finite  # what reaches no parameter now: the check itself
     with pytest.raises(ParameterError, match=r"the Cd came out non-finite \(NaN or inf\) at 1 points, the first at row 2"):
-        _check_finite_outputs({"density": np.zeros(3, np.float32), "Cd": np.array([[0] * 3, [1] * 3, [np.inf] * 3])})
+        check_finite(np.array([[0] * 3, [1] * 3, [np.inf] * 3], np.float32), "Cd", points=True)
+    check_finite(np.zeros(3, np.float32), "density", points=True)
     with pytest.raises(ParameterError, match=r"height = 1e-39 is outside \[1e-06"):
         TextureSpec.create("fire", height=1e-39)  # (z - base) / height overflowed float32
 

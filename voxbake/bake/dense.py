@@ -113,16 +113,20 @@ def check_float_points(spec, grid: Grid) -> None:
         spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin")
 
 
-def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0)) -> None:
+def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: bool = False) -> None:
     """A bake's output must be finite: NaN or inf is an error naming how many voxels and the
-    first one, never a value written to a file (where NaN voxels went missing)."""
+    first one, never a value written to a file (where NaN voxels went missing). With `points`,
+    `values` are a point evaluation's ((N,) or (N, 3)), counted by point and row."""
     finite = np.isfinite(values)
     if not finite.all():
-        bad = np.argwhere(~finite.reshape(values.shape[:3]) if finite.ndim == 3 else ~finite.all(axis=-1))
-        first = tuple(int(i + o) for i, o in zip(bad[0], index_min))
-        raise ParameterError(f"the {what} came out non-finite (NaN or inf) at {len(bad):,} voxels, the first "
-                             f"at index {first}: these parameters overflow float32; lower the amplitude, "
-                             "gain, lacunarity or octaves")
+        items = values.shape[:1] if points else values.shape[:3]
+        bad = np.argwhere(~finite.reshape(items + (-1,)).all(axis=-1))
+        if points:
+            where = f"{len(bad):,} points, the first at row {int(bad[0][0])}"
+        else:
+            where = f"{len(bad):,} voxels, the first at index {tuple(int(i + o) for i, o in zip(bad[0], index_min))}"
+        raise ParameterError(f"the {what} came out non-finite (NaN or inf) at {where}: these parameters overflow "
+                             "float32; lower the amplitude, gain, lacunarity or octaves")
 
 
 def proven_finite(spec, channel: str) -> bool:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from voxbake.bake.dense import texel_outputs
+from voxbake.bake.dense import check_finite, texel_outputs
 from voxbake.errors import ParameterError
 from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.kernels import field_kernels
@@ -26,18 +26,6 @@ def _refuse_non_finite_points(pts: np.ndarray) -> None:
     bad = ~np.isfinite(pts).all(axis=1)
     raise ParameterError(f"points must be finite float32 coordinates: {int(bad.sum()):,} of them are NaN or "
                          f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
-
-
-def _check_finite_outputs(out: dict[str, np.ndarray]) -> None:
-    """Point values must be finite, as a bake's are (voxbake.bake.dense.check_finite)."""
-    for name, a in out.items():
-        if np.isfinite(a).all():  # one pass; the rows only to name the first
-            continue
-        bad = ~np.isfinite(a.reshape(len(a), -1)).all(axis=1)
-        if bad.any():
-            raise ParameterError(f"the {name} came out non-finite (NaN or inf) at {int(bad.sum()):,} points, the "
-                                 f"first at row {int(np.argmax(bad))}: these parameters overflow float32; lower "
-                                 "the amplitude, gain, lacunarity or octaves")
 
 
 def _launch(items: int) -> tuple[tuple, tuple]:
@@ -101,7 +89,8 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     for name, a in out.items():
         cl.enqueue_copy(queue, a, bufs[name])
     queue.finish()
-    _check_finite_outputs(out)
+    for name, a in out.items():  # point values must be finite, as a bake's are
+        check_finite(a, name, points=True)
     return out
 
 
