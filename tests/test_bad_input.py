@@ -62,6 +62,8 @@ def test_grid_errors(kwargs, words):
     ["perlin", "--amplitude", "1e6", "--sparse", "above", "--cutoff", "0.1", "-o", "{dir}/p.vdb"],
     ["perlin", "--amplitude", "1e5", "--gradient", "--streamed", "-o", "{dir}/p.vdb"],
     ["fire", "--base", "-1e5", "-o", "{dir}/f.exr"],
+    # a vector tree (the gradient of a streamed bake): its range as its blocks went in
+    ["perlin", "--amplitude", "1000", "--frequency", "100", "--gradient", "--streamed", "-o", "{dir}/g.vdb"],
 ])
 def test_half_floats_refuse_what_they_cannot_hold(tmp_path, capsys, args):
     """Half floats top out at 65504: a larger value is refused by name, never written as inf."""

@@ -23,7 +23,9 @@ class Trees:
     def __init__(self, channels: list[tuple[str, int]], background: dict[str, float] | None = None):
         background = background or {}
         self.components = dict(channels)
-        self.max_abs = {name: 0.0 for name, _ in channels}  # the largest |value| copied in, per grid
+        # the largest |component| copied into each Vec3 grid, for the writers' half-float check
+        # (a vector tree gives no per-component extremes; a float tree's evalMinMax does)
+        self.max_abs = {name: 0.0 for name, comps in channels if comps == 3}
         self.grids = {}
         for name, comps in channels:
             bg = float(background.get(name, 0.0))
@@ -37,8 +39,8 @@ class Trees:
         """Copy `block` ([x, y, z] or [x, y, z, 3]) with its first voxel at index `ijk`."""
         # the binding misreads strided views: blocks are copied contiguous
         block = np.ascontiguousarray(block, dtype=np.float32)
-        if block.size:  # for the writers' half-float check (a tree has no per-component extremes)
-            self.max_abs[name] = max(self.max_abs[name], float(np.abs(block).max()))
+        if name in self.max_abs and block.size:
+            self.max_abs[name] = max(self.max_abs[name], float(block.max()), -float(block.min()))
         self.grids[name].copyFromArray(block, tuple(int(v) for v in ijk), self._tolerance(name, keep_all))
 
     def add_bricks(self, name: str, bricks: np.ndarray, origins: np.ndarray, dims, keep_all: bool = True) -> None:

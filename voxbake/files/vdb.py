@@ -49,13 +49,15 @@ class VolumeGrid:
 
 
 def _max_abs(v: VolumeGrid) -> float:
+    """The largest |value| the file will hold for `v`, the background (inactive voxels) included."""
     if v.tree is None:
         values = np.asarray(v.values)
         return float(np.abs(values).max()) if values.size else 0.0
     if v.max_abs is not None:
-        return float(v.max_abs)
+        return max(float(v.max_abs), abs(float(v.background)))
     if isinstance(v.tree, vdb.FloatGrid):
-        return max(abs(float(x)) for x in v.tree.evalMinMax()) if v.tree.activeVoxelCount() else 0.0
+        active = max(abs(float(x)) for x in v.tree.evalMinMax()) if v.tree.activeVoxelCount() else 0.0
+        return max(active, abs(float(v.tree.background)))
     raise ParameterError(f"grid {v.name!r}: half floats need the range of its values, which an OpenVDB "
                          "vector tree does not give: set the VolumeGrid's max_abs")
 
