@@ -35,9 +35,9 @@ PERM_RUN = 544
 
 TABLES_DTYPE = np.dtype([
     ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
-    ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("value", "<f4", 256),
+    ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("quad_hash", "<u4", 512), ("value", "<f4", 256),
     ("value_perm", "<f4", PERM_RUN), ("grad_perm", "<f4", (3, PERM_RUN))])
-assert TABLES_DTYPE.itemsize == 33856 + 4 * 4 * PERM_RUN
+assert TABLES_DTYPE.itemsize == 35904 + 4 * 4 * PERM_RUN
 SEED_MAX = 2**32 - 1
 
 _MASK64 = (1 << 64) - 1
@@ -107,6 +107,7 @@ def device_tables(seed: int) -> np.ndarray:
     tables["grad"][:, :3] = grad
     tables["value"] = value
     tables["pair_hash"] = cyclic[:PAIR_HASHES] | (cyclic[1:PAIR_HASHES + 1] << 8)
+    tables["quad_hash"] = sum(cyclic[k:k + 512].astype(np.uint32) << np.uint32(8 * k) for k in range(4))
     tables["value_perm"] = value[cyclic[:PERM_RUN]]
     tables["grad_perm"] = grad[cyclic[:PERM_RUN]].T
     tables["value4"] = np.stack([value[cyclic[k:k + 512]] for k in range(4)], axis=1)

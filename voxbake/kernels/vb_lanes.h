@@ -190,6 +190,52 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     vb_iw z_first = vb_wrap_w(iz - 1, period.z);  // the 4 z values V[p[column + z_first + k]] in one value4 read
 #endif
     vb_fw s[4], sx[4], sy[4];
+#ifndef VB_PERIODIC
+    // As the rows' by-lane slices (vb_row.h): each lane's float4 of z values blended as read, two
+    // lanes to a float8 (the weights spread to their lanes' halves), and the lanes gathered into
+    // vectors once at the end instead of transposing every read.
+    // The 4 x hashes p[x - 1 + a] are the bytes of one quad_hash read, and so are the 4 column
+    // hashes p[p[x] + y - 1 + b] of each x slice (the doubled table keeps both below 514).
+    float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) ps[m] = psx[m] = psy[m] = (float8)(0.0f);
+    vb_iw x_hashes = vb_gather_int(T->quad_hash, vb_wrap_w(ix - 1, period.x)), y_first = vb_wrap_w(iy - 1, period.y);
+    #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
+    for (int a = 0; a < 4; ++a) {
+        vb_iw columns = vb_gather_int(T->quad_hash, ((x_hashes >> (8 * a)) & 255) + y_first);
+        float8 face[VB_PAIRS], face_dy[VB_PAIRS], wxp[VB_PAIRS], dwxp[VB_PAIRS];
+        vb_spread_pairs(wx[a], wxp);
+        if (want_gradient) vb_spread_pairs(dwx[a], dwxp);
+        #pragma unroll
+        for (int m = 0; m < VB_PAIRS; ++m) face[m] = face_dy[m] = (float8)(0.0f);
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) {
+            vb_iw at = ((columns >> (8 * b)) & 255) + z_first;
+            float8 v[VB_PAIRS], wyp[VB_PAIRS], dwyp[VB_PAIRS];
+            VB_PAIRWISE4(v, T->value4, at);
+            vb_spread_pairs(wy[b], wyp);
+            if (want_gradient) vb_spread_pairs(dwy[b], dwyp);
+            #pragma unroll
+            for (int m = 0; m < VB_PAIRS; ++m) {
+                face[m] += wyp[m] * v[m];
+                if (want_gradient) face_dy[m] += dwyp[m] * v[m];
+            }
+        }
+        #pragma unroll
+        for (int m = 0; m < VB_PAIRS; ++m) {
+            ps[m] += wxp[m] * face[m];
+            if (want_gradient) {
+                psx[m] += dwxp[m] * face[m];
+                psy[m] += wxp[m] * face_dy[m];
+            }
+        }
+    }
+    vb_unpair4(ps, s);
+    if (want_gradient) {
+        vb_unpair4(psx, sx);
+        vb_unpair4(psy, sy);
+    }
+#else
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
     #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
@@ -202,12 +248,8 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
         for (int b = 0; b < 4; ++b) {
             vb_iw column = vb_gather_int(P, px + vb_wrap_w(iy + b - 1, period.y));
             vb_fw v[4];
-#ifdef VB_PERIODIC
             #pragma unroll
             for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value_perm, column + zs[k]);
-#else
-            vb_gather_float4(T->value4, column + z_first, v);
-#endif
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 face[k] += wy[b] * v[k];
@@ -223,6 +265,7 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
             }
         }
     }
+#endif
     vb_row_dual r = {vb_weigh4_w(wz, s), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
     if (want_gradient) {
         r.x = vb_weigh4_w(wz, sx); r.y = vb_weigh4_w(wz, sy); r.z = vb_weigh4_w(dwz, s);

@@ -606,7 +606,100 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 #endif
 }
 
-// The slices' loop specialised for the two ways of reading (the choice is the row's, made once):
+#ifndef VB_PERIODIC
+// Two lanes' float4 reads t[i.a], t[i.b] as one float8 each, lane pairs (0, 1), (2, 3), ...
+#define VB_PAIRS (VB_W / 2)
+#define VB_PAIR4(t, i, a, b) ((float8)(t[i.a], t[i.b]))
+#if VB_W == 16
+#define VB_PAIRWISE4(out, t, i)                                                                  \
+    do {                                                                                         \
+        out[0] = VB_PAIR4(t, i, s0, s1); out[1] = VB_PAIR4(t, i, s2, s3);                        \
+        out[2] = VB_PAIR4(t, i, s4, s5); out[3] = VB_PAIR4(t, i, s6, s7);                        \
+        out[4] = VB_PAIR4(t, i, s8, s9); out[5] = VB_PAIR4(t, i, sa, sb);                        \
+        out[6] = VB_PAIR4(t, i, sc, sd); out[7] = VB_PAIR4(t, i, se, sf);                        \
+    } while (0)
+// Component k of every lane (a, b: k and 4 + k of a pair) as one vector.
+#define VB_UNPAIR(q, a, b)                                                                        \
+    ((vb_fw)(q[0].a, q[0].b, q[1].a, q[1].b, q[2].a, q[2].b, q[3].a, q[3].b,                       \
+             q[4].a, q[4].b, q[5].a, q[5].b, q[6].a, q[6].b, q[7].a, q[7].b))
+#else
+#define VB_PAIRWISE4(out, t, i)                                                                  \
+    do {                                                                                         \
+        out[0] = VB_PAIR4(t, i, s0, s1); out[1] = VB_PAIR4(t, i, s2, s3);                        \
+        out[2] = VB_PAIR4(t, i, s4, s5); out[3] = VB_PAIR4(t, i, s6, s7);                        \
+    } while (0)
+#define VB_UNPAIR(q, a, b) ((vb_fw)(q[0].a, q[0].b, q[1].a, q[1].b, q[2].a, q[2].b, q[3].a, q[3].b))
+#endif
+// Each lane's weight over its pair's half: pair m is (w[2m] x4, w[2m+1] x4).
+VB_INLINE void vb_spread_pairs(vb_fw w, float8 out[VB_PAIRS]) {
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) {
+        vb_fw moved = vb_permute_float(w, (vb_iw)(2 * m) + (VB_LANE_IDS >> 2));
+#if VB_W == 16
+        out[m] = moved.lo;
+#else
+        out[m] = moved;
+#endif
+    }
+}
+VB_INLINE void vb_unpair4(const float8 q[VB_PAIRS], vb_fw s[4]) {
+    s[0] = VB_UNPAIR(q, s0, s4); s[1] = VB_UNPAIR(q, s1, s5);
+    s[2] = VB_UNPAIR(q, s2, s6); s[3] = VB_UNPAIR(q, s3, s7);
+}
+
+// vb_value_cubic_row_slices where each lane reads its own cells (no period): a lane's 4 z values
+// of a column are one float4 (value4) and the x and y weights are the row's, so the blend runs
+// on the float4s as read, two lanes to a float8, and its planes go to the lanes' vectors once
+// per octave instead of once per column (transposing 16 float4 reads per octave bound the
+// high octaves). The same operations on the same numbers.
+VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
+                                                 bool want_gradient, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+    vb_row_cell c = *cell;
+    float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
+    float4 dwx = want_gradient ? vb_catmull_rom_weights_d(c.fx) : (float4)(0.0f);
+    float4 dwy = want_gradient ? vb_catmull_rom_weights_d(c.fy) : (float4)(0.0f);
+    float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
+    float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
+    __global const int* P = T->perm;
+    vb_iw z_first = vb_wrap_w(c.iz - 1, period.z);
+    float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) ps[m] = psx[m] = psy[m] = (float8)(0.0f);
+    #pragma unroll 1
+    for (int a = 0; a < 4; ++a) {
+        int x = vb_wrap(c.ix + a - 1, period.x);
+        float8 face[VB_PAIRS], face_dy[VB_PAIRS];
+        #pragma unroll
+        for (int m = 0; m < VB_PAIRS; ++m) face[m] = face_dy[m] = (float8)(0.0f);
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) {
+            __global const float4* t = T->value4 + P[P[x] + vb_wrap(c.iy + b - 1, period.y)];
+            float8 v[VB_PAIRS];
+            VB_PAIRWISE4(v, t, z_first);
+            #pragma unroll
+            for (int m = 0; m < VB_PAIRS; ++m) {
+                face[m] += wyb[b] * v[m];
+                if (want_gradient) face_dy[m] += dwyb[b] * v[m];
+            }
+        }
+        #pragma unroll
+        for (int m = 0; m < VB_PAIRS; ++m) {
+            ps[m] += wxa[a] * face[m];
+            if (want_gradient) {
+                psx[m] += dwxa[a] * face[m];
+                psy[m] += wxa[a] * face_dy[m];
+            }
+        }
+    }
+    vb_unpair4(ps, s);
+    if (want_gradient) {
+        vb_unpair4(psx, sx);
+        vb_unpair4(psy, sy);
+    }
+}
+#endif
+
+// The slices' loop specialised for the ways of reading (the choice is the row's, made once):
 // through one loop choosing per column, the per-lane reads' addresses, hoisted for all
 // columns, cost the shared reads 13% of a 1-octave bake.
 VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
@@ -617,7 +710,7 @@ VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr 
     if (cell->shared)
         vb_value_cubic_row_slices(cell, T, period, want_gradient, true, s, sx, sy);
     else
-        vb_value_cubic_row_slices(cell, T, period, want_gradient, false, s, sx, sy);
+        vb_value_cubic_row_slices_by_lane(cell, T, period, want_gradient, s, sx, sy);
 #endif
 }
 
