@@ -1,7 +1,10 @@
 """Float points VB_W at a time (vb_lanes.h): warped grid bakes (dense rows, brick rows) and point
-evaluations run every lane as its own point; each lane must equal the scalar kernel that
-evaluates one float point per work-item (vb_bake_dense of a warped build), every bit, for every
-basis, every sum, with and without a period, far from the origin too."""
+evaluations run every lane as its own point. Warped grid bakes read the warp off the lattice
+table (its warp entries) and take the sum at the moved float point; each lane must equal the
+scalar kernel that does the same one voxel per work-item (vb_bake_dense of a warped build),
+every bit, for every basis, every sum, with and without a period, far from the origin too.
+Points (no grid) take the warp at float points too: they agree with the grid bake to float32
+rounding, and both with the float64 reference."""
 
 import sys
 from pathlib import Path
@@ -11,6 +14,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+import noise_reference as ref  # noqa: E402
 from conftest import BASIS_SUM_PAIRS  # noqa: E402
 from kernel_twins import float_centres, voxel_kernel  # noqa: E402
 from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
@@ -47,7 +51,27 @@ def test_warped_lanes_equal_the_scalar_kernel_bit_for_bit(noise, fractal, period
     assert bake_dense(spec, grid).values.tobytes() == want.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=3).tree, grid).tobytes() == want.tobytes()
     points = evaluate_points(float_centres(grid), spec).reshape(grid.dims)
-    assert points.tobytes() == want.tobytes()
+    assert 0 < np.abs(points - want).max() < 1e-4 * np.abs(want).max()  # the warp's float32 point only
+
+
+def _exact_centres(grid):
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in grid.dims], indexing="ij"), -1).reshape(-1, 3)
+    return idx * grid.voxel_size + np.array(grid.origin)
+
+
+@pytest.mark.parametrize("noise", ["perlin", "perlin_classic", "value_linear", "value_cubic"])
+@pytest.mark.parametrize("period", [None, (3, 2, 5)], ids=["plain", "periodic"])
+def test_warped_grid_bakes_are_the_float64_reference(noise, period):
+    """The warp read off the lattice table's warp entries is the warp at the exact voxel centres:
+    a wrong entry (frequency, phase, offset or period) would move the warped field by O(1), while
+    the float32 rounding of the moved point is within 3e-4 of the field's range (as for points)."""
+    grid = Grid.from_bounds((-0.65, 0.1, -0.4), (0.0, 0.65, 0.55), voxel_size=0.05)
+    kw = {**KW, "frequency": (0.5, 1.0, 2.0)}
+    spec = NoiseSpec(noise=noise, fractal="fbm", period=period, **kw)
+    got = bake_dense(spec, grid).values.reshape(-1)
+    want = ref.noise(_exact_centres(grid), noise=noise, fractal_name="fbm", period=period, **kw)
+    assert np.abs(want).max() > 0.1
+    assert np.abs(got - want).max() < 3e-4 * max(1.0, np.abs(want).max())
 
 
 @pytest.mark.parametrize("noise, fractal, period", GRADIENT_CASES, ids=str)
@@ -64,8 +88,8 @@ def test_warped_gradient_lanes_equal_the_scalar_kernel_bit_for_bit(noise, fracta
     sparse.trees.grids["gradient"].copyToArray(from_bricks, ijk=(0, 0, 0))
     assert _tree(sparse.tree, grid).tobytes() == value.tobytes() and from_bricks.tobytes() == gradient.tobytes()
     points, point_gradient = evaluate_points(float_centres(grid), spec, gradient=True)
-    assert points.tobytes() == value.reshape(-1).tobytes()
-    assert point_gradient.tobytes() == gradient.reshape(-1, 3).tobytes()
+    assert np.abs(points - value.reshape(-1)).max() < 1e-4 * np.abs(value).max()
+    assert np.abs(point_gradient - gradient.reshape(-1, 3)).max() < 1e-3 * np.abs(gradient).max()
 
 
 @pytest.mark.parametrize("period", [None, (4, 4, 4)], ids=["plain", "periodic"])
@@ -77,7 +101,6 @@ def test_lanes_far_from_the_origin(period):
     want = voxel_kernel(spec, grid)
     assert len(np.unique(want)) > want.size // 2
     assert bake_dense(spec, grid).values.tobytes() == want.tobytes()
-    assert evaluate_points(float_centres(grid), spec).reshape(grid.dims).tobytes() == want.tobytes()
 
 
 @pytest.mark.parametrize("noise, fractal", BASIS_SUM_PAIRS)

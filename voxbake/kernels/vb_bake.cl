@@ -2,9 +2,10 @@
 // Output layout of dense bakes: out[(x*ny + y)*nz + z], i.e. a C-ordered numpy array indexed
 // [x, y, z] (what OpenVDB's copyFromArray expects); gradients interleave 3 floats per voxel.
 // Grid kernels locate voxels exactly through `lattice` (vb_octave_lattice per octave, made by
-// the host from the float64 grid origin and voxel size); warped builds (-DVB_WARP), whose
-// points leave the grid, evaluate the float voxel centres origin + index * voxel_size instead,
-// their row kernels VB_W centres at once (vb_lanes.h).
+// the host from the float64 grid origin and voxel size); warped builds (-DVB_WARP) read the warp
+// off the table's warp entries too, and evaluate the sum at the moved points, which leave the
+// grid: the float voxel centres origin + index * voxel_size plus the warp, the row kernels VB_W
+// of them at once (vb_lanes.h).
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
 // program): 1 dense rows, 2 and 4 one voxel per work-item, value and value+gradient (the
 // scalar twins the tests hold the rows and lanes to), 8 float points, 16 brick rows
@@ -19,33 +20,35 @@
 
 #include "vb_grid.h"
 
-// F (and with _d its gradient) at grid voxel ijk: through the exact lattice table, or, for warped
-// builds, at the float voxel centre (the warp moves the point off the grid anyway).
+// F (and with _d its gradient) at grid voxel ijk through the exact lattice table; in warped
+// builds the warp is read off the table and the sum taken at the moved float point (the voxel's
+// float centre plus the warp).
 VB_INLINE float vb_grid_noise(int4 ijk, __global const vb_octave_lattice* lattice, float4 origin,
                               float voxel_size, const vb_noise_params* P, vb_tables_ptr T) {
-#ifdef VB_WARP
-    return vb_noise(vb_voxel_center(ijk, origin, voxel_size), P, T);
-#else
     vb_voxel p = {ijk, lattice};
+#ifdef VB_WARP
+    return vb_noise_warped_lat(p, vb_voxel_center(ijk, origin, voxel_size), P, T);
+#else
     return vb_noise_lat(p, P, T);
 #endif
 }
 VB_INLINE float4 vb_grid_noise_d(int4 ijk, __global const vb_octave_lattice* lattice, float4 origin,
                                  float voxel_size, const vb_noise_params* P, vb_tables_ptr T) {
-#ifdef VB_WARP
-    return vb_noise_d(vb_voxel_center(ijk, origin, voxel_size), P, T);
-#else
     vb_voxel p = {ijk, lattice};
+#ifdef VB_WARP
+    return vb_noise_warped_lat_d(p, vb_voxel_center(ijk, origin, voxel_size), P, T);
+#else
     return vb_noise_lat_d(p, P, T);
 #endif
 }
 
-// F on a row of grid voxels (vb_row): the lattice rows, or for warped builds the float voxel
-// centres, VB_W points at once (vb_lanes.h); the same values as vb_grid_noise voxel by voxel.
+// F on a row of grid voxels (vb_row): the lattice rows, in warped builds the warp's rows and
+// the sum at the moved points, VB_W at once (vb_lanes.h); the values of vb_grid_noise voxel by
+// voxel.
 VB_INLINE vb_fw vb_grid_noise_row(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
                                   vb_tables_ptr T) {
 #ifdef VB_WARP
-    return vb_noise_lanes(vb_row_centers(p, origin, voxel_size), P, T);
+    return vb_noise_warped_row(p, vb_row_centers(p, origin, voxel_size), P, T);
 #else
     return vb_noise_row(p, P, T);
 #endif
@@ -143,12 +146,12 @@ __kernel void vb_bake_bricks(__global float* restrict out, __global const int4* 
 }
 #endif
 
-// Value and gradient on a row of grid voxels: the lattice rows, or for warped builds the float
-// voxel centres, VB_W points at once; the values of vb_grid_noise_d voxel by voxel.
+// Value and gradient on a row of grid voxels, as vb_grid_noise_row; the values of
+// vb_grid_noise_d voxel by voxel.
 VB_INLINE vb_row_dual vb_grid_noise_row_d(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
                                           vb_tables_ptr T) {
 #ifdef VB_WARP
-    return vb_noise_lanes_d(vb_row_centers(p, origin, voxel_size), P, T);
+    return vb_noise_warped_row_d(p, vb_row_centers(p, origin, voxel_size), P, T);
 #else
     return vb_noise_row_d(p, P, T);
 #endif

@@ -121,6 +121,33 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
     return P->amplitude * vb_fractal(q, P, T);
 }
 
+#ifdef VB_WARP
+// Warped grid bakes take the warp's components W_k at the voxel's exact coordinates in the
+// lattice table's warp entries (VB_WARP_LATTICE + k: warp_frequency (frequency p + phase) +
+// offset k, made by the host as the octaves' are), so the warp runs on the lattice rows; only
+// the sum at the moved point q' = q + a W, off every grid, is evaluated at float points.
+VB_INLINE int4 vb_warp_period(__global const vb_octave_lattice* L, const vb_noise_params* P) {
+#ifdef VB_PERIODIC
+    return L->period;  // the base period
+#else
+    return P->period;
+#endif
+}
+
+// vb_noise at voxel p (its float centre `centre`), the warp read off the lattice.
+VB_INLINE float vb_noise_warped_lat(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
+    float w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) {
+        __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
+        w[k] = VB_CAT(VB_BASIS, _l)(vb_voxel_lattice(p.ijk, L), T, vb_warp_period(L, P));
+    }
+    q += P->warp_amplitude * (float3)(w[0], w[1], w[2]);
+    return P->amplitude * vb_fractal(q, P, T);
+}
+#endif
+
 // vb_noise at VB_W float points at once, lane by lane the same operations.
 VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
     vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
@@ -137,6 +164,25 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 }
 
 #ifdef VB_WARP
+// The warp's component k on a row of grid voxels, from the lattice table's warp entry.
+VB_INLINE vb_fw vb_warp_row(vb_row p, int k, const vb_noise_params* P, vb_tables_ptr T) {
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
+    int4 period = vb_warp_period(L, P);
+    return VB_CAT(VB_BASIS, _row)(vb_row_locate(p, L, period), T, period);
+}
+// vb_noise_warped_lat on a row (`centres` its voxels' float centres), lane by lane the same.
+VB_INLINE vb_fw vb_noise_warped_row(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
+               centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    float a = P->warp_amplitude;
+    q.x += a * vb_warp_row(p, 0, P, T);
+    q.y += a * vb_warp_row(p, 1, P, T);
+    q.z += a * vb_warp_row(p, 2, P, T);
+    return P->amplitude * vb_fractal_lanes(q, P, T);
+}
+#endif
+
+#ifdef VB_WARP
 // Mode 7: value and gradient at VB_W float points at once (vb_row_dual), lane l as mode 1 at
 // its point: warped gradient bakes and point gradients.
 #define VB_MODE 7
@@ -146,16 +192,10 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 #include "vb_fractal_body.h"
 #include "vb_fractal_undef.h"
 
-// vb_noise_d at VB_W float points at once, lane by lane the same operations.
-VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
-               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+// The warped sum and its gradient at q + a (w0, w1, w2).v, lane-wise as vb_warped_sum_d.
+VB_INLINE vb_row_dual vb_warped_sum_lanes_d(vb_pw q, vb_row_dual w0, vb_row_dual w1, vb_row_dual w2,
+                                            const vb_noise_params* P, vb_tables_ptr T) {
     float3 wf = P->warp_frequency.xyz;
-    vb_pw wq = {q.x * wf.x, q.y * wf.y, q.z * wf.z};
-    vb_row_dual w[3];
-    #pragma unroll 1
-    for (int k = 0; k < 3; ++k) w[k] = VB_CAT(VB_BASIS, _lanes_d)(VB_WARP_AT(wq, k, vb_pw_offset), T, P->period);
-    vb_row_dual w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
     vb_pw moved = {q.x + a * w0.v, q.y + a * w1.v, q.z + a * w2.v};
     vb_row_dual f = vb_fractal_lanes_d(moved, P, T);
@@ -167,30 +207,80 @@ VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tab
     vb_row_dual r = {A * f.v, A * (gx * P->frequency.x), A * (gy * P->frequency.y), A * (gz * P->frequency.z)};
     return r;
 }
+
+// vb_noise_d at VB_W float points at once, lane by lane the same operations.
+VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    float3 wf = P->warp_frequency.xyz;
+    vb_pw wq = {q.x * wf.x, q.y * wf.y, q.z * wf.z};
+    vb_row_dual w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = VB_CAT(VB_BASIS, _lanes_d)(VB_WARP_AT(wq, k, vb_pw_offset), T, P->period);
+    return vb_warped_sum_lanes_d(q, w[0], w[1], w[2], P, T);
+}
+
+// The warp's component k, value and gradient, on a row of grid voxels (vb_warp_row).
+VB_INLINE vb_row_dual vb_warp_row_d(vb_row p, int k, const vb_noise_params* P, vb_tables_ptr T) {
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
+    int4 period = vb_warp_period(L, P);
+    return VB_CAT(VB_BASIS, _row_d)(vb_row_locate(p, L, period), T, period);
+}
+// vb_noise_warped_lat_d on a row, lane by lane the same.
+VB_INLINE vb_row_dual vb_noise_warped_row_d(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
+    vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
+               centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    vb_row_dual w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = vb_warp_row_d(p, k, P, T);
+    return vb_warped_sum_lanes_d(q, w[0], w[1], w[2], P, T);
+}
 #endif
 
-// (F, dF/dx, dF/dy, dF/dz) in world units; with warp, dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).
-VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
-    float3 q = vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
 #ifdef VB_WARP
+// The warped sum and its gradient in world units at q + a (w0.x, w1.x, w2.x), the w_k the warp's
+// components with their gradients: dF/dq_j = sum_k dF/dq'_k (d_kj + a dW_k/dq_j).
+VB_INLINE float4 vb_warped_sum_d(float3 q, float4 w0, float4 w1, float4 w2, const vb_noise_params* P,
+                                 vb_tables_ptr T) {
     float3 wf = P->warp_frequency.xyz;
-    float3 wq = q * wf;
-    float4 w[3];
-    #pragma unroll 1
-    for (int k = 0; k < 3; ++k) w[k] = VB_BASIS_D(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
-    float4 w0 = w[0], w1 = w[1], w2 = w[2];
     float a = P->warp_amplitude;
     float4 f = vb_fractal_d(q + a * (float3)(w0.x, w1.x, w2.x), P, T);
     float3 g = f.yzw + a * (f.y * w0.yzw + f.z * w1.yzw + f.w * w2.yzw) * wf;
-#else
-    float4 f = vb_fractal_d(q, P, T);
-    float3 g = f.yzw;
-#endif
     return P->amplitude * (float4)(f.x, g * P->frequency.xyz);
 }
+#endif
 
-// F on a row of grid voxels along z, and at one voxel (no warp: a warp moves points off the
-// lattice table's grid; warped bakes evaluate float world points with vb_noise).
+// (F, dF/dx, dF/dy, dF/dz) in world units, the warp's chain rule in vb_warped_sum_d.
+VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
+#ifdef VB_WARP
+    float3 wq = q * P->warp_frequency.xyz;
+    float4 w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) w[k] = VB_BASIS_D(VB_WARP_AT(wq, k, vb_add3_offset), T, P->period);
+    return vb_warped_sum_d(q, w[0], w[1], w[2], P, T);
+#else
+    float4 f = vb_fractal_d(q, P, T);
+    return P->amplitude * (float4)(f.x, f.yzw * P->frequency.xyz);
+#endif
+}
+
+#ifdef VB_WARP
+// vb_noise_d at voxel p (its float centre `centre`), the warp and its gradient read off the lattice.
+VB_INLINE float4 vb_noise_warped_lat_d(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
+    float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
+    float4 w[3];
+    #pragma unroll 1
+    for (int k = 0; k < 3; ++k) {
+        __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
+        w[k] = VB_CAT(VB_BASIS_D, _l)(vb_voxel_lattice(p.ijk, L), T, vb_warp_period(L, P));
+    }
+    return vb_warped_sum_d(q, w[0], w[1], w[2], P, T);
+}
+#endif
+
+// F on a row of grid voxels along z, and at one voxel, unwarped (warped: vb_noise_warped_row and
+// vb_noise_warped_lat).
 VB_INLINE vb_fw vb_noise_row(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
     return P->amplitude * vb_fractal_row(p, P, T);
 }
