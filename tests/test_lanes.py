@@ -20,6 +20,7 @@ from kernel_twins import float_centres, voxel_kernel  # noqa: E402
 from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
 from voxbake.bake.bricks import all_bricks  # noqa: E402
 from voxbake.bake.sparse import bake_sparse  # noqa: E402
+from voxbake.errors import ParameterError  # noqa: E402
 
 # the warped builds of test_noise_reference's warp test, and two periodic ones
 KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=2.0, frequency=(2.5, 1.0, 3.0),
@@ -127,3 +128,18 @@ def test_point_counts_around_the_lane_width():
         assert got.shape == (n,) and got.tobytes() == whole[:n].tobytes(), n
         value, gradient = evaluate_points(pts[:n], warped, gradient=True)
         assert value.tobytes() == whole_value[:n].tobytes() and gradient.tobytes() == whole_gradient[:n].tobytes(), n
+
+
+def test_warped_grid_bakes_take_warp_frequencies_float_points_cannot():
+    """The warp of a grid bake is read off the exact lattice table, so a warp frequency whose
+    float32 lattice coordinates would have no fraction left (2e7 cells here) still bakes, and
+    follows the float64 reference; points at those coordinates are refused by name."""
+    grid = Grid.from_bounds((0.0, 0.0, 0.0), (20.0, 20.0, 20.0), voxel_size=1.0)
+    kw = dict(warp_amplitude=0.7, warp_frequency=(1.0e6, 1.0e6, 1.0e6), fractal="fbm", octaves=2)
+    spec = NoiseSpec(**kw)
+    got = bake_dense(spec, grid).values.reshape(-1)
+    want = ref.noise(_exact_centres(grid), fractal_name="fbm", **{k: v for k, v in kw.items() if k != "fractal"})
+    assert np.abs(got - want).max() < 3e-4 * max(1.0, np.abs(want).max())
+    refused = r"warp amplitude 0.7 reach lattice coordinate 1.95e\+07.*grid bakes read the warp"
+    with pytest.raises(ParameterError, match=refused):
+        evaluate_points(_exact_centres(grid), spec)

@@ -110,7 +110,7 @@ def check_float_points(spec, grid: Grid) -> None:
     if spec.kind == "texture":
         spec.check_float_lattice(reach, "a texture's voxels", grid=True)
     elif spec.warp_amplitude > 0.0:
-        spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin")
+        spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin", grid=True)
 
 
 def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: bool = False) -> None:

@@ -203,22 +203,25 @@ class NoiseSpec:
                     table["period"][k, a] = m
         return table
 
-    def float_lattice_reach(self, max_abs_coordinate: float) -> float:
+    def float_lattice_reach(self, max_abs_coordinate: float, *, grid: bool = False) -> float:
         """The largest |lattice coordinate| an evaluation at float points within
-        +-max_abs_coordinate (world units) reaches in any octave, warp included."""
+        +-max_abs_coordinate (world units) reaches in any octave, warp included; with `grid`,
+        a warped grid bake's, whose warp is read off the exact lattice table (only the moved
+        points are float)."""
         q = max(abs(f) * max_abs_coordinate + abs(ph) for f, ph in zip(self.frequency, self.phase))
         reach = q * max(self.octave_scales())
         if self.warp_amplitude > 0.0:
-            reach = max(reach + self.warp_amplitude * BASES[self.noise].bound * max(self.octave_scales()),
-                        q * max(self.warp_frequency))
+            reach += self.warp_amplitude * BASES[self.noise].bound * max(self.octave_scales())
+            if not grid:
+                reach = max(reach, q * max(self.warp_frequency))
         return reach
 
     def check_float_lattice(self, max_abs_coordinate: float, what: str = "points",
-                            lever: str = "move the points nearer the origin") -> None:
+                            lever: str = "move the points nearer the origin", *, grid: bool = False) -> None:
         """Refuse an evaluation at float points whose lattice coordinates pass 2^24 (their float32
         fraction is gone: the result would be zeros or, past 2^31, NaN), naming the parameters
-        and, last, `lever` (what else the caller can change)."""
-        reach = self.float_lattice_reach(max_abs_coordinate)
+        and, last, `lever` (what else the caller can change); `grid` as float_lattice_reach."""
+        reach = self.float_lattice_reach(max_abs_coordinate, grid=grid)
         if not reach < MAX_FLOAT_LATTICE:
             raise ParameterError(
                 f"{what} up to {max_abs_coordinate:g} world units with frequency {max(self.frequency):g}, "
@@ -227,7 +230,9 @@ class NoiseSpec:
                 + (f" and warp amplitude {self.warp_amplitude:g}" if self.warp_amplitude > 0 else "")
                 + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} where float32 keeps "
                 f"a fraction; lower the frequency, lacunarity or octaves, or {lever}"
-                + (" (unwarped grid bakes have no such limit)" if self.warp_amplitude > 0 else ""))
+                + ((" (unwarped grid bakes have no such limit)" if grid else
+                    " (grid bakes read the warp off an exact lattice: only their moved points are float)")
+                   if self.warp_amplitude > 0 else ""))
 
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""
