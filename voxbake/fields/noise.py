@@ -27,11 +27,10 @@ assert NOISE_PARAMS_DTYPE.itemsize == 96
 # Mirror of vb_octave_lattice (kernels/vb_params.h): per octave, the exact lattice coordinates
 # of a grid's voxels as unsigned fixed point (LATTICE_FIX_BITS fraction bits), x y z (w unused).
 LATTICE_OCTAVES = 34
-# Then the domain warp's three components (VB_WARP_LATTICE): the warp's points are
-# warp_frequency * (frequency p + phase) + WARP_OFFSETS[k] (VB_WARP_OFFSET_* in vb_fractal.h).
+# Then the domain warp's entry (VB_WARP_LATTICE): the warp's points warp_frequency * (frequency
+# p + phase); its three components sit whole cells apart from there (VB_WARP_CELLS in vb_fractal.h).
 WARP_LATTICE = LATTICE_OCTAVES
-LATTICE_ENTRIES = WARP_LATTICE + 3
-WARP_OFFSETS = ((0.0, 0.0, 0.0), (101.0, 37.0, 211.0), (59.0, 173.0, 83.0))
+LATTICE_ENTRIES = WARP_LATTICE + 1
 INDEX_BITS = 21
 LATTICE_FIX_BITS = 56           # without a period: 256 cells << 56 = 2^64, ulong wraps exactly
 LATTICE_FIX_BITS_PERIODIC = 44  # with one: period << 44 must stay below 2^63
@@ -160,10 +159,10 @@ class NoiseSpec:
         rational arithmetic, base = s_k (f_a o_a + phase_a) and step = s_k f_a voxel_size, both
         modulo the lattice's repeat M (Perlin's 256 cells, or the octave's period), as fixed
         point; voxel index i then sits at base + i step (mod M), which (i step) mod M = (i (step
-        mod M)) mod M keeps exact for every integer i. Entries WARP_LATTICE + k hold the warp's
-        component k alike: base = w_a (f_a o_a + phase_a) + offset_k,a and step = w_a f_a
-        voxel_size (w the warp frequency), modulo the base period. Raises ParameterError for a
-        periodic sum whose octave period exceeds MAX_OCTAVE_PERIOD cells."""
+        mod M)) mod M keeps exact for every integer i. Entry WARP_LATTICE holds the warp's
+        alike: base = w_a (f_a o_a + phase_a) and step = w_a f_a voxel_size (w the warp
+        frequency), modulo the base period. Raises ParameterError for a periodic sum whose
+        octave period exceeds MAX_OCTAVE_PERIOD cells."""
         from fractions import Fraction
 
         table = np.zeros(LATTICE_ENTRIES, dtype=LATTICE_DTYPE)
@@ -177,16 +176,16 @@ class NoiseSpec:
                                  f"{MAX_OCTAVE_PERIOD:,} keep the lattice exact: lower period, lacunarity or octaves")
         lac, v = Fraction(self.lacunarity), Fraction(float(voxel_size))
         for k in range(LATTICE_ENTRIES):
-            warp = k - WARP_LATTICE  # >= 0: the warp's component
-            kk = 0 if warp >= 0 else min(k, len(scales) - 1)  # entries past the last octave are never read
+            warp = k == WARP_LATTICE
+            kk = 0 if warp else min(k, len(scales) - 1)  # entries past the last octave are never read
             s = lac ** kk
             for a in range(3):
                 m = periods[kk][a] if periods else 256
                 f, ph, o = Fraction(self.frequency[a]), Fraction(self.phase[a]), Fraction(float(origin[a]))
                 mod_fx = m << fix
-                if warp >= 0:
+                if warp:
                     w = Fraction(self.warp_frequency[a])
-                    at, per_voxel = w * (f * o + ph) + Fraction(WARP_OFFSETS[warp][a]), w * f * v
+                    at, per_voxel = w * (f * o + ph), w * f * v
                 else:
                     at, per_voxel = s * (f * o + ph), s * f * v
                 base = round((at % m) * (1 << fix)) % mod_fx

@@ -102,6 +102,9 @@ VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tabl
 // Integer offsets decorrelate the three warp components and keep a periodic field periodic.
 #define VB_WARP_OFFSET_1 ((float3)(101.0f, 37.0f, 211.0f))
 #define VB_WARP_OFFSET_2 ((float3)(59.0f, 173.0f, 83.0f))
+// The same in whole cells, for grid bakes: their warp's components share one lattice entry's
+// fractions, its cells moved by these.
+#define VB_WARP_CELLS(k) ((k) == 0 ? (int4)(0) : ((k) == 1 ? (int4)(101, 37, 211, 0) : (int4)(59, 173, 83, 0)))
 // The warp's components are one rolled loop over k (component k at wq, wq + offset 1, wq +
 // offset 2): one call of the basis, inlined and compiled once instead of three times.
 #define VB_WARP_AT(wq, k, offset) ((k) == 0 ? (wq) : offset((wq), (k) == 1 ? VB_WARP_OFFSET_1 : VB_WARP_OFFSET_2))
@@ -123,9 +126,10 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 
 #ifdef VB_WARP
 // Warped grid bakes take the warp's components W_k at the voxel's exact coordinates in the
-// lattice table's warp entries (VB_WARP_LATTICE + k: warp_frequency (frequency p + phase) +
-// offset k, made by the host as the octaves' are), so the warp runs on the lattice rows; only
-// the sum at the moved point q' = q + a W, off every grid, is evaluated at float points.
+// lattice table's warp entry (VB_WARP_LATTICE: warp_frequency (frequency p + phase), made by
+// the host as the octaves' are), component k's cells moved by VB_WARP_CELLS(k), so the warp
+// runs on the lattice rows; only the sum at the moved point q' = q + a W, off every grid, is
+// evaluated at float points.
 VB_INLINE int4 vb_warp_period(__global const vb_octave_lattice* L, const vb_noise_params* P) {
 #ifdef VB_PERIODIC
     return L->period;  // the base period
@@ -137,11 +141,13 @@ VB_INLINE int4 vb_warp_period(__global const vb_octave_lattice* L, const vb_nois
 // vb_noise at voxel p (its float centre `centre`), the warp read off the lattice.
 VB_INLINE float vb_noise_warped_lat(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
     float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
+    vb_lpoint at = vb_voxel_lattice(p.ijk, L);
     float w[3];
     #pragma unroll 1
     for (int k = 0; k < 3; ++k) {
-        __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
-        w[k] = VB_CAT(VB_BASIS, _l)(vb_voxel_lattice(p.ijk, L), T, vb_warp_period(L, P));
+        vb_lpoint moved = {at.i + VB_WARP_CELLS(k), at.f};
+        w[k] = VB_CAT(VB_BASIS, _l)(moved, T, vb_warp_period(L, P));
     }
     q += P->warp_amplitude * (float3)(w[0], w[1], w[2]);
     return P->amplitude * vb_fractal(q, P, T);
@@ -164,20 +170,18 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 }
 
 #ifdef VB_WARP
-// The warp's component k on a row of grid voxels, from the lattice table's warp entry.
-VB_INLINE vb_fw vb_warp_row(vb_row p, int k, const vb_noise_params* P, vb_tables_ptr T) {
-    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
-    int4 period = vb_warp_period(L, P);
-    return VB_CAT(VB_BASIS, _row)(vb_row_locate(p, L, period), T, period);
-}
-// vb_noise_warped_lat on a row (`centres` its voxels' float centres), lane by lane the same.
+// vb_noise_warped_lat on a row (`centres` its voxels' float centres), lane by lane the same:
+// the row located once in the warp's entry, three calls sharing its fractions (and fades).
 VB_INLINE vb_fw vb_noise_warped_row(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
     vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
                centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
+    int4 period = vb_warp_period(L, P);
+    vb_row_cell c = vb_row_locate(p, L, period);
     float a = P->warp_amplitude;
-    q.x += a * vb_warp_row(p, 0, P, T);
-    q.y += a * vb_warp_row(p, 1, P, T);
-    q.z += a * vb_warp_row(p, 2, P, T);
+    q.x += a * VB_CAT(VB_BASIS, _row)(c, T, period);
+    q.y += a * VB_CAT(VB_BASIS, _row)(vb_row_cell_moved(c, VB_WARP_CELLS(1), period), T, period);
+    q.z += a * VB_CAT(VB_BASIS, _row)(vb_row_cell_moved(c, VB_WARP_CELLS(2), period), T, period);
     return P->amplitude * vb_fractal_lanes(q, P, T);
 }
 #endif
@@ -220,19 +224,18 @@ VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tab
     return vb_warped_sum_lanes_d(q, w[0], w[1], w[2], P, T);
 }
 
-// The warp's component k, value and gradient, on a row of grid voxels (vb_warp_row).
-VB_INLINE vb_row_dual vb_warp_row_d(vb_row p, int k, const vb_noise_params* P, vb_tables_ptr T) {
-    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
-    int4 period = vb_warp_period(L, P);
-    return VB_CAT(VB_BASIS, _row_d)(vb_row_locate(p, L, period), T, period);
-}
 // vb_noise_warped_lat_d on a row, lane by lane the same.
 VB_INLINE vb_row_dual vb_noise_warped_row_d(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
     vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
                centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
+    int4 period = vb_warp_period(L, P);
     vb_row_dual w[3];
+    // located in each turn: carried across the rolled loop, the located cell cost Perlin 9%
     #pragma unroll 1
-    for (int k = 0; k < 3; ++k) w[k] = vb_warp_row_d(p, k, P, T);
+    for (int k = 0; k < 3; ++k)
+        w[k] = VB_CAT(VB_BASIS, _row_d)(vb_row_cell_moved(vb_row_locate(p, L, period), VB_WARP_CELLS(k), period), T,
+                                        period);
     return vb_warped_sum_lanes_d(q, w[0], w[1], w[2], P, T);
 }
 #endif
@@ -269,11 +272,13 @@ VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T)
 // vb_noise_d at voxel p (its float centre `centre`), the warp and its gradient read off the lattice.
 VB_INLINE float4 vb_noise_warped_lat_d(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
     float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
+    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
+    vb_lpoint at = vb_voxel_lattice(p.ijk, L);
     float4 w[3];
     #pragma unroll 1
     for (int k = 0; k < 3; ++k) {
-        __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE + k;
-        w[k] = VB_CAT(VB_BASIS_D, _l)(vb_voxel_lattice(p.ijk, L), T, vb_warp_period(L, P));
+        vb_lpoint moved = {at.i + VB_WARP_CELLS(k), at.f};
+        w[k] = VB_CAT(VB_BASIS_D, _l)(moved, T, vb_warp_period(L, P));
     }
     return vb_warped_sum_d(q, w[0], w[1], w[2], P, T);
 }

@@ -32,7 +32,7 @@ typedef struct {
 // repeat (256 cells, or the octave's period), as unsigned fixed point with VB_FIX_BITS fraction
 // bits. Mirrored by LATTICE_DTYPE in voxbake/fields/noise.py; keep the two in step.
 #define VB_LATTICE_OCTAVES 34  // octaves <= 32, plus the partial one, plus one spare
-#define VB_WARP_LATTICE 34     // then the domain warp's 3 components (vb_fractal.h): 37 entries
+#define VB_WARP_LATTICE 34     // then the domain warp's entry (vb_fractal.h): 35 entries
 #define VB_INDEX_BITS 21       // voxel indices < 2^21 (Grid.MAX_DIM is 2^20)
 #ifdef VB_PERIODIC
 #define VB_FIX_BITS 44         // coordinates < period * 2^44 <= 2^63: periods up to 2^19 cells

@@ -249,6 +249,18 @@ VB_INLINE vb_row_cell vb_row_locate(vb_row p, __global const vb_octave_lattice* 
     return c;
 }
 
+// The row's cell `by` whole cells on (the lattice's repeat applied), its fractions the same.
+VB_INLINE vb_row_cell vb_row_cell_moved(vb_row_cell c, int4 by, int4 period) {
+    c.ix += by.x; c.iy += by.y; c.iz += by.z;
+    c.x0 = vb_wrap(c.ix, period.x); c.x1 = vb_wrap(c.ix + 1, period.x);
+    c.y0 = vb_wrap(c.iy, period.y); c.y1 = vb_wrap(c.iy + 1, period.y);
+    c.z0 = vb_wrap_w(c.iz, period.z);
+#ifndef VB_PERIODIC
+    c.z_first = c.z0.s0;  // dz and shared stay: every lane's cell moved alike, modulo 256
+#endif
+    return c;
+}
+
 // p[p[x] + y] of the row's 4 (x, y) lattice columns, k = dy*2 + dx: the hash levels a row shares.
 VB_INLINE void vb_row_columns(vb_tables_ptr T, const vb_row_cell* c, int base[4]) {
     __global const int* p = T->perm;
