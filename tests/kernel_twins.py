@@ -1,7 +1,8 @@
 """The scalar per-voxel kernels (vb_bake_dense, vb_bake_dense_d: one voxel per work-item), which
 no bake launches any more: the twins that the row, lane and brick kernels must equal bit for
-bit. Unwarped builds locate each voxel in the grid's exact lattice table; warped builds
-evaluate its float centre, index * voxel_size + origin in float32 (float_centres)."""
+bit. They locate each voxel in the grid's exact lattice table; warped builds read the warp off
+the table too and take the sum at the moved float point (the float centre, index * voxel_size
++ origin in float32, plus the warp). And the one-point kernels that point lanes must equal."""
 
 import numpy as np
 import pyopencl as cl
@@ -26,6 +27,24 @@ def voxel_kernel(spec, grid, gradient: bool = False):
         cl.enqueue_copy(rt.queue, a, b)
     rt.queue.finish()
     return tuple(arrays) if gradient else arrays[0]
+
+
+def point_kernel(spec, points, gradient: bool = False):
+    """Values (N,) of warped noise `spec` at float points (N, 3) from the one-point kernel
+    (vb_eval_points_scalar); with `gradient`, (values, gradient (N, 3))."""
+    rt = get_runtime()
+    k = field_kernels(spec, rt)
+    pts = np.ascontiguousarray(points, np.float32)
+    n = len(pts)
+    value, grad = np.empty(n, np.float32), np.empty((n, 3), np.float32)
+    bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in (value, grad)]
+    xyz = cl.Buffer(rt.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
+    k.program.kernel("vb_eval_points_scalar")(rt.queue, (-(-n // 64) * 64,), (64,), *bufs, xyz, k.params, k.tables,
+                                              np.int32(n), np.int32(gradient))
+    cl.enqueue_copy(rt.queue, value, bufs[0])
+    cl.enqueue_copy(rt.queue, grad, bufs[1])
+    rt.queue.finish()
+    return (value, grad) if gradient else value
 
 
 def float_centres(grid) -> np.ndarray:

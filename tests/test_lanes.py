@@ -3,8 +3,8 @@ evaluations run every lane as its own point. Warped grid bakes read the warp off
 table (its warp entries) and take the sum at the moved float point; each lane must equal the
 scalar kernel that does the same one voxel per work-item (vb_bake_dense of a warped build),
 every bit, for every basis, every sum, with and without a period, far from the origin too.
-Points (no grid) take the warp at float points too: they agree with the grid bake to float32
-rounding, and both with the float64 reference."""
+Points (no grid) take the warp at float points too, and equal the one-point kernel that does
+so; they agree with the grid bake to float32 rounding, and both with the float64 reference."""
 
 import sys
 from pathlib import Path
@@ -16,11 +16,12 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import noise_reference as ref  # noqa: E402
 from conftest import BASIS_SUM_PAIRS  # noqa: E402
-from kernel_twins import float_centres, voxel_kernel  # noqa: E402
+from kernel_twins import float_centres, point_kernel, voxel_kernel  # noqa: E402
 from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
 from voxbake.bake.bricks import all_bricks  # noqa: E402
 from voxbake.bake.sparse import bake_sparse  # noqa: E402
 from voxbake.errors import ParameterError  # noqa: E402
+from voxbake.opencl.runtime import get_runtime  # noqa: E402
 
 # the warped builds of test_noise_reference's warp test, and two periodic ones
 KW = dict(warp_amplitude=0.7, warp_frequency=(1.0, 0.5, 2.0), octaves=3.5, beta=2.0, frequency=(2.5, 1.0, 3.0),
@@ -51,8 +52,9 @@ def test_warped_lanes_equal_the_scalar_kernel_bit_for_bit(noise, fractal, period
     assert np.abs(want).max() > 0.1 and len(np.unique(want)) > want.size // 2  # a field, not zeros
     assert bake_dense(spec, grid).values.tobytes() == want.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=3).tree, grid).tobytes() == want.tobytes()
-    points = evaluate_points(float_centres(grid), spec).reshape(grid.dims)
-    assert 0 < np.abs(points - want).max() < 1e-4 * np.abs(want).max()  # the warp's float32 point only
+    points = evaluate_points(float_centres(grid), spec)
+    assert points.tobytes() == point_kernel(spec, float_centres(grid)).tobytes()
+    assert np.abs(points.reshape(grid.dims) - want).max() < 1e-4 * np.abs(want).max()  # the warp's float32 point
 
 
 def _exact_centres(grid):
@@ -89,6 +91,8 @@ def test_warped_gradient_lanes_equal_the_scalar_kernel_bit_for_bit(noise, fracta
     sparse.trees.grids["gradient"].copyToArray(from_bricks, ijk=(0, 0, 0))
     assert _tree(sparse.tree, grid).tobytes() == value.tobytes() and from_bricks.tobytes() == gradient.tobytes()
     points, point_gradient = evaluate_points(float_centres(grid), spec, gradient=True)
+    twin, twin_gradient = point_kernel(spec, float_centres(grid), gradient=True)
+    assert points.tobytes() == twin.tobytes() and point_gradient.tobytes() == twin_gradient.tobytes()
     assert np.abs(points - value.reshape(-1)).max() < 1e-4 * np.abs(value).max()
     assert np.abs(point_gradient - gradient.reshape(-1, 3)).max() < 1e-3 * np.abs(gradient).max()
 
@@ -102,6 +106,7 @@ def test_lanes_far_from_the_origin(period):
     want = voxel_kernel(spec, grid)
     assert len(np.unique(want)) > want.size // 2
     assert bake_dense(spec, grid).values.tobytes() == want.tobytes()
+    assert evaluate_points(float_centres(grid), spec).tobytes() == point_kernel(spec, float_centres(grid)).tobytes()
 
 
 @pytest.mark.parametrize("noise, fractal", BASIS_SUM_PAIRS)
@@ -140,6 +145,34 @@ def test_warped_grid_bakes_take_warp_frequencies_float_points_cannot():
     got = bake_dense(spec, grid).values.reshape(-1)
     want = ref.noise(_exact_centres(grid), fractal_name="fbm", **{k: v for k, v in kw.items() if k != "fractal"})
     assert np.abs(got - want).max() < 3e-4 * max(1.0, np.abs(want).max())
-    refused = r"warp amplitude 0.7 reach lattice coordinate 1.95e\+07.*grid bakes read the warp"
+    refused = (r"warp frequency 1e\+06 reach lattice coordinate 1.95e\+07.*"
+               r"lower the frequency, the warp frequency.*grid bake reads the warp")
     with pytest.raises(ParameterError, match=refused):
         evaluate_points(_exact_centres(grid), spec)
+    far = NoiseSpec(warp_amplitude=0.7)  # moved points past 2^24 too: no grid bake to point to
+    with pytest.raises(ParameterError, match=r"warp amplitude 0.7 reach .*or move the points nearer the origin$"):
+        evaluate_points(np.full((1, 3), 2.0e7), far)
+
+
+@pytest.mark.parametrize("warp", [0.0, 0.7], ids=["plain", "warped"])
+def test_sixteen_lane_tricubic_rows_and_lanes(monkeypatch, warp):
+    """Tricubic rows and lanes at VB_W = 16 (AVX-512 devices build them; on others they compile
+    through OpenCL's shuffle): each lane pair's blend and the planes' move to the lanes equal
+    the scalar kernel bit for bit, value and gradient, in cells narrower than a voxel."""
+    import voxbake.bake.dense as dense
+    import voxbake.bake.points as points
+    import voxbake.opencl.kernels as kernels
+
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
+    grid = Grid.from_bounds((-0.65, 0.1, -0.4), (0.0, 0.65, 0.55), voxel_size=0.05)
+    spec = NoiseSpec(noise="value_cubic", fractal="fbm", octaves=2.5, frequency=(2.5, 1.0, 37.0),
+                     phase=(0.1, 2.0, -3.0), warp_amplitude=warp, warp_frequency=(1.0, 0.5, 2.0))
+    assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
+    value, gradient = voxel_kernel(spec, grid, gradient=True)
+    assert bake_dense(spec, grid).values.tobytes() == voxel_kernel(spec, grid).tobytes()
+    rows = bake_dense(spec, grid, gradient=True)
+    assert rows.values.tobytes() == value.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
+    if warp:
+        pts = float_centres(grid)
+        assert evaluate_points(pts, spec).tobytes() == point_kernel(spec, pts).tobytes()

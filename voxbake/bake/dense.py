@@ -104,8 +104,9 @@ def _seconds(event) -> float:
 
 
 def check_float_points(spec, grid: Grid) -> None:
-    """Textures and warped noises evaluate float world points (the others use the grid's exact
-    lattice table): refuse a grid whose lattice coordinates float32 cannot keep a fraction of."""
+    """Textures and warped noises (at their moved points) evaluate float world points (the rest
+    uses the grid's exact lattice table): refuse a grid whose lattice coordinates float32 cannot
+    keep a fraction of."""
     reach = max(abs(b) for b in grid.bounds_min + grid.bounds_max)
     if spec.kind == "texture":
         spec.check_float_lattice(reach, "a texture's voxels", grid=True)

@@ -41,7 +41,7 @@ LATTICE_DTYPE = np.dtype([
 ])
 assert LATTICE_DTYPE.itemsize == 912
 ROW_LANES = 16  # the widest row (VB_W) whose lane offsets the table holds
-# Float points (evaluate_points, warped bakes, textures) are located in float32: past 2^24 a
+# Float points (evaluate_points, warped bakes' moved points, textures) are located in float32: past 2^24 a
 # float32 lattice coordinate has no fraction left (and past 2^31 its cell overflows an int).
 MAX_FLOAT_LATTICE = float(1 << 24)
 
@@ -222,16 +222,27 @@ class NoiseSpec:
         and, last, `lever` (what else the caller can change); `grid` as float_lattice_reach."""
         reach = self.float_lattice_reach(max_abs_coordinate, grid=grid)
         if not reach < MAX_FLOAT_LATTICE:
+            warped = self.warp_amplitude > 0
+            moved = self.float_lattice_reach(max_abs_coordinate, grid=True)  # the moved points' alone
+            by_warp = warped and not grid and not moved >= reach  # the warp's own points reach it
+            if not warped:
+                aside = ""
+            elif grid:
+                aside = " (unwarped grid bakes have no such limit)"
+            elif moved < MAX_FLOAT_LATTICE:
+                aside = " (a grid bake reads the warp off an exact lattice, and would keep a fraction here)"
+            else:
+                aside = ""
             raise ParameterError(
                 f"{what} up to {max_abs_coordinate:g} world units with frequency {max(self.frequency):g}, "
                 f"phase {max(abs(p) for p in self.phase):g}"
                 + (f", lacunarity {self.lacunarity:g} and {self.octaves:g} octaves" if self.fractal != "none" else "")
-                + (f" and warp amplitude {self.warp_amplitude:g}" if self.warp_amplitude > 0 else "")
+                + (f" and warp amplitude {self.warp_amplitude:g}" if warped and not by_warp else "")
+                + (f" and warp frequency {max(self.warp_frequency):g}" if by_warp else "")
                 + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} where float32 keeps "
-                f"a fraction; lower the frequency, lacunarity or octaves, or {lever}"
-                + ((" (unwarped grid bakes have no such limit)" if grid else
-                    " (grid bakes read the warp off an exact lattice: only their moved points are float)")
-                   if self.warp_amplitude > 0 else ""))
+                f"a fraction; lower the frequency"
+                + (", the warp frequency" if by_warp else ", lacunarity or octaves")
+                + f", or {lever}{aside}")
 
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""

@@ -111,6 +111,26 @@ __kernel void vb_eval_points(__global float* out, __global const float* xyz,
     vb_store_row(vb_noise_lanes(p, &P, tables), out, first, lanes);
 }
 
+#ifdef VB_WARP
+// One point per work-item (vb_noise; with `gradient`, vb_noise_d and its gradient too): the
+// twin that warped point lanes (vb_eval_points, vb_eval_points_d) are held to bit for bit; no
+// evaluation launches it. (Unwarped builds' vb_eval_points_d is this for them.)
+__kernel void vb_eval_points_scalar(__global float* out, __global float* out_gradient, __global const float* xyz,
+                                    __global const vb_noise_params* params, vb_tables_ptr tables, int count,
+                                    int gradient) {
+    int i = get_global_id(0);
+    if (i >= count) return;
+    vb_noise_params P = *params;
+    if (gradient) {
+        float4 f = vb_noise_d(vload3(i, xyz), &P, tables);
+        out[i] = f.x;
+        vstore3(f.yzw, i, out_gradient);
+    } else {
+        out[i] = vb_noise(vload3(i, xyz), &P, tables);
+    }
+}
+#endif
+
 // Value and gradient at points: one point per work-item, or in warped builds VB_W points per
 // work-item as vb_eval_points (the lanes' dual numbers, vb_noise_lanes_d).
 __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient,

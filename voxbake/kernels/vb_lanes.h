@@ -1,8 +1,9 @@
 // vb_lanes.h: the basis noises at VB_W float points at once, each lane its own point (x, y and
 // z per lane): the lane-wise twins of the float-point functions of vb_perlin.h and vb_value.h,
 // operation for operation, so that a lane equals the scalar function at its point bit for bit.
-// Warped bakes and point evaluations use them: a warp moves every voxel off the lattice rows of
-// vb_row.h, so nothing is shared between lanes but the arithmetic, which runs in vectors
+// Point evaluations and warped bakes' sums use them: the warp moves every voxel off the lattice
+// rows of vb_row.h (the warp itself is read on them, vb_fractal.h), so nothing is shared between
+// lanes but the arithmetic, which runs in vectors
 // instead of one work-item per point (PoCL does not vectorize the scalar kernels across
 // work-items: their table reads defeat it). Table reads are per lane; without a period each
 // pair table read (p[i] | p[i+1] << 8) gives both corners along an axis, 7 reads for Perlin's
@@ -181,8 +182,8 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     if (want_gradient) {
         vb_catmull_rom_weights_d_w(fx, dwx); vb_catmull_rom_weights_d_w(fy, dwy); vb_catmull_rom_weights_d_w(fz, dwz);
     }
-    __global const int* P = T->perm;
 #ifdef VB_PERIODIC
+    __global const int* P = T->perm;
     vb_iw zs[4];
     #pragma unroll
     for (int k = 0; k < 4; ++k) zs[k] = vb_wrap_w(iz + k - 1, period.z);
@@ -195,7 +196,7 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     // lanes to a float8 (the weights spread to their lanes' halves), and the lanes gathered into
     // vectors once at the end instead of transposing every read.
     // The 4 x hashes p[x - 1 + a] are the bytes of one quad_hash read, and so are the 4 column
-    // hashes p[p[x] + y - 1 + b] of each x slice (the doubled table keeps both below 514).
+    // hashes p[p[x] + y - 1 + b] of each x slice (read at p[x] + wrapped y - 1 <= 510).
     float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) ps[m] = psx[m] = psy[m] = (float8)(0.0f);

@@ -527,29 +527,25 @@ VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4
 }
 
 // Where a row's lanes find the 4 z values of a lattice column: per lane (periodic rows), or
-// from the row's first cell slot (shared cells) or per lane in one value4 read.
+// from the row's first cell slot (shared cells; per-lane reads without a period take
+// vb_value_cubic_row_slices_by_lane).
 typedef struct {
 #ifdef VB_PERIODIC
     vb_iw zs[4];
 #else
-    vb_iw z_first;
-    int at_first;  // shared cells: slot j's first z value is V[p[column + at_first + j]]
+    int at_first;  // slot j's first z value is V[p[column + at_first + j]]
 #endif
 } vb_cubic_z;
 
-VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, bool shared, int column, const vb_cubic_z* z, vb_fw v[4]) {
-// The column moves the table's base, not the lanes' indices: those are the same for all 16
-// columns, so their extraction to addresses is done once (per column, it was half of the reads).
+VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, int column, const vb_cubic_z* z, vb_fw v[4]) {
 #ifdef VB_PERIODIC
+    // the column moves the table's base, not the lanes' indices: those are the same for all 16
+    // columns, so their extraction to addresses is done once (per column, it was half of the reads)
     #pragma unroll
     for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(T->perm + column, z->zs[k]));
 #else
-    if (shared) {
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + z->at_first + k);
-    } else {
-        vb_gather_float4(T->value4 + column, z->z_first, v);
-    }
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + z->at_first + k);
 #endif
 }
 
@@ -559,10 +555,9 @@ VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, bool shared, int column, c
 // V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
 // same operations on the same numbers as lane by lane.
 VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
-                                         bool shared, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+                                         vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
     int ix = c.ix, iy = c.iy;
-    vb_iw iz = c.iz;
     float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
     float4 dwx = want_gradient ? vb_catmull_rom_weights_d(c.fx) : (float4)(0.0f);
     float4 dwy = want_gradient ? vb_catmull_rom_weights_d(c.fy) : (float4)(0.0f);
@@ -572,9 +567,8 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
     vb_cubic_z z;
 #ifdef VB_PERIODIC
     #pragma unroll
-    for (int k = 0; k < 4; ++k) z.zs[k] = vb_wrap_w(iz + k - 1, period.z);
+    for (int k = 0; k < 4; ++k) z.zs[k] = vb_wrap_w(c.iz + k - 1, period.z);
 #else
-    z.z_first = vb_wrap_w(iz - 1, period.z);
     z.at_first = (c.z_first - 1) & 255;
 #endif
     #pragma unroll
@@ -588,7 +582,7 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             vb_fw v[4];
-            vb_cubic_row_z_values(T, shared, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
+            vb_cubic_row_z_values(T, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 face[k] += wyb[b] * v[k];
@@ -605,14 +599,12 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
         }
     }
 #ifndef VB_PERIODIC
-    if (shared) {
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) {
-            s[k] = vb_permute_float(s[k], c.dz);
-            if (want_gradient) {
-                sx[k] = vb_permute_float(sx[k], c.dz);
-                sy[k] = vb_permute_float(sy[k], c.dz);
-            }
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        s[k] = vb_permute_float(s[k], c.dz);
+        if (want_gradient) {
+            sx[k] = vb_permute_float(sx[k], c.dz);
+            sy[k] = vb_permute_float(sy[k], c.dz);
         }
     }
 #endif
@@ -646,7 +638,7 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 VB_INLINE void vb_spread_pairs(vb_fw w, float8 out[VB_PAIRS]) {
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) {
-        vb_fw moved = vb_permute_float(w, (vb_iw)(2 * m) + (VB_LANE_IDS >> 2));
+        vb_fw moved = vb_permute_float(w, ((vb_iw)(2 * m) + (VB_LANE_IDS >> 2)) & (VB_W - 1));
 #if VB_W == 16
         out[m] = moved.lo;
 #else
@@ -717,10 +709,10 @@ VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tab
 VB_INLINE void vb_value_cubic_row_planes(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
 #ifdef VB_PERIODIC  // periodic rows never share cells: one copy to compile
-    vb_value_cubic_row_slices(cell, T, period, want_gradient, false, s, sx, sy);
+    vb_value_cubic_row_slices(cell, T, period, want_gradient, s, sx, sy);
 #else
     if (cell->shared)
-        vb_value_cubic_row_slices(cell, T, period, want_gradient, true, s, sx, sy);
+        vb_value_cubic_row_slices(cell, T, period, want_gradient, s, sx, sy);
     else
         vb_value_cubic_row_slices_by_lane(cell, T, period, want_gradient, s, sx, sy);
 #endif
