@@ -130,25 +130,27 @@ VB_INLINE float vb_noise(float3 p, const vb_noise_params* P, vb_tables_ptr T) {
 // the host as the octaves' are), component k's cells moved by VB_WARP_CELLS(k), so the warp
 // runs on the lattice rows; only the sum at the moved point q' = q + a W, off every grid, is
 // evaluated at float points.
-VB_INLINE int4 vb_warp_period(__global const vb_octave_lattice* L, const vb_noise_params* P) {
+// The warp's period, from the grid's lattice table.
+VB_INLINE int4 vb_warp_period(__global const vb_octave_lattice* lattice, const vb_noise_params* P) {
 #ifdef VB_PERIODIC
-    return L->period;  // the base period
+    return lattice[VB_WARP_LATTICE].period;  // the base period
 #else
     return P->period;
 #endif
+}
+// The lattice point of the warp's component k at voxel p.
+VB_INLINE vb_lpoint vb_warp_voxel(vb_voxel p, int k) {
+    vb_lpoint at = vb_voxel_lattice(p.ijk, p.lattice + VB_WARP_LATTICE);
+    at.i += VB_WARP_CELLS(k);
+    return at;
 }
 
 // vb_noise at voxel p (its float centre `centre`), the warp read off the lattice.
 VB_INLINE float vb_noise_warped_lat(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
     float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
-    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
-    vb_lpoint at = vb_voxel_lattice(p.ijk, L);
     float w[3];
     #pragma unroll 1
-    for (int k = 0; k < 3; ++k) {
-        vb_lpoint moved = {at.i + VB_WARP_CELLS(k), at.f};
-        w[k] = VB_CAT(VB_BASIS, _l)(moved, T, vb_warp_period(L, P));
-    }
+    for (int k = 0; k < 3; ++k) w[k] = VB_CAT(VB_BASIS, _l)(vb_warp_voxel(p, k), T, vb_warp_period(p.lattice, P));
     q += P->warp_amplitude * (float3)(w[0], w[1], w[2]);
     return P->amplitude * vb_fractal(q, P, T);
 }
@@ -176,7 +178,7 @@ VB_INLINE vb_fw vb_noise_warped_row(vb_row p, vb_pw centres, const vb_noise_para
     vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
                centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
     __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
-    int4 period = vb_warp_period(L, P);
+    int4 period = vb_warp_period(p.lattice, P);
     vb_row_cell c = vb_row_locate(p, L, period);
     float a = P->warp_amplitude;
     q.x += a * VB_CAT(VB_BASIS, _row)(c, T, period);
@@ -229,7 +231,7 @@ VB_INLINE vb_row_dual vb_noise_warped_row_d(vb_row p, vb_pw centres, const vb_no
     vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
                centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
     __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
-    int4 period = vb_warp_period(L, P);
+    int4 period = vb_warp_period(p.lattice, P);
     vb_row_dual w[3];
     // located in each turn: carried across the rolled loop, the located cell cost Perlin 9%
     #pragma unroll 1
@@ -272,14 +274,9 @@ VB_INLINE float4 vb_noise_d(float3 p, const vb_noise_params* P, vb_tables_ptr T)
 // vb_noise_d at voxel p (its float centre `centre`), the warp and its gradient read off the lattice.
 VB_INLINE float4 vb_noise_warped_lat_d(vb_voxel p, float3 centre, const vb_noise_params* P, vb_tables_ptr T) {
     float3 q = vb_mul_add3(centre, P->frequency.xyz, P->phase.xyz);
-    __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
-    vb_lpoint at = vb_voxel_lattice(p.ijk, L);
     float4 w[3];
     #pragma unroll 1
-    for (int k = 0; k < 3; ++k) {
-        vb_lpoint moved = {at.i + VB_WARP_CELLS(k), at.f};
-        w[k] = VB_CAT(VB_BASIS_D, _l)(moved, T, vb_warp_period(L, P));
-    }
+    for (int k = 0; k < 3; ++k) w[k] = VB_CAT(VB_BASIS_D, _l)(vb_warp_voxel(p, k), T, vb_warp_period(p.lattice, P));
     return vb_warped_sum_d(q, w[0], w[1], w[2], P, T);
 }
 #endif

@@ -549,6 +549,19 @@ VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, int column, const vb_cubic
 #endif
 }
 
+// The row's Catmull-Rom weights in x and y (and their derivatives, with `want_gradient`), as
+// vb_value_cubic_impl makes them.
+VB_INLINE void vb_cubic_row_weights(const vb_row_cell* c, bool want_gradient, float wx[4], float wy[4], float dwx[4],
+                                    float dwy[4]) {
+    float4 x = vb_catmull_rom_weights(c->fx), y = vb_catmull_rom_weights(c->fy);
+    float4 dx = want_gradient ? vb_catmull_rom_weights_d(c->fx) : (float4)(0.0f);
+    float4 dy = want_gradient ? vb_catmull_rom_weights_d(c->fy) : (float4)(0.0f);
+    wx[0] = x.x; wx[1] = x.y; wx[2] = x.z; wx[3] = x.w;
+    wy[0] = y.x; wy[1] = y.y; wy[2] = y.z; wy[3] = y.w;
+    dwx[0] = dx.x; dwx[1] = dx.y; dwx[2] = dx.z; dwx[3] = dx.w;
+    dwy[0] = dy.x; dwy[1] = dy.y; dwy[2] = dy.z; dwy[3] = dy.w;
+}
+
 // As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k (and, with
 // `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
 // lanes share cells, the planes are blended once per cell slot on the loaded runs
@@ -558,11 +571,8 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
     int ix = c.ix, iy = c.iy;
-    float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
-    float4 dwx = want_gradient ? vb_catmull_rom_weights_d(c.fx) : (float4)(0.0f);
-    float4 dwy = want_gradient ? vb_catmull_rom_weights_d(c.fy) : (float4)(0.0f);
-    float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
-    float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
+    float wxa[4], wyb[4], dwxa[4], dwyb[4];
+    vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
     __global const int* P = T->perm;
     vb_cubic_z z;
 #ifdef VB_PERIODIC
@@ -659,11 +669,8 @@ VB_INLINE void vb_unpair4(const float8 q[VB_PAIRS], vb_fw s[4]) {
 VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
                                                  bool want_gradient, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
-    float4 wx = vb_catmull_rom_weights(c.fx), wy = vb_catmull_rom_weights(c.fy);
-    float4 dwx = want_gradient ? vb_catmull_rom_weights_d(c.fx) : (float4)(0.0f);
-    float4 dwy = want_gradient ? vb_catmull_rom_weights_d(c.fy) : (float4)(0.0f);
-    float wxa[4] = {wx.x, wx.y, wx.z, wx.w}, wyb[4] = {wy.x, wy.y, wy.z, wy.w};
-    float dwxa[4] = {dwx.x, dwx.y, dwx.z, dwx.w}, dwyb[4] = {dwy.x, dwy.y, dwy.z, dwy.w};
+    float wxa[4], wyb[4], dwxa[4], dwyb[4];
+    vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
     __global const int* P = T->perm;
     vb_iw z_first = vb_wrap_w(c.iz - 1, period.z);
     float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
