@@ -216,20 +216,9 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
             VB_PAIRWISE4(v, T->value4, at);
             vb_spread_pairs(wy[b], wyp);
             if (want_gradient) vb_spread_pairs(dwy[b], dwyp);
-            #pragma unroll
-            for (int m = 0; m < VB_PAIRS; ++m) {
-                face[m] += wyp[m] * v[m];
-                if (want_gradient) face_dy[m] += dwyp[m] * v[m];
-            }
+            vb_pairs_add_column(face, face_dy, v, wyp, dwyp, want_gradient);
         }
-        #pragma unroll
-        for (int m = 0; m < VB_PAIRS; ++m) {
-            ps[m] += wxp[m] * face[m];
-            if (want_gradient) {
-                psx[m] += dwxp[m] * face[m];
-                psy[m] += wxp[m] * face_dy[m];
-            }
-        }
+        vb_pairs_add_slice(ps, psx, psy, face, face_dy, wxp, dwxp, want_gradient);
     }
     vb_unpair4(ps, s);
     if (want_gradient) {

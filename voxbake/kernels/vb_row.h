@@ -660,6 +660,34 @@ VB_INLINE void vb_unpair4(const float8 q[VB_PAIRS], vb_fw s[4]) {
     s[0] = VB_UNPAIR(q, s0, s4); s[1] = VB_UNPAIR(q, s1, s5);
     s[2] = VB_UNPAIR(q, s2, s6); s[3] = VB_UNPAIR(q, s3, s7);
 }
+// A column's z values v into its x slice, lane pair by pair: face += w v (face_dy += dw v).
+VB_INLINE void vb_pairs_add_column(float8 face[VB_PAIRS], float8 face_dy[VB_PAIRS], const float8 v[VB_PAIRS],
+                                   const float8 w[VB_PAIRS], const float8 dw[VB_PAIRS], bool want_gradient) {
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) {
+        face[m] += w[m] * v[m];
+        if (want_gradient) face_dy[m] += dw[m] * v[m];
+    }
+}
+// An x slice into the sums: s += w face (sx += dw face, sy += w face_dy); then the planes to
+// the lanes' vectors (vb_unpair4) once the 4 slices are in.
+VB_INLINE void vb_pairs_add_slice(float8 s[VB_PAIRS], float8 sx[VB_PAIRS], float8 sy[VB_PAIRS],
+                                  const float8 face[VB_PAIRS], const float8 face_dy[VB_PAIRS],
+                                  const float8 w[VB_PAIRS], const float8 dw[VB_PAIRS], bool want_gradient) {
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) {
+        s[m] += w[m] * face[m];
+        if (want_gradient) {
+            sx[m] += dw[m] * face[m];
+            sy[m] += w[m] * face_dy[m];
+        }
+    }
+}
+// The row's weight w in every pair (the same for all lanes).
+VB_INLINE void vb_broadcast_pairs(float w, float8 out[VB_PAIRS]) {
+    #pragma unroll
+    for (int m = 0; m < VB_PAIRS; ++m) out[m] = (float8)(w);
+}
 
 // vb_value_cubic_row_slices where each lane reads its own cells (no period): a lane's 4 z values
 // of a column are one float4 (value4) and the x and y weights are the row's, so the blend runs
@@ -685,22 +713,16 @@ VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tab
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             __global const float4* t = T->value4 + P[P[x] + vb_wrap(c.iy + b - 1, period.y)];
-            float8 v[VB_PAIRS];
+            float8 v[VB_PAIRS], w[VB_PAIRS], dw[VB_PAIRS];
             VB_PAIRWISE4(v, t, z_first);
-            #pragma unroll
-            for (int m = 0; m < VB_PAIRS; ++m) {
-                face[m] += wyb[b] * v[m];
-                if (want_gradient) face_dy[m] += dwyb[b] * v[m];
-            }
+            vb_broadcast_pairs(wyb[b], w);
+            vb_broadcast_pairs(dwyb[b], dw);
+            vb_pairs_add_column(face, face_dy, v, w, dw, want_gradient);
         }
-        #pragma unroll
-        for (int m = 0; m < VB_PAIRS; ++m) {
-            ps[m] += wxa[a] * face[m];
-            if (want_gradient) {
-                psx[m] += dwxa[a] * face[m];
-                psy[m] += wxa[a] * face_dy[m];
-            }
-        }
+        float8 w[VB_PAIRS], dw[VB_PAIRS];
+        vb_broadcast_pairs(wxa[a], w);
+        vb_broadcast_pairs(dwxa[a], dw);
+        vb_pairs_add_slice(ps, psx, psy, face, face_dy, w, dw, want_gradient);
     }
     vb_unpair4(ps, s);
     if (want_gradient) {
