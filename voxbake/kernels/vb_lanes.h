@@ -220,11 +220,7 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
         }
         vb_pairs_add_slice(ps, psx, psy, face, face_dy, wxp, dwxp, want_gradient);
     }
-    vb_unpair4(ps, s);
-    if (want_gradient) {
-        vb_unpair4(psx, sx);
-        vb_unpair4(psy, sy);
-    }
+    vb_unpair_sums(ps, psx, psy, want_gradient, s, sx, sy);
 #else
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);

@@ -660,6 +660,15 @@ VB_INLINE void vb_unpair4(const float8 q[VB_PAIRS], vb_fw s[4]) {
     s[0] = VB_UNPAIR(q, s0, s4); s[1] = VB_UNPAIR(q, s1, s5);
     s[2] = VB_UNPAIR(q, s2, s6); s[3] = VB_UNPAIR(q, s3, s7);
 }
+// The sums' planes (and, with `want_gradient`, their derivatives') to the lanes' vectors.
+VB_INLINE void vb_unpair_sums(const float8 ps[VB_PAIRS], const float8 psx[VB_PAIRS], const float8 psy[VB_PAIRS],
+                              bool want_gradient, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+    vb_unpair4(ps, s);
+    if (want_gradient) {
+        vb_unpair4(psx, sx);
+        vb_unpair4(psy, sy);
+    }
+}
 // A column's z values v into its x slice, lane pair by pair: face += w v (face_dy += dw v).
 VB_INLINE void vb_pairs_add_column(float8 face[VB_PAIRS], float8 face_dy[VB_PAIRS], const float8 v[VB_PAIRS],
                                    const float8 w[VB_PAIRS], const float8 dw[VB_PAIRS], bool want_gradient) {
@@ -724,11 +733,7 @@ VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tab
         vb_broadcast_pairs(dwxa[a], dw);
         vb_pairs_add_slice(ps, psx, psy, face, face_dy, w, dw, want_gradient);
     }
-    vb_unpair4(ps, s);
-    if (want_gradient) {
-        vb_unpair4(psx, sx);
-        vb_unpair4(psy, sy);
-    }
+    vb_unpair_sums(ps, psx, psy, want_gradient, s, sx, sy);
 }
 #endif
 
