@@ -183,12 +183,18 @@ def test_grid_colours_are_the_colormap_at_the_written_coordinate(name):
     assert len(np.unique(coord)) > (1 if name == "swiss_cheese" else 100), name
 
 
+TEN_STOPS = [[0.2, 0.9, 0.1, 0.1]] + [[0.2 + 0.6 * k / 9, 0.1 * k % 1, 0.9 - 0.08 * k, 0.5] for k in range(1, 9)] \
+    + [[0.8, 0.2, 0.3, 0.9]]
+
+
 @pytest.mark.parametrize("bands", [0, 5])
-def test_grid_colours_hold_the_ramp_ends(bands):
+@pytest.mark.parametrize("stops", [3, 10])
+def test_grid_colours_hold_the_ramp_ends(bands, stops):
     """Coordinates past either end of a ramp whose stops lie inside (0.2, 0.8) take the end
     colours, in whole and short rows alike (spotted at amplitude 2: coordinates from about -0.4
-    to 1.4)."""
-    ramp = from_control_points([[0.2, 0.9, 0.1, 0.1], [0.45, 0.1, 0.8, 0.2], [0.8, 0.2, 0.3, 0.9]], bands=bands)
+    to 1.4), for a short ramp and a long one (its segment chosen from 9 by selects)."""
+    points = [[0.2, 0.9, 0.1, 0.1], [0.45, 0.1, 0.8, 0.2], [0.8, 0.2, 0.3, 0.9]] if stops == 3 else TEN_STOPS
+    ramp = from_control_points(points, bands=bands)
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
     baked = bake_texture(TextureSpec.create("spotted", colormap=ramp, amplitude=2.0, frequency=3.0, seed=2), grid)
     coord = np.float32(0.5) + np.float32(0.5) * baked.channels["pattern"]
