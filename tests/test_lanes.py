@@ -149,7 +149,7 @@ def test_warped_grid_bakes_take_warp_frequencies_float_points_cannot():
                r"lower the frequency, the warp frequency.*grid bake reads the warp")
     with pytest.raises(ParameterError, match=refused):
         evaluate_points(_exact_centres(grid), spec)
-    far = NoiseSpec(warp_amplitude=0.7)  # moved points past 2^24 too: no grid bake to point to
+    far = NoiseSpec(warp_amplitude=0.7)  # moved points past 2^23 too: no grid bake to point to
     with pytest.raises(ParameterError, match=r"warp amplitude 0.7 reach .*or move the points nearer the origin$"):
         evaluate_points(np.full((1, 3), 2.0e7), far)
 

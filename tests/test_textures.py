@@ -371,3 +371,23 @@ def test_texture_preset_errors(tmp_path, capsys):
     bad.write_text('[texture]\nname = "bozo"\ncolormap = [[0.5, 0, 0, 0], [0.2, 1, 1, 1]]\n')
     assert main(["bake", str(bad), "-o", str(tmp_path / "x.vdb")]) == 1
     assert "positions must rise" in capsys.readouterr().err
+
+
+def test_rings_and_veins_that_float32_cannot_shade_are_refused():
+    """Wood's rings and marble's veins are the fraction of a field shaded in float32 at the
+    points: 2000 units off wood's axis its field rings (s^2 + t^2) passes 2^23 and keeps no
+    fraction (every density was 0), so grid bakes and points there are refused, naming rings;
+    along the axis, as far out, the rings are whole; marble likewise by its veins."""
+    wood = TextureSpec.create("wood")
+    off_axis = Grid.from_bounds((2000.0, 0.0, 0.0), (2000.5, 0.5, 0.5), resolution=8)
+    with pytest.raises(ParameterError, match=r"wood's rings field values up to 1\.6e\+07.*lower rings \(now 4\)"):
+        bake_texture(wood, off_axis)
+    with pytest.raises(ParameterError, match="nearer its axis"):
+        evaluate_texture(np.array([[0.0, 2000.0, 0.0]], np.float32), wood)
+    along = bake_texture(wood, Grid.from_bounds((0.0, 0.0, 2000.0), (0.5, 0.5, 2000.5), resolution=8))
+    density = along.channels["density"]
+    assert density.min() < 0.1 and density.max() > 0.9 and len(np.unique(density)) > 100  # rings, not zeros
+    marble = TextureSpec.create("marble", veins=5000.0, direction=(0.0, 1.0, 0.0))
+    with pytest.raises(ParameterError, match=r"marble's veins field.*lower veins \(now 5000\)"):
+        evaluate_texture(np.array([[0.0, 3400.0, 0.0]], np.float32), marble)
+    evaluate_texture(np.array([[1e5, 1000.0, 0.0]], np.float32), marble)  # across its direction: no veins to lose

@@ -109,7 +109,8 @@ def check_float_points(spec, grid: Grid) -> None:
     keep a fraction of."""
     reach = max(abs(b) for b in grid.bounds_min + grid.bounds_max)
     if spec.kind == "texture":
-        spec.check_float_lattice(reach, "a texture's voxels", grid=True)
+        axes = tuple(max(abs(lo), abs(hi)) for lo, hi in zip(grid.bounds_min, grid.bounds_max))
+        spec.check_float_lattice(reach, "a texture's voxels", grid=True, axis_reach=axes)
     elif spec.warp_amplitude > 0.0:
         spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin", grid=True)
 

@@ -46,7 +46,10 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
         reach = float(np.abs(pts).max())  # NaN or inf where any coordinate is
         if not np.isfinite(reach):
             _refuse_non_finite_points(pts)
-        spec.check_float_lattice(reach, "points")
+        if spec.kind == "texture":
+            spec.check_float_lattice(reach, "points", axis_reach=tuple(float(r) for r in np.abs(pts).max(axis=0)))
+        else:
+            spec.check_float_lattice(reach, "points")
     runtime = runtime or get_runtime()
     n = len(pts)
     k = field_kernels(spec, runtime)

@@ -41,9 +41,10 @@ LATTICE_DTYPE = np.dtype([
 ])
 assert LATTICE_DTYPE.itemsize == 912
 ROW_LANES = 16  # the widest row (VB_W) whose lane offsets the table holds
-# Float points (evaluate_points, warped bakes' moved points, textures) are located in float32: past 2^24 a
-# float32 lattice coordinate has no fraction left (and past 2^31 its cell overflows an int).
-MAX_FLOAT_LATTICE = float(1 << 24)
+# Float points (evaluate_points, warped bakes' moved points, textures) are located in float32: from 2^23
+# a float32 lattice coordinate is a whole number, with no fraction left (and past 2^31 its cell
+# overflows an int).
+MAX_FLOAT_LATTICE = float(1 << 23)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -217,7 +218,7 @@ class NoiseSpec:
 
     def check_float_lattice(self, max_abs_coordinate: float, what: str = "points",
                             lever: str = "move the points nearer the origin", *, grid: bool = False) -> None:
-        """Refuse an evaluation at float points whose lattice coordinates pass 2^24 (their float32
+        """Refuse an evaluation at float points whose lattice coordinates reach 2^23 (their float32
         fraction is gone: the result would be zeros or, past 2^31, NaN), naming the parameters
         and, last, `lever` (what else the caller can change); `grid` as float_lattice_reach."""
         reach = self.float_lattice_reach(max_abs_coordinate, grid=grid)
@@ -239,8 +240,8 @@ class NoiseSpec:
                 + (f", lacunarity {self.lacunarity:g} and {self.octaves:g} octaves" if self.fractal != "none" else "")
                 + (f" and warp amplitude {self.warp_amplitude:g}" if warped and not by_warp else "")
                 + (f" and warp frequency {max(self.warp_frequency):g}" if by_warp else "")
-                + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} where float32 keeps "
-                f"a fraction; lower the frequency"
+                + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps "
+                f"no fraction; lower the frequency"
                 + (", the warp frequency" if by_warp else ", lacunarity or octaves")
                 + f", or {lever}{aside}")
 

@@ -8,13 +8,14 @@ registry; `octaves` sets the texture's sum S(q) = sum_i 2^-i n(2^i q) where it h
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import numpy as np
 
 from voxbake.errors import ParameterError
 from voxbake.fields.colormaps import Colormap, get_colormap
-from voxbake.fields.noise import NoiseSpec
+from voxbake.fields.noise import MAX_FLOAT_LATTICE, NoiseSpec
 from voxbake.fields.registry import NOISE_PARAMS_BY_NAME, Param
 
 NOISE_CONTROLS = ("noise", "amplitude", "frequency", "phase", "seed", "period")
@@ -221,11 +222,38 @@ class TextureSpec:
         within +-max_abs_coordinate: planet reads it on its sphere, whatever the point."""
         return self.values["radius"] if self.texture.name == "planet" else max_abs_coordinate
 
-    def check_float_lattice(self, max_abs_coordinate: float, what: str, *, grid: bool = False) -> None:
+    def band_reach(self, axis_reach) -> float:
+        """The largest |f| of the field whose fraction makes wood's rings and marble's veins
+        (vb_texture_shades.h), for points within +-axis_reach[a] world units along each axis
+        a; 0 for the textures without bands. wood: rings (s^2 + t^2) + warp N with s, t across
+        its axis through the origin; marble: veins (p . direction) + turbulence S."""
+        v = self.values
+        if self.texture.name == "wood":
+            across = [r for a, r in enumerate(axis_reach) if a != "xyz".index(v["axis"])]
+            return v["rings"] * sum(r * r for r in across) + v["warp"] * self.noise.output_bound()
+        if self.texture.name == "marble":
+            along = sum(abs(d) * r for d, r in zip(v["direction"], axis_reach))
+            return v["veins"] * along + v["turbulence"] * self.noise.output_bound()
+        return 0.0
+
+    def check_float_lattice(self, max_abs_coordinate: float, what: str, *, grid: bool = False,
+                            axis_reach=None) -> None:
         """Refuse evaluations at float points (within +-max_abs_coordinate world units) whose
         noise loses its float32 fraction, at noise_reach: for points the noise the texture
         reads (fire's and water's with the phase time x speed moves); for a grid bake
-        (`grid`), whose lattice takes the term exactly, the texture's own noise."""
+        (`grid`), whose lattice takes the term exactly, the texture's own noise. Wood's rings
+        and marble's veins, shaded in float32 at the points, are refused alike where their
+        field (band_reach, from `axis_reach`: the largest |coordinate| per axis, by default
+        max_abs_coordinate on each) keeps no fraction."""
+        band = self.band_reach(axis_reach if axis_reach is not None else (max_abs_coordinate,) * 3)
+        if not band < MAX_FLOAT_LATTICE:
+            knob = "rings" if self.texture.name == "wood" else "veins"
+            where = "its axis (through the origin)" if knob == "rings" else "the origin"
+            raise ParameterError(
+                f"{what} up to {max_abs_coordinate:g} world units give {self.name}'s {knob} field values up to "
+                f"{band:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction, which makes the "
+                f"{knob}; lower {knob} (now {self.values[knob]:g}), or move the {'grid' if grid else 'points'} "
+                f"nearer {where}")
         noise = self.noise if grid else (self.term_noise() or self.noise)
         lever = "lower the radius" if self.texture.name == "planet" else \
             f"move the {'grid' if grid else 'points'} nearer the origin"
