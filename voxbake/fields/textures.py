@@ -247,12 +247,13 @@ class TextureSpec:
         max_abs_coordinate on each) keeps no fraction."""
         band = self.band_reach(axis_reach if axis_reach is not None else (max_abs_coordinate,) * 3)
         if not band < MAX_FLOAT_LATTICE:
-            knob = "rings" if self.texture.name == "wood" else "veins"
+            knob, weight = ("rings", "warp") if self.texture.name == "wood" else ("veins", "turbulence")
             where = "its axis (through the origin)" if knob == "rings" else "the origin"
             raise ParameterError(
                 f"{what} up to {max_abs_coordinate:g} world units give {self.name}'s {knob} field values up to "
                 f"{band:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction, which makes the "
-                f"{knob}; lower {knob} (now {self.values[knob]:g}), or move the {'grid' if grid else 'points'} "
+                f"{knob}; lower {knob} (now {self.values[knob]:g}) or {weight} x amplitude (now "
+                f"{self.values[weight]:g} x {self.noise.amplitude:g}), or move the {'grid' if grid else 'points'} "
                 f"nearer {where}")
         noise = self.noise if grid else (self.term_noise() or self.noise)
         lever = "lower the radius" if self.texture.name == "planet" else \
