@@ -150,7 +150,9 @@ def test_warped_grid_bakes_take_warp_frequencies_float_points_cannot():
     with pytest.raises(ParameterError, match=refused):
         evaluate_points(_exact_centres(grid), spec)
     far = NoiseSpec(warp_amplitude=0.7)  # moved points past 2^23 too: no grid bake to point to
-    with pytest.raises(ParameterError, match=r"warp amplitude 0.7 reach .*or move the points nearer the origin$"):
+    with pytest.raises(ParameterError, match=r"warp amplitude 0.7, warp frequency 1 reach .*lower the frequency, "
+                                             r"the warp amplitude, the warp frequency, or move the points nearer "
+                                             r"the origin$"):
         evaluate_points(np.full((1, 3), 2.0e7), far)
 
 

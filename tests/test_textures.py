@@ -382,7 +382,7 @@ def test_rings_and_veins_that_float32_cannot_shade_are_refused():
     off_axis = Grid.from_bounds((2000.0, 0.0, 0.0), (2000.5, 0.5, 0.5), resolution=8)
     with pytest.raises(ParameterError, match=r"wood's rings field values up to 1\.6e\+07.*lower rings \(now 4\)"):
         bake_texture(wood, off_axis)
-    with pytest.raises(ParameterError, match="nearer its axis"):
+    with pytest.raises(ParameterError, match="points 2000 world units from wood's axis .*nearer that axis"):
         evaluate_texture(np.array([[0.0, 2000.0, 0.0]], np.float32), wood)
     along = bake_texture(wood, Grid.from_bounds((0.0, 0.0, 2000.0), (0.5, 0.5, 2000.5), resolution=8))
     density = along.channels["density"]
@@ -391,3 +391,25 @@ def test_rings_and_veins_that_float32_cannot_shade_are_refused():
     with pytest.raises(ParameterError, match=r"marble's veins field.*lower veins \(now 5000\)"):
         evaluate_texture(np.array([[0.0, 3400.0, 0.0]], np.float32), marble)
     evaluate_texture(np.array([[1e5, 1000.0, 0.0]], np.float32), marble)  # across its direction: no veins to lose
+
+
+def test_texture_grid_bakes_far_out_take_their_term_off_the_lattice():
+    """A grid bake reads every texture's term but planet's off the exact lattice table, so far
+    out along wood's axis, or across marble's direction, nothing float32 cannot hold is left:
+    the bakes equal the same bakes shifted back by whole periods of the noise's 256 cells
+    (frequency 2: 128 units), and are not refused; points there, which read the noise at float
+    points, are (unless the noise is unused: wood without warp)."""
+    def box(offset):
+        lo = np.array([0.1, 0.2, 0.3]) + offset
+        return Grid.from_bounds(tuple(lo), tuple(lo + 0.5), resolution=8)
+
+    shift = 128.0 * 40000  # 5.12e6 world units, 40000 periods of the noise
+    for spec, offset in ((TextureSpec.create("wood"), (0.0, 0.0, shift)),
+                         (TextureSpec.create("wood", axis="x"), (shift, 0.0, 0.0)),
+                         (TextureSpec.create("marble", direction=(1.0, 0.0, 0.0)), (0.0, 0.0, 128.0 * 1000))):
+        far, near = bake_texture(spec, box(np.array(offset))), bake_texture(spec, box(np.zeros(3)))
+        for name in ("density", "pattern"):
+            assert far.channels[name].tobytes() == near.channels[name].tobytes(), (spec.name, name)
+    with pytest.raises(ParameterError, match="reach lattice coordinate"):
+        evaluate_texture(np.array([[0.0, 0.0, shift]], np.float32), TextureSpec.create("wood"))
+    evaluate_texture(np.array([[0.0, 0.0, 1e7]], np.float32), TextureSpec.create("wood", warp=0.0))

@@ -114,7 +114,11 @@ def bricks_above(spec, grid: Grid, cutoff: float, margin: float = 0.0, runtime=N
     if spec.kind != "noise":
         raise ParameterError(f"{spec.name} is a texture: it has no analytic gradient to bound it; "
                              "use bricks_above_exact")
-    value, grad = evaluate_points(pts.astype(np.float32), spec, gradient=True, runtime=runtime)
+    try:
+        value, grad = evaluate_points(pts.astype(np.float32), spec, gradient=True, runtime=runtime)
+    except ParameterError as err:
+        raise ParameterError(f"the 'above' mask bounds the field from float points at its bricks' centres and "
+                             f"corners: {err}") from None
     upper = (value + np.linalg.norm(grad, axis=1) * (BRICK / 2) * vs).reshape(len(idx), -1).max(axis=1)
     keep = upper + margin >= cutoff
     if candidates is not None:

@@ -225,25 +225,33 @@ class NoiseSpec:
         if not reach < MAX_FLOAT_LATTICE:
             warped = self.warp_amplitude > 0
             moved = self.float_lattice_reach(max_abs_coordinate, grid=True)  # the moved points' alone
-            by_warp = warped and not grid and not moved >= reach  # the warp's own points reach it
+            by_moved = not moved < MAX_FLOAT_LATTICE  # the sum's points reach it
+            q = max(abs(f) * max_abs_coordinate + abs(ph) for f, ph in zip(self.frequency, self.phase))
+            by_warp = warped and not grid and not q * max(self.warp_frequency) < MAX_FLOAT_LATTICE  # the warp's
             if not warped:
                 aside = ""
             elif grid:
                 aside = " (unwarped grid bakes have no such limit)"
-            elif moved < MAX_FLOAT_LATTICE:
+            elif not by_moved:
                 aside = " (a grid bake reads the warp off an exact lattice, and would keep a fraction here)"
             else:
                 aside = ""
+            summed = self.fractal != "none"
+            named = [f"frequency {max(self.frequency):g}", f"phase {max(abs(p) for p in self.phase):g}"]
+            levers = ["the frequency"]
+            if by_moved and summed:
+                named.append(f"lacunarity {self.lacunarity:g} and {self.octaves:g} octaves")
+                levers.append("lacunarity or octaves")
+            if by_moved and warped:
+                named.append(f"warp amplitude {self.warp_amplitude:g}")
+                levers.append("the warp amplitude")
+            if by_warp:
+                named.append(f"warp frequency {max(self.warp_frequency):g}")
+                levers.append("the warp frequency")
             raise ParameterError(
-                f"{what} up to {max_abs_coordinate:g} world units with frequency {max(self.frequency):g}, "
-                f"phase {max(abs(p) for p in self.phase):g}"
-                + (f", lacunarity {self.lacunarity:g} and {self.octaves:g} octaves" if self.fractal != "none" else "")
-                + (f" and warp amplitude {self.warp_amplitude:g}" if warped and not by_warp else "")
-                + (f" and warp frequency {max(self.warp_frequency):g}" if by_warp else "")
-                + f" reach lattice coordinate {reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps "
-                f"no fraction; lower the frequency"
-                + (", the warp frequency" if by_warp else ", lacunarity or octaves")
-                + f", or {lever}{aside}")
+                f"{what} up to {max_abs_coordinate:g} world units with {', '.join(named)} reach lattice coordinate "
+                f"{reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction; lower "
+                f"{', '.join(levers)}, or {lever}{aside}")
 
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""

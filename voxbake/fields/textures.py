@@ -222,39 +222,62 @@ class TextureSpec:
         within +-max_abs_coordinate: planet reads it on its sphere, whatever the point."""
         return self.values["radius"] if self.texture.name == "planet" else max_abs_coordinate
 
-    def band_reach(self, axis_reach) -> float:
-        """The largest |f| of the field whose fraction makes wood's rings and marble's veins
-        (vb_texture_shades.h), for points within +-axis_reach[a] world units along each axis
-        a; 0 for the textures without bands. wood: rings (s^2 + t^2) + warp N with s, t across
-        its axis through the origin; marble: veins (p . direction) + turbulence S."""
+    def band_reach(self, axis_reach) -> tuple[float, float, float]:
+        """The field whose fraction makes wood's rings and marble's veins (vb_texture_shades.h),
+        for points within +-axis_reach[a] world units along each axis a: (the largest |f|, the
+        distance that drives it, the noise's share of it); (0, 0, 0) for the textures without
+        bands. wood: f = rings (s^2 + t^2) + warp N, s and t across its axis through the
+        origin (the distance from the axis); marble: f = veins (p . direction) + turbulence S
+        (the distance from the plane through the origin across its direction)."""
         v = self.values
         if self.texture.name == "wood":
             across = [r for a, r in enumerate(axis_reach) if a != "xyz".index(v["axis"])]
-            return v["rings"] * sum(r * r for r in across) + v["warp"] * self.noise.output_bound()
+            noise = v["warp"] * self.noise.output_bound()
+            return v["rings"] * sum(r * r for r in across) + noise, math.hypot(*across), noise
         if self.texture.name == "marble":
             along = sum(abs(d) * r for d, r in zip(v["direction"], axis_reach))
-            return v["veins"] * along + v["turbulence"] * self.noise.output_bound()
-        return 0.0
+            noise = v["turbulence"] * self.noise.output_bound()
+            return v["veins"] * along + noise, along, noise
+        return 0.0, 0.0, 0.0
+
+    def reads_float_noise(self, grid: bool) -> bool:
+        """Whether an evaluation reads the texture's noise at float points: points always (but
+        wood without warp and marble without turbulence never read it); a grid bake only for
+        planet (its term at the surface points) and for a vector field shaded at the voxel
+        centres (fire's), every other term coming off the grid's exact lattice table."""
+        weight = {"wood": "warp", "marble": "turbulence"}.get(self.texture.name)
+        if weight is not None and self.values[weight] == 0.0:
+            return False
+        if not grid:
+            return True
+        return not self.texture.lattice_term or bool(self.texture.vector and not self.texture.vector_on_lattice)
 
     def check_float_lattice(self, max_abs_coordinate: float, what: str, *, grid: bool = False,
                             axis_reach=None) -> None:
         """Refuse evaluations at float points (within +-max_abs_coordinate world units) whose
-        noise loses its float32 fraction, at noise_reach: for points the noise the texture
-        reads (fire's and water's with the phase time x speed moves); for a grid bake
-        (`grid`), whose lattice takes the term exactly, the texture's own noise. Wood's rings
-        and marble's veins, shaded in float32 at the points, are refused alike where their
-        field (band_reach, from `axis_reach`: the largest |coordinate| per axis, by default
-        max_abs_coordinate on each) keeps no fraction."""
-        band = self.band_reach(axis_reach if axis_reach is not None else (max_abs_coordinate,) * 3)
+        noise loses its float32 fraction, at noise_reach, where the evaluation reads the noise
+        at float points (reads_float_noise): for points the noise the texture reads (fire's
+        and water's with the phase time x speed moves); for a grid bake (`grid`) the texture's
+        own noise. Wood's rings and marble's veins, shaded in float32 at the points, are
+        refused alike where their field (band_reach, from `axis_reach`: the largest
+        |coordinate| per axis, by default max_abs_coordinate on each) keeps no fraction."""
+        band, distance, noise_part = self.band_reach(axis_reach if axis_reach is not None
+                                                     else (max_abs_coordinate,) * 3)
         if not band < MAX_FLOAT_LATTICE:
             knob, weight = ("rings", "warp") if self.texture.name == "wood" else ("veins", "turbulence")
-            where = "its axis (through the origin)" if knob == "rings" else "the origin"
+            scaled = f"{weight} x amplitude (now {self.values[weight]:g} x {self.noise.amplitude:g})"
+            past = f"past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction, which makes the {knob}"
+            if not noise_part < MAX_FLOAT_LATTICE:
+                raise ParameterError(f"{self.name}'s {scaled} alone reach {noise_part:.3g} in its {knob} field, "
+                                     f"{past}; lower {weight} or the amplitude")
+            where = "wood's axis (through the origin)" if knob == "rings" else \
+                "the plane through the origin across marble's direction"
             raise ParameterError(
-                f"{what} up to {max_abs_coordinate:g} world units give {self.name}'s {knob} field values up to "
-                f"{band:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction, which makes the "
-                f"{knob}; lower {knob} (now {self.values[knob]:g}) or {weight} x amplitude (now "
-                f"{self.values[weight]:g} x {self.noise.amplitude:g}), or move the {'grid' if grid else 'points'} "
-                f"nearer {where}")
+                f"{what} {distance:g} world units from {where} give {self.name}'s {knob} field values up to "
+                f"{band:.3g}, {past}; lower {knob} (now {self.values[knob]:g}) or {scaled}, or move the "
+                f"{'grid' if grid else 'points'} nearer that {'axis' if knob == 'rings' else 'plane'}")
+        if not self.reads_float_noise(grid):
+            return
         noise = self.noise if grid else (self.term_noise() or self.noise)
         lever = "lower the radius" if self.texture.name == "planet" else \
             f"move the {'grid' if grid else 'points'} nearer the origin"
