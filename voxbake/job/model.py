@@ -234,9 +234,10 @@ _TYPES = {
     ("shape", "displace"): ("true or false", lambda v: isinstance(v, bool)),
     ("time", "time"): ("a number (seconds)", _is_number),
     ("time", "frames"): ('a frame range such as "1-48" or "1-48x2"', lambda v: isinstance(v, (str, int))),
-    ("time", "fps"): ("a positive number", lambda v: _is_number(v) and 0 < v <= 1e4),
+    ("time", "fps"): ("a number in (0, 10000]", lambda v: _is_number(v) and 0 < v <= 1e4),
     ("time", "axis"): ('"x", "y" or "z"', lambda v: v in AXES),
-    ("time", "speed"): ("a number (lattice units per second)", lambda v: _is_number(v) and abs(v) <= 1e6),
+    ("time", "speed"): ("a number in [-1e6, 1e6] (lattice units per second)",
+                        lambda v: _is_number(v) and abs(v) <= 1e6),
     ("output", "files"): ("a list of .vdb, .exr or .usda/.usdc/.usd paths", lambda v: isinstance(v, (list, tuple))
                           and all(isinstance(f, str) and f for f in v)),
     ("output", "grid_name"): ("a non-empty string", lambda v: isinstance(v, str) and v != ""),
