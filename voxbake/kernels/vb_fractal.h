@@ -156,10 +156,16 @@ VB_INLINE float vb_noise_warped_lat(vb_voxel p, float3 centre, const vb_noise_pa
 }
 #endif
 
+// frequency * p + phase at VB_W points, lane by lane as vb_mul_add3.
+VB_INLINE vb_pw vb_noise_space_w(vb_pw p, const vb_noise_params* P) {
+    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
+               p.z * P->frequency.z + P->phase.z};
+    return q;
+}
+
 // vb_noise at VB_W float points at once, lane by lane the same operations.
 VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
-               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    vb_pw q = vb_noise_space_w(p, P);
 #ifdef VB_WARP
     vb_pw wq = {q.x * P->warp_frequency.x, q.y * P->warp_frequency.y, q.z * P->warp_frequency.z};
     float a = P->warp_amplitude;
@@ -175,8 +181,7 @@ VB_INLINE vb_fw vb_noise_lanes(vb_pw p, const vb_noise_params* P, vb_tables_ptr 
 // vb_noise_warped_lat on a row (`centres` its voxels' float centres), lane by lane the same:
 // the row located once in the warp's entry, three calls sharing its fractions (and fades).
 VB_INLINE vb_fw vb_noise_warped_row(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
-               centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    vb_pw q = vb_noise_space_w(centres, P);
     __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
     int4 period = vb_warp_period(p.lattice, P);
     vb_row_cell c = vb_row_locate(p, L, period);
@@ -216,8 +221,7 @@ VB_INLINE vb_row_dual vb_warped_sum_lanes_d(vb_pw q, vb_row_dual w0, vb_row_dual
 
 // vb_noise_d at VB_W float points at once, lane by lane the same operations.
 VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
-               p.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    vb_pw q = vb_noise_space_w(p, P);
     float3 wf = P->warp_frequency.xyz;
     vb_pw wq = {q.x * wf.x, q.y * wf.y, q.z * wf.z};
     vb_row_dual w[3];
@@ -228,8 +232,7 @@ VB_INLINE vb_row_dual vb_noise_lanes_d(vb_pw p, const vb_noise_params* P, vb_tab
 
 // vb_noise_warped_lat_d on a row, lane by lane the same.
 VB_INLINE vb_row_dual vb_noise_warped_row_d(vb_row p, vb_pw centres, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_pw q = {centres.x * P->frequency.x + P->phase.x, centres.y * P->frequency.y + P->phase.y,
-               centres.z * P->frequency.z + P->phase.z};  // as vb_mul_add3
+    vb_pw q = vb_noise_space_w(centres, P);
     __global const vb_octave_lattice* L = p.lattice + VB_WARP_LATTICE;
     int4 period = vb_warp_period(p.lattice, P);
     vb_row_dual w[3];

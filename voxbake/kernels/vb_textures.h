@@ -55,16 +55,11 @@ VB_INLINE float vb_texture_sum(float3 p, const vb_noise_params* P, vb_tables_ptr
     return P->amplitude * vb_fbm(vb_texture_q(p, P), P, T);
 }
 // The same at VB_W points at once (vb_lanes.h), lane by lane the same operations.
-VB_INLINE vb_pw vb_texture_q_w(vb_pw p, const vb_noise_params* P) {  // as vb_mul_add3
-    vb_pw q = {p.x * P->frequency.x + P->phase.x, p.y * P->frequency.y + P->phase.y,
-               p.z * P->frequency.z + P->phase.z};
-    return q;
-}
 VB_INLINE vb_fw vb_texture_noise_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    return P->amplitude * VB_CAT(VB_BASIS, _lanes)(vb_texture_q_w(p, P), T, P->period);
+    return P->amplitude * VB_CAT(VB_BASIS, _lanes)(vb_noise_space_w(p, P), T, P->period);
 }
 VB_INLINE vb_fw vb_texture_sum_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T) {
-    return P->amplitude * vb_fbm_lanes(vb_texture_q_w(p, P), P, T);
+    return P->amplitude * vb_fbm_lanes(vb_noise_space_w(p, P), P, T);
 }
 
 // Each texture at a point: its shade (vb_texture_shades.h) of its noise term; vb_term_X_w is
@@ -129,7 +124,7 @@ VB_INLINE float vb_term_fire(float3 p, const vb_noise_params* P, vb_tables_ptr T
     return P->amplitude * sum;
 }
 VB_INLINE vb_fw vb_term_fire_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
-    vb_pw q = vb_texture_q_w(p, P);
+    vb_pw q = vb_noise_space_w(p, P);
     vb_pw r = {q.x, q.y, 0.5f * (q.z - tp[0] * tp[1])};
     float amp = 1.0f, scale = 1.0f;
     vb_fw sum = (vb_fw)(0.0f);
@@ -195,9 +190,7 @@ VB_INLINE float vb_term_planet(float3 p, const vb_noise_params* P, vb_tables_ptr
 }
 VB_INLINE vb_fw vb_term_planet_w(vb_pw p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
     vb_pw s = vb_planet_surface_w(p, tp);
-    vb_pw q = {s.x * P->frequency.x + P->phase.x, s.y * P->frequency.y + P->phase.y,
-               s.z * P->frequency.z + P->phase.z};  // as vb_texture_q
-    return P->amplitude * vb_fbm_lanes(q, P, T);
+    return P->amplitude * vb_fbm_lanes(vb_noise_space_w(s, P), P, T);
 }
 VB_INLINE vb_texel vb_tex_planet(float3 p, const vb_noise_params* P, vb_tables_ptr T, __global const float* tp) {
     return vb_shade_planet(p, vb_term_planet(p, P, T, tp), tp);
