@@ -107,9 +107,9 @@ def check_float_points(spec, grid: Grid) -> None:
     """Textures and warped noises (at their moved points) evaluate float world points (the rest
     uses the grid's exact lattice table): refuse a grid whose lattice coordinates float32 cannot
     keep a fraction of."""
-    reach = max(abs(b) for b in grid.bounds_min + grid.bounds_max)
+    axes = tuple(max(abs(lo), abs(hi)) for lo, hi in zip(grid.bounds_min, grid.bounds_max))
+    reach = max(axes)
     if spec.kind == "texture":
-        axes = tuple(max(abs(lo), abs(hi)) for lo, hi in zip(grid.bounds_min, grid.bounds_max))
         spec.check_float_lattice(reach, "a texture's voxels", grid=True, axis_reach=axes)
     elif spec.warp_amplitude > 0.0:
         spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin", grid=True)

@@ -43,11 +43,12 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     and "flame"), and their vector field (N, 3) under its name with `vector`."""
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
-        reach = float(np.abs(pts).max())  # NaN or inf where any coordinate is
-        if not np.isfinite(reach):
+        axes = tuple(float(r) for r in np.abs(pts).max(axis=0))  # NaN or inf where a coordinate is
+        if not all(np.isfinite(axes)):
             _refuse_non_finite_points(pts)
+        reach = max(axes)
         if spec.kind == "texture":
-            spec.check_float_lattice(reach, "points", axis_reach=tuple(float(r) for r in np.abs(pts).max(axis=0)))
+            spec.check_float_lattice(reach, "points", axis_reach=axes)
         else:
             spec.check_float_lattice(reach, "points")
     runtime = runtime or get_runtime()

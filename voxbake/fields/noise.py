@@ -203,12 +203,16 @@ class NoiseSpec:
                     table["period"][k, a] = m
         return table
 
+    def _noise_space_reach(self, max_abs_coordinate: float) -> float:
+        """The largest |frequency p + phase| (lattice units) of points within +-max_abs_coordinate."""
+        return max(abs(f) * max_abs_coordinate + abs(ph) for f, ph in zip(self.frequency, self.phase))
+
     def float_lattice_reach(self, max_abs_coordinate: float, *, grid: bool = False) -> float:
         """The largest |lattice coordinate| an evaluation at float points within
         +-max_abs_coordinate (world units) reaches in any octave, warp included; with `grid`,
         a warped grid bake's, whose warp is read off the exact lattice table (only the moved
         points are float)."""
-        q = max(abs(f) * max_abs_coordinate + abs(ph) for f, ph in zip(self.frequency, self.phase))
+        q = self._noise_space_reach(max_abs_coordinate)
         reach = q * max(self.octave_scales())
         if self.warp_amplitude > 0.0:
             reach += self.warp_amplitude * BASES[self.noise].bound * max(self.octave_scales())
@@ -226,8 +230,8 @@ class NoiseSpec:
             warped = self.warp_amplitude > 0
             moved = self.float_lattice_reach(max_abs_coordinate, grid=True)  # the moved points' alone
             by_moved = not moved < MAX_FLOAT_LATTICE  # the sum's points reach it
-            q = max(abs(f) * max_abs_coordinate + abs(ph) for f, ph in zip(self.frequency, self.phase))
-            by_warp = warped and not grid and not q * max(self.warp_frequency) < MAX_FLOAT_LATTICE  # the warp's
+            warp_reach = self._noise_space_reach(max_abs_coordinate) * max(self.warp_frequency)
+            by_warp = warped and not grid and not warp_reach < MAX_FLOAT_LATTICE  # the warp's own points reach it
             if not warped:
                 aside = ""
             elif grid:

@@ -19,6 +19,9 @@ from voxbake.fields.noise import MAX_FLOAT_LATTICE, NoiseSpec
 from voxbake.fields.registry import NOISE_PARAMS_BY_NAME, Param
 
 NOISE_CONTROLS = ("noise", "amplitude", "frequency", "phase", "seed", "period")
+# The textures whose bands are the fraction of a field shaded in float32 (TextureSpec.band_reach):
+# the parameter that sets the bands, and the weight of the noise in the field.
+BANDED = {"wood": ("rings", "warp"), "marble": ("veins", "turbulence")}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -229,24 +232,23 @@ class TextureSpec:
         bands. wood: f = rings (s^2 + t^2) + warp N, s and t across its axis through the
         origin (the distance from the axis); marble: f = veins (p . direction) + turbulence S
         (the distance from the plane through the origin across its direction)."""
+        if self.texture.name not in BANDED:
+            return 0.0, 0.0, 0.0
         v = self.values
+        knob, weight = BANDED[self.texture.name]
+        noise = v[weight] * self.noise.output_bound()
         if self.texture.name == "wood":
             across = [r for a, r in enumerate(axis_reach) if a != "xyz".index(v["axis"])]
-            noise = v["warp"] * self.noise.output_bound()
-            return v["rings"] * sum(r * r for r in across) + noise, math.hypot(*across), noise
-        if self.texture.name == "marble":
-            along = sum(abs(d) * r for d, r in zip(v["direction"], axis_reach))
-            noise = v["turbulence"] * self.noise.output_bound()
-            return v["veins"] * along + noise, along, noise
-        return 0.0, 0.0, 0.0
+            return v[knob] * sum(r * r for r in across) + noise, math.hypot(*across), noise
+        along = sum(abs(d) * r for d, r in zip(v["direction"], axis_reach))
+        return v[knob] * along + noise, along, noise
 
     def reads_float_noise(self, grid: bool) -> bool:
         """Whether an evaluation reads the texture's noise at float points: points always (but
         wood without warp and marble without turbulence never read it); a grid bake only for
         planet (its term at the surface points) and for a vector field shaded at the voxel
         centres (fire's), every other term coming off the grid's exact lattice table."""
-        weight = {"wood": "warp", "marble": "turbulence"}.get(self.texture.name)
-        if weight is not None and self.values[weight] == 0.0:
+        if self.texture.name in BANDED and self.values[BANDED[self.texture.name][1]] == 0.0:
             return False
         if not grid:
             return True
@@ -264,7 +266,7 @@ class TextureSpec:
         band, distance, noise_part = self.band_reach(axis_reach if axis_reach is not None
                                                      else (max_abs_coordinate,) * 3)
         if not band < MAX_FLOAT_LATTICE:
-            knob, weight = ("rings", "warp") if self.texture.name == "wood" else ("veins", "turbulence")
+            knob, weight = BANDED[self.texture.name]
             scaled = f"{weight} x amplitude (now {self.values[weight]:g} x {self.noise.amplitude:g})"
             past = f"past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction, which makes the {knob}"
             if not noise_part < MAX_FLOAT_LATTICE:
