@@ -30,6 +30,17 @@ def field_channels(spec, gradient: bool = False) -> list[tuple[str, int]]:
     return spec.texture.channels
 
 
+RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
+
+
+def takes_runs(spec, width: int) -> bool:
+    """Whether a dense value bake of noise `spec` runs on vb_bake_dense_runs (runs of rows
+    sharing each lattice plane's blend, vb_run.h) rather than one row per work-item: Perlin 2002
+    as the plain basis or fBm, without a period or warp, on 8-lane rows. Same values either way."""
+    return (spec.noise == "perlin" and spec.fractal in ("none", "fbm") and spec.period is None
+            and spec.warp_amplitude == 0.0 and width == 8)
+
+
 def texel_outputs(spec) -> list[str]:
     """The channels a texture's bake kernels write, in their argument order (all but the
     vector field, which has its own kernel)."""
@@ -192,8 +203,9 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         events.append(k.program.kernel("vb_bake_dense_rows_d")(
             queue, global_size, local_size, bufs["density"], bufs["gradient"], *noise_args, *place))
     else:
-        global_size, local_size = row_launch(nx, ny, nz, width, group)
-        events.append(k.program.kernel("vb_bake_dense_rows")(
+        runs = takes_runs(spec, width)
+        global_size, local_size = row_launch(nx, ny, nz, width * (RUN_ROWS if runs else 1), group)
+        events.append(k.program.kernel("vb_bake_dense_runs" if runs else "vb_bake_dense_rows")(
             queue, global_size, local_size, bufs["density"], *noise_args, *place))
     for name, a in arrays.items():
         cl.enqueue_copy(queue, a, bufs[name], wait_for=events)

@@ -88,9 +88,9 @@ VB_INLINE vb_lane_cell vb_perlin_improved_lanes_corners(vb_pw p, vb_tables_ptr T
 }
 VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
-    vb_fw v[8];
-    vb_lane_cell c = vb_perlin_improved_lanes_corners(p, T, period, h, v);
-    return vb_trilerp_w(v, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy), vb_fade_quintic_w(c.fz));
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_lanes_corner_hashes(T, &c, h);
+    return vb_perlin_improved_value_w(h, c.fx, c.fy, c.fz, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy));
 }
 VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
@@ -98,9 +98,11 @@ VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 
     vb_lane_cell c = vb_perlin_improved_lanes_corners(p, T, period, h, v);
     #pragma unroll
     for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    return vb_gradient_noise_d_w(v, gx, gy, gz, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy),
-                                 vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fx), vb_fade_quintic_d_w(c.fy),
-                                 vb_fade_quintic_d_w(c.fz));
+    vb_fw u = vb_fade_quintic_w(c.fx), w = vb_fade_quintic_w(c.fy);
+    vb_row_dual r = vb_gradient_noise_d_w(v, gx, gy, gz, u, w, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fx),
+                                          vb_fade_quintic_d_w(c.fy), vb_fade_quintic_d_w(c.fz));
+    r.v = vb_perlin_improved_value_w(h, c.fx, c.fy, c.fz, u, w);  // as vb_perlin_improved_d_c
+    return r;
 }
 
 // Perlin 1985 at each lane's point: gradients G[h] by component and the corner values

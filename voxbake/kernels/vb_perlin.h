@@ -23,18 +23,49 @@ VB_INLINE float3 vb_improved_grad_vector(int hash) {
     return su * eu + sv * ev;
 }
 
-// n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic. Bound |n| <= 1.03636
-// (every corner's edge gradient along f - k; reached near f = (0.355, 0.481, 0.5)).
+// grad() split along z: g.(x, y, z) = xy + zc z, with xy its x and y terms (vb_improved_grad_xy)
+// and zc in {0, +-1} (vb_improved_grad_z).
+VB_INLINE float vb_improved_grad_xy(int hash, float x, float y) {
+    int h = hash & 15;
+    float u = h < 8 ? x : y;
+    float v = h < 4 ? y : (h == 12 || h == 14 ? x : 0.0f);
+    return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
+}
+VB_INLINE float vb_improved_grad_z(int hash) {
+    int h = hash & 15;
+    return h >= 4 && h != 12 && h != 14 ? ((h & 2) == 0 ? 1.0f : -1.0f) : 0.0f;
+}
+
+// The blend of a lattice plane z = const: with the plane's 4 corner hashes h[dy*2 + dx] and
+// the point's fractions fx, fy, the corners' x-y terms blended in x and y (a) and their z
+// coefficients likewise (b); the plane's value at the point is a + b (fz - dz). Along a row of
+// constant x and y, a and b depend on the lattice plane alone: a row computes them once per
+// plane and its voxels share them (vb_row.h).
+VB_INLINE float2 vb_improved_plane(const int h[4], float fx, float fy, float u, float v) {
+    float xy[4], zc[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        xy[k] = vb_improved_grad_xy(h[k], fx - (float)(k & 1), fy - (float)(k >> 1));
+        zc[k] = vb_improved_grad_z(h[k]);
+    }
+    return (float2)(vb_lerp(v, vb_lerp(u, xy[0], xy[1]), vb_lerp(u, xy[2], xy[3])),
+                    vb_lerp(v, vb_lerp(u, zc[0], zc[1]), vb_lerp(u, zc[2], zc[3])));
+}
+
+// n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic, blended as
+// L(S(fz), P_0, P_1) over the planes' values P_dz = a_dz + b_dz (fz - dz) (vb_improved_plane):
+// the same function as Perlin's nesting, the x-y blend done before the z terms are added.
+// Bound |n| <= 1.03636 (every corner's edge gradient along f - k; reached near
+// f = (0.355, 0.481, 0.5)).
+VB_INLINE float vb_perlin_improved_value(const int h[8], float3 f) {
+    float u = vb_fade_quintic(f.x), v = vb_fade_quintic(f.y);
+    float2 lower = vb_improved_plane(h, f.x, f.y, u, v), upper = vb_improved_plane(h + 4, f.x, f.y, u, v);
+    return vb_lerp(vb_fade_quintic(f.z), vb_fmaf(lower.y, f.z, lower.x), vb_fmaf(upper.y, f.z - 1.0f, upper.x));
+}
 VB_INLINE float vb_perlin_improved_c(vb_cell cell, vb_tables_ptr T) {
     int h[8];
     vb_cell c = vb_hash_cell(cell, T, h);
-    float v[8];
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) {
-        float3 d = vb_corner_offset(c.f, k);
-        v[k] = vb_improved_grad_dot(h[k], d.x, d.y, d.z);
-    }
-    return vb_trilerp(v, vb_fade_quintic(c.f.x), vb_fade_quintic(c.f.y), vb_fade_quintic(c.f.z));
+    return vb_perlin_improved_value(h, c.f);
 }
 VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
     return vb_perlin_improved_c(vb_locate(p, period), T);
@@ -67,7 +98,9 @@ VB_INLINE float4 vb_perlin_improved_d_c(vb_cell cell, vb_tables_ptr T) {
     }
     float3 s = (float3)(vb_fade_quintic(c.f.x), vb_fade_quintic(c.f.y), vb_fade_quintic(c.f.z));
     float3 ds = (float3)(vb_fade_quintic_d(c.f.x), vb_fade_quintic_d(c.f.y), vb_fade_quintic_d(c.f.z));
-    return vb_gradient_noise_d(v, g, c.f, s, ds);
+    float4 r = vb_gradient_noise_d(v, g, c.f, s, ds);
+    r.x = vb_perlin_improved_value(h, c.f);  // the value bit for bit, however the gradient is blended
+    return r;
 }
 VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
     return vb_perlin_improved_d_c(vb_locate(p, period), T);

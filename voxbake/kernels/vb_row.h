@@ -338,11 +338,68 @@ VB_INLINE void vb_perlin_improved_row_corners(const vb_row_cell* cell, vb_tables
 #endif
 }
 
+// vb_improved_grad_xy and vb_improved_grad_z lane-wise, negation a flip of the sign bit.
+VB_INLINE vb_fw vb_improved_grad_xy_w(vb_iw hash, vb_fw x, vb_fw y) {
+    vb_iw h = hash & 15;
+    vb_fw u = select(y, x, h < 8);
+    vb_fw v = select(select((vb_fw)(0.0f), x, (h & 13) == 12), y, h < 4);
+    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
+}
+VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) {
+    vb_iw h = hash & 15;
+    vb_fw one = vb_as_fw(vb_as_iw((vb_fw)(1.0f)) ^ ((h & 2) << 30));
+    return select((vb_fw)(0.0f), one, (h >= 4) & ((h & 13) != 12));
+}
+// vb_improved_plane lane-wise: a plane's blended x-y terms *a and z coefficients *b from its 4
+// corner hashes, x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1 and the fades u, v.
+VB_INLINE void vb_improved_plane_w(const vb_iw h[4], vb_fw x0, vb_fw x1, vb_fw y0, vb_fw y1, vb_fw u, vb_fw v,
+                                   vb_fw* a, vb_fw* b) {
+    vb_fw xy0 = vb_improved_grad_xy_w(h[0], x0, y0), xy1 = vb_improved_grad_xy_w(h[1], x1, y0);
+    vb_fw xy2 = vb_improved_grad_xy_w(h[2], x0, y1), xy3 = vb_improved_grad_xy_w(h[3], x1, y1);
+    vb_fw z0 = vb_improved_grad_z_w(h[0]), z1 = vb_improved_grad_z_w(h[1]);
+    vb_fw z2 = vb_improved_grad_z_w(h[2]), z3 = vb_improved_grad_z_w(h[3]);
+    *a = vb_lerp_w(v, vb_lerp_w(u, xy0, xy1), vb_lerp_w(u, xy2, xy3));
+    *b = vb_lerp_w(v, vb_lerp_w(u, z0, z1), vb_lerp_w(u, z2, z3));
+}
+// A point's value from its planes' blends (lower: a0, b0; upper: a1, b1), as vb_perlin_improved_value.
+VB_INLINE vb_fw vb_improved_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz) {
+    return vb_lerp_w(vb_fade_quintic_w(fz), fma(b0, fz, a0), fma(b1, fz - 1.0f, a1));
+}
+// vb_perlin_improved_value lane-wise from the 8 corner hashes.
+VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy, vb_fw fz, vb_fw u, vb_fw v) {
+    vb_fw a0, b0, a1, b1, x1 = fx - 1.0f, y1 = fy - 1.0f;
+    vb_improved_plane_w(h, fx, x1, fy, y1, u, v, &a0, &b0);
+    vb_improved_plane_w(h + 4, fx, x1, fy, y1, u, v, &a1, &b1);
+    return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
+}
+// The same on a row: x and y (fractions and fades) the row's. With AVX-512 the x-y terms are
+// one lookup in a table of the 16 hashes' terms (as vb_perlin_improved_row_corners does).
+VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
+#ifdef VB_PERMUTE_GRADIENTS
+    vb_fw u = (vb_fw)(vb_fade_quintic(c->fx)), v = (vb_fw)(vb_fade_quintic(c->fy)), ab[2][2];
+    #pragma unroll
+    for (int dz = 0; dz < 2; ++dz) {
+        vb_fw xy[4], zc[4];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) {
+            vb_fw terms = (vb_fw)(c->fx - (float)(k & 1)) * VB_GRAD_SX + (vb_fw)(c->fy - (float)(k >> 1)) * VB_GRAD_SY;
+            xy[k] = vb_permute16(terms, h[dz * 4 + k]);
+            zc[k] = vb_permute16(VB_GRAD_SZ, h[dz * 4 + k]);
+        }
+        ab[dz][0] = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
+        ab[dz][1] = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
+    }
+    return vb_improved_planes_value_w(ab[0][0], ab[0][1], ab[1][0], ab[1][1], c->fz);
+#else
+    return vb_perlin_improved_value_w(h, (vb_fw)(c->fx), (vb_fw)(c->fy), c->fz, (vb_fw)(vb_fade_quintic(c->fx)),
+                                      (vb_fw)(vb_fade_quintic(c->fy)));
+#endif
+}
+
 VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
-    vb_fw v[8];
-    vb_perlin_improved_row_corners(&c, T, period, h, v);
-    return vb_trilerp_w(v, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)), vb_fade_quintic_w(c.fz));
+    vb_row_corner_hashes(T, &c, period, h);
+    return vb_perlin_improved_row_value(&c, h);
 }
 
 // The gradients G[h] of the corners by component and the corner values v[k] = G . (f - k) of
@@ -507,9 +564,11 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
     vb_perlin_improved_row_corners(&c, T, period, h, v);
     #pragma unroll
     for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    return vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)),
-                                 vb_fade_quintic_w(c.fz), (vb_fw)(vb_fade_quintic_d(c.fx)),
-                                 (vb_fw)(vb_fade_quintic_d(c.fy)), vb_fade_quintic_d_w(c.fz));
+    vb_row_dual r = vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)),
+                                          vb_fade_quintic_w(c.fz), (vb_fw)(vb_fade_quintic_d(c.fx)),
+                                          (vb_fw)(vb_fade_quintic_d(c.fy)), vb_fade_quintic_d_w(c.fz));
+    r.v = vb_perlin_improved_row_value(&c, h);  // as vb_perlin_improved_d_c
+    return r;
 }
 
 VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
