@@ -396,7 +396,42 @@ VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h
 #endif
 }
 
+// A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the
+// row's column, from one load of each column's hashes (p[column + first + j], the pair
+// table's low byte; grad() reads only the low 4 bits). A voxel in cell first + dz reads its two
+// planes' blends at dz and dz + 1 by register permutes.
+VB_INLINE void vb_improved_window(const vb_row_cell* c, const int base[4], int first, vb_tables_ptr T, vb_fw* a,
+                                  vb_fw* b) {
+    vb_iw h[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + first);
+    vb_improved_plane_w(h, (vb_fw)(c->fx), (vb_fw)(c->fx - 1.0f), (vb_fw)(c->fy), (vb_fw)(c->fy - 1.0f),
+                        (vb_fw)(vb_fade_quintic(c->fx)), (vb_fw)(vb_fade_quintic(c->fy)), a, b);
+}
+VB_INLINE vb_fw vb_improved_window_value(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz) {
+    vb_iw up = dz + 1;
+    return vb_improved_planes_value_w(vb_permute_float(a, dz), vb_permute_float(b, dz), vb_permute_float(a, up),
+                                      vb_permute_float(b, up), fz);
+}
+// Rows whose lanes fall in at most VB_W - 1 consecutive cells (VB_SHARE_CELLS rules) take their
+// planes from one window: a plane's blend once per row instead of once per lane and plane.
+VB_INLINE int vb_improved_row_windowed(const vb_row_cell* c) {
+#ifdef VB_PERIODIC
+    return 0;
+#else
+    return c->shared && all(c->dz < VB_W - 1);
+#endif
+}
+VB_INLINE vb_fw vb_perlin_improved_row_windowed(const vb_row_cell* c, vb_tables_ptr T) {
+    int base[4];
+    vb_row_columns(T, c, base);
+    vb_fw a, b;
+    vb_improved_window(c, base, c->z_first, T, &a, &b);
+    return vb_improved_window_value(a, b, c->dz, c->fz);
+}
+
 VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    if (vb_improved_row_windowed(&c)) return vb_perlin_improved_row_windowed(&c, T);
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     return vb_perlin_improved_row_value(&c, h);
@@ -567,7 +602,8 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
     vb_row_dual r = vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)),
                                           vb_fade_quintic_w(c.fz), (vb_fw)(vb_fade_quintic_d(c.fx)),
                                           (vb_fw)(vb_fade_quintic_d(c.fy)), vb_fade_quintic_d_w(c.fz));
-    r.v = vb_perlin_improved_row_value(&c, h);  // as vb_perlin_improved_d_c
+    // as vb_perlin_improved_d_c
+    r.v = vb_improved_row_windowed(&c) ? vb_perlin_improved_row_windowed(&c, T) : vb_perlin_improved_row_value(&c, h);
     return r;
 }
 
