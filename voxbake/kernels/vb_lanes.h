@@ -75,17 +75,8 @@ VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb
     }
 }
 
-// Perlin 2002 at each lane's point: corner hashes h and values v[k] = g(h[k]) . (f - k), then
-// vb_perlin_improved and vb_perlin_improved_d.
-VB_INLINE vb_lane_cell vb_perlin_improved_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_iw h[8], vb_fw v[8]) {
-    vb_lane_cell c = vb_lanes_locate(p, period);
-    vb_lanes_corner_hashes(T, &c, h);
-    #pragma unroll
-    for (int k = 0; k < 8; ++k)
-        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
-                                      c.fz - (float)((k >> 2) & 1));
-    return c;
-}
+// Perlin 2002 at each lane's point: its corner hashes, then vb_perlin_improved_value and
+// vb_perlin_improved_d_c lane-wise.
 VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
     vb_lane_cell c = vb_lanes_locate(p, period);
@@ -94,15 +85,13 @@ VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) 
 }
 VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
-    vb_fw v[8], gx[8], gy[8], gz[8];
-    vb_lane_cell c = vb_perlin_improved_lanes_corners(p, T, period, h, v);
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    vb_fw u = vb_fade_quintic_w(c.fx), w = vb_fade_quintic_w(c.fy);
-    vb_row_dual r = vb_gradient_noise_d_w(v, gx, gy, gz, u, w, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fx),
-                                          vb_fade_quintic_d_w(c.fy), vb_fade_quintic_d_w(c.fz));
-    r.v = vb_perlin_improved_value_w(h, c.fx, c.fy, c.fz, u, w);  // as vb_perlin_improved_d_c
-    return r;
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_lanes_corner_hashes(T, &c, h);
+    vb_fw u = vb_fade_quintic_w(c.fx), v = vb_fade_quintic_w(c.fy), du = vb_fade_quintic_d_w(c.fx);
+    vb_fw dv = vb_fade_quintic_d_w(c.fy), x1 = c.fx - 1.0f, y1 = c.fy - 1.0f, lower[6], upper[6];
+    vb_improved_plane_hashes_d_w(h, c.fx, x1, c.fy, y1, u, v, du, dv, lower);
+    vb_improved_plane_hashes_d_w(h + 4, c.fx, x1, c.fy, y1, u, v, du, dv, upper);
+    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
 }
 
 // Perlin 1985 at each lane's point: gradients G[h] by component and the corner values

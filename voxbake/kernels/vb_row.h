@@ -148,16 +148,6 @@ VB_INLINE void vb_gather_float4(__global const float4* t, vb_iw i, vb_fw out[4])
 #define vb_as_fw VB_CAT(as_float, VB_W)
 #define vb_as_iw VB_CAT(as_int, VB_W)
 
-// Perlin 2002 grad() on hash vectors, as vb_improved_grad_dot, in fewer operations: h is 12 or
-// 14 exactly when (h & 13) == 12, and negation is a flip of the sign bit (bit for bit the same,
-// zeros included). 6% of a bake.
-VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw z) {
-    vb_iw h = hash & 15;
-    vb_fw u = select(y, x, h < 8);
-    vb_fw v = select(select(z, x, (h & 13) == 12), y, h < 4);
-    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
-}
-
 // Lane i of the result is table[index[i]], index[i] < VB_W: one register permute (vpermd,
 // vpermps) where the target has it, OpenCL's shuffle elsewhere.
 #if defined(__AVX512F__) && VB_W == 16
@@ -173,10 +163,11 @@ VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(tabl
 
 #if defined(__AVX512F__) && VB_W == 16
 // With AVX-512, a 16-entry table lookup per lane is one vpermps (index bits above 4 ignored),
-// so grad() becomes A[h] + Z[h] z with A = x SX + y SY built once per (x, y) corner of the
-// row: 4 operations per corner instead of 13 (perlin 737 -> 1139, 8-octave fBm 94 -> 141
-// M samples/s at 256^3). Values are those of
-// vb_improved_grad_dot: the nonzero terms are added alike, only a zero may change sign.
+// so a row's grad() terms become tables of the 16 hashes built once per (x, y) corner: the x-y
+// terms x SX + y SY, and SZ, SX, SY themselves (the rows' grad dot products that way: perlin
+// 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3, before the split along z). Values
+// are those of the selects (vb_improved_grad_parts_w): the nonzero terms are added alike, only
+// a zero may change sign.
 #define VB_PERMUTE_GRADIENTS 1
 #define VB_GRAD_SX ((vb_fw)(1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0))
 #define VB_GRAD_SY ((vb_fw)(1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1))
@@ -316,28 +307,6 @@ VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
                         vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
 }
 
-// Corner hashes h and corner values v[k] = g(h[k]) . (f - k) of Perlin 2002 noise on a row.
-VB_INLINE void vb_perlin_improved_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
-                                              vb_iw h[8], vb_fw v[8]) {
-    vb_row_cell c = *cell;
-    vb_row_corner_hashes(T, &c, period, h);
-#ifdef VB_PERMUTE_GRADIENTS
-    vb_fw xy[4], z[2] = {c.fz, c.fz - 1.0f};
-    #pragma unroll
-    for (int k = 0; k < 4; ++k)
-        xy[k] = (vb_fw)(c.fx - (float)(k & 1)) * VB_GRAD_SX + (vb_fw)(c.fy - (float)(k >> 1)) * VB_GRAD_SY;
-    #pragma unroll
-    for (int k = 0; k < 8; ++k)
-        // Z[h] z is exact (Z[h] is 0 or +-1), so fusing changes nothing but the speed
-        v[k] = fma(vb_permute16(VB_GRAD_SZ, h[k]), z[k >> 2], vb_permute16(xy[k & 3], h[k]));
-#else
-    #pragma unroll
-    for (int k = 0; k < 8; ++k)
-        v[k] = vb_improved_grad_dot_w(h[k], (vb_fw)(c.fx - (float)(k & 1)), (vb_fw)(c.fy - (float)((k >> 1) & 1)),
-                                      c.fz - (float)((k >> 2) & 1));
-#endif
-}
-
 // vb_improved_grad_xy and vb_improved_grad_z lane-wise, negation a flip of the sign bit.
 VB_INLINE vb_fw vb_improved_grad_xy_w(vb_iw hash, vb_fw x, vb_fw y) {
     vb_iw h = hash & 15;
@@ -349,6 +318,19 @@ VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) {
     vb_iw h = hash & 15;
     vb_fw one = vb_as_fw(vb_as_iw((vb_fw)(1.0f)) ^ ((h & 2) << 30));
     return select((vb_fw)(0.0f), one, (h >= 4) & ((h & 13) != 12));
+}
+// vb_improved_grad_xy_d and vb_improved_grad_z lane-wise at once: the x-y terms, *zc, *gx, *gy.
+VB_INLINE vb_fw vb_improved_grad_parts_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw* zc, vb_fw* gx, vb_fw* gy) {
+    vb_iw h = hash & 15;
+    vb_iw u_is_x = h < 8, v_is_y = h < 4, v_is_x = (h & 13) == 12, sign_u = h << 31, sign_v = (h & 2) << 30;
+    vb_fw zero = (vb_fw)(0.0f), one = (vb_fw)(1.0f);
+    vb_fw su = vb_as_fw(vb_as_iw(one) ^ sign_u), sv = vb_as_fw(vb_as_iw(one) ^ sign_v);
+    *zc = select(zero, sv, (h >= 4) & ~v_is_x);
+    *gx = select(select(zero, sv, v_is_x), su, u_is_x);
+    *gy = select(su, select(zero, sv, v_is_y), u_is_x);
+    vb_fw u = select(y, x, u_is_x);
+    vb_fw v = select(select(zero, x, v_is_x), y, v_is_y);
+    return vb_as_fw(vb_as_iw(u) ^ sign_u) + vb_as_fw(vb_as_iw(v) ^ sign_v);
 }
 // vb_improved_plane lane-wise: a plane's blended x-y terms *a and z coefficients *b from its 4
 // corner hashes, x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1 and the fades u, v.
@@ -372,28 +354,39 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     vb_improved_plane_w(h + 4, fx, x1, fy, y1, u, v, &a1, &b1);
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
-// The same on a row: x and y (fractions and fades) the row's. With AVX-512 the x-y terms are
-// one lookup in a table of the 16 hashes' terms (as vb_perlin_improved_row_corners does).
-VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
+// A row's corner k (k = dy*2 + dx) terms at hashes h: *xy, *zc and (with gx) the x and y
+// components *gx, *gy, for the row's x and y.
+VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
+                                      vb_fw* gy) {
+    float x = c->fx - (float)(k & 1), y = c->fy - (float)(k >> 1);
 #ifdef VB_PERMUTE_GRADIENTS
+    *xy = vb_permute16((vb_fw)(x) * VB_GRAD_SX + (vb_fw)(y) * VB_GRAD_SY, h);
+    *zc = vb_permute16(VB_GRAD_SZ, h);
+    if (gx) {
+        *gx = vb_permute16(VB_GRAD_SX, h);
+        *gy = vb_permute16(VB_GRAD_SY, h);
+    }
+#else
+    if (gx) {
+        *xy = vb_improved_grad_parts_w(h, (vb_fw)(x), (vb_fw)(y), zc, gx, gy);
+    } else {
+        *xy = vb_improved_grad_xy_w(h, (vb_fw)(x), (vb_fw)(y));
+        *zc = vb_improved_grad_z_w(h);
+    }
+#endif
+}
+// vb_perlin_improved_value on a row from its corner hashes.
+VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
     vb_fw u = (vb_fw)(vb_fade_quintic(c->fx)), v = (vb_fw)(vb_fade_quintic(c->fy)), ab[2][2];
     #pragma unroll
     for (int dz = 0; dz < 2; ++dz) {
         vb_fw xy[4], zc[4];
         #pragma unroll
-        for (int k = 0; k < 4; ++k) {
-            vb_fw terms = (vb_fw)(c->fx - (float)(k & 1)) * VB_GRAD_SX + (vb_fw)(c->fy - (float)(k >> 1)) * VB_GRAD_SY;
-            xy[k] = vb_permute16(terms, h[dz * 4 + k]);
-            zc[k] = vb_permute16(VB_GRAD_SZ, h[dz * 4 + k]);
-        }
+        for (int k = 0; k < 4; ++k) vb_improved_row_corner(c, h[dz * 4 + k], k, &xy[k], &zc[k], 0, 0);
         ab[dz][0] = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
         ab[dz][1] = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
     }
     return vb_improved_planes_value_w(ab[0][0], ab[0][1], ab[1][0], ab[1][1], c->fz);
-#else
-    return vb_perlin_improved_value_w(h, (vb_fw)(c->fx), (vb_fw)(c->fy), c->fz, (vb_fw)(vb_fade_quintic(c->fx)),
-                                      (vb_fw)(vb_fade_quintic(c->fy)));
-#endif
 }
 
 // A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the
@@ -578,33 +571,71 @@ VB_INLINE vb_row_dual vb_gradient_noise_d_w(const vb_fw v[8], const vb_fw gx[8],
     return r;
 }
 
-// vb_improved_grad_vector lane-wise: su eu + sv ev, signed zeros as it makes them.
-VB_INLINE void vb_improved_grad_vector_w(vb_iw hash, vb_fw* gx, vb_fw* gy, vb_fw* gz) {
-    vb_iw h = hash & 15;
-    vb_fw one = (vb_fw)(1.0f), zero = (vb_fw)(0.0f);
-    vb_fw su = select(-one, one, (h & 1) == 0), sv = select(-one, one, (h & 2) == 0);
-    vb_iw u_is_x = h < 8, v_is_y = h < 4, v_is_x = (h == 12) | (h == 14);
-    vb_fw eux = select(zero, one, u_is_x), euy = select(one, zero, u_is_x);
-    vb_fw evx = select(select(zero, one, v_is_x), zero, v_is_y);
-    vb_fw evy = select(zero, one, v_is_y);
-    vb_fw evz = select(select(one, zero, v_is_x), zero, v_is_y);
-    *gx = su * eux + sv * evx;
-    *gy = su * euy + sv * evy;
-    *gz = su * zero + sv * evz;
+// vb_improved_plane_d lane-wise, from the corners' terms (xy, zc, gx, gy by corner k = dy*2 + dx).
+VB_INLINE void vb_improved_plane_d_w(const vb_fw xy[4], const vb_fw zc[4], const vb_fw gx[4], const vb_fw gy[4],
+                                     vb_fw u, vb_fw v, vb_fw du, vb_fw dv, vb_fw out[6]) {
+    vb_fw e0 = vb_lerp_w(u, xy[0], xy[1]), e1 = vb_lerp_w(u, xy[2], xy[3]);
+    vb_fw z0 = vb_lerp_w(u, zc[0], zc[1]), z1 = vb_lerp_w(u, zc[2], zc[3]);
+    out[0] = vb_lerp_w(v, e0, e1);
+    out[1] = vb_lerp_w(v, z0, z1);
+    out[2] = vb_lerp_w(v, vb_lerp_w(u, gx[0], gx[1]), vb_lerp_w(u, gx[2], gx[3])) +
+             du * vb_lerp_w(v, xy[1] - xy[0], xy[3] - xy[2]);
+    out[3] = du * vb_lerp_w(v, zc[1] - zc[0], zc[3] - zc[2]);
+    out[4] = vb_lerp_w(v, vb_lerp_w(u, gy[0], gy[1]), vb_lerp_w(u, gy[2], gy[3])) + dv * (e1 - e0);
+    out[5] = dv * (z1 - z0);
+}
+// The same from a plane's 4 corner hashes at lane-wise x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1.
+VB_INLINE void vb_improved_plane_hashes_d_w(const vb_iw h[4], vb_fw x0, vb_fw x1, vb_fw y0, vb_fw y1, vb_fw u, vb_fw v,
+                                            vb_fw du, vb_fw dv, vb_fw out[6]) {
+    vb_fw xy[4], zc[4], gx[4], gy[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k)
+        xy[k] = vb_improved_grad_parts_w(h[k], k & 1 ? x1 : x0, k >> 1 ? y1 : y0, &zc[k], &gx[k], &gy[k]);
+    vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, out);
+}
+// vb_improved_planes_d lane-wise.
+VB_INLINE vb_row_dual vb_improved_planes_d_w(const vb_fw p0[6], const vb_fw p1[6], vb_fw fz, vb_fw w, vb_fw dw) {
+    vb_fw t1 = fz - 1.0f;
+    vb_fw P0 = fma(p0[1], fz, p0[0]), P1 = fma(p1[1], t1, p1[0]);
+    vb_row_dual r = {vb_lerp_w(w, P0, P1), vb_lerp_w(w, fma(p0[3], fz, p0[2]), fma(p1[3], t1, p1[2])),
+                     vb_lerp_w(w, fma(p0[5], fz, p0[4]), fma(p1[5], t1, p1[4])),
+                     vb_lerp_w(w, p0[1], p1[1]) + dw * (P1 - P0)};
+    return r;
 }
 
+// As vb_perlin_improved_d_c: the two planes' blends and derivatives, from one window where the
+// row's lanes share cells (vb_improved_row_windowed), else from each lane's corner hashes.
 VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_iw h[8];
-    vb_fw v[8], gx[8], gy[8], gz[8];
-    vb_perlin_improved_row_corners(&c, T, period, h, v);
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    vb_row_dual r = vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_quintic(c.fx)), (vb_fw)(vb_fade_quintic(c.fy)),
-                                          vb_fade_quintic_w(c.fz), (vb_fw)(vb_fade_quintic_d(c.fx)),
-                                          (vb_fw)(vb_fade_quintic_d(c.fy)), vb_fade_quintic_d_w(c.fz));
-    // as vb_perlin_improved_d_c
-    r.v = vb_improved_row_windowed(&c) ? vb_perlin_improved_row_windowed(&c, T) : vb_perlin_improved_row_value(&c, h);
-    return r;
+    vb_fw u = (vb_fw)(vb_fade_quintic(c.fx)), v = (vb_fw)(vb_fade_quintic(c.fy));
+    vb_fw du = (vb_fw)(vb_fade_quintic_d(c.fx)), dv = (vb_fw)(vb_fade_quintic_d(c.fy));
+    vb_fw lower[6], upper[6];
+    if (vb_improved_row_windowed(&c)) {
+        int base[4];
+        vb_row_columns(T, &c, base);
+        vb_iw h[4];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + c.z_first);
+        vb_fw window[6];
+        vb_improved_plane_hashes_d_w(h, (vb_fw)(c.fx), (vb_fw)(c.fx - 1.0f), (vb_fw)(c.fy), (vb_fw)(c.fy - 1.0f), u, v,
+                                     du, dv, window);
+        vb_iw up = c.dz + 1;
+        #pragma unroll
+        for (int i = 0; i < 6; ++i) {
+            lower[i] = vb_permute_float(window[i], c.dz);
+            upper[i] = vb_permute_float(window[i], up);
+        }
+    } else {
+        vb_iw h[8];
+        vb_row_corner_hashes(T, &c, period, h);
+        #pragma unroll
+        for (int dz = 0; dz < 2; ++dz) {
+            vb_fw xy[4], zc[4], gx[4], gy[4];
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) vb_improved_row_corner(&c, h[dz * 4 + k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
+            vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, dz ? upper : lower);
+        }
+    }
+    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
 }
 
 VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
