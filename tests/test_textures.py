@@ -413,3 +413,23 @@ def test_texture_grid_bakes_far_out_take_their_term_off_the_lattice():
     with pytest.raises(ParameterError, match="reach lattice coordinate"):
         evaluate_texture(np.array([[0.0, 0.0, shift]], np.float32), TextureSpec.create("wood"))
     evaluate_texture(np.array([[0.0, 0.0, 1e7]], np.float32), TextureSpec.create("wood", warp=0.0))
+
+
+RUN_TEXTURES = [n for n in sorted(TEXTURES) if TEXTURES[n].lattice_term and not TEXTURES[n].vector_on_lattice]
+
+
+@pytest.mark.parametrize("name", RUN_TEXTURES)
+def test_texture_runs_shade_the_rows_texels(name, monkeypatch):
+    """Textures whose term is Perlin noise or fBm on the lattice bake dense grids on runs of 8
+    rows (vb_bake_texture_runs, each lattice plane's blend shared along the run) where rows are
+    8 lanes: every channel the row kernel's bit for bit, over a run cut short by the grid's end."""
+    from voxbake.bake import dense
+
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105
+    spec = TextureSpec.create(name, seed=5, **({"time": 0.7} if name == "fire" else {}))
+    assert dense.takes_runs(spec.term_noise(), 8)
+    runs = bake_texture(spec, grid)
+    monkeypatch.setattr(dense, "takes_runs", lambda *args: False)
+    rows = bake_texture(spec, grid)
+    for channel, values in rows.channels.items():
+        assert runs.channels[channel].tobytes() == values.tobytes(), channel

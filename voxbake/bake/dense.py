@@ -34,9 +34,10 @@ RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
 
 
 def takes_runs(spec, width: int) -> bool:
-    """Whether a dense value bake of noise `spec` runs on vb_bake_dense_runs (runs of rows
-    sharing each lattice plane's blend, vb_run.h) rather than one row per work-item: Perlin 2002
-    as the plain basis or fBm, without a period or warp, on 8-lane rows. Same values either way."""
+    """Whether a dense value bake of noise `spec` (or of a texture whose lattice term it is) runs
+    on runs of rows (vb_bake_dense_runs, vb_bake_texture_runs: each lattice plane's blend shared
+    along the run, vb_run.h) rather than one row per work-item: Perlin 2002 as the plain basis
+    or fBm, without a period or warp, on 8-lane rows. Same values either way."""
     return (spec.noise == "perlin" and spec.fractal in ("none", "fbm") and spec.period is None
             and spec.warp_amplitude == 0.0 and width == 8)
 
@@ -182,7 +183,8 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
-        rows = row_launch(nx, ny, nz, width, group)
+        runs = route == "rows" and takes_runs(k.lattice_noise, width)
+        rows = row_launch(nx, ny, nz, width * (RUN_ROWS if runs else 1), group)
         if route == "columns_vector":  # the term once per column, then every row shaded from it
             columns = cl.Buffer(ctx, cl.mem_flags.READ_WRITE, nx * ny * 16)
             events.append(k.program.kernel("vb_texture_column_terms")(
@@ -192,8 +194,8 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         elif route == "rows_vector":
             events.append(k.program.kernel("vb_bake_texture_rows_vector")(
                 queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
-        else:  # "rows" and "lanes" (no lattice)
-            events.append(k.program.kernel("vb_bake_texture_rows")(
+        else:  # "rows" (in runs where they apply) and "lanes" (no lattice)
+            events.append(k.program.kernel("vb_bake_texture_runs" if runs else "vb_bake_texture_rows")(
                 queue, *rows, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(

@@ -74,6 +74,28 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
                  texture_params, stops, stop_count, bands);
 }
 
+#if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
+    VB_CAT(VB_IS_, VB_BASIS)
+#include "vb_run.h"
+// Dense rows of a texture whose term is Perlin 2002 noise or fBm on the lattice, in runs of
+// VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs): the term of the run's rows at once, then
+// each row shaded as vb_bake_texture_rows shades it; the same texels. Global size
+// (ceil(nz / (VB_RUN_ROWS VB_W)) padded to whole groups, ny, nx).
+__kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
+    int z = get_global_id(0) * (VB_RUN_ROWS * VB_W), y = get_global_id(1), x = get_global_id(2);
+    int rows = clamp((dims.z - z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS);  // none in a padding item
+    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
+    vb_noise_params P = *params;
+    vb_fw term[VB_RUN_ROWS];
+    vb_perlin_improved_run(index_min + (int4)(x, y, z, 0), rows, lattice, &P, tables, term);
+    for (int r = 0; r < rows; ++r) {
+        vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z + r * VB_W, lattice};
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], min(VB_W, dims.z - z - r * VB_W),
+                     at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
+    }
+}
+#endif
+
 #ifdef VB_TEXTURE_VECTOR_SHADE
 // Textures whose vector field is shaded from the term's gradient: one value-and-gradient row
 // (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
