@@ -415,10 +415,9 @@ def test_texture_grid_bakes_far_out_take_their_term_off_the_lattice():
     evaluate_texture(np.array([[0.0, 0.0, 1e7]], np.float32), TextureSpec.create("wood", warp=0.0))
 
 
-RUN_TEXTURES = [n for n in sorted(TEXTURES) if TEXTURES[n].lattice_term and not TEXTURES[n].vector_on_lattice]
-
-
-@pytest.mark.parametrize("name", RUN_TEXTURES)
+# a plain noise term (wood), an fBm (marble) and fire's (its own term, and the heat outputs);
+# each compiles the row and the run kernel of its program
+@pytest.mark.parametrize("name", ["wood", "marble", "fire"])
 def test_texture_runs_shade_the_rows_texels(name, monkeypatch):
     """Textures whose term is Perlin noise or fBm on the lattice bake dense grids on runs of 8
     rows (vb_bake_texture_runs, each lattice plane's blend shared along the run) where rows are
