@@ -36,10 +36,9 @@ RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
 def takes_runs(spec, width: int) -> bool:
     """Whether a dense value bake of noise `spec` (or of a texture whose lattice term it is) runs
     on runs of rows (vb_bake_dense_runs, vb_bake_texture_runs: each lattice plane's blend shared
-    along the run, vb_run.h) rather than one row per work-item: Perlin 2002 as the plain basis
-    or fBm, without a period or warp, on 8-lane rows. Same values either way."""
-    return (spec.noise == "perlin" and spec.fractal in ("none", "fbm") and spec.period is None
-            and spec.warp_amplitude == 0.0 and width == 8)
+    along the run, vb_run.h) rather than one row per work-item: Perlin 2002, plain or any sum,
+    without a period or warp, on 8-lane rows. Same values either way."""
+    return spec.noise == "perlin" and spec.period is None and spec.warp_amplitude == 0.0 and width == 8
 
 
 def texel_outputs(spec) -> list[str]:

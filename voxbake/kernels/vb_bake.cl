@@ -78,10 +78,10 @@ __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb
 }
 #endif
 
-// Perlin 2002 noise and fBm on runs of rows (vb_run.h): work-item (r, y, x) bakes the
+// Perlin 2002 noise and its sums on runs of rows (vb_run.h): work-item (r, y, x) bakes the
 // VB_RUN_ROWS rows from voxel (x, y, r VB_RUN_ROWS VB_W) of the block, global size
 // (ceil(nz / (VB_RUN_ROWS VB_W)) padded to whole groups, ny, nx); same values as
-// vb_bake_dense_rows. The host routes the plain basis and fBm here, without a period or warp.
+// vb_bake_dense_rows. The host routes Perlin 2002 here without a period or warp, any sum.
 #if (VB_KERNELS & 1) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_IS_, VB_BASIS)
 #include "vb_run.h"
 __kernel void vb_bake_dense_runs(__global float* restrict out, __global const vb_noise_params* params,

@@ -28,6 +28,16 @@ VB_INLINE float4 vb_dual_clamp01(float4 a) {
 }
 VB_INLINE float4 vb_dual_min1(float4 a) { return a.x > 1.0f ? (float4)(1.0f, 0.0f, 0.0f, 0.0f) : a; }
 
+// The octaves a sum (VB_SUM_*) evaluates: `whole` full ones, then one of weight `rest` where
+// the count has a fraction (hetero terrain and ridged take at least one).
+VB_INLINE int vb_sum_octaves(int kind, const vb_noise_params* P, int* whole, float* rest) {
+    *whole = (int)P->octaves;
+    *rest = P->octaves - (float)*whole;
+    int count = kind == VB_SUM_SINGLE ? 1 : *whole + (*rest > 0.0f);
+    if (kind == VB_SUM_HETERO_TERRAIN || kind == VB_SUM_RIDGED) count = max(1, count);
+    return count;
+}
+
 // Mode 0: values at one point.
 #define VB_MODE 0
 #define VB_POINT float3

@@ -69,13 +69,51 @@ VB_INLINE VB_NUM VB_NAME(vb_octave)(VB_POINT p, float scale, int octave, vb_tabl
 //              (a mask, so that rows of points stop lane by lane);
 //   ridged multifractal (Musgrave) s_i = (offset - |n_i|)^2 w_i, w_i = clamp(gain s_{i-1}),
 //              f = s_0 + sum_{i>0} g^i s_i; with less than one octave rest s_0.
+// The sum's value and carry (hybrid's weight, ridged's signal) before its first octave.
+VB_INLINE void VB_NAME(vb_sum_start)(int kind, VB_NUM* value, VB_NUM* carry) {
+    *value = kind == VB_SUM_MULTIFRACTAL ? VB_CONST(1.0f) : VB_ZERO;
+    *carry = kind == VB_SUM_HYBRID ? VB_CONST(1.0f) : VB_ZERO;
+}
+// Octave i's noise n into the sum (amp its gain^i; `live` hybrid's mask): the loop's body, apart
+// so that runs of rows (vb_run.h), which take the octaves one at a time for all their rows, sum
+// them as a row does.
+VB_INLINE void VB_NAME(vb_sum_step)(int kind, int i, int whole, float rest, float amp, VB_NUM n,
+                                    const vb_noise_params* P, VB_NUM* value, VB_NUM* carry, VB_MASK live) {
+    float w = i < whole ? amp : rest * amp;
+    if (kind == VB_SUM_SINGLE) {
+        *value = n;
+    } else if (kind == VB_SUM_FBM) {
+        *value = VB_ADD(*value, VB_SCALE(w, n));
+    } else if (kind == VB_SUM_TURBULENCE) {
+        *value = VB_ADD(*value, VB_SCALE(w, VB_ABS(n)));
+    } else if (kind == VB_SUM_MULTIFRACTAL) {
+        *value = VB_MUL(*value, VB_ADDC(VB_SCALE(w, n), 1.0f));
+    } else if (kind == VB_SUM_HETERO_TERRAIN) {
+        if (i == 0)
+            *value = whole < 1 ? VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, n)) : VB_ADDC(n, P->offset);
+        else
+            *value = VB_ADD(*value, VB_SCALE(w, VB_MUL(VB_ADDC(n, P->offset), *value)));
+    } else if (kind == VB_SUM_HYBRID) {
+        VB_NUM term = VB_MUL(VB_MIN1(*carry), VB_SCALE(amp, VB_ADDC(n, P->offset)));
+        *value = VB_SELECT(*value, VB_ADD(*value, i < whole ? term : VB_SCALE(rest, term)), live);
+        *carry = VB_SELECT(*carry, VB_SCALE(P->gain, term), live);
+    } else {  // VB_SUM_RIDGED
+        VB_NUM ridge = VB_NEGC(VB_ABS(n), P->offset);
+        if (i == 0) {
+            *carry = VB_MUL(ridge, ridge);
+            *value = whole < 1 ? VB_SCALE(rest, *carry) : *carry;
+        } else {
+            *carry = VB_MUL(VB_MUL(ridge, ridge), VB_CLAMP01(VB_SCALE(P->gain, *carry)));
+            *value = VB_ADD(*value, VB_SCALE(w, *carry));
+        }
+    }
+}
 VB_INLINE VB_NUM VB_NAME(vb_sum)(int kind, VB_POINT p, const vb_noise_params* P, vb_tables_ptr T) {
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f, scale = 1.0f;
-    int count = kind == VB_SUM_SINGLE ? 1 : whole + (rest > 0.0f);
-    if (kind == VB_SUM_HETERO_TERRAIN || kind == VB_SUM_RIDGED) count = max(1, count);
-    VB_NUM value = kind == VB_SUM_MULTIFRACTAL ? VB_CONST(1.0f) : VB_ZERO;
-    VB_NUM carry = kind == VB_SUM_HYBRID ? VB_CONST(1.0f) : VB_ZERO;  // hybrid's weight, ridged's signal
+    int whole;
+    float rest, amp = 1.0f, scale = 1.0f;
+    int count = vb_sum_octaves(kind, P, &whole, &rest);
+    VB_NUM value, carry;
+    VB_NAME(vb_sum_start)(kind, &value, &carry);
     VB_MASK live = VB_ALL;
     for (int i = 0; i < count; ++i) {
         if (kind == VB_SUM_HYBRID) {
@@ -83,34 +121,7 @@ VB_INLINE VB_NUM VB_NAME(vb_sum)(int kind, VB_POINT p, const vb_noise_params* P,
             if (!VB_ANY(live)) break;
         }
         VB_NUM n = VB_NAME(vb_octave)(p, scale, i, T, P->period);
-        float w = i < whole ? amp : rest * amp;
-        if (kind == VB_SUM_SINGLE) {
-            value = n;
-        } else if (kind == VB_SUM_FBM) {
-            value = VB_ADD(value, VB_SCALE(w, n));
-        } else if (kind == VB_SUM_TURBULENCE) {
-            value = VB_ADD(value, VB_SCALE(w, VB_ABS(n)));
-        } else if (kind == VB_SUM_MULTIFRACTAL) {
-            value = VB_MUL(value, VB_ADDC(VB_SCALE(w, n), 1.0f));
-        } else if (kind == VB_SUM_HETERO_TERRAIN) {
-            if (i == 0)
-                value = whole < 1 ? VB_ADD(VB_CONST(P->offset), VB_SCALE(rest, n)) : VB_ADDC(n, P->offset);
-            else
-                value = VB_ADD(value, VB_SCALE(w, VB_MUL(VB_ADDC(n, P->offset), value)));
-        } else if (kind == VB_SUM_HYBRID) {
-            VB_NUM term = VB_MUL(VB_MIN1(carry), VB_SCALE(amp, VB_ADDC(n, P->offset)));
-            value = VB_SELECT(value, VB_ADD(value, i < whole ? term : VB_SCALE(rest, term)), live);
-            carry = VB_SELECT(carry, VB_SCALE(P->gain, term), live);
-        } else {  // VB_SUM_RIDGED
-            VB_NUM ridge = VB_NEGC(VB_ABS(n), P->offset);
-            if (i == 0) {
-                carry = VB_MUL(ridge, ridge);
-                value = whole < 1 ? VB_SCALE(rest, carry) : carry;
-            } else {
-                carry = VB_MUL(VB_MUL(ridge, ridge), VB_CLAMP01(VB_SCALE(P->gain, carry)));
-                value = VB_ADD(value, VB_SCALE(w, carry));
-            }
-        }
+        VB_NAME(vb_sum_step)(kind, i, whole, rest, amp, n, P, &value, &carry, live);
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }

@@ -1,4 +1,4 @@
-// vb_run.h: Perlin 2002 noise and its fBm on runs of VB_RUN_ROWS consecutive rows of a dense
+// vb_run.h: Perlin 2002 noise and its sums on runs of VB_RUN_ROWS consecutive rows of a dense
 // grid (VB_RUN_ROWS * VB_W voxels along z sharing x and y), the values of vb_row.h's rows bit
 // for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
 // and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are
@@ -48,21 +48,34 @@ VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb
 }
 
 // The noise on the run, as vb_fractal_row row by row: the plain basis in -DVB_SINGLE builds,
-// else fBm (the host routes no other sum here).
+// else the sum P->fractal, octave by octave for all the rows (vb_sum_step_row). A row whose
+// lanes have all stopped (hybrid) still takes the later octaves, masked: its value stays.
 VB_INLINE void vb_perlin_improved_run(int4 v, int rows, __global const vb_octave_lattice* lattice,
                                       const vb_noise_params* P, vb_tables_ptr T, vb_fw value[VB_RUN_ROWS]) {
 #ifdef VB_SINGLE
     vb_perlin_improved_run_octave(v, rows, lattice, T, P->period, value);
 #else
-    int whole = (int)P->octaves;
-    float rest = P->octaves - (float)whole, amp = 1.0f;
-    int count = whole + (rest > 0.0f);
-    for (int r = 0; r < VB_RUN_ROWS; ++r) value[r] = (vb_fw)(0.0f);
+    int kind = P->fractal, whole;
+    float rest, amp = 1.0f;
+    int count = vb_sum_octaves(kind, P, &whole, &rest);
+    vb_fw carry[VB_RUN_ROWS];
+    vb_iw live[VB_RUN_ROWS];
+    for (int r = 0; r < VB_RUN_ROWS; ++r) {
+        vb_sum_start_row(kind, &value[r], &carry[r]);
+        live[r] = (vb_iw)(-1);
+    }
     for (int i = 0; i < count; ++i) {
+        if (kind == VB_SUM_HYBRID) {  // as vb_sum: a lane stops once its weight falls to 0.001
+            int any_live = 0;
+            for (int r = 0; r < rows; ++r) {
+                live[r] = live[r] & (carry[r] > 0.001f);
+                any_live |= any(live[r]);
+            }
+            if (!any_live) break;
+        }
         vb_fw n[VB_RUN_ROWS];
         vb_perlin_improved_run_octave(v, rows, lattice + i, T, P->period, n);
-        float weight = i < whole ? amp : rest * amp;  // as vb_sum's fBm
-        for (int r = 0; r < rows; ++r) value[r] = value[r] + weight * n[r];
+        for (int r = 0; r < rows; ++r) vb_sum_step_row(kind, i, whole, rest, amp, n[r], P, &value[r], &carry[r], live[r]);
         amp *= P->octave_gain;
     }
 #endif
