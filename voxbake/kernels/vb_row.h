@@ -161,18 +161,20 @@ VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return shuffle(table,
 VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
 #endif
 
-#if defined(__AVX512F__) && VB_W == 16
-// With AVX-512, a 16-entry table lookup per lane is one vpermps (index bits above 4 ignored),
-// so a row's grad() terms become tables of the 16 hashes built once per (x, y) corner: the x-y
-// terms x SX + y SY, and SZ, SX, SY themselves (the rows' grad dot products that way: perlin
-// 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3, before the split along z). Values
-// are those of the selects (vb_improved_grad_parts_w): the nonzero terms are added alike, only
-// a zero may change sign.
-#define VB_PERMUTE_GRADIENTS 1
-#define VB_GRAD_SX ((vb_fw)(1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0))
-#define VB_GRAD_SY ((vb_fw)(1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1))
-#define VB_GRAD_SZ ((vb_fw)(0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1))
-VB_INLINE vb_fw vb_permute16(vb_fw table, vb_iw index) { return __builtin_ia32_permvarsf512(table, index); }
+// Perlin 2002's gradient components as 16-entry tables (vb_grad_sx ...), looked up lane-wise by
+// hash: one register permute of 16 (AVX-512 vpermps; the index's bits above 4 ignored) or two of
+// 8 and a select on bit 3 (AVX2), OpenCL's shuffle elsewhere. On AVX-512 the row's x-y terms
+// x SX + y SY for the 16 hashes are one vector per corner, built once per row (the rows' grad
+// dot products that way: perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3).
+#define VB_GRAD_SX ((float16)(1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0))
+#define VB_GRAD_SY ((float16)(1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1))
+#define VB_GRAD_SZ ((float16)(0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1))
+#if VB_W == 16
+VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) { return vb_permute_float(table, index); }
+#else
+VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) {
+    return select(vb_permute_float(table.lo, index), vb_permute_float(table.hi, index), index << 28);
+}
 #endif
 
 // The lattice cell of a row: shared x and y parts, per-lane z. Where the row's lanes fall in
@@ -307,30 +309,17 @@ VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
                         vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
 }
 
-// vb_improved_grad_xy and vb_improved_grad_z lane-wise, negation a flip of the sign bit.
+// vb_improved_grad_xy and vb_improved_grad_z lane-wise.
 VB_INLINE vb_fw vb_improved_grad_xy_w(vb_iw hash, vb_fw x, vb_fw y) {
-    vb_iw h = hash & 15;
-    vb_fw u = select(y, x, h < 8);
-    vb_fw v = select(select((vb_fw)(0.0f), x, (h & 13) == 12), y, h < 4);
-    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
+    return x * vb_lookup16(VB_GRAD_SX, hash) + y * vb_lookup16(VB_GRAD_SY, hash);
 }
-VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) {
-    vb_iw h = hash & 15;
-    vb_fw one = vb_as_fw(vb_as_iw((vb_fw)(1.0f)) ^ ((h & 2) << 30));
-    return select((vb_fw)(0.0f), one, (h >= 4) & ((h & 13) != 12));
-}
+VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) { return vb_lookup16(VB_GRAD_SZ, hash); }
 // vb_improved_grad_xy_d and vb_improved_grad_z lane-wise at once: the x-y terms, *zc, *gx, *gy.
 VB_INLINE vb_fw vb_improved_grad_parts_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw* zc, vb_fw* gx, vb_fw* gy) {
-    vb_iw h = hash & 15;
-    vb_iw u_is_x = h < 8, v_is_y = h < 4, v_is_x = (h & 13) == 12, sign_u = h << 31, sign_v = (h & 2) << 30;
-    vb_fw zero = (vb_fw)(0.0f), one = (vb_fw)(1.0f);
-    vb_fw su = vb_as_fw(vb_as_iw(one) ^ sign_u), sv = vb_as_fw(vb_as_iw(one) ^ sign_v);
-    *zc = select(zero, sv, (h >= 4) & ~v_is_x);
-    *gx = select(select(zero, sv, v_is_x), su, u_is_x);
-    *gy = select(su, select(zero, sv, v_is_y), u_is_x);
-    vb_fw u = select(y, x, u_is_x);
-    vb_fw v = select(select(zero, x, v_is_x), y, v_is_y);
-    return vb_as_fw(vb_as_iw(u) ^ sign_u) + vb_as_fw(vb_as_iw(v) ^ sign_v);
+    *zc = vb_lookup16(VB_GRAD_SZ, hash);
+    *gx = vb_lookup16(VB_GRAD_SX, hash);
+    *gy = vb_lookup16(VB_GRAD_SY, hash);
+    return x * *gx + y * *gy;
 }
 // vb_improved_plane lane-wise: a plane's blended x-y terms *a and z coefficients *b from its 4
 // corner hashes, x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1 and the fades u, v.
@@ -355,25 +344,17 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
 // A row's corner k (k = dy*2 + dx) terms at hashes h: *xy, *zc and (with gx) the x and y
-// components *gx, *gy, for the row's x and y.
+// components *gx, *gy, for the row's x and y. The x-y terms are one lookup in the table of the
+// 16 hashes' terms x SX + y SY (the same products and sum as vb_improved_grad_xy).
 VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
     float x = c->fx - (float)(k & 1), y = c->fy - (float)(k >> 1);
-#ifdef VB_PERMUTE_GRADIENTS
-    *xy = vb_permute16((vb_fw)(x) * VB_GRAD_SX + (vb_fw)(y) * VB_GRAD_SY, h);
-    *zc = vb_permute16(VB_GRAD_SZ, h);
+    *xy = vb_lookup16((float16)(x) * VB_GRAD_SX + (float16)(y) * VB_GRAD_SY, h);
+    *zc = vb_lookup16(VB_GRAD_SZ, h);
     if (gx) {
-        *gx = vb_permute16(VB_GRAD_SX, h);
-        *gy = vb_permute16(VB_GRAD_SY, h);
+        *gx = vb_lookup16(VB_GRAD_SX, h);
+        *gy = vb_lookup16(VB_GRAD_SY, h);
     }
-#else
-    if (gx) {
-        *xy = vb_improved_grad_parts_w(h, (vb_fw)(x), (vb_fw)(y), zc, gx, gy);
-    } else {
-        *xy = vb_improved_grad_xy_w(h, (vb_fw)(x), (vb_fw)(y));
-        *zc = vb_improved_grad_z_w(h);
-    }
-#endif
 }
 // vb_perlin_improved_value on a row from its corner hashes.
 VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
