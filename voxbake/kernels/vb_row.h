@@ -356,18 +356,21 @@ VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_f
         *gy = vb_lookup16(VB_GRAD_SY, h);
     }
 }
+// A row's plane blends (a, b) as vb_improved_plane from the plane's 4 corner hashes h (a vector
+// of them: a lane's, or in a window a plane's per lane), the x-y terms from the row's tables.
+VB_INLINE void vb_improved_row_plane(const vb_row_cell* c, const vb_iw h[4], vb_fw* a, vb_fw* b) {
+    vb_fw u = (vb_fw)(vb_fade_quintic(c->fx)), v = (vb_fw)(vb_fade_quintic(c->fy)), xy[4], zc[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) vb_improved_row_corner(c, h[k], k, &xy[k], &zc[k], 0, 0);
+    *a = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
+    *b = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
+}
 // vb_perlin_improved_value on a row from its corner hashes.
 VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
-    vb_fw u = (vb_fw)(vb_fade_quintic(c->fx)), v = (vb_fw)(vb_fade_quintic(c->fy)), ab[2][2];
-    #pragma unroll
-    for (int dz = 0; dz < 2; ++dz) {
-        vb_fw xy[4], zc[4];
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) vb_improved_row_corner(c, h[dz * 4 + k], k, &xy[k], &zc[k], 0, 0);
-        ab[dz][0] = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
-        ab[dz][1] = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
-    }
-    return vb_improved_planes_value_w(ab[0][0], ab[0][1], ab[1][0], ab[1][1], c->fz);
+    vb_fw a0, b0, a1, b1;
+    vb_improved_row_plane(c, h, &a0, &b0);
+    vb_improved_row_plane(c, h + 4, &a1, &b1);
+    return vb_improved_planes_value_w(a0, b0, a1, b1, c->fz);
 }
 
 // A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the
@@ -379,8 +382,7 @@ VB_INLINE void vb_improved_window(const vb_row_cell* c, const int base[4], int f
     vb_iw h[4];
     #pragma unroll
     for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + first);
-    vb_improved_plane_w(h, (vb_fw)(c->fx), (vb_fw)(c->fx - 1.0f), (vb_fw)(c->fy), (vb_fw)(c->fy - 1.0f),
-                        (vb_fw)(vb_fade_quintic(c->fx)), (vb_fw)(vb_fade_quintic(c->fy)), a, b);
+    vb_improved_row_plane(c, h, a, b);
 }
 VB_INLINE vb_fw vb_improved_window_value(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz) {
     vb_iw up = dz + 1;
@@ -596,9 +598,10 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
         vb_iw h[4];
         #pragma unroll
         for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + c.z_first);
-        vb_fw window[6];
-        vb_improved_plane_hashes_d_w(h, (vb_fw)(c.fx), (vb_fw)(c.fx - 1.0f), (vb_fw)(c.fy), (vb_fw)(c.fy - 1.0f), u, v,
-                                     du, dv, window);
+        vb_fw window[6], xy[4], zc[4], gx[4], gy[4];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) vb_improved_row_corner(&c, h[k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
+        vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, window);
         vb_iw up = c.dz + 1;
         #pragma unroll
         for (int i = 0; i < 6; ++i) {
