@@ -6,16 +6,21 @@
 #include "vb_lattice.h"
 
 // Perlin 2002 grad(): g.(x, y, z) with g one of the 12 cube edge vectors (4 of them repeated to
-// make 16), g = (SX, SY, SZ)[hash & 15]. Split along z: g.(x, y, z) = xy + zc z with the x-y
-// terms xy = x SX + y SY (two exact products, one rounding) and zc = SZ in {0, +-1}. Every form
-// (points, lanes, rows) takes the components from these tables, so zeros keep their signs alike.
+// make 16), chosen by hash & 15; split along z: g.(x, y, z) = xy + zc z, with xy its x and y
+// terms (the absent one a +0, whose sign the sum settles) and zc in {0, +-1}. The components
+// g = (SX, SY, SZ)[hash & 15] as tables: the rows look them up (vb_row.h).
 __constant float vb_grad_sx[16] = {1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0};
 __constant float vb_grad_sy[16] = {1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1};
-__constant float vb_grad_sz[16] = {0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1};
 VB_INLINE float vb_improved_grad_xy(int hash, float x, float y) {
-    return x * vb_grad_sx[hash & 15] + y * vb_grad_sy[hash & 15];
+    int h = hash & 15;
+    float u = h < 8 ? x : y;
+    float v = h < 4 ? y : (h == 12 || h == 14 ? x : 0.0f);
+    return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
 }
-VB_INLINE float vb_improved_grad_z(int hash) { return vb_grad_sz[hash & 15]; }
+VB_INLINE float vb_improved_grad_z(int hash) {
+    int h = hash & 15;
+    return h >= 4 && h != 12 && h != 14 ? ((h & 2) == 0 ? 1.0f : -1.0f) : 0.0f;
+}
 
 // The blend of a lattice plane z = const: with the plane's 4 corner hashes h[dy*2 + dx] and
 // the point's fractions fx, fy, the corners' x-y terms blended in x and y (a) and their z
@@ -47,7 +52,7 @@ VB_INLINE float vb_perlin_improved_value(const int h[8], float3 f) {
 VB_INLINE float vb_improved_grad_xy_d(int hash, float x, float y, float* gx, float* gy) {
     *gx = vb_grad_sx[hash & 15];
     *gy = vb_grad_sy[hash & 15];
-    return x * *gx + y * *gy;
+    return vb_improved_grad_xy(hash, x, y);
 }
 
 // vb_improved_plane with its derivatives in x and y, out = (a, b, a_x, b_x, a_y, b_y): with

@@ -161,14 +161,10 @@ VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return shuffle(table,
 VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
 #endif
 
-// Perlin 2002's gradient components as 16-entry tables (vb_grad_sx ...), looked up lane-wise by
-// hash: one register permute of 16 (AVX-512 vpermps; the index's bits above 4 ignored) or two of
-// 8 and a select on bit 3 (AVX2), OpenCL's shuffle elsewhere. On AVX-512 the row's x-y terms
-// x SX + y SY for the 16 hashes are one vector per corner, built once per row (the rows' grad
-// dot products that way: perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3).
-#define VB_GRAD_SX ((float16)(1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0))
-#define VB_GRAD_SY ((float16)(1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1))
-#define VB_GRAD_SZ ((float16)(0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1))
+// A 16-entry table looked up lane-wise by index (bits above 4 ignored): one register permute of
+// 16 (AVX-512 vpermps), or two of 8 and a select on bit 3 (AVX2), OpenCL's shuffle elsewhere.
+// Rows look up their x-y terms of Perlin's 16 gradients this way (vb_improved_xy_table): on
+// AVX-512 that was perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3.
 #if VB_W == 16
 VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) { return vb_permute_float(table, index); }
 #else
@@ -309,17 +305,41 @@ VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
                         vb_lerp_w(v, vb_lerp_w(u, c[4], c[5]), vb_lerp_w(u, c[6], c[7])));
 }
 
-// vb_improved_grad_xy and vb_improved_grad_z lane-wise.
+// vb_improved_grad_xy and vb_improved_grad_z lane-wise, negation a flip of the sign bit.
 VB_INLINE vb_fw vb_improved_grad_xy_w(vb_iw hash, vb_fw x, vb_fw y) {
-    return x * vb_lookup16(VB_GRAD_SX, hash) + y * vb_lookup16(VB_GRAD_SY, hash);
+    vb_iw h = hash & 15;
+    vb_fw u = select(y, x, h < 8);
+    vb_fw v = select(select((vb_fw)(0.0f), x, (h & 13) == 12), y, h < 4);
+    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
 }
-VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) { return vb_lookup16(VB_GRAD_SZ, hash); }
+VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) {
+    vb_iw h = hash & 15;
+    vb_fw one = vb_as_fw(vb_as_iw((vb_fw)(1.0f)) ^ ((h & 2) << 30));
+    return select((vb_fw)(0.0f), one, (h >= 4) & ((h & 13) != 12));
+}
+// The x and y components lane-wise (vb_grad_sx, vb_grad_sy: +-1, or +0).
+VB_INLINE void vb_improved_grad_xy_components_w(vb_iw hash, vb_fw* gx, vb_fw* gy) {
+    vb_iw h = hash & 15, u_is_x = h < 8;
+    vb_fw zero = (vb_fw)(0.0f), one = (vb_fw)(1.0f);
+    vb_fw su = vb_as_fw(vb_as_iw(one) ^ (h << 31)), sv = vb_as_fw(vb_as_iw(one) ^ ((h & 2) << 30));
+    *gx = select(select(zero, sv, (h & 13) == 12), su, u_is_x);
+    *gy = select(su, select(zero, sv, h < 4), u_is_x);
+}
 // vb_improved_grad_xy_d and vb_improved_grad_z lane-wise at once: the x-y terms, *zc, *gx, *gy.
 VB_INLINE vb_fw vb_improved_grad_parts_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw* zc, vb_fw* gx, vb_fw* gy) {
-    *zc = vb_lookup16(VB_GRAD_SZ, hash);
-    *gx = vb_lookup16(VB_GRAD_SX, hash);
-    *gy = vb_lookup16(VB_GRAD_SY, hash);
-    return x * *gx + y * *gy;
+    *zc = vb_improved_grad_z_w(hash);
+    vb_improved_grad_xy_components_w(hash, gx, gy);
+    return vb_improved_grad_xy_w(hash, x, y);
+}
+// The x-y terms of the 16 hashes at a row's x and y, a table for vb_lookup16: vb_improved_grad_xy_w
+// on the hashes 0 .. 15, so a lookup gives its value bit for bit (the selects' masks are
+// constants: blends and sign flips by constants).
+VB_INLINE float16 vb_improved_xy_table(float x, float y) {
+    int16 h = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    float16 X = (float16)(x), Y = (float16)(y);
+    float16 u = select(Y, X, h < 8);
+    float16 v = select(select((float16)(0.0f), X, (h & 13) == 12), Y, h < 4);
+    return as_float16(as_int16(u) ^ (h << 31)) + as_float16(as_int16(v) ^ ((h & 2) << 30));
 }
 // vb_improved_plane lane-wise: a plane's blended x-y terms *a and z coefficients *b from its 4
 // corner hashes, x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1 and the fades u, v.
@@ -344,17 +364,13 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
 // A row's corner k (k = dy*2 + dx) terms at hashes h: *xy, *zc and (with gx) the x and y
-// components *gx, *gy, for the row's x and y. The x-y terms are one lookup in the table of the
-// 16 hashes' terms x SX + y SY (the same products and sum as vb_improved_grad_xy).
+// components *gx, *gy, for the row's x and y. The x-y terms are one lookup in the row's table
+// of the 16 hashes' terms (vb_improved_xy_table), the rest selects on the hash's bits.
 VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
-    float x = c->fx - (float)(k & 1), y = c->fy - (float)(k >> 1);
-    *xy = vb_lookup16((float16)(x) * VB_GRAD_SX + (float16)(y) * VB_GRAD_SY, h);
-    *zc = vb_lookup16(VB_GRAD_SZ, h);
-    if (gx) {
-        *gx = vb_lookup16(VB_GRAD_SX, h);
-        *gy = vb_lookup16(VB_GRAD_SY, h);
-    }
+    *xy = vb_lookup16(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), h);
+    *zc = vb_improved_grad_z_w(h);
+    if (gx) vb_improved_grad_xy_components_w(h, gx, gy);
 }
 // A row's plane blends (a, b) as vb_improved_plane from the plane's 4 corner hashes h (a vector
 // of them: a lane's, or in a window a plane's per lane), the x-y terms from the row's tables.
