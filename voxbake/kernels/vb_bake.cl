@@ -78,23 +78,18 @@ __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb
 }
 #endif
 
-// Perlin 2002 noise and its sums on runs of rows (vb_run.h): work-item (r, y, x) bakes the
-// VB_RUN_ROWS rows from voxel (x, y, r VB_RUN_ROWS VB_W) of the block, global size
-// (ceil(nz / (VB_RUN_ROWS VB_W)) padded to whole groups, ny, nx); same values as
-// vb_bake_dense_rows. The host routes Perlin 2002 here without a period or warp, any sum.
+// Perlin 2002 noise and its sums on runs of rows (vb_run.h: vb_dense_run gives the launch);
+// same values as vb_bake_dense_rows. The host routes Perlin 2002 here without a period or warp, any sum.
 #if (VB_KERNELS & 1) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_IS_, VB_BASIS)
 #include "vb_run.h"
 __kernel void vb_bake_dense_runs(__global float* restrict out, __global const vb_noise_params* params,
                                  vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
                                  float4 origin, float voxel_size, int4 index_min, int4 dims) {
-    int z = get_global_id(0) * (VB_RUN_ROWS * VB_W), y = get_global_id(1), x = get_global_id(2);
-    int rows = clamp((dims.z - z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS);  // none in a padding item
-    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
-    vb_noise_params P = *params;
+    size_t at;
+    int rows, z;
     vb_fw value[VB_RUN_ROWS];
-    vb_perlin_improved_run(index_min + (int4)(x, y, z, 0), rows, lattice, &P, tables, value);
-    for (int r = 0; r < rows; ++r)
-        vb_store_row(P.amplitude * value[r], out, at + r * VB_W, min(VB_W, dims.z - z - r * VB_W));
+    vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, value);
+    for (int r = 0; r < rows; ++r) vb_store_row(value[r], out, at + r * VB_W, vb_run_lanes(dims, z, r));
 }
 #endif
 

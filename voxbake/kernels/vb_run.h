@@ -15,6 +15,20 @@
 
 #define VB_RUN_ROWS 8
 
+// The run of a run kernel's work-item. Global size (ceil(nz / (VB_RUN_ROWS VB_W)) padded to
+// whole groups, ny, nx): work-item (r, y, x) is the run from voxel (x, y, *z = r VB_RUN_ROWS
+// VB_W) of a block whose first voxel is `index_min` in the grid. Returns the run's first voxel
+// in the grid; *at is its offset in the block's [x, y, z] output, *rows how many of its rows
+// lie in the block (none in a padding item), vb_run_lanes the lanes of each.
+VB_INLINE int4 vb_dense_run(int4 index_min, int4 dims, size_t* at, int* rows, int* z) {
+    int y = get_global_id(1), x = get_global_id(2);
+    *z = get_global_id(0) * (VB_RUN_ROWS * VB_W);
+    *rows = clamp((dims.z - *z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS);
+    *at = ((size_t)x * dims.y + y) * dims.z + *z;
+    return index_min + (int4)(x, y, *z, 0);
+}
+VB_INLINE int vb_run_lanes(int4 dims, int z, int r) { return min(VB_W, dims.z - z - r * VB_W); }
+
 // One octave (lattice entry L) on the run's first `rows` rows, row r at voxel v + (0, 0, r VB_W).
 VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
                                              int4 period, vb_fw n[VB_RUN_ROWS]) {
@@ -79,4 +93,16 @@ VB_INLINE void vb_perlin_improved_run(int4 v, int rows, __global const vb_octave
         amp *= P->octave_gain;
     }
 #endif
+}
+
+// The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and the noise
+// there, amplitude * the run's sum (as vb_noise_row row by row).
+VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_params* params, vb_tables_ptr T,
+                            __global const vb_octave_lattice* lattice, size_t* at, int* rows, int* z,
+                            vb_fw value[VB_RUN_ROWS]) {
+    int4 first = vb_dense_run(index_min, dims, at, rows, z);
+    vb_noise_params P = *params;
+    vb_perlin_improved_run(first, *rows, lattice, &P, T, value);
+    for (int r = 0; r < *rows; ++r) value[r] = P.amplitude * value[r];
+    return first;
 }

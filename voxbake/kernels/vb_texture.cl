@@ -79,18 +79,15 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 #include "vb_run.h"
 // Dense rows of a texture whose term is Perlin 2002 noise (or its fBm) on the lattice, in runs of
 // VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs): the term of the run's rows at once, then
-// each row shaded as vb_bake_texture_rows shades it; the same texels. Global size
-// (ceil(nz / (VB_RUN_ROWS VB_W)) padded to whole groups, ny, nx).
+// each row shaded as vb_bake_texture_rows shades it; the same texels (launch: vb_dense_run).
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
-    int z = get_global_id(0) * (VB_RUN_ROWS * VB_W), y = get_global_id(1), x = get_global_id(2);
-    int rows = clamp((dims.z - z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS);  // none in a padding item
-    size_t at = ((size_t)x * dims.y + y) * dims.z + z;
-    vb_noise_params P = *params;
+    size_t at;
+    int rows, z;
     vb_fw term[VB_RUN_ROWS];
-    vb_perlin_improved_run(index_min + (int4)(x, y, z, 0), rows, lattice, &P, tables, term);
+    int4 first = vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, term);
     for (int r = 0; r < rows; ++r) {
-        vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z + r * VB_W, lattice};
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], min(VB_W, dims.z - z - r * VB_W),
+        vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), term[r], vb_run_lanes(dims, z, r),
                      at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }
