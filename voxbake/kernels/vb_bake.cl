@@ -87,9 +87,10 @@ __kernel void vb_bake_dense_runs(__global float* restrict out, __global const vb
                                  float4 origin, float voxel_size, int4 index_min, int4 dims) {
     size_t at;
     int rows, z;
+    float a;
     vb_fw value[VB_RUN_ROWS];
-    vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, value);
-    for (int r = 0; r < rows; ++r) vb_store_row(value[r], out, at + r * VB_W, vb_run_lanes(dims, z, r));
+    vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &a, value);
+    for (int r = 0; r < rows; ++r) vb_store_row(a * value[r], out, at + r * VB_W, vb_run_lanes(dims, z, r));
 }
 #endif
 

@@ -83,11 +83,12 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     size_t at;
     int rows, z;
+    float a;
     vb_fw term[VB_RUN_ROWS];
-    int4 first = vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, term);
+    int4 first = vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &a, term);
     for (int r = 0; r < rows; ++r) {
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), term[r], vb_run_lanes(dims, z, r),
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), a * term[r], vb_run_lanes(dims, z, r),
                      at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }
