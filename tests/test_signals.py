@@ -25,12 +25,12 @@ EXPECTED_CODE = {signal.SIGINT: 130, signal.SIGTERM: 143, signal.SIGHUP: 129}
 WORDS = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated by SIGTERM", signal.SIGHUP: "terminated by SIGHUP"}
 
 
-def _start(out: Path, res: int = 160):
+def _start(out: Path, res: int = 160, octaves: int = 3):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     # a streamed bake writes a tree that takes a moment to compress: a window for "during the write"
-    return subprocess.Popen([sys.executable, "-m", "voxbake", "bake", "perlin", "--fractal", "fbm", "--octaves", "3",
-                             "--bounds", "0", "0", "0", "1", "1", "1", "--res", str(res), "--streamed", "-q",
-                             "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+    return subprocess.Popen([sys.executable, "-m", "voxbake", "bake", "perlin", "--fractal", "fbm", "--octaves",
+                             str(octaves), "--bounds", "0", "0", "0", "1", "1", "1", "--res", str(res), "--streamed",
+                             "-q", "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
                             cwd=ROOT)
 
 
@@ -65,11 +65,13 @@ def _check_outcome(proc, out: Path, sig, stderr: str):
 @pytest.mark.parametrize("sig", SIGNALS, ids=lambda s: s.name)
 def test_signal_while_baking(tmp_path, sig):
     out = tmp_path / "o.vdb"
-    proc = _start(out, res=192)
+    # a bake that lasts (16 octaves of 256^3: seconds here, about a second on a fast CPU), so the
+    # signal finds it baking however fast the kernels are
+    proc = _start(out, res=256, octaves=16)
     # wait until the OpenCL runtime (PoCL) is loaded: the bake is under way, no file exists yet
     while proc.poll() is None and not _uses_opencl(proc.pid):
         time.sleep(0.01)
-    time.sleep(0.2)
+    time.sleep(0.05)
     assert _temporaries(tmp_path) == []
     proc.send_signal(sig)
     _, stderr = proc.communicate(timeout=120)

@@ -233,23 +233,26 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
 
 
 def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> dict:
-    """Measure the row kernel's work-group size on `runtime`'s device and store the choice
+    """Measure the dense kernels' work-group size on `runtime`'s device and store the choice
     (voxbake.opencl.tuning): a 6-octave Perlin fBm on about `size`^3 voxels into a reused
-    array, device time, every candidate once per round, rounds interleaved (order reversed
-    every other round); the choice is the smallest group whose median rate is within 3% of
-    the best. The grid's columns hold twice the largest candidate's rows, so that every
-    candidate runs groups of its own size (row_launch caps a group at a short block's rows).
-    Returns the stored record (rates in M samples/s, the grid, the load during the measurement)."""
+    array (its rows, or its runs of rows where the device takes them), device time, every
+    candidate once per round, rounds interleaved (order reversed every other round); the choice
+    is the smallest group whose median rate is within 3% of the best. The grid's columns hold
+    twice the largest candidate's rows and its planes twice its runs, so that every candidate
+    runs groups of its own size (row_launch caps a group at a short block's rows; run_launch
+    groups runs along y). Returns the stored record (rates in M samples/s, the grid, the load
+    during the measurement)."""
     import os
     import statistics
 
     from voxbake.opencl import tuning
 
     runtime = runtime or get_runtime()
-    nz = 2 * max(tuning.CANDIDATES) * tuning.row_width(runtime)
-    side = max(1, round((size ** 3 / nz) ** 0.5))
+    ny = 2 * max(tuning.CANDIDATES)
+    nz = ny * tuning.row_width(runtime)
+    nx = max(1, round(size ** 3 / (ny * nz)))
     voxel = 1.0 / 128  # a power of two: the bounds give exactly these dims
-    grid = Grid.from_bounds((0, 0, 0), (side * voxel, side * voxel, nz * voxel), voxel_size=voxel)
+    grid = Grid.from_bounds((0, 0, 0), (nx * voxel, ny * voxel, nz * voxel), voxel_size=voxel)
     spec = NoiseSpec(fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY)
     out = {"density": np.empty(grid.dims, np.float32)}
     load_before = os.getloadavg()

@@ -15,7 +15,7 @@ from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.memory import check_dense_fits
 from voxbake.opencl.runtime import Runtime, get_runtime
-from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width
+from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width, run_launch
 
 
 def field_channels(spec, gradient: bool = False) -> list[tuple[str, int]]:
@@ -34,11 +34,20 @@ RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
 
 
 def takes_runs(spec, width: int) -> bool:
-    """Whether a dense value bake of noise `spec` (or of a texture whose lattice term it is) runs
-    on runs of rows (vb_bake_dense_runs, vb_bake_texture_runs: each lattice plane's blend shared
-    along the run, vb_run.h) rather than one row per work-item: Perlin 2002, plain or any sum,
-    without a period or warp, on 8-lane rows. Same values either way."""
+    """Whether a dense value bake of noise `spec` (or of a texture whose lattice term it is) can
+    run on runs of rows (vb_bake_dense_runs, vb_bake_texture_runs: each lattice plane's blend
+    shared along the run, vb_run.h) rather than one row per work-item: Perlin 2002, plain or any
+    sum, without a period or warp, on 8-lane rows. Its program holds the run kernel only where
+    rows share cells (VB_SHARE_CELLS: AVX2 without AVX-512), which the bake asks too. Same values
+    either way."""
     return spec.noise == "perlin" and spec.period is None and spec.warp_amplitude == 0.0 and width == 8
+
+
+def _launch(k, kernel: str, runs: bool, nx: int, ny: int, nz: int, width: int, group: int):
+    """The kernel (its run form where `runs` and its program holds one) and its launch sizes."""
+    if runs and k.program.has_kernel(kernel.replace("_rows", "_runs")):
+        return k.program.kernel(kernel.replace("_rows", "_runs")), run_launch(nx, ny, nz, width, RUN_ROWS, group)
+    return k.program.kernel(kernel), row_launch(nx, ny, nz, width, group)
 
 
 def texel_outputs(spec) -> list[str]:
@@ -182,8 +191,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
-        runs = route == "rows" and takes_runs(k.lattice_noise, width)
-        rows = row_launch(nx, ny, nz, width * (RUN_ROWS if runs else 1), group)
+        rows = row_launch(nx, ny, nz, width, group)
         if route == "columns_vector":  # the term once per column, then every row shaded from it
             columns = cl.Buffer(ctx, cl.mem_flags.READ_WRITE, nx * ny * 16)
             events.append(k.program.kernel("vb_texture_column_terms")(
@@ -194,8 +202,9 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(k.program.kernel("vb_bake_texture_rows_vector")(
                 queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
         else:  # "rows" (in runs where they apply) and "lanes" (no lattice)
-            events.append(k.program.kernel("vb_bake_texture_runs" if runs else "vb_bake_texture_rows")(
-                queue, *rows, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
+            kernel, launch = _launch(k, "vb_bake_texture_rows", route == "rows" and takes_runs(k.lattice_noise, width),
+                                     nx, ny, nz, width, group)
+            events.append(kernel(queue, *launch, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
@@ -204,10 +213,8 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         events.append(k.program.kernel("vb_bake_dense_rows_d")(
             queue, global_size, local_size, bufs["density"], bufs["gradient"], *noise_args, *place))
     else:
-        runs = takes_runs(spec, width)
-        global_size, local_size = row_launch(nx, ny, nz, width * (RUN_ROWS if runs else 1), group)
-        events.append(k.program.kernel("vb_bake_dense_runs" if runs else "vb_bake_dense_rows")(
-            queue, global_size, local_size, bufs["density"], *noise_args, *place))
+        kernel, launch = _launch(k, "vb_bake_dense_rows", takes_runs(spec, width), nx, ny, nz, width, group)
+        events.append(kernel(queue, *launch, bufs["density"], *noise_args, *place))
     for name, a in arrays.items():
         cl.enqueue_copy(queue, a, bufs[name], wait_for=events)
     queue.finish()

@@ -15,15 +15,17 @@
 
 #define VB_RUN_ROWS 8
 
-// The run of a run kernel's work-item. Global size (ceil(nz / (VB_RUN_ROWS VB_W)) padded to
-// whole groups, ny, nx): work-item (r, y, x) is the run from voxel (x, y, *z = r VB_RUN_ROWS
-// VB_W) of a block whose first voxel is `index_min` in the grid. Returns the run's first voxel
-// in the grid; *at is its offset in the block's [x, y, z] output, *rows how many of its rows
-// lie in the block (none in a padding item), vb_run_lanes the lanes of each.
+// The run of a run kernel's work-item. Global size (ceil(nz / (VB_RUN_ROWS VB_W)) and ny padded
+// to whole groups, nx; voxbake.opencl.tuning.run_launch): work-item (r, y, x) is
+// the run from voxel (x, y, *z = r VB_RUN_ROWS VB_W) of a block whose first voxel is
+// `index_min` in the grid. Returns the run's first voxel in the grid; *at is its offset in the
+// block's [x, y, z] output, *rows how many of its rows lie in the block (none in a padding
+// item, past the block in z or y), vb_run_lanes the lanes of each.
 VB_INLINE int4 vb_dense_run(int4 index_min, int4 dims, size_t* at, int* rows, int* z) {
     int y = get_global_id(1), x = get_global_id(2);
     *z = get_global_id(0) * (VB_RUN_ROWS * VB_W);
-    *rows = clamp((dims.z - *z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS);
+    *rows = y < dims.y ? clamp((dims.z - *z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS) : 0;
+    y = min(y, dims.y - 1);
     *at = ((size_t)x * dims.y + y) * dims.z + *z;
     return index_min + (int4)(x, y, *z, 0);
 }

@@ -50,6 +50,9 @@ class FieldPrograms:
             self._kernels[name] = self.program(name).kernel(name)
         return self._kernels[name]
 
+    def has_kernel(self, name: str) -> bool:
+        return self.program(name).has_kernel(name)
+
 
 class FieldKernels:
     """Programs and buffers of `spec` (NoiseSpec or TextureSpec); `row_width` is the VB_W of a

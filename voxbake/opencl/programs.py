@@ -75,6 +75,12 @@ class Program:
             self._kernels[name] = cl.Kernel(self.program, name)
         return self._kernels[name]
 
+    def has_kernel(self, name: str) -> bool:
+        """Whether the program holds kernel `name` (some exist only for some builds and targets)."""
+        if not hasattr(self, "_names"):
+            self._names = set(self.program.get_info(cl.program_info.KERNEL_NAMES).split(";"))
+        return name in self._names
+
 
 _programs: dict[tuple, Program] = {}
 

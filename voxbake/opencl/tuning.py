@@ -2,13 +2,16 @@
 on disk beside the program cache, like a built program.
 
 What is tuned: the work-items per work-group of the dense row kernels (``vb_bake_dense_rows``:
-groups of that many rows along z, the rows padded to whole groups; row_launch). A device that was never tuned
+groups of that many rows along z, the rows padded to whole groups; row_launch) and of the run
+kernels (``vb_bake_dense_runs``: that many runs of rows, 4 along z by the rest along y;
+run_launch; measured through
+them where the device takes runs, as the default noise's bake does). A device that was never tuned
 gets ``DEFAULT_ROW_GROUP``, which was measured best on the Intel AVX-512 machine of
 docs/performance.md; ``voxbake bench --tune`` measures the device at
 hand and stores its choice under a key of the device name, OpenCL and driver versions, the
 platform version, the kernel sources and the voxbake version, so a driver update or a kernel
 change measures again. The values of a bake never depend on it: each work-item computes its
-own row, whatever the group it is in.
+own row (or run), whatever the group it is in.
 
 The row width (voxels per work-item, VB_W) is a rule, not a measurement: 16 lanes where the
 device's preferred float vector holds 16 (AVX-512, where PoCL lowers the 16-lane table
@@ -33,6 +36,10 @@ from voxbake.version import __version__
 # 572 M samples/s for 16 at 256^3, Intel AVX-512).
 DEFAULT_ROW_GROUP = 16
 CANDIDATES = (4, 8, 16, 32, 64)  # work-items per group tried by voxbake.bench.tune
+# A run group's items along z: a column's consecutive runs in one group write its voxels in
+# order. AMD Zen 2, 256^3, one octave (M samples/s): (4, 4) 943, (4, 1) 933, (1, 1) 885,
+# (1, 4) 853, (1, 16) 771 runs along (z, y); fBm 8 56-59 whatever the shape.
+RUN_GROUP_Z = 4
 
 _memo: dict = {}
 
@@ -86,6 +93,16 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     rows = -(-nz // width)
     g = min(group, 1 << (rows - 1).bit_length())
     return (-(-rows // g) * g, ny, nx), (g, 1, 1)
+
+
+def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int) -> tuple[tuple, tuple]:
+    """Global and local sizes of the run kernels (vb_dense_run in vb_run.h): an item per run of
+    `run_rows` rows of `width` voxels along z, in groups of `group` items, RUN_GROUP_Z runs along
+    z by the rest along y (z and y padded to whole groups; padding items store nothing). One
+    group shape for every block, as for rows (a shape is compiled once per kernel)."""
+    gz = min(RUN_GROUP_Z, group)
+    gy = max(1, group // gz)
+    return (-(-nz // (width * run_rows * gz)) * gz, -(-ny // gy) * gy, nx), (gz, gy, 1)
 
 
 def store(runtime: Runtime, record: dict) -> None:
