@@ -7,8 +7,9 @@
 
 // Perlin 2002 grad(): g.(x, y, z) with g one of the 12 cube edge vectors (4 of them repeated to
 // make 16), chosen by hash & 15; split along z: g.(x, y, z) = xy + zc z, with xy its x and y
-// terms (the absent one a +0, whose sign the sum settles) and zc in {0, +-1}. The components
-// g = (SX, SY, SZ)[hash & 15] as tables: the rows look them up (vb_row.h).
+// terms (the absent one a +0, whose sign the sum settles) and zc in {0, +-1}. The x and y
+// components (vb_grad_sx, vb_grad_sy: +-1 or +0, as the vector forms' selects give them) are
+// tables for the gradient.
 __constant float vb_grad_sx[16] = {1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0};
 __constant float vb_grad_sy[16] = {1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1};
 VB_INLINE float vb_improved_grad_xy(int hash, float x, float y) {
