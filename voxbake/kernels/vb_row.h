@@ -163,8 +163,9 @@ VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(tabl
 
 // A 16-entry table looked up lane-wise by index (bits above 4 ignored): one register permute of
 // 16 (AVX-512 vpermps), or two of 8 and a select on bit 3 (AVX2), OpenCL's shuffle elsewhere.
-// Rows look up their x-y terms of Perlin's 16 gradients this way (vb_improved_xy_table): on
-// AVX-512 that was perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3.
+// Rows look up their x-y terms of Perlin's 16 gradients this way (vb_improved_xy_table). On
+// AVX-512 such lookups of the corners' whole dot products (the scheme before the split along z)
+// made perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3; AMD Zen 2 rows gain 1-7%.
 #if VB_W == 16
 VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) { return vb_permute_float(table, index); }
 #else

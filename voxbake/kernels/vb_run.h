@@ -1,8 +1,8 @@
 // vb_run.h: Perlin 2002 noise and its sums on runs of VB_RUN_ROWS consecutive rows of a dense
 // grid (VB_RUN_ROWS * VB_W voxels along z sharing x and y), the values of vb_row.h's rows bit
 // for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
-// and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are
-// wider than a voxel the run keeps a window of VB_W consecutive planes, a plane per lane
+// and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
+// least two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
 // (vb_improved_window: one vector load of their hashes, no per-lane reads), for as many of its
 // rows as fall in the window's VB_W - 1 cells, and each voxel reads its two planes' blends from
 // it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
