@@ -94,17 +94,17 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 
 
-@pytest.mark.parametrize("fractal", [f for n, f in BASIS_SUM_PAIRS if n == "perlin"])
+@pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n in ("perlin", "value_cubic")])
 @pytest.mark.parametrize("cells_per_voxel", [0.05, 0.3, 0.5, 0.51])
-def test_runs_of_rows_equal_voxels(fractal, cells_per_voxel):
-    """Perlin 2002 noise and its sums bake on runs of 8 rows (vb_run.h) where rows are 8 lanes:
-    each lattice plane's blend once per window of 8 planes, read by the run's voxels, the sum
-    taken octave by octave for all the rows. Bit for bit the voxel kernel's value over windows
+def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
+    """Perlin 2002 and tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
+    where rows share cells: each lattice plane's blend (tricubic: the 4 slices of 8 cells) once
+    per window, read by the run's voxels, the sum taken octave by octave for all the rows. Bit for bit the voxel kernel's value over windows
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at half a cell per voxel (the windows' limit) and just past it, in
     the finer octaves (rows), for every sum."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
-    spec = NoiseSpec(noise="perlin", fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
+    spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 250.35), seed=4, offset=0.7, gain=1.7)
     assert takes_runs(spec, 8)
     assert grid.dims[2] % (8 * RUN_ROWS) != 0

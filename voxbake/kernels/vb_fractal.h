@@ -15,9 +15,10 @@
 #define VB_BASIS vb_perlin_improved
 #define VB_BASIS_D vb_perlin_improved_d
 #endif
-// `#if VB_CAT(VB_IS_, VB_BASIS)` holds in Perlin 2002 builds only (an undefined name is 0 in #if):
-// the runs of vb_run.h are written for that basis.
-#define VB_IS_vb_perlin_improved 1
+// `#if VB_CAT(VB_RUNS_, VB_BASIS)` holds in the builds of the bases that vb_run.h runs (an
+// undefined name is 0 in #if): Perlin 2002 and tricubic value noise.
+#define VB_RUNS_vb_perlin_improved 1
+#define VB_RUNS_vb_value_cubic 1
 
 
 // Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.

@@ -1,4 +1,4 @@
-// vb_run.h: Perlin 2002 noise and its sums on runs of VB_RUN_ROWS consecutive rows of a dense
+// vb_run.h: Perlin 2002 noise, tricubic value noise and their sums on runs of VB_RUN_ROWS consecutive rows of a dense
 // grid (VB_RUN_ROWS * VB_W voxels along z sharing x and y), the values of vb_row.h's rows bit
 // for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
 // and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
@@ -63,13 +63,51 @@ VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb
     }
 }
 
+// Tricubic value noise likewise: a window is the 4 slices of 8 consecutive cells (the 16
+// columns blended at planes window - 1 + j + k, vb_value_cubic_row_slices unpermuted), valid
+// for the cells window .. + VB_W - 1; each voxel permutes them by its cell and weighs them in z.
+VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                         int4 period, vb_fw n[VB_RUN_ROWS]) {
+    vb_row first = {v.x, v.y, v.z, 0};
+    vb_row_cell c = vb_row_locate(first, L, period);
+#if VB_SHARE_CELLS && !defined(VB_PERIODIC)
+    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_perlin_improved_run_octave
+        vb_fw s[4], sx[4], sy[4];
+        int window = -1;
+        for (int r = 0; r < rows; ++r) {
+            vb_iw iz = c.iz;
+            vb_fw fz = c.fz;
+            if (r > 0) vb_row_z(L, v.z + r * VB_W, &iz, &fz);
+            if (window < 0 || ((iz.s0 - window) & 255) >= VB_W || ((iz.s7 - window) & 255) >= VB_W) {
+                window = iz.s0;
+                vb_row_cell w = c;
+                w.z_first = window;
+                w.dz = VB_LANE_IDS;  // the identity: slot j stays in lane j
+                vb_value_cubic_row_slices(&w, T, period, false, s, sx, sy);
+            }
+            vb_iw dz = (iz - window) & 255;
+            vb_fw lane[4], wz[4];
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) lane[k] = vb_permute_float(s[k], dz);
+            vb_catmull_rom_weights_w(fz, wz);
+            n[r] = vb_weigh4_w(wz, lane);
+        }
+        return;
+    }
+#endif
+    for (int r = 0; r < rows; ++r) {
+        vb_row p = {v.x, v.y, v.z + r * VB_W, 0};
+        n[r] = vb_value_cubic_row(vb_row_locate(p, L, period), T, period);
+    }
+}
+
 // The noise on the run, as vb_fractal_row row by row: the plain basis in -DVB_SINGLE builds,
 // else the sum P->fractal, octave by octave for all the rows (vb_sum_step_row). A row whose
 // lanes have all stopped (hybrid) still takes the later octaves, masked: its value stays.
-VB_INLINE void vb_perlin_improved_run(int4 v, int rows, __global const vb_octave_lattice* lattice,
+VB_INLINE void vb_run_sum(int4 v, int rows, __global const vb_octave_lattice* lattice,
                                       const vb_noise_params* P, vb_tables_ptr T, vb_fw value[VB_RUN_ROWS]) {
 #ifdef VB_SINGLE
-    vb_perlin_improved_run_octave(v, rows, lattice, T, P->period, value);
+    VB_CAT(VB_BASIS, _run_octave)(v, rows, lattice, T, P->period, value);
 #else
     int kind = P->fractal, whole;
     float rest, amp = 1.0f;
@@ -90,7 +128,7 @@ VB_INLINE void vb_perlin_improved_run(int4 v, int rows, __global const vb_octave
             if (!any_live) break;
         }
         vb_fw n[VB_RUN_ROWS];
-        vb_perlin_improved_run_octave(v, rows, lattice + i, T, P->period, n);
+        VB_CAT(VB_BASIS, _run_octave)(v, rows, lattice + i, T, P->period, n);
         for (int r = 0; r < rows; ++r) vb_sum_step_row(kind, i, whole, rest, amp, n[r], P, &value[r], &carry[r], live[r]);
         amp *= P->octave_gain;
     }
@@ -105,7 +143,7 @@ VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_p
                             float* amplitude, vb_fw value[VB_RUN_ROWS]) {
     int4 first = vb_dense_run(index_min, dims, at, rows, z);
     vb_noise_params P = *params;
-    vb_perlin_improved_run(first, *rows, lattice, &P, T, value);
+    vb_run_sum(first, *rows, lattice, &P, T, value);
     *amplitude = P.amplitude;
     return first;
 }
