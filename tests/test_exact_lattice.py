@@ -94,10 +94,10 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 
 
-@pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n in ("perlin", "value_cubic")])
+@pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n != "value_linear"])
 @pytest.mark.parametrize("cells_per_voxel", [0.05, 0.3, 0.5, 0.51])
 def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
-    """Perlin 2002 and tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
+    """Perlin noise (2002, 1985), tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
     where rows share cells: each lattice plane's blend (tricubic: the 4 slices of 8 cells) once
     per window, read by the run's voxels, the sum taken octave by octave for all the rows. Bit for bit the voxel kernel's value over windows
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end

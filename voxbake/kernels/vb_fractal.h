@@ -16,8 +16,9 @@
 #define VB_BASIS_D vb_perlin_improved_d
 #endif
 // `#if VB_CAT(VB_RUNS_, VB_BASIS)` holds in the builds of the bases that vb_run.h runs (an
-// undefined name is 0 in #if): Perlin 2002 and tricubic value noise.
+// undefined name is 0 in #if): Perlin 2002 and 1985 and tricubic value noise.
 #define VB_RUNS_vb_perlin_improved 1
+#define VB_RUNS_vb_perlin_classic 1
 #define VB_RUNS_vb_value_cubic 1
 
 

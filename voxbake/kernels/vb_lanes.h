@@ -94,11 +94,11 @@ VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 
     return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
 }
 
-// Perlin 1985 at each lane's point: gradients G[h] by component and the corner values
-// G . (f - k), then vb_perlin_classic and _d. Without a period G[p[column + z]] is read by
-// component (grad_perm), skipping the last hash level.
-VB_INLINE vb_lane_cell vb_perlin_classic_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_fw gx[8],
-                                                       vb_fw gy[8], vb_fw gz[8], vb_fw v[8]) {
+// Perlin 1985 at each lane's point: gradients G[h] by component, then vb_perlin_classic_c and _d
+// lane-wise. Without a period G[p[column + z]] is read by component (grad_perm), skipping the
+// last hash level.
+VB_INLINE vb_lane_cell vb_perlin_classic_lanes_gradients(vb_pw p, vb_tables_ptr T, int4 period, vb_fw gx[8],
+                                                         vb_fw gy[8], vb_fw gz[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
 #ifdef VB_PERIODIC
     vb_iw h[8];
@@ -120,23 +120,37 @@ VB_INLINE vb_lane_cell vb_perlin_classic_lanes_corners(vb_pw p, vb_tables_ptr T,
         gz[k] = vb_gather_float(T->grad_perm[2], i);
     }
 #endif
-    #pragma unroll
-    for (int k = 0; k < 8; ++k)  // as vb_dot3(G, f - k)
-        v[k] = gx[k] * (c.fx - (float)(k & 1)) + gy[k] * (c.fy - (float)((k >> 1) & 1))
-             + gz[k] * (c.fz - (float)((k >> 2) & 1));
     return c;
 }
+// A plane's terms lane-wise (as vb_classic_plane_terms) from its 4 corners' gradients.
+VB_INLINE void vb_classic_lanes_terms(const vb_lane_cell* c, const vb_fw gx[4], const vb_fw gy[4], const vb_fw gz[4],
+                                      vb_fw xy[4], vb_fw zc[4]) {
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        xy[k] = gx[k] * (c->fx - (float)(k & 1)) + gy[k] * (c->fy - (float)(k >> 1));
+        zc[k] = gz[k];
+    }
+}
 VB_INLINE vb_fw vb_perlin_classic_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
-    vb_fw gx[8], gy[8], gz[8], v[8];
-    vb_lane_cell c = vb_perlin_classic_lanes_corners(p, T, period, gx, gy, gz, v);
-    return vb_trilerp_w(v, vb_fade_hermite_w(c.fx), vb_fade_hermite_w(c.fy), vb_fade_hermite_w(c.fz));
+    vb_fw gx[8], gy[8], gz[8], xy[4], zc[4], a0, b0, a1, b1;
+    vb_lane_cell c = vb_perlin_classic_lanes_gradients(p, T, period, gx, gy, gz);
+    vb_fw u = vb_fade_hermite_w(c.fx), v = vb_fade_hermite_w(c.fy);
+    vb_classic_lanes_terms(&c, gx, gy, gz, xy, zc);
+    vb_plane_blend_w(xy, zc, u, v, &a0, &b0);
+    vb_classic_lanes_terms(&c, gx + 4, gy + 4, gz + 4, xy, zc);
+    vb_plane_blend_w(xy, zc, u, v, &a1, &b1);
+    return vb_planes_value_w(a0, b0, a1, b1, c.fz, vb_fade_hermite_w(c.fz));
 }
 VB_INLINE vb_row_dual vb_perlin_classic_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
-    vb_fw gx[8], gy[8], gz[8], v[8];
-    vb_lane_cell c = vb_perlin_classic_lanes_corners(p, T, period, gx, gy, gz, v);
-    return vb_gradient_noise_d_w(v, gx, gy, gz, vb_fade_hermite_w(c.fx), vb_fade_hermite_w(c.fy),
-                                 vb_fade_hermite_w(c.fz), vb_fade_hermite_d_w(c.fx), vb_fade_hermite_d_w(c.fy),
-                                 vb_fade_hermite_d_w(c.fz));
+    vb_fw gx[8], gy[8], gz[8], xy[4], zc[4], lower[6], upper[6];
+    vb_lane_cell c = vb_perlin_classic_lanes_gradients(p, T, period, gx, gy, gz);
+    vb_fw u = vb_fade_hermite_w(c.fx), v = vb_fade_hermite_w(c.fy);
+    vb_fw du = vb_fade_hermite_d_w(c.fx), dv = vb_fade_hermite_d_w(c.fy);
+    vb_classic_lanes_terms(&c, gx, gy, gz, xy, zc);
+    vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, lower);
+    vb_classic_lanes_terms(&c, gx + 4, gy + 4, gz + 4, xy, zc);
+    vb_improved_plane_d_w(xy, zc, gx + 4, gy + 4, u, v, du, dv, upper);
+    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_hermite_w(c.fz), vb_fade_hermite_d_w(c.fz));
 }
 
 // Trilinear value noise at each lane's point: the corner values V[p[i]] (read as value_perm[i]),

@@ -28,6 +28,15 @@ VB_INLINE float vb_improved_grad_z(int hash) {
 // coefficients likewise (b); the plane's value at the point is a + b (fz - dz). Along a row of
 // constant x and y, a and b depend on the lattice plane alone: a row computes them once per
 // plane and its voxels share them (vb_row.h).
+// (a, b) from the plane's corner terms xy[k] and z coefficients zc[k], k = dy*2 + dx.
+VB_INLINE float2 vb_plane_blend(const float xy[4], const float zc[4], float u, float v) {
+    return (float2)(vb_lerp(v, vb_lerp(u, xy[0], xy[1]), vb_lerp(u, xy[2], xy[3])),
+                    vb_lerp(v, vb_lerp(u, zc[0], zc[1]), vb_lerp(u, zc[2], zc[3])));
+}
+// A point's value L(w, P_0, P_1) from its planes' blends (w the z fade at fz).
+VB_INLINE float vb_planes_value(float2 lower, float2 upper, float fz, float w) {
+    return vb_lerp(w, vb_fmaf(lower.y, fz, lower.x), vb_fmaf(upper.y, fz - 1.0f, upper.x));
+}
 VB_INLINE float2 vb_improved_plane(const int h[4], float fx, float fy, float u, float v) {
     float xy[4], zc[4];
     #pragma unroll
@@ -35,8 +44,7 @@ VB_INLINE float2 vb_improved_plane(const int h[4], float fx, float fy, float u, 
         xy[k] = vb_improved_grad_xy(h[k], fx - (float)(k & 1), fy - (float)(k >> 1));
         zc[k] = vb_improved_grad_z(h[k]);
     }
-    return (float2)(vb_lerp(v, vb_lerp(u, xy[0], xy[1]), vb_lerp(u, xy[2], xy[3])),
-                    vb_lerp(v, vb_lerp(u, zc[0], zc[1]), vb_lerp(u, zc[2], zc[3])));
+    return vb_plane_blend(xy, zc, u, v);
 }
 
 // n(p) = T(S(fx),S(fy),S(fz)) over corner values g_k.(f - k), S quintic, blended as
@@ -47,7 +55,7 @@ VB_INLINE float2 vb_improved_plane(const int h[4], float fx, float fy, float u, 
 VB_INLINE float vb_perlin_improved_value(const int h[8], float3 f) {
     float u = vb_fade_quintic(f.x), v = vb_fade_quintic(f.y);
     float2 lower = vb_improved_plane(h, f.x, f.y, u, v), upper = vb_improved_plane(h + 4, f.x, f.y, u, v);
-    return vb_lerp(vb_fade_quintic(f.z), vb_fmaf(lower.y, f.z, lower.x), vb_fmaf(upper.y, f.z - 1.0f, upper.x));
+    return vb_planes_value(lower, upper, f.z, vb_fade_quintic(f.z));
 }
 // grad()'s x-y terms (vb_improved_grad_xy) and its x and y components *gx, *gy.
 VB_INLINE float vb_improved_grad_xy_d(int hash, float x, float y, float* gx, float* gy) {
@@ -62,14 +70,9 @@ VB_INLINE float vb_improved_grad_xy_d(int hash, float x, float y, float* gx, flo
 //   a_y = L(v, L(u, gy_0, gy_1), L(u, gy_2, gy_3)) + S'(fy) (e_1 - e_0),
 // and b_x, b_y the same over the z coefficients, whose own derivatives are 0. a and b are
 // vb_improved_plane's bit for bit.
-VB_INLINE void vb_improved_plane_d(const int h[4], float fx, float fy, float u, float v, float du, float dv,
-                                   float out[6]) {
-    float xy[4], zc[4], gx[4], gy[4];
-    #pragma unroll
-    for (int k = 0; k < 4; ++k) {
-        xy[k] = vb_improved_grad_xy_d(h[k], fx - (float)(k & 1), fy - (float)(k >> 1), &gx[k], &gy[k]);
-        zc[k] = vb_improved_grad_z(h[k]);
-    }
+// The same from the plane's corner terms (xy, zc) and x and y gradient components (gx, gy).
+VB_INLINE void vb_plane_blend_d(const float xy[4], const float zc[4], const float gx[4], const float gy[4], float u,
+                                float v, float du, float dv, float out[6]) {
     float e0 = vb_lerp(u, xy[0], xy[1]), e1 = vb_lerp(u, xy[2], xy[3]);
     float z0 = vb_lerp(u, zc[0], zc[1]), z1 = vb_lerp(u, zc[2], zc[3]);
     out[0] = vb_lerp(v, e0, e1);
@@ -78,6 +81,16 @@ VB_INLINE void vb_improved_plane_d(const int h[4], float fx, float fy, float u, 
     out[3] = du * vb_lerp(v, zc[1] - zc[0], zc[3] - zc[2]);
     out[4] = vb_lerp(v, vb_lerp(u, gy[0], gy[1]), vb_lerp(u, gy[2], gy[3])) + dv * (e1 - e0);
     out[5] = dv * (z1 - z0);
+}
+VB_INLINE void vb_improved_plane_d(const int h[4], float fx, float fy, float u, float v, float du, float dv,
+                                   float out[6]) {
+    float xy[4], zc[4], gx[4], gy[4];
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        xy[k] = vb_improved_grad_xy_d(h[k], fx - (float)(k & 1), fy - (float)(k >> 1), &gx[k], &gy[k]);
+        zc[k] = vb_improved_grad_z(h[k]);
+    }
+    vb_plane_blend_d(xy, zc, gx, gy, u, v, du, dv, out);
 }
 // (n, dn/dfx, dn/dfy, dn/dfz) from the two planes' blends and derivatives: n = L(w, P_0, P_1)
 // with P_dz = a + b (fz - dz) (vb_perlin_improved_value's value bit for bit), its x and y
@@ -101,17 +114,6 @@ VB_INLINE float vb_perlin_improved_l(vb_lpoint q, vb_tables_ptr T, int4 period) 
     return vb_perlin_improved_c(vb_locate_cell(q.i, q.f, period), T);
 }
 
-// dn/dx_i = T(g_k,i) + S'(f_i) dT/du_i : the blended gradients plus the blend weights' change.
-VB_INLINE float4 vb_gradient_noise_d(const float v[8], const float3 g[8], float3 f, float3 s, float3 ds) {
-    float4 t = vb_trilerp_d(v, s.x, s.y, s.z);
-    float gx[8], gy[8], gz[8];
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) { gx[k] = g[k].x; gy[k] = g[k].y; gz[k] = g[k].z; }
-    return (float4)(t.x, vb_trilerp(gx, s.x, s.y, s.z) + ds.x * t.y,
-                         vb_trilerp(gy, s.x, s.y, s.z) + ds.y * t.z,
-                         vb_trilerp(gz, s.x, s.y, s.z) + ds.z * t.w);
-}
-
 VB_INLINE float4 vb_perlin_improved_d_c(vb_cell cell, vb_tables_ptr T) {
     int h[8];
     vb_cell c = vb_hash_cell(cell, T, h);
@@ -129,15 +131,27 @@ VB_INLINE float4 vb_perlin_improved_d_l(vb_lpoint q, vb_tables_ptr T, int4 perio
     return vb_perlin_improved_d_c(vb_locate_cell(q.i, q.f, period), T);
 }
 
-// Perlin 1985: random unit gradients G[hash] (seeded table), cubic Hermite blend.
+// Perlin 1985: random unit gradients G[hash] (seeded table), cubic Hermite blend, split along z
+// as Perlin 2002's: a corner's x-y terms G.x (fx - dx) + G.y (fy - dy) (the first two of its
+// vb_dot3) and its z component G.z, blended per plane (vb_plane_blend).
 // Bound |n| <= sqrt(3)/2, at the cell centre with every gradient along f - k.
+VB_INLINE void vb_classic_plane_terms(vb_tables_ptr T, const int h[4], float fx, float fy, float xy[4], float zc[4],
+                                      float gx[4], float gy[4]) {
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        float3 g = T->grad[h[k]].xyz;
+        gx[k] = g.x; gy[k] = g.y; zc[k] = g.z;
+        xy[k] = g.x * (fx - (float)(k & 1)) + g.y * (fy - (float)(k >> 1));
+    }
+}
 VB_INLINE float vb_perlin_classic_c(vb_cell cell, vb_tables_ptr T) {
     int h[8];
     vb_cell c = vb_hash_cell(cell, T, h);
-    float v[8];
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) v[k] = vb_dot3(T->grad[h[k]].xyz, vb_corner_offset(c.f, k));
-    return vb_trilerp(v, vb_fade_hermite(c.f.x), vb_fade_hermite(c.f.y), vb_fade_hermite(c.f.z));
+    float u = vb_fade_hermite(c.f.x), v = vb_fade_hermite(c.f.y), xy[4], zc[4], gx[4], gy[4];
+    vb_classic_plane_terms(T, h, c.f.x, c.f.y, xy, zc, gx, gy);
+    float2 lower = vb_plane_blend(xy, zc, u, v);
+    vb_classic_plane_terms(T, h + 4, c.f.x, c.f.y, xy, zc, gx, gy);
+    return vb_planes_value(lower, vb_plane_blend(xy, zc, u, v), c.f.z, vb_fade_hermite(c.f.z));
 }
 VB_INLINE float vb_perlin_classic(float3 p, vb_tables_ptr T, int4 period) {
     return vb_perlin_classic_c(vb_locate(p, period), T);
@@ -149,16 +163,14 @@ VB_INLINE float vb_perlin_classic_l(vb_lpoint q, vb_tables_ptr T, int4 period) {
 VB_INLINE float4 vb_perlin_classic_d_c(vb_cell cell, vb_tables_ptr T) {
     int h[8];
     vb_cell c = vb_hash_cell(cell, T, h);
-    float v[8];
-    float3 g[8];
-    #pragma unroll
-    for (int k = 0; k < 8; ++k) {
-        g[k] = T->grad[h[k]].xyz;
-        v[k] = vb_dot3(g[k], vb_corner_offset(c.f, k));
-    }
-    float3 s = (float3)(vb_fade_hermite(c.f.x), vb_fade_hermite(c.f.y), vb_fade_hermite(c.f.z));
-    float3 ds = (float3)(vb_fade_hermite_d(c.f.x), vb_fade_hermite_d(c.f.y), vb_fade_hermite_d(c.f.z));
-    return vb_gradient_noise_d(v, g, c.f, s, ds);
+    float u = vb_fade_hermite(c.f.x), v = vb_fade_hermite(c.f.y);
+    float du = vb_fade_hermite_d(c.f.x), dv = vb_fade_hermite_d(c.f.y);
+    float xy[4], zc[4], gx[4], gy[4], lower[6], upper[6];
+    vb_classic_plane_terms(T, h, c.f.x, c.f.y, xy, zc, gx, gy);
+    vb_plane_blend_d(xy, zc, gx, gy, u, v, du, dv, lower);
+    vb_classic_plane_terms(T, h + 4, c.f.x, c.f.y, xy, zc, gx, gy);
+    vb_plane_blend_d(xy, zc, gx, gy, u, v, du, dv, upper);
+    return vb_improved_planes_d(lower, upper, c.f.z, vb_fade_hermite(c.f.z), vb_fade_hermite_d(c.f.z));
 }
 VB_INLINE float4 vb_perlin_classic_d(float3 p, vb_tables_ptr T, int4 period) {
     return vb_perlin_classic_d_c(vb_locate(p, period), T);

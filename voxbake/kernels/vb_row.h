@@ -354,8 +354,16 @@ VB_INLINE void vb_improved_plane_w(const vb_iw h[4], vb_fw x0, vb_fw x1, vb_fw y
     *b = vb_lerp_w(v, vb_lerp_w(u, z0, z1), vb_lerp_w(u, z2, z3));
 }
 // A point's value from its planes' blends (lower: a0, b0; upper: a1, b1), as vb_perlin_improved_value.
+VB_INLINE vb_fw vb_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz, vb_fw w) {  // as vb_planes_value
+    return vb_lerp_w(w, fma(b0, fz, a0), fma(b1, fz - 1.0f, a1));
+}
 VB_INLINE vb_fw vb_improved_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz) {
-    return vb_lerp_w(vb_fade_quintic_w(fz), fma(b0, fz, a0), fma(b1, fz - 1.0f, a1));
+    return vb_planes_value_w(a0, b0, a1, b1, fz, vb_fade_quintic_w(fz));
+}
+// vb_plane_blend lane-wise.
+VB_INLINE void vb_plane_blend_w(const vb_fw xy[4], const vb_fw zc[4], vb_fw u, vb_fw v, vb_fw* a, vb_fw* b) {
+    *a = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
+    *b = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
 }
 // vb_perlin_improved_value lane-wise from the 8 corner hashes.
 VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy, vb_fw fz, vb_fw u, vb_fw v) {
@@ -401,10 +409,14 @@ VB_INLINE void vb_improved_window(const vb_row_cell* c, const int base[4], int f
     for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + first);
     vb_improved_row_plane(c, h, a, b);
 }
-VB_INLINE vb_fw vb_improved_window_value(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz) {
+// A voxel's value from a window of planes (a, b; its cell dz from the window's first, w its z fade).
+VB_INLINE vb_fw vb_window_value_w(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz, vb_fw w) {
     vb_iw up = dz + 1;
-    return vb_improved_planes_value_w(vb_permute_float(a, dz), vb_permute_float(b, dz), vb_permute_float(a, up),
-                                      vb_permute_float(b, up), fz);
+    return vb_planes_value_w(vb_permute_float(a, dz), vb_permute_float(b, dz), vb_permute_float(a, up),
+                             vb_permute_float(b, up), fz, w);
+}
+VB_INLINE vb_fw vb_improved_window_value(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz) {
+    return vb_window_value_w(a, b, dz, fz, vb_fade_quintic_w(fz));
 }
 // Rows whose lanes fall in at most VB_W - 1 consecutive cells (VB_SHARE_CELLS rules) take their
 // planes from one window: a plane's blend once per row instead of once per lane and plane.
@@ -430,10 +442,9 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 peri
     return vb_perlin_improved_row_value(&c, h);
 }
 
-// The gradients G[h] of the corners by component and the corner values v[k] = G . (f - k) of
-// Perlin 1985 noise on a row.
-VB_INLINE void vb_perlin_classic_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
-                                             vb_fw gx[8], vb_fw gy[8], vb_fw gz[8], vb_fw v[8]) {
+// The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx.
+VB_INLINE void vb_perlin_classic_row_gradients(const vb_row_cell* cell, vb_tables_ptr T, int4 period, vb_fw gx[8],
+                                               vb_fw gy[8], vb_fw gz[8]) {
     vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
     if (c.shared) {  // G[p[column + z]] by component, no hash values needed
@@ -446,29 +457,66 @@ VB_INLINE void vb_perlin_classic_row_corners(const vb_row_cell* cell, vb_tables_
             gy[k] = vb_row_shared_float(T->grad_perm[1], i, &c);
             gz[k] = vb_row_shared_float(T->grad_perm[2], i, &c);
         }
-    } else
-#endif
-    {
-        vb_iw h[8];
-        vb_row_corner_hashes(T, &c, period, h);
-        #pragma unroll
-        for (int k = 0; k < 8; ++k) {
-            vb_fw g[4];
-            vb_gather_float4(T->grad, h[k], g);
-            gx[k] = g[0]; gy[k] = g[1]; gz[k] = g[2];
-        }
+        return;
     }
+#endif
+    vb_iw h[8];
+    vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
-        float dx = c.fx - (float)(k & 1), dy = c.fy - (float)((k >> 1) & 1);
-        v[k] = gx[k] * dx + gy[k] * dy + gz[k] * (c.fz - (float)((k >> 2) & 1));  // as vb_dot3
+        vb_fw g[4];
+        vb_gather_float4(T->grad, h[k], g);
+        gx[k] = g[0]; gy[k] = g[1]; gz[k] = g[2];
     }
 }
+// A plane's terms of Perlin 1985 at the row's x and y from its 4 corners' gradient components, as
+// vb_classic_plane_terms: xy = G.x (fx - dx) + G.y (fy - dy), zc = G.z.
+VB_INLINE void vb_classic_row_terms(const vb_row_cell* c, const vb_fw gx[4], const vb_fw gy[4], const vb_fw gz[4],
+                                    vb_fw xy[4], vb_fw zc[4]) {
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        xy[k] = gx[k] * (vb_fw)(c->fx - (float)(k & 1)) + gy[k] * (vb_fw)(c->fy - (float)(k >> 1));
+        zc[k] = gz[k];
+    }
+}
+// A window of Perlin 1985 planes (as vb_improved_window): lane j the plane `first` + j, its
+// corners' gradients G[p[column + first + j]] by one load per component and column.
+VB_INLINE void vb_classic_window_gradients(const int base[4], int first, vb_tables_ptr T, vb_fw gx[4], vb_fw gy[4],
+                                           vb_fw gz[4]) {
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        gx[k] = VB_CAT(vload, VB_W)(0, T->grad_perm[0] + base[k] + first);
+        gy[k] = VB_CAT(vload, VB_W)(0, T->grad_perm[1] + base[k] + first);
+        gz[k] = VB_CAT(vload, VB_W)(0, T->grad_perm[2] + base[k] + first);
+    }
+}
+VB_INLINE void vb_classic_window(const vb_row_cell* c, const int base[4], int first, vb_tables_ptr T, vb_fw* a,
+                                 vb_fw* b) {
+    vb_fw gx[4], gy[4], gz[4], xy[4], zc[4];
+    vb_classic_window_gradients(base, first, T, gx, gy, gz);
+    vb_classic_row_terms(c, gx, gy, gz, xy, zc);
+    vb_plane_blend_w(xy, zc, (vb_fw)(vb_fade_hermite(c->fx)), (vb_fw)(vb_fade_hermite(c->fy)), a, b);
+}
 
+// As vb_perlin_classic_c: from one window where the row's lanes share cells, else each lane's
+// corners.
 VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw gx[8], gy[8], gz[8], v[8];
-    vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
-    return vb_trilerp_w(v, (vb_fw)(vb_fade_hermite(c.fx)), (vb_fw)(vb_fade_hermite(c.fy)), vb_fade_hermite_w(c.fz));
+    vb_fw w = vb_fade_hermite_w(c.fz);
+    if (vb_improved_row_windowed(&c)) {
+        int base[4];
+        vb_row_columns(T, &c, base);
+        vb_fw a, b;
+        vb_classic_window(&c, base, c.z_first, T, &a, &b);
+        return vb_window_value_w(a, b, c.dz, c.fz, w);
+    }
+    vb_fw gx[8], gy[8], gz[8], xy[4], zc[4], a0, b0, a1, b1;
+    vb_fw u = (vb_fw)(vb_fade_hermite(c.fx)), v = (vb_fw)(vb_fade_hermite(c.fy));
+    vb_perlin_classic_row_gradients(&c, T, period, gx, gy, gz);
+    vb_classic_row_terms(&c, gx, gy, gz, xy, zc);
+    vb_plane_blend_w(xy, zc, u, v, &a0, &b0);
+    vb_classic_row_terms(&c, gx + 4, gy + 4, gz + 4, xy, zc);
+    vb_plane_blend_w(xy, zc, u, v, &a1, &b1);
+    return vb_planes_value_w(a0, b0, a1, b1, c.fz, w);
 }
 
 // The corner values V[h] of trilinear value noise on a row.
@@ -559,18 +607,6 @@ VB_INLINE vb_row_dual vb_trilerp_d_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w
     return t;
 }
 
-// As vb_gradient_noise_d, lane-wise: the blended corner gradients plus the blend weights' change.
-VB_INLINE vb_row_dual vb_gradient_noise_d_w(const vb_fw v[8], const vb_fw gx[8], const vb_fw gy[8],
-                                            const vb_fw gz[8], vb_fw su, vb_fw sv, vb_fw sw,
-                                            vb_fw dsu, vb_fw dsv, vb_fw dsw) {
-    vb_row_dual t = vb_trilerp_d_w(v, su, sv, sw), r;
-    r.v = t.v;
-    r.x = vb_trilerp_w(gx, su, sv, sw) + dsu * t.x;
-    r.y = vb_trilerp_w(gy, su, sv, sw) + dsv * t.y;
-    r.z = vb_trilerp_w(gz, su, sv, sw) + dsw * t.z;
-    return r;
-}
-
 // vb_improved_plane_d lane-wise, from the corners' terms (xy, zc, gx, gy by corner k = dy*2 + dx).
 VB_INLINE void vb_improved_plane_d_w(const vb_fw xy[4], const vb_fw zc[4], const vb_fw gx[4], const vb_fw gy[4],
                                      vb_fw u, vb_fw v, vb_fw du, vb_fw dv, vb_fw out[6]) {
@@ -639,12 +675,33 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
     return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
 }
 
+// As vb_perlin_classic_d_c (windows as vb_perlin_improved_row_d).
 VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw gx[8], gy[8], gz[8], v[8];
-    vb_perlin_classic_row_corners(&c, T, period, gx, gy, gz, v);
-    return vb_gradient_noise_d_w(v, gx, gy, gz, (vb_fw)(vb_fade_hermite(c.fx)), (vb_fw)(vb_fade_hermite(c.fy)),
-                                 vb_fade_hermite_w(c.fz), (vb_fw)(vb_fade_hermite_d(c.fx)),
-                                 (vb_fw)(vb_fade_hermite_d(c.fy)), vb_fade_hermite_d_w(c.fz));
+    vb_fw u = (vb_fw)(vb_fade_hermite(c.fx)), v = (vb_fw)(vb_fade_hermite(c.fy));
+    vb_fw du = (vb_fw)(vb_fade_hermite_d(c.fx)), dv = (vb_fw)(vb_fade_hermite_d(c.fy));
+    vb_fw lower[6], upper[6], xy[4], zc[4];
+    if (vb_improved_row_windowed(&c)) {
+        int base[4];
+        vb_row_columns(T, &c, base);
+        vb_fw gx[4], gy[4], gz[4], window[6];
+        vb_classic_window_gradients(base, c.z_first, T, gx, gy, gz);
+        vb_classic_row_terms(&c, gx, gy, gz, xy, zc);
+        vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, window);
+        vb_iw up = c.dz + 1;
+        #pragma unroll
+        for (int i = 0; i < 6; ++i) {
+            lower[i] = vb_permute_float(window[i], c.dz);
+            upper[i] = vb_permute_float(window[i], up);
+        }
+    } else {
+        vb_fw gx[8], gy[8], gz[8];
+        vb_perlin_classic_row_gradients(&c, T, period, gx, gy, gz);
+        vb_classic_row_terms(&c, gx, gy, gz, xy, zc);
+        vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, lower);
+        vb_classic_row_terms(&c, gx + 4, gy + 4, gz + 4, xy, zc);
+        vb_improved_plane_d_w(xy, zc, gx + 4, gy + 4, u, v, du, dv, upper);
+    }
+    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_hermite_w(c.fz), vb_fade_hermite_d_w(c.fz));
 }
 
 VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {

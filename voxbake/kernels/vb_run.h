@@ -1,4 +1,4 @@
-// vb_run.h: Perlin 2002 noise, tricubic value noise and their sums on runs of VB_RUN_ROWS consecutive rows of a dense
+// vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of VB_RUN_ROWS consecutive rows of a dense
 // grid (VB_RUN_ROWS * VB_W voxels along z sharing x and y), the values of vb_row.h's rows bit
 // for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
 // and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
@@ -31,9 +31,11 @@ VB_INLINE int4 vb_dense_run(int4 index_min, int4 dims, size_t* at, int* rows, in
 }
 VB_INLINE int vb_run_lanes(int4 dims, int z, int r) { return min(VB_W, dims.z - z - r * VB_W); }
 
-// One octave (lattice entry L) on the run's first `rows` rows, row r at voxel v + (0, 0, r VB_W).
-VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                             int4 period, vb_fw n[VB_RUN_ROWS]) {
+// One octave (lattice entry L) on the run's first `rows` rows, row r at voxel v + (0, 0, r VB_W),
+// of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own windows and
+// fades.
+VB_INLINE void vb_plane_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                   int4 period, int classic, vb_fw n[VB_RUN_ROWS]) {
     vb_row first = {v.x, v.y, v.z, 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
@@ -50,17 +52,30 @@ VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb
             if (r > 0) vb_row_z(L, v.z + r * VB_W, &iz, &fz);
             if (window < 0 || ((iz.s0 - window) & 255) >= VB_W - 1 || ((iz.s7 - window) & 255) >= VB_W - 1) {
                 window = iz.s0;
-                vb_improved_window(&c, base, window, T, &a, &b);
+                if (classic)
+                    vb_classic_window(&c, base, window, T, &a, &b);
+                else
+                    vb_improved_window(&c, base, window, T, &a, &b);
             }
-            n[r] = vb_improved_window_value(a, b, (iz - window) & 255, fz);
+            n[r] = vb_window_value_w(a, b, (iz - window) & 255, fz,
+                                     classic ? vb_fade_hermite_w(fz) : vb_fade_quintic_w(fz));
         }
         return;
     }
 #endif
     for (int r = 0; r < rows; ++r) {
         vb_row p = {v.x, v.y, v.z + r * VB_W, 0};
-        n[r] = vb_perlin_improved_row(vb_row_locate(p, L, period), T, period);
+        vb_row_cell rc = vb_row_locate(p, L, period);
+        n[r] = classic ? vb_perlin_classic_row(rc, T, period) : vb_perlin_improved_row(rc, T, period);
     }
+}
+VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                             int4 period, vb_fw n[VB_RUN_ROWS]) {
+    vb_plane_run_octave(v, rows, L, T, period, 0, n);
+}
+VB_INLINE void vb_perlin_classic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                            int4 period, vb_fw n[VB_RUN_ROWS]) {
+    vb_plane_run_octave(v, rows, L, T, period, 1, n);
 }
 
 // Tricubic value noise likewise: a window is the 4 slices of 8 consecutive cells (the 16

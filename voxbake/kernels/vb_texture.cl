@@ -77,8 +77,8 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 #if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
     VB_CAT(VB_RUNS_, VB_BASIS) && VB_SHARE_CELLS
 #include "vb_run.h"
-// Dense rows of a texture whose term is Perlin 2002 or tricubic noise (or fBm) on the lattice, in runs of
-// VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs): the term of the run's rows at once, then
+// Dense rows of a texture whose term is Perlin or tricubic noise (or fBm) on the lattice, in runs
+// of VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs): the term of the run's rows at once, then
 // each row shaded as vb_bake_texture_rows shades it; the same texels (launch: vb_dense_run).
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     size_t at;
