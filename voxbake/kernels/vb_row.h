@@ -639,6 +639,16 @@ VB_INLINE vb_row_dual vb_improved_planes_d_w(const vb_fw p0[6], const vb_fw p1[6
     return r;
 }
 
+// A voxel's two planes' blends and derivatives (lower at dz, upper at dz + 1) from a window's.
+VB_INLINE void vb_window_planes_d(const vb_fw window[6], vb_iw dz, vb_fw lower[6], vb_fw upper[6]) {
+    vb_iw up = dz + 1;
+    #pragma unroll
+    for (int i = 0; i < 6; ++i) {
+        lower[i] = vb_permute_float(window[i], dz);
+        upper[i] = vb_permute_float(window[i], up);
+    }
+}
+
 // As vb_perlin_improved_d_c: the two planes' blends and derivatives, from one window where the
 // row's lanes share cells (vb_improved_row_windowed), else from each lane's corner hashes.
 VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
@@ -655,12 +665,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
         #pragma unroll
         for (int k = 0; k < 4; ++k) vb_improved_row_corner(&c, h[k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
         vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, window);
-        vb_iw up = c.dz + 1;
-        #pragma unroll
-        for (int i = 0; i < 6; ++i) {
-            lower[i] = vb_permute_float(window[i], c.dz);
-            upper[i] = vb_permute_float(window[i], up);
-        }
+        vb_window_planes_d(window, c.dz, lower, upper);
     } else {
         vb_iw h[8];
         vb_row_corner_hashes(T, &c, period, h);
@@ -687,12 +692,7 @@ VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, in
         vb_classic_window_gradients(base, c.z_first, T, gx, gy, gz);
         vb_classic_row_terms(&c, gx, gy, gz, xy, zc);
         vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, window);
-        vb_iw up = c.dz + 1;
-        #pragma unroll
-        for (int i = 0; i < 6; ++i) {
-            lower[i] = vb_permute_float(window[i], c.dz);
-            upper[i] = vb_permute_float(window[i], up);
-        }
+        vb_window_planes_d(window, c.dz, lower, upper);
     } else {
         vb_fw gx[8], gy[8], gz[8];
         vb_perlin_classic_row_gradients(&c, T, period, gx, gy, gz);
