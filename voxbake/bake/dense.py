@@ -210,9 +210,8 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
     elif gradient:
-        global_size, local_size = row_launch(nx, ny, nz, width, group)
-        events.append(k.program.kernel("vb_bake_dense_rows_d")(
-            queue, global_size, local_size, bufs["density"], bufs["gradient"], *noise_args, *place))
+        kernel, launch = _launch(k, "vb_bake_dense_rows_d", takes_runs(spec, width), nx, ny, nz, width, group)
+        events.append(kernel(queue, *launch, bufs["density"], bufs["gradient"], *noise_args, *place))
     else:
         kernel, launch = _launch(k, "vb_bake_dense_rows", takes_runs(spec, width), nx, ny, nz, width, group)
         events.append(kernel(queue, *launch, bufs["density"], *noise_args, *place))

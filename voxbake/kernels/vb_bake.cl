@@ -208,6 +208,30 @@ __kernel void vb_bake_dense_rows_d(__global float* restrict out, __global float*
 }
 #endif
 
+#if (VB_KERNELS & 32) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_D_, VB_BASIS) && \
+    VB_SHARE_CELLS
+// Value and gradient on runs of rows (vb_run.h), tricubic value noise: same values as
+// vb_bake_dense_rows_d.
+#include "vb_run.h"
+__kernel void vb_bake_dense_runs_d(__global float* restrict out, __global float* restrict out_gradient,
+                                   __global const vb_noise_params* params, vb_tables_ptr tables,
+                                   __global const vb_octave_lattice* lattice,
+                                   float4 origin, float voxel_size, int4 index_min, int4 dims) {
+    size_t at;
+    int rows, z;
+    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z);
+    vb_noise_params P = *params;
+    vb_row_dual f[VB_RUN_ROWS];
+    vb_run_sum_d(first, rows, lattice, &P, tables, f);
+    float a = P.amplitude;
+    for (int r = 0; r < rows; ++r) {  // as vb_noise_row_d
+        vb_row_dual g = {a * f[r].v, a * (f[r].x * P.frequency.x), a * (f[r].y * P.frequency.y),
+                         a * (f[r].z * P.frequency.z)};
+        vb_store_dual_row(g, out, out_gradient, at + r * VB_W, vb_run_lanes(dims, z, r));
+    }
+}
+#endif
+
 #if VB_KERNELS & 64
 // Bricks as vb_bake_bricks (global size (8, 8, bricks)), value and gradient.
 __kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float* restrict out_gradient,

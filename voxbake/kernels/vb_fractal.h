@@ -20,6 +20,7 @@
 #define VB_RUNS_vb_perlin_improved 1
 #define VB_RUNS_vb_perlin_classic 1
 #define VB_RUNS_vb_value_cubic 1
+#define VB_RUNS_D_vb_value_cubic 1  // and value and gradient on runs (vb_bake_dense_runs_d)
 
 
 // Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.

@@ -79,14 +79,15 @@ VB_INLINE void vb_perlin_classic_run_octave(int4 v, int rows, __global const vb_
 }
 
 // Tricubic value noise likewise: a window is the 4 slices of 8 consecutive cells (the 16
-// columns blended at planes window - 1 + j + k, vb_value_cubic_row_slices unpermuted), valid
-// for the cells window .. + VB_W - 1; each voxel permutes them by its cell and weighs them in z.
-VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                         int4 period, vb_fw n[VB_RUN_ROWS]) {
+// columns blended at planes window - 1 + j + k, vb_value_cubic_row_slices unpermuted; with
+// `want_gradient` their x and y derivatives too), valid for the cells window .. + VB_W - 1; each
+// voxel permutes them by its cell and weighs them in z, as vb_value_cubic_row (_d) row by row.
+VB_INLINE void vb_value_cubic_run(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                  int4 period, bool want_gradient, vb_row_dual n[VB_RUN_ROWS]) {
     vb_row first = {v.x, v.y, v.z, 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
-    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_perlin_improved_run_octave
+    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_plane_run_octave
         vb_fw s[4], sx[4], sy[4];
         int window = -1;
         for (int r = 0; r < rows; ++r) {
@@ -98,22 +99,42 @@ VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_oct
                 vb_row_cell w = c;
                 w.z_first = window;
                 w.dz = VB_LANE_IDS;  // the identity: slot j stays in lane j
-                vb_value_cubic_row_slices(&w, T, period, false, s, sx, sy);
+                vb_value_cubic_row_slices(&w, T, period, want_gradient, s, sx, sy);
             }
             vb_iw dz = (iz - window) & 255;
-            vb_fw lane[4], wz[4];
+            vb_fw ls[4], lx[4], ly[4], wz[4], dwz[4];
             #pragma unroll
-            for (int k = 0; k < 4; ++k) lane[k] = vb_permute_float(s[k], dz);
+            for (int k = 0; k < 4; ++k) {
+                ls[k] = vb_permute_float(s[k], dz);
+                if (want_gradient) {
+                    lx[k] = vb_permute_float(sx[k], dz);
+                    ly[k] = vb_permute_float(sy[k], dz);
+                }
+            }
             vb_catmull_rom_weights_w(fz, wz);
-            n[r] = vb_weigh4_w(wz, lane);
+            n[r].v = vb_weigh4_w(wz, ls);
+            if (want_gradient) {
+                vb_catmull_rom_weights_d_w(fz, dwz);
+                n[r].x = vb_weigh4_w(wz, lx); n[r].y = vb_weigh4_w(wz, ly); n[r].z = vb_weigh4_w(dwz, ls);
+            }
         }
         return;
     }
 #endif
     for (int r = 0; r < rows; ++r) {
         vb_row p = {v.x, v.y, v.z + r * VB_W, 0};
-        n[r] = vb_value_cubic_row(vb_row_locate(p, L, period), T, period);
+        vb_row_cell rc = vb_row_locate(p, L, period);
+        if (want_gradient)
+            n[r] = vb_value_cubic_row_d(rc, T, period);
+        else
+            n[r].v = vb_value_cubic_row(rc, T, period);
     }
+}
+VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                         int4 period, vb_fw n[VB_RUN_ROWS]) {
+    vb_row_dual d[VB_RUN_ROWS];
+    vb_value_cubic_run(v, rows, L, T, period, false, d);
+    for (int r = 0; r < rows; ++r) n[r] = d[r].v;
 }
 
 // The noise on the run, as vb_fractal_row row by row: the plain basis in -DVB_SINGLE builds,
@@ -162,3 +183,55 @@ VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_p
     *amplitude = P.amplitude;
     return first;
 }
+
+#ifndef VB_WARP
+VB_INLINE void vb_value_cubic_run_octave_d(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
+                                           int4 period, vb_row_dual n[VB_RUN_ROWS]) {
+    vb_value_cubic_run(v, rows, L, T, period, true, n);
+}
+
+#if VB_CAT(VB_RUNS_D_, VB_BASIS)
+// The value and gradient on the run, as vb_fractal_row_d row by row (each octave's gradient
+// times its scale, as mode 5's vb_octave).
+VB_INLINE void vb_run_sum_d(int4 v, int rows, __global const vb_octave_lattice* lattice, const vb_noise_params* P,
+                            vb_tables_ptr T, vb_row_dual value[VB_RUN_ROWS]) {
+    int kind = P->fractal, whole;
+    float rest, amp = 1.0f, scale = 1.0f;
+#ifdef VB_SINGLE
+    int count = 1;
+#else
+    int count = vb_sum_octaves(kind, P, &whole, &rest);
+    vb_row_dual carry[VB_RUN_ROWS];
+    vb_iw live[VB_RUN_ROWS];
+    for (int r = 0; r < VB_RUN_ROWS; ++r) {
+        vb_sum_start_row_d(kind, &value[r], &carry[r]);
+        live[r] = (vb_iw)(-1);
+    }
+#endif
+    for (int i = 0; i < count; ++i) {
+#ifndef VB_SINGLE
+        if (kind == VB_SUM_HYBRID) {
+            int any_live = 0;
+            for (int r = 0; r < rows; ++r) {
+                live[r] = live[r] & (carry[r].v > 0.001f);
+                any_live |= any(live[r]);
+            }
+            if (!any_live) break;
+        }
+#endif
+        vb_row_dual n[VB_RUN_ROWS];
+        VB_CAT(VB_BASIS, _run_octave_d)(v, rows, lattice + i, T, P->period, n);
+        for (int r = 0; r < rows; ++r) {
+            n[r].x = n[r].x * scale; n[r].y = n[r].y * scale; n[r].z = n[r].z * scale;
+#ifdef VB_SINGLE
+            value[r] = n[r];
+#else
+            vb_sum_step_row_d(kind, i, whole, rest, amp, n[r], P, &value[r], &carry[r], live[r]);
+#endif
+        }
+        amp *= P->octave_gain;
+        scale *= P->lacunarity;
+    }
+}
+#endif
+#endif
