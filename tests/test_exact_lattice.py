@@ -94,21 +94,26 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 
 
-@pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n != "value_linear"])
+@pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n != "value_linear"]
+                         + [("value_cubic", "hybrid_multifractal")])
 @pytest.mark.parametrize("cells_per_voxel", [0.05, 0.3, 0.5, 0.51])
 def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     """Perlin noise (2002, 1985), tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
     where rows share cells: each lattice plane's blend (tricubic: the 4 slices of 8 cells) once
-    per window, read by the run's voxels, the sum taken octave by octave for all the rows. Bit for bit the voxel kernel's value over windows
+    per window, read by the run's voxels, the sum taken octave by octave for all the rows. Bit
+    for bit the voxel kernel's value (tricubic: and its gradient, on gradient runs) over windows
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at half a cell per voxel (the windows' limit) and just past it, in
-    the finer octaves (rows), for every sum."""
+    the finer octaves (rows), for every sum (hybrid's masks too)."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 250.35), seed=4, offset=0.7, gain=1.7)
     assert takes_runs(spec, 8)
     assert grid.dims[2] % (8 * RUN_ROWS) != 0
     assert bake_dense(spec, grid).values.tobytes() == voxel_kernel(spec, grid).tobytes()
+    if noise == "value_cubic":
+        baked, (values, gradient) = bake_dense(spec, grid, gradient=True), voxel_kernel(spec, grid, gradient=True)
+        assert baked.values.tobytes() == values.tobytes() and baked.gradient.tobytes() == gradient.tobytes()
 
 
 @pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)

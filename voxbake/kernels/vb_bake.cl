@@ -80,7 +80,7 @@ __kernel void vb_bake_dense_rows(__global float* restrict out, __global const vb
 
 // Perlin noise (2002, 1985), tricubic value noise and their sums on runs of rows (vb_run.h:
 // vb_dense_run gives the launch), where rows share cells (VB_SHARE_CELLS); same values as
-// vb_bake_dense_rows. The host routes Perlin 2002 here without a period or warp, any sum.
+// vb_bake_dense_rows; without a period or warp, any sum (voxbake.bake.dense.takes_runs).
 #if (VB_KERNELS & 1) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_, VB_BASIS) && \
     VB_SHARE_CELLS
 #include "vb_run.h"

@@ -23,11 +23,6 @@ VB_INLINE float vb_improved_grad_z(int hash) {
     return h >= 4 && h != 12 && h != 14 ? ((h & 2) == 0 ? 1.0f : -1.0f) : 0.0f;
 }
 
-// The blend of a lattice plane z = const: with the plane's 4 corner hashes h[dy*2 + dx] and
-// the point's fractions fx, fy, the corners' x-y terms blended in x and y (a) and their z
-// coefficients likewise (b); the plane's value at the point is a + b (fz - dz). Along a row of
-// constant x and y, a and b depend on the lattice plane alone: a row computes them once per
-// plane and its voxels share them (vb_row.h).
 // (a, b) from the plane's corner terms xy[k] and z coefficients zc[k], k = dy*2 + dx.
 VB_INLINE float2 vb_plane_blend(const float xy[4], const float zc[4], float u, float v) {
     return (float2)(vb_lerp(v, vb_lerp(u, xy[0], xy[1]), vb_lerp(u, xy[2], xy[3])),
@@ -37,6 +32,11 @@ VB_INLINE float2 vb_plane_blend(const float xy[4], const float zc[4], float u, f
 VB_INLINE float vb_planes_value(float2 lower, float2 upper, float fz, float w) {
     return vb_lerp(w, vb_fmaf(lower.y, fz, lower.x), vb_fmaf(upper.y, fz - 1.0f, upper.x));
 }
+// The blend of a lattice plane z = const: with the plane's 4 corner hashes h[dy*2 + dx] and
+// the point's fractions fx, fy, the corners' x-y terms blended in x and y (a) and their z
+// coefficients likewise (b); the plane's value at the point is a + b (fz - dz). Along a row of
+// constant x and y, a and b depend on the lattice plane alone: a row computes them once per
+// plane and its voxels share them (vb_row.h).
 VB_INLINE float2 vb_improved_plane(const int h[4], float fx, float fy, float u, float v) {
     float xy[4], zc[4];
     #pragma unroll

@@ -8,8 +8,8 @@
 // it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
 // take the rows (which use a window of their own where their lanes share cells). Windows are
 // the rule where shared cells are (VB_SHARE_CELLS: AVX2 without AVX-512); rows elsewhere. Only
-// without a period (cells then repeat every 256, and the pair table runs on past 256, so a
-// window's loads need no wrap).
+// without a period: cells then repeat every 256, and the tables a window reads (pair_hash,
+// grad_perm for Perlin 1985, value_perm for tricubic) run on past 256, so its loads need no wrap.
 #pragma once
 #include "vb_row.h"
 
