@@ -1,6 +1,6 @@
-// vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of VB_RUN_ROWS consecutive rows of a dense
-// grid (VB_RUN_ROWS * VB_W voxels along z sharing x and y), the values of vb_row.h's rows bit
-// for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
+// vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of
+// VB_RUN_ROWS consecutive rows of a dense grid (VB_RUN_ROWS * VB_W voxels along z sharing x
+// and y), the values of vb_row.h's rows bit for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
 // and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
 // least two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
 // (vb_improved_window: one vector load of their hashes, no per-lane reads), for as many of its
@@ -137,39 +137,14 @@ VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_oct
     for (int r = 0; r < rows; ++r) n[r] = d[r].v;
 }
 
-// The noise on the run, as vb_fractal_row row by row: the plain basis in -DVB_SINGLE builds,
-// else the sum P->fractal, octave by octave for all the rows (vb_sum_step_row). A row whose
-// lanes have all stopped (hybrid) still takes the later octaves, masked: its value stays.
-VB_INLINE void vb_run_sum(int4 v, int rows, __global const vb_octave_lattice* lattice,
-                                      const vb_noise_params* P, vb_tables_ptr T, vb_fw value[VB_RUN_ROWS]) {
-#ifdef VB_SINGLE
-    VB_CAT(VB_BASIS, _run_octave)(v, rows, lattice, T, P->period, value);
-#else
-    int kind = P->fractal, whole;
-    float rest, amp = 1.0f;
-    int count = vb_sum_octaves(kind, P, &whole, &rest);
-    vb_fw carry[VB_RUN_ROWS];
-    vb_iw live[VB_RUN_ROWS];
-    for (int r = 0; r < VB_RUN_ROWS; ++r) {
-        vb_sum_start_row(kind, &value[r], &carry[r]);
-        live[r] = (vb_iw)(-1);
-    }
-    for (int i = 0; i < count; ++i) {
-        if (kind == VB_SUM_HYBRID) {  // as vb_sum: a lane stops once its weight falls to 0.001
-            int any_live = 0;
-            for (int r = 0; r < rows; ++r) {
-                live[r] = live[r] & (carry[r] > 0.001f);
-                any_live |= any(live[r]);
-            }
-            if (!any_live) break;
-        }
-        vb_fw n[VB_RUN_ROWS];
-        VB_CAT(VB_BASIS, _run_octave)(v, rows, lattice + i, T, P->period, n);
-        for (int r = 0; r < rows; ++r) vb_sum_step_row(kind, i, whole, rest, amp, n[r], P, &value[r], &carry[r], live[r]);
-        amp *= P->octave_gain;
-    }
-#endif
-}
+// The noise on the run (vb_run_sum), and with _d its gradient (vb_run_sum_d).
+#define VB_RUN_NUM vb_fw
+#define VB_RUN_NAME(f) f
+#define VB_RUN_SUM(f) VB_CAT(f, _row)
+#define VB_RUN_OCTAVE VB_CAT(VB_BASIS, _run_octave)
+#define VB_RUN_VALUE(n) (n)
+#define VB_RUN_SCALE(n, s)
+#include "vb_run_sum_body.h"
 
 // The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and its sum
 // there; the noise is *amplitude times it (as vb_noise_row row by row; applied by the caller as
@@ -191,47 +166,12 @@ VB_INLINE void vb_value_cubic_run_octave_d(int4 v, int rows, __global const vb_o
 }
 
 #if VB_CAT(VB_RUNS_D_, VB_BASIS)
-// The value and gradient on the run, as vb_fractal_row_d row by row (each octave's gradient
-// times its scale, as mode 5's vb_octave).
-VB_INLINE void vb_run_sum_d(int4 v, int rows, __global const vb_octave_lattice* lattice, const vb_noise_params* P,
-                            vb_tables_ptr T, vb_row_dual value[VB_RUN_ROWS]) {
-    int kind = P->fractal, whole;
-    float rest, amp = 1.0f, scale = 1.0f;
-#ifdef VB_SINGLE
-    int count = 1;
-#else
-    int count = vb_sum_octaves(kind, P, &whole, &rest);
-    vb_row_dual carry[VB_RUN_ROWS];
-    vb_iw live[VB_RUN_ROWS];
-    for (int r = 0; r < VB_RUN_ROWS; ++r) {
-        vb_sum_start_row_d(kind, &value[r], &carry[r]);
-        live[r] = (vb_iw)(-1);
-    }
-#endif
-    for (int i = 0; i < count; ++i) {
-#ifndef VB_SINGLE
-        if (kind == VB_SUM_HYBRID) {
-            int any_live = 0;
-            for (int r = 0; r < rows; ++r) {
-                live[r] = live[r] & (carry[r].v > 0.001f);
-                any_live |= any(live[r]);
-            }
-            if (!any_live) break;
-        }
-#endif
-        vb_row_dual n[VB_RUN_ROWS];
-        VB_CAT(VB_BASIS, _run_octave_d)(v, rows, lattice + i, T, P->period, n);
-        for (int r = 0; r < rows; ++r) {
-            n[r].x = n[r].x * scale; n[r].y = n[r].y * scale; n[r].z = n[r].z * scale;
-#ifdef VB_SINGLE
-            value[r] = n[r];
-#else
-            vb_sum_step_row_d(kind, i, whole, rest, amp, n[r], P, &value[r], &carry[r], live[r]);
-#endif
-        }
-        amp *= P->octave_gain;
-        scale *= P->lacunarity;
-    }
-}
+#define VB_RUN_NUM vb_row_dual
+#define VB_RUN_NAME(f) VB_CAT(f, _d)
+#define VB_RUN_SUM(f) VB_CAT(f, _row_d)
+#define VB_RUN_OCTAVE VB_CAT(VB_BASIS, _run_octave_d)
+#define VB_RUN_VALUE(n) (n).v
+#define VB_RUN_SCALE(n, s) ((n).x = (n).x * (s), (n).y = (n).y * (s), (n).z = (n).z * (s))
+#include "vb_run_sum_body.h"
 #endif
 #endif

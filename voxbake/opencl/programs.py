@@ -69,6 +69,7 @@ class Program:
         self.key = key
         self.from_disk = from_disk
         self._kernels: dict[str, cl.Kernel] = {}
+        self._names: set[str] | None = None
 
     def kernel(self, name: str) -> cl.Kernel:
         if name not in self._kernels:
@@ -77,7 +78,7 @@ class Program:
 
     def has_kernel(self, name: str) -> bool:
         """Whether the program holds kernel `name` (some exist only for some builds and targets)."""
-        if not hasattr(self, "_names"):
+        if self._names is None:
             self._names = set(self.program.get_info(cl.program_info.KERNEL_NAMES).split(";"))
         return name in self._names
 

@@ -4,8 +4,8 @@ on disk beside the program cache, like a built program.
 What is tuned: the work-items per work-group of the dense row kernels (``vb_bake_dense_rows``:
 groups of that many rows along z, the rows padded to whole groups; row_launch) and of the run
 kernels (``vb_bake_dense_runs``: that many runs of rows, 4 along z by the rest along y;
-run_launch; measured through
-them where the device takes runs, as the default noise's bake does). A device that was never tuned
+run_launch; measured through them where the device takes runs, as the default noise's bake
+does). A device that was never tuned
 gets ``DEFAULT_ROW_GROUP``, which was measured best on the Intel AVX-512 machine of
 docs/performance.md; ``voxbake bench --tune`` measures the device at
 hand and stores its choice under a key of the device name, OpenCL and driver versions, the
