@@ -223,12 +223,8 @@ __kernel void vb_bake_dense_runs_d(__global float* restrict out, __global float*
     vb_noise_params P = *params;
     vb_row_dual f[VB_RUN_ROWS];
     vb_run_sum_d(first, rows, lattice, &P, tables, f);
-    float a = P.amplitude;
-    for (int r = 0; r < rows; ++r) {  // as vb_noise_row_d
-        vb_row_dual g = {a * f[r].v, a * (f[r].x * P.frequency.x), a * (f[r].y * P.frequency.y),
-                         a * (f[r].z * P.frequency.z)};
-        vb_store_dual_row(g, out, out_gradient, at + r * VB_W, vb_run_lanes(dims, z, r));
-    }
+    for (int r = 0; r < rows; ++r)  // as vb_noise_row_d
+        vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, at + r * VB_W, vb_run_lanes(dims, z, r));
 }
 #endif
 

@@ -98,12 +98,16 @@ typedef struct {
 #include "vb_fractal_undef.h"
 
 // (F, dF/dx, dF/dy, dF/dz) in world units on a row, as vb_noise_lat_d voxel by voxel.
-VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
-    vb_row_dual f = vb_fractal_row_d(p, P, T);
+// A fractal sum and its gradient (noise space) as the noise: amplitude times it, the gradient
+// in world units.
+VB_INLINE vb_row_dual vb_noise_of_sum_d(vb_row_dual f, const vb_noise_params* P) {
     float a = P->amplitude;
     f.v = a * f.v;
     f.x = a * (f.x * P->frequency.x); f.y = a * (f.y * P->frequency.y); f.z = a * (f.z * P->frequency.z);
     return f;
+}
+VB_INLINE vb_row_dual vb_noise_row_d(vb_row p, const vb_noise_params* P, vb_tables_ptr T) {
+    return vb_noise_of_sum_d(vb_fractal_row_d(p, P, T), P);
 }
 #endif
 
