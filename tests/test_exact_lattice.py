@@ -19,9 +19,9 @@ import noise_reference as ref  # noqa: E402
 from conftest import BASIS_SUM_PAIRS, NOISES  # noqa: E402
 from kernel_twins import voxel_kernel  # noqa: E402
 from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
-from voxbake.bake.bricks import all_bricks  # noqa: E402
+from voxbake.bake.bricks import BrickSet, all_bricks  # noqa: E402
 from voxbake.bake.dense import RUN_ROWS, takes_runs  # noqa: E402
-from voxbake.bake.sparse import bake_sparse, bake_streamed  # noqa: E402
+from voxbake.bake.sparse import bake_sparse, bake_streamed, brick_runs  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "seeded.npz"
 GOLDEN_GRID = Grid.from_bounds((-1.25, 0.5, 3.0), (0.75, 1.5, 3.5), resolution=10)  # 10 x 5 x 3
@@ -104,16 +104,38 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     for bit the voxel kernel's value (tricubic: and its gradient, on gradient runs) over windows
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at half a cell per voxel (the windows' limit) and just past it, in
-    the finer octaves (rows), for every sum (hybrid's masks too)."""
+    the finer octaves (rows), for every sum (hybrid's masks too); and so do the bricks of a
+    column on runs (vb_bake_brick_runs), gaps between them included."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 250.35), seed=4, offset=0.7, gain=1.7)
     assert takes_runs(spec, 8)
     assert grid.dims[2] % (8 * RUN_ROWS) != 0
-    assert bake_dense(spec, grid).values.tobytes() == voxel_kernel(spec, grid).tobytes()
+    voxels = voxel_kernel(spec, grid)
+    assert bake_dense(spec, grid).values.tobytes() == voxels.tobytes()
+    # sparse: the column's 37 bricks less every third, in batches of 11, make runs of bricks with
+    # gaps between them (a new window after each gap) and runs cut by the batches
+    bricks = all_bricks(grid)
+    bricks = BrickSet(grid, bricks.origins[np.arange(bricks.count) % 3 != 1], "gaps")
+    baked = _tree(bake_sparse(spec, bricks, batch_bricks=11).tree, grid)
+    inside = np.zeros(grid.dims, bool)
+    for x, y, z in bricks.origins:
+        inside[x:x + 8, y:y + 8, z:z + 8] = True
+    assert baked[inside].tobytes() == voxels[inside].tobytes() and not baked[~inside].any()
     if noise == "value_cubic":
         baked, (values, gradient) = bake_dense(spec, grid, gradient=True), voxel_kernel(spec, grid, gradient=True)
         assert baked.values.tobytes() == values.tobytes() and baked.gradient.tobytes() == gradient.tobytes()
+
+
+def test_brick_runs_split_columns_into_runs_of_at_most_eight():
+    """brick_runs groups consecutive bricks sharing x and y, gaps along z included, into runs of
+    at most RUN_ROWS, each brick in exactly one run, none across columns."""
+    column = [(0, 8, 8 * k) for k in (0, 1, 2, 5, 6, 7, 8, 9, 10, 11, 12)]  # 11 bricks, a gap after 2
+    origins = np.array([(0, 0, 0)] + column + [(8, 8, 16), (8, 8, 24)], np.int32)
+    runs = brick_runs(origins)
+    assert runs.tolist() == [[0, 1], [1, 8], [9, 3], [12, 2]]
+    assert brick_runs(origins, 3).tolist() == [[0, 1], [1, 3], [4, 3], [7, 3], [10, 2], [12, 2]]
+    assert brick_runs(np.zeros((0, 3), np.int32)).shape == (0, 2)
 
 
 @pytest.mark.parametrize("noise, fractal, period", GRID_CASES, ids=str)

@@ -432,3 +432,37 @@ def test_texture_runs_shade_the_rows_texels(name, monkeypatch):
     rows = bake_texture(spec, grid)
     for channel, values in rows.channels.items():
         assert runs.channels[channel].tobytes() == values.tobytes(), channel
+
+
+def _brick_runs_here(spec) -> bool:
+    from voxbake.opencl.kernels import field_kernels
+    from voxbake.opencl.runtime import get_runtime
+
+    kernels = field_kernels(spec, get_runtime(), row_width=8)
+    return kernels.program.has_kernel("vb_bake_texture_brick_runs")
+
+
+@pytest.mark.parametrize("name", ["wood", "fire"])
+def test_texture_brick_runs_shade_the_brick_rows_texels(name, monkeypatch):
+    """Sparse bakes of such textures take the bricks of a column on runs (vb_bake_texture_brick_runs):
+    every channel's tree the brick rows' bit for bit, over a column with gaps."""
+    from voxbake.bake import sparse
+    from voxbake.bake.bricks import BrickSet, all_bricks
+
+    grid = Grid.from_bounds((-0.15, -0.15, -0.2), (0.15, 0.15, 1.9), voxel_size=0.02)  # 15 x 15 x 105, fire lit
+    spec = TextureSpec.create(name, seed=5, **({"time": 0.7} if name == "fire" else {}))
+    assert sparse.takes_runs(spec.term_noise(), 8)
+    everything = all_bricks(grid)
+    bricks = BrickSet(grid, everything.origins[np.arange(everything.count) % 4 != 2], "gaps")
+    made = []
+    monkeypatch.setattr(sparse, "_runs_buffer", lambda *args, _made=sparse._runs_buffer: made.append(1) or _made(*args))
+    runs = sparse.bake_bricks(spec, bricks, batch_bricks=9).trees
+    assert made or not _brick_runs_here(spec)  # the runs were baked, on devices that have them
+    monkeypatch.setattr(sparse, "takes_runs", lambda *args: False)
+    rows = sparse.bake_bricks(spec, bricks, batch_bricks=9).trees
+    for channel, tree in rows.grids.items():
+        shape = grid.dims + ((3,) if rows.components[channel] == 3 else ())
+        want, got = np.zeros(shape, np.float32), np.zeros(shape, np.float32)
+        tree.copyToArray(want, ijk=(0, 0, 0))
+        runs.grids[channel].copyToArray(got, ijk=(0, 0, 0))
+        assert got.tobytes() == want.tobytes() and want.any(), channel

@@ -17,8 +17,8 @@ import numpy as np
 import pyopencl as cl
 
 from voxbake.bake.bricks import BRICK, BrickSet
-from voxbake.bake.dense import (bake_block, check_finite, check_float_points, field_channels, proven_finite,
-                                 texel_outputs)
+from voxbake.bake.dense import (RUN_ROWS, bake_block, check_finite, check_float_points, field_channels,
+                                 proven_finite, takes_runs, texel_outputs)
 from voxbake.bake.trees import Trees
 from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
@@ -50,10 +50,37 @@ class TreeBake:
         return self.trees.active_voxels
 
 
-def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: bool) -> list:
-    """Enqueue the brick kernels of `spec` for `n` bricks; returns their events. Noises and the
-    noise terms of textures locate their voxels through the grid's exact lattice table (a
-    texture is shaded at its float voxel centres); planet's term is read at those centres."""
+def brick_runs(origins: np.ndarray, most: int = RUN_ROWS) -> np.ndarray:
+    """(first, count) int32 pairs splitting the bricks of `origins` ((n, 3) voxel indices, in
+    BrickSet order: z ascending within a column) into runs of at most `most` consecutive
+    entries sharing x and y, what vb_bake_brick_runs bakes as runs of rows; each brick in one
+    run."""
+    n = len(origins)
+    starts_column = np.ones(n, bool)
+    starts_column[1:] = (origins[1:, :2] != origins[:-1, :2]).any(axis=1)
+    columns = np.flatnonzero(starts_column)
+    lengths = np.diff(np.append(columns, n))
+    pieces = -(-lengths // most)  # runs per column
+    piece = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)  # which run of its column
+    first = np.repeat(columns, pieces) + most * piece
+    count = np.minimum(most, np.repeat(columns + lengths, pieces) - first)
+    return np.stack([first, count], axis=1).astype(np.int32)
+
+
+def _runs_buffer(queue, chunk: np.ndarray, keep: list):
+    """brick_runs(chunk) on the device (two int32 a run), kept in `keep`."""
+    buffer = cl.Buffer(queue.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=brick_runs(chunk))
+    keep.append(buffer)
+    return buffer
+
+
+def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gradient: bool, keep: list) -> list:
+    """Enqueue the brick kernels of `spec` for the bricks at `chunk` ((n, 3) origins, also in
+    `obuf`); returns their events, and appends to `keep` what must live until they finish.
+    Noises and the noise terms of textures locate their voxels through the grid's exact
+    lattice table (a texture is shaded at its float voxel centres); planet's term is read at
+    those centres. The bricks of a column run as runs of rows where dense bakes do."""
+    n = len(chunk)
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
@@ -65,6 +92,11 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
         if route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
+        elif route == "rows" and takes_runs(k.lattice_noise, BRICK) and k.program.has_kernel("vb_bake_texture_brick_runs"):
+            rbuf = _runs_buffer(queue, chunk, keep)
+            events = [k.program.kernel("vb_bake_texture_brick_runs")(
+                queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1), *texels, obuf, rbuf, k.term_params, k.tables,
+                lattice, *k.texture_args, *place)]
         else:  # "rows" and "lanes" (no lattice)
             events = [k.program.kernel("vb_bake_texture_brick_rows")(
                 queue, *rows, *texels, obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
@@ -73,6 +105,10 @@ def _launch_bricks(spec, k, queue, bufs, obuf, n: int, grid: Grid, gradient: boo
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
+    if not gradient and takes_runs(spec, BRICK) and k.program.has_kernel("vb_bake_brick_runs"):
+        rbuf = _runs_buffer(queue, chunk, keep)
+        return [k.program.kernel("vb_bake_brick_runs")(queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1),
+                                                       bufs["density"], obuf, rbuf, *noise, *place)]
     if gradient:
         return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
                                                           bufs["gradient"], obuf, *noise, *place)]
@@ -111,10 +147,11 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
         origins = np.zeros((n, 4), dtype=np.int32)
         origins[:, :3] = chunk
         obuf = cl.Buffer(ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=origins)
-        events = _launch_bricks(spec, k, queue, bufs, obuf, n, grid, gradient)
+        keep = [obuf]  # alive until the kernels finish
+        events = _launch_bricks(spec, k, queue, bufs, obuf, chunk, grid, gradient, keep)
         copies = [cl.enqueue_copy(queue, host[name][:n], bufs[name], wait_for=events, is_blocking=False)
                   for name, _ in channels]
-        return host, chunk, events, copies, obuf  # obuf: kept alive until the kernels finish
+        return host, chunk, events, copies, keep
 
     def finish(launched):
         host, chunk, events, copies, _ = launched

@@ -184,6 +184,26 @@ __kernel void vb_bake_bricks(__global float* restrict out, __global const int4* 
 }
 #endif
 
+#if (VB_KERNELS & 16) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_, VB_BASIS) && \
+    VB_SHARE_CELLS
+// The bricks of a column on runs of rows (vb_run.h: vb_brick_run gives the launch), where
+// vb_bake_dense_runs runs: a run's rows share the columns' hashes and a window of planes
+// serves every brick it covers. Output and values as vb_bake_bricks.
+#include "vb_run.h"
+__kernel void vb_bake_brick_runs(__global float* restrict out, __global const int4* restrict brick_origins,
+                                 __global const int2* restrict runs, __global const vb_noise_params* params,
+                                 vb_tables_ptr tables, __global const vb_octave_lattice* lattice, float4 origin,
+                                 float voxel_size) {
+    int2 xy;
+    int row_z[VB_RUN_ROWS];
+    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
+    vb_noise_params P = *params;
+    vb_fw value[VB_RUN_ROWS];
+    vb_run_sum(xy, run.y, row_z, lattice, &P, tables, value);
+    for (int r = 0; r < run.y; ++r) vb_store_w(P.amplitude * value[r], 0, out + vb_brick_run_at(run, r));
+}
+#endif
+
 // Value and gradient on a row of grid voxels, as vb_grid_noise_row; the values of
 // vb_grid_noise_d voxel by voxel.
 VB_INLINE vb_row_dual vb_grid_noise_row_d(vb_row p, float4 origin, float voxel_size, const vb_noise_params* P,
@@ -218,11 +238,11 @@ __kernel void vb_bake_dense_runs_d(__global float* restrict out, __global float*
                                    __global const vb_octave_lattice* lattice,
                                    float4 origin, float voxel_size, int4 index_min, int4 dims) {
     size_t at;
-    int rows, z;
-    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z);
+    int rows, z, row_z[VB_RUN_ROWS];
+    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z, row_z);
     vb_noise_params P = *params;
     vb_row_dual f[VB_RUN_ROWS];
-    vb_run_sum_d(first, rows, lattice, &P, tables, f);
+    vb_run_sum_d(first.xy, rows, row_z, lattice, &P, tables, f);
     for (int r = 0; r < rows; ++r)  // as vb_noise_row_d
         vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, at + r * VB_W, vb_run_lanes(dims, z, r));
 }

@@ -1,10 +1,11 @@
-// vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of
-// VB_RUN_ROWS consecutive rows of a dense grid (VB_RUN_ROWS * VB_W voxels along z sharing x
-// and y), the values of vb_row.h's rows bit for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
+// vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of up to
+// VB_RUN_ROWS rows along z sharing x and y, each at its own z (consecutive rows of a dense
+// grid; in sparse bakes, rows of the bricks of one column), the values of vb_row.h's rows bit for
+// bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
 // and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
 // least two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
 // (vb_improved_window: one vector load of their hashes, no per-lane reads), for as many of its
-// rows as fall in the window's VB_W - 1 cells, and each voxel reads its two planes' blends from
+// rows as fall in the window's VB_W - 1 cells (rows past it, or before it, take a new one), and each voxel reads its two planes' blends from
 // it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
 // take the rows (which use a window of their own where their lanes share cells). Windows are
 // the rule where shared cells are (VB_SHARE_CELLS: AVX2 without AVX-512); rows elsewhere. Only
@@ -20,23 +21,41 @@
 // the run from voxel (x, y, *z = r VB_RUN_ROWS VB_W) of a block whose first voxel is
 // `index_min` in the grid. Returns the run's first voxel in the grid; *at is its offset in the
 // block's [x, y, z] output, *rows how many of its rows lie in the block (none in a padding
-// item, past the block in z or y), vb_run_lanes the lanes of each.
-VB_INLINE int4 vb_dense_run(int4 index_min, int4 dims, size_t* at, int* rows, int* z) {
+// item, past the block in z or y), vb_run_lanes the lanes of each, and row_z[r] row r's first
+// voxel along z in the grid.
+VB_INLINE int4 vb_dense_run(int4 index_min, int4 dims, size_t* at, int* rows, int* z, int row_z[VB_RUN_ROWS]) {
     int y = get_global_id(1), x = get_global_id(2);
     *z = get_global_id(0) * (VB_RUN_ROWS * VB_W);
     *rows = y < dims.y ? clamp((dims.z - *z + VB_W - 1) / VB_W, 0, VB_RUN_ROWS) : 0;
     y = min(y, dims.y - 1);
     *at = ((size_t)x * dims.y + y) * dims.z + *z;
+    for (int r = 0; r < VB_RUN_ROWS; ++r) row_z[r] = index_min.z + *z + r * VB_W;
     return index_min + (int4)(x, y, *z, 0);
 }
 VB_INLINE int vb_run_lanes(int4 dims, int z, int r) { return min(VB_W, dims.z - z - r * VB_W); }
 
-// One octave (lattice entry L) on the run's first `rows` rows, row r at voxel v + (0, 0, r VB_W),
-// of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own windows and
+// The run of a brick-run kernel's work-item (y, x, r), global size (8, 8, runs): runs[r] =
+// (first, count) names count <= VB_RUN_ROWS consecutive bricks of brick_origins sharing x and
+// y, z ascending (voxbake.bake.sparse.brick_runs), and the item bakes row (x, y) of each. Returns
+// that pair; *xy is the rows' x and y in the grid, row_z[r] row r's first voxel along z.
+// vb_brick_run_at gives row r's offset in the [brick, x, y, z] output, as vb_brick_row's.
+VB_INLINE int2 vb_brick_run(__global const int4* brick_origins, __global const int2* runs, int2* xy,
+                            int row_z[VB_RUN_ROWS]) {
+    int2 run = runs[get_global_id(2)];
+    *xy = brick_origins[run.x].xy + (int2)(get_global_id(1), get_global_id(0));
+    for (int r = 0; r < VB_RUN_ROWS; ++r) row_z[r] = brick_origins[run.x + min(r, run.y - 1)].z;
+    return run;
+}
+VB_INLINE size_t vb_brick_run_at(int2 run, int r) {
+    return (((size_t)(run.x + r) * 8 + get_global_id(1)) * 8 + get_global_id(0)) * 8;
+}
+
+// One octave (lattice entry L) on the run's first `rows` rows, row r from voxel (xy, z[r]) (z
+// ascending), of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own windows and
 // fades.
-VB_INLINE void vb_plane_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                   int4 period, int classic, vb_fw n[VB_RUN_ROWS]) {
-    vb_row first = {v.x, v.y, v.z, 0};
+VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], __global const vb_octave_lattice* L,
+                                   vb_tables_ptr T, int4 period, int classic, vb_fw n[VB_RUN_ROWS]) {
+    vb_row first = {xy.x, xy.y, z[0], 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
     // at most half a cell per voxel (step >= 0: cells rise along z), so a row spans at most 4
@@ -49,7 +68,7 @@ VB_INLINE void vb_plane_run_octave(int4 v, int rows, __global const vb_octave_la
         for (int r = 0; r < rows; ++r) {
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
-            if (r > 0) vb_row_z(L, v.z + r * VB_W, &iz, &fz);
+            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
             if (window < 0 || ((iz.s0 - window) & 255) >= VB_W - 1 || ((iz.s7 - window) & 255) >= VB_W - 1) {
                 window = iz.s0;
                 if (classic)
@@ -64,27 +83,29 @@ VB_INLINE void vb_plane_run_octave(int4 v, int rows, __global const vb_octave_la
     }
 #endif
     for (int r = 0; r < rows; ++r) {
-        vb_row p = {v.x, v.y, v.z + r * VB_W, 0};
+        vb_row p = {xy.x, xy.y, z[r], 0};
         vb_row_cell rc = vb_row_locate(p, L, period);
         n[r] = classic ? vb_perlin_classic_row(rc, T, period) : vb_perlin_improved_row(rc, T, period);
     }
 }
-VB_INLINE void vb_perlin_improved_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                             int4 period, vb_fw n[VB_RUN_ROWS]) {
-    vb_plane_run_octave(v, rows, L, T, period, 0, n);
+VB_INLINE void vb_perlin_improved_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                             __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
+                                             vb_fw n[VB_RUN_ROWS]) {
+    vb_plane_run_octave(xy, rows, z, L, T, period, 0, n);
 }
-VB_INLINE void vb_perlin_classic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                            int4 period, vb_fw n[VB_RUN_ROWS]) {
-    vb_plane_run_octave(v, rows, L, T, period, 1, n);
+VB_INLINE void vb_perlin_classic_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                            __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
+                                            vb_fw n[VB_RUN_ROWS]) {
+    vb_plane_run_octave(xy, rows, z, L, T, period, 1, n);
 }
 
 // Tricubic value noise likewise: a window is the 4 slices of 8 consecutive cells (the 16
 // columns blended at planes window - 1 + j + k, vb_value_cubic_row_slices unpermuted; with
 // `want_gradient` their x and y derivatives too), valid for the cells window .. + VB_W - 1; each
 // voxel permutes them by its cell and weighs them in z, as vb_value_cubic_row (_d) row by row.
-VB_INLINE void vb_value_cubic_run(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                  int4 period, bool want_gradient, vb_row_dual n[VB_RUN_ROWS]) {
-    vb_row first = {v.x, v.y, v.z, 0};
+VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], __global const vb_octave_lattice* L,
+                                  vb_tables_ptr T, int4 period, bool want_gradient, vb_row_dual n[VB_RUN_ROWS]) {
+    vb_row first = {xy.x, xy.y, z[0], 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
     if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_plane_run_octave
@@ -93,7 +114,7 @@ VB_INLINE void vb_value_cubic_run(int4 v, int rows, __global const vb_octave_lat
         for (int r = 0; r < rows; ++r) {
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
-            if (r > 0) vb_row_z(L, v.z + r * VB_W, &iz, &fz);
+            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
             if (window < 0 || ((iz.s0 - window) & 255) >= VB_W || ((iz.s7 - window) & 255) >= VB_W) {
                 window = iz.s0;
                 vb_row_cell w = c;
@@ -122,7 +143,7 @@ VB_INLINE void vb_value_cubic_run(int4 v, int rows, __global const vb_octave_lat
     }
 #endif
     for (int r = 0; r < rows; ++r) {
-        vb_row p = {v.x, v.y, v.z + r * VB_W, 0};
+        vb_row p = {xy.x, xy.y, z[r], 0};
         vb_row_cell rc = vb_row_locate(p, L, period);
         if (want_gradient)
             n[r] = vb_value_cubic_row_d(rc, T, period);
@@ -130,10 +151,11 @@ VB_INLINE void vb_value_cubic_run(int4 v, int rows, __global const vb_octave_lat
             n[r].v = vb_value_cubic_row(rc, T, period);
     }
 }
-VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                         int4 period, vb_fw n[VB_RUN_ROWS]) {
+VB_INLINE void vb_value_cubic_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                         __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
+                                         vb_fw n[VB_RUN_ROWS]) {
     vb_row_dual d[VB_RUN_ROWS];
-    vb_value_cubic_run(v, rows, L, T, period, false, d);
+    vb_value_cubic_run(xy, rows, z, L, T, period, false, d);
     for (int r = 0; r < rows; ++r) n[r] = d[r].v;
 }
 
@@ -152,17 +174,19 @@ VB_INLINE void vb_value_cubic_run_octave(int4 v, int rows, __global const vb_oct
 VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_params* params, vb_tables_ptr T,
                             __global const vb_octave_lattice* lattice, size_t* at, int* rows, int* z,
                             float* amplitude, vb_fw value[VB_RUN_ROWS]) {
-    int4 first = vb_dense_run(index_min, dims, at, rows, z);
+    int row_z[VB_RUN_ROWS];
+    int4 first = vb_dense_run(index_min, dims, at, rows, z, row_z);
     vb_noise_params P = *params;
-    vb_run_sum(first, *rows, lattice, &P, T, value);
+    vb_run_sum(first.xy, *rows, row_z, lattice, &P, T, value);
     *amplitude = P.amplitude;
     return first;
 }
 
 #ifndef VB_WARP
-VB_INLINE void vb_value_cubic_run_octave_d(int4 v, int rows, __global const vb_octave_lattice* L, vb_tables_ptr T,
-                                           int4 period, vb_row_dual n[VB_RUN_ROWS]) {
-    vb_value_cubic_run(v, rows, L, T, period, true, n);
+VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                           __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
+                                           vb_row_dual n[VB_RUN_ROWS]) {
+    vb_value_cubic_run(xy, rows, z, L, T, period, true, n);
 }
 
 #if VB_CAT(VB_RUNS_D_, VB_BASIS)

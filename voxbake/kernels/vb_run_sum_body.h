@@ -12,8 +12,9 @@
 // rows (vb_sum_step). A row whose lanes have all stopped (hybrid) still takes the later octaves,
 // masked: its value stays. Deliberately no #pragma once: included once per form, and it undoes
 // the includer's definitions at its end.
-VB_INLINE void VB_RUN_NAME(vb_run_sum)(int4 v, int rows, __global const vb_octave_lattice* lattice,
-                                       const vb_noise_params* P, vb_tables_ptr T, VB_RUN_NUM value[VB_RUN_ROWS]) {
+VB_INLINE void VB_RUN_NAME(vb_run_sum)(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                       __global const vb_octave_lattice* lattice, const vb_noise_params* P,
+                                       vb_tables_ptr T, VB_RUN_NUM value[VB_RUN_ROWS]) {
     int kind = P->fractal, whole;
     float rest, amp = 1.0f, scale = 1.0f;
 #ifdef VB_SINGLE
@@ -39,7 +40,7 @@ VB_INLINE void VB_RUN_NAME(vb_run_sum)(int4 v, int rows, __global const vb_octav
         }
 #endif
         VB_RUN_NUM n[VB_RUN_ROWS];
-        VB_RUN_OCTAVE(v, rows, lattice + i, T, P->period, n);
+        VB_RUN_OCTAVE(xy, rows, z, lattice + i, T, P->period, n);
         for (int r = 0; r < rows; ++r) {
             VB_RUN_SCALE(n[r], scale);
 #ifdef VB_SINGLE

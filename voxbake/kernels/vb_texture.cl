@@ -92,6 +92,23 @@ __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
                      at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }
+
+// Brick rows of such a texture on runs (launch: vb_brick_run, as vb_bake_brick_runs): the texels
+// of vb_bake_texture_brick_rows.
+__kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* brick_origins, __global const int2* runs,
+                                         VB_TEXTURE_ROW_PARAMS) {
+    int2 xy;
+    int row_z[VB_RUN_ROWS];
+    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
+    vb_noise_params P = *params;
+    vb_fw term[VB_RUN_ROWS];
+    vb_run_sum(xy, run.y, row_z, lattice, &P, tables, term);
+    for (int r = 0; r < run.y; ++r) {
+        vb_row p = {xy.x, xy.y, row_z[r], lattice};
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], 8, vb_brick_run_at(run, r),
+                     VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
+    }
+}
 #endif
 
 #ifdef VB_TEXTURE_VECTOR_SHADE
