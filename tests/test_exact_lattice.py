@@ -105,7 +105,7 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at half a cell per voxel (the windows' limit) and just past it, in
     the finer octaves (rows), for every sum (hybrid's masks too); and so do the bricks of a
-    column on runs (vb_bake_brick_runs), gaps between them included."""
+    column on runs (vb_bake_brick_runs, tricubic's gradient too), gaps between them included."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 250.35), seed=4, offset=0.7, gain=1.7)
@@ -125,6 +125,11 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     if noise == "value_cubic":
         baked, (values, gradient) = bake_dense(spec, grid, gradient=True), voxel_kernel(spec, grid, gradient=True)
         assert baked.values.tobytes() == values.tobytes() and baked.gradient.tobytes() == gradient.tobytes()
+        trees = bake_sparse(spec, bricks, batch_bricks=11, gradient=True).trees
+        from_bricks = np.zeros(grid.dims + (3,), np.float32)
+        trees.grids["gradient"].copyToArray(from_bricks, ijk=(0, 0, 0))
+        assert _tree(trees.grids["density"], grid)[inside].tobytes() == values[inside].tobytes()
+        assert from_bricks[inside].tobytes() == gradient[inside].tobytes()
 
 
 def test_brick_runs_split_columns_into_runs_of_at_most_eight():

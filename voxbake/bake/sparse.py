@@ -105,10 +105,12 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
-    if not gradient and takes_runs(spec, BRICK) and k.program.has_kernel("vb_bake_brick_runs"):
+    outputs = (bufs["density"], bufs["gradient"]) if gradient else (bufs["density"],)
+    run_kernel = "vb_bake_brick_runs_d" if gradient else "vb_bake_brick_runs"
+    if takes_runs(spec, BRICK) and k.program.has_kernel(run_kernel):
         rbuf = _runs_buffer(queue, chunk, keep)
-        return [k.program.kernel("vb_bake_brick_runs")(queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1),
-                                                       bufs["density"], obuf, rbuf, *noise, *place)]
+        return [k.program.kernel(run_kernel)(queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1), *outputs, obuf,
+                                             rbuf, *noise, *place)]
     if gradient:
         return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
                                                           bufs["gradient"], obuf, *noise, *place)]

@@ -8,7 +8,7 @@
 // of them at once (vb_lanes.h).
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
 // program): 1 dense rows, 2 and 4 one voxel per work-item, value and value+gradient (the
-// scalar twins the tests hold the rows and lanes to), 8 float points, 16 brick rows
+// scalar twins the tests hold the rows and lanes to), 8 float points, 16 brick rows (and runs)
 // (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8); default all. On a
 // 16-lane device voxbake builds 80 at VB_W=8 and 47 at VB_W=16, so sparse and dense bakes
 // share one build of the kernels that do not depend on VB_W; on an 8-lane device one program
@@ -258,5 +258,25 @@ __kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_store_dual_row(vb_grid_noise_row_d(p, origin, voxel_size, &P, tables), out, out_gradient, at, 8);
+}
+#endif
+
+#if (VB_KERNELS & 64) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_D_, VB_BASIS) && \
+    VB_SHARE_CELLS
+// Bricks as vb_bake_brick_runs, value and gradient (tricubic value noise): the values of
+// vb_bake_bricks_rows_d.
+#include "vb_run.h"
+__kernel void vb_bake_brick_runs_d(__global float* restrict out, __global float* restrict out_gradient,
+                                   __global const int4* restrict brick_origins, __global const int2* restrict runs,
+                                   __global const vb_noise_params* params, vb_tables_ptr tables,
+                                   __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
+    int2 xy;
+    int row_z[VB_RUN_ROWS];
+    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
+    vb_noise_params P = *params;
+    vb_row_dual f[VB_RUN_ROWS];
+    vb_run_sum_d(xy, run.y, row_z, lattice, &P, tables, f);
+    for (int r = 0; r < run.y; ++r)  // as vb_noise_row_d
+        vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, vb_brick_run_at(run, r), 8);
 }
 #endif
