@@ -12,20 +12,42 @@ from voxbake.opencl import tuning
 from voxbake.opencl.runtime import get_runtime
 
 
-@pytest.mark.parametrize("dims", [(5, 7, 33), (1, 1, 1), (64, 64, 64), (3, 48, 250)])
+@pytest.mark.parametrize("dims", [(5, 7, 33), (1, 1, 1), (64, 64, 64), (3, 48, 250), (4, 13, 171), (2, 3, 200)])
 @pytest.mark.parametrize("group", tuning.CANDIDATES)
 def test_row_launch_covers_the_block_in_whole_groups(dims, group):
     nx, ny, nz = dims
     for width in (8, 16):
         rows = -(-nz // width)
-        (padded, gy, gx), (lz, ly, lx) = tuning.row_launch(nx, ny, nz, width, group)
-        assert (gy, gx, ly, lx) == (ny, nx, 1, 1)  # groups along z only
-        assert padded % lz == 0 and lz <= group and lz & (lz - 1) == 0
-        assert rows <= padded < rows + lz and padded < 2 * rows  # never more than half padding
-    # one shape for every block of 16 rows or more, whatever divides its size
-    shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 129), (7, 3, 1000)]}
+        (padded_z, padded_y, gx), (lz, ly, lx) = tuning.row_launch(nx, ny, nz, width, group)
+        assert (gx, lx) == (nx, 1) and lz & (lz - 1) == 0 and ly & (ly - 1) == 0
+        assert padded_z % lz == 0 and padded_y % ly == 0
+        assert rows <= padded_z < rows + lz and ny <= padded_y < ny + ly
+        if rows < group:  # a short block: one group along z, never more than half padding
+            assert ly == 1 and padded_z == lz < 2 * rows
+        else:  # full groups, split between z and y only where that pads less
+            assert lz * ly == group and ly <= ny
+            assert padded_z * padded_y < 2 * rows * ny
+    # one shape for every block whose rows fill its groups along z, whatever divides its size
+    shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 128), (7, 3, 1000)]}
     assert shapes == {(16, 1, 1)}
     assert tuning.row_launch(23, 8, 37, 8, 16) == ((8, 8, 23), (8, 1, 1))  # 5 rows: a group of 8, 3 pad
+    # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
+    assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
+
+
+def test_padding_items_along_y_store_nothing():
+    """Row groups split between z and y pad y too (13 columns in groups of 2): the padding rows
+    store nothing, and every voxel is the voxel kernel's."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from kernel_twins import voxel_kernel
+
+    grid = Grid.from_bounds((0.0, 0.0, 0.0), (0.4, 1.3, 17.1), voxel_size=0.1)  # 4 x 13 x 171
+    assert tuning.row_launch(*grid.dims, 8, 16)[1] == (8, 2, 1)
+    spec = NoiseSpec(noise="value_linear", fractal="fbm", octaves=2, frequency=0.7, seed=3)
+    assert bake_block(spec, grid, row_group=16).values.tobytes() == voxel_kernel(spec, grid).tobytes()
 
 
 def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):

@@ -62,17 +62,19 @@ typedef struct {
     __global const vb_octave_lattice* lattice;  // per octave: the grid's lattice coordinates
 } vb_row;
 
-// The row of a row kernel's work-item. Dense rows run on global size (ceil(nz / VB_W) padded to
-// whole groups, ny, nx) in groups of (G, 1, 1) (voxbake.opencl.tuning.row_launch): work-item
-// (r, y, x) is the row at voxel (x, y, r VB_W) of a block whose first voxel is `index_min` in
-// the grid; `*at` is its first voxel's offset in the block's [x, y, z] output and `*lanes` how
-// many of its lanes lie in the block (fewer than VB_W in the last row). A padding item past the
-// block gets the last row and no lanes: it stores nothing (an early return instead cost the
-// row kernels 15-20% of their one-octave rate, AMD Zen 2, as it had on Intel).
+// The row of a row kernel's work-item. Dense rows run on global size (ceil(nz / VB_W) and ny,
+// each padded to whole groups, nx) in groups of (Gz, Gy, 1) (voxbake.opencl.tuning.row_launch):
+// work-item (r, y, x) is the row at voxel (x, y, r VB_W) of a block whose first voxel is
+// `index_min` in the grid; `*at` is its first voxel's offset in the block's [x, y, z] output and
+// `*lanes` how many of its lanes lie in the block (fewer than VB_W in the last row). A padding
+// item past the block (in z or y) gets a row of the block and no lanes: it stores nothing (an
+// early return instead cost the row kernels 15-20% of their one-octave rate, AMD Zen 2, as it
+// had on Intel).
 VB_INLINE vb_row vb_dense_row(int4 index_min, int4 dims, __global const vb_octave_lattice* lattice,
                               size_t* at, int* lanes) {
     int z = get_global_id(0) * VB_W, y = get_global_id(1), x = get_global_id(2);
-    *lanes = min(VB_W, dims.z - z);
+    *lanes = y < dims.y ? min(VB_W, dims.z - z) : 0;
+    y = min(y, dims.y - 1);
     z = min(z, (dims.z - 1) & -VB_W);
     *at = ((size_t)x * dims.y + y) * dims.z + z;
     vb_row p = {index_min.x + x, index_min.y + y, index_min.z + z, lattice};

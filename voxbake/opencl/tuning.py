@@ -83,16 +83,27 @@ def row_group(runtime: Runtime) -> int:
 
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
     """Global and local sizes of the dense row kernels (vb_dense_row in vb_row.h) for a block of
-    nx, ny, nz voxels at `width` voxels per item: groups of `group` rows along z, or of the
-    power of two at or above the rows of a short block, the rows padded to whole groups
-    (padding items store nothing). The driver compiles a kernel once per group shape it is
-    launched with (0.5 to 3 s each on PoCL): blocks of any size, and the slabs of a streamed
-    bake, share the one shape of their row count's class (at most log2(group) + 1 shapes);
-    groups that divided the block exactly, along z, y or x, compiled a shape for nearly every
-    size. At most half the items of a short block, and fewer than `group` per column, pad."""
+    nx, ny, nz voxels at `width` voxels per item: groups of `group` rows, along z or split
+    between z and y, whichever pads least; a short block's groups are the power of two at or
+    above its rows, along z. z and y are padded to whole groups (padding items store nothing).
+    The driver compiles a kernel once per group shape it is launched with (0.5 to 3 s each on
+    PoCL): blocks of any size, and the slabs of a streamed bake, share one of at most
+    2 log2(group) + 1 shapes; groups that divided the block exactly, along z, y or x, compiled
+    a shape for nearly every size. At most half the items of a short block pad, and fewer than
+    a group's z extent per column."""
     rows = -(-nz // width)
-    g = min(group, 1 << (rows - 1).bit_length())
-    return (-(-rows // g) * g, ny, nx), (g, 1, 1)
+    if rows < group:
+        g = 1 << (rows - 1).bit_length()
+        return (g, ny, nx), (g, 1, 1)
+    # full groups, gz items along z by gy along y (gz gy = group): the most along z that pads at
+    # most 1/8 (nz = 171, 22 rows a column: 24 in (8, 2), not 32 in (16, 1)), else the fewest
+    # items. Along z, a group's stores run on in memory: at one octave (8, 2) measured 476 M/s,
+    # (4, 4) 390, (2, 8) 359, (16, 1) 350 (trilinear value noise, 512 x 512 x 171, AMD Zen 2).
+    def items(shape):
+        return -(-rows // shape[0]) * shape[0] * -(-ny // shape[1]) * shape[1]
+    shapes = [(group >> k, 1 << k) for k in range(group.bit_length()) if (1 << k) <= ny]
+    gz, gy = next((s for s in shapes if 8 * items(s) <= 9 * rows * ny), min(shapes, key=items))
+    return (-(-rows // gz) * gz, -(-ny // gy) * gy, nx), (gz, gy, 1)
 
 
 def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int) -> tuple[tuple, tuple]:
