@@ -47,7 +47,13 @@ class Colormap:
             raise ParameterError(f"bands = {bands!r} must be an integer in 0..256 (0: smooth)")
 
     def device_stops(self) -> np.ndarray:
-        return np.array([[p, *rgb] for p, rgb in self.stops], dtype=np.float32)
+        """What the kernels read (vb_colormap): the stops (position, r, g, b) as float32, then each
+        segment's slopes (0, dr, dg, db per unit of position, from those float32 values)."""
+        stops = np.array([[p, *rgb] for p, rgb in self.stops], dtype=np.float32)
+        rise = np.diff(stops.astype(np.float64), axis=0)
+        slopes = np.zeros_like(rise)
+        slopes[:, 1:] = rise[:, 1:] / rise[:, :1]
+        return np.concatenate([stops, slopes.astype(np.float32)])
 
 
 def _map(name, description, stops, bands=0):
@@ -113,7 +119,7 @@ def evaluate(cmap, t) -> np.ndarray:
     t = np.asarray(t, dtype=np.float32)
     if cmap.bands:
         b = np.float32(cmap.bands)
-        t = ((np.floor(t * b) + np.float32(0.5)) / b).astype(np.float32)
+        t = ((np.floor(t * b) + np.float32(0.5)) * (np.float32(1) / b)).astype(np.float32)
     pos = np.array([p for p, _ in cmap.stops], dtype=np.float32)
     rgb = np.array([c for _, c in cmap.stops], dtype=np.float32)
     return np.stack([np.interp(t, pos, rgb[:, k]) for k in range(3)], axis=-1).astype(np.float32)

@@ -41,32 +41,28 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
 }
 
 // Colour ramps: `count` stops (position, r, g, b), positions strictly ascending in [0, 1],
-// colours linear RGB (voxbake/fields/colormaps.py, whose `evaluate` is the numpy twin). The
-// colour at t: linear between the stops around t (the first stop whose position is >= t ends
-// the segment), held beyond the ends (a NaN t takes the last colour); `bands` > 0 quantizes t
-// into that many steps first, each taking the colour at its middle (Bozo's map).
+// colours linear RGB, then the count - 1 segments' slopes (0, dr, dg, db per unit of position;
+// voxbake/fields/colormaps.py: Colormap.device_stops, whose `evaluate` is the numpy twin).
+// Linear between the stops around t, held beyond the ends, as a sum of hinges:
+// c(t) = c_0 + sum_i slope_i (clamp(t, x_i, x_i+1) - x_i), no select or division per segment
+// (a segment's selects had cost wood and bozo a third of their rate). Within float32 rounding
+// of the interpolation (at most 1.8e-7 from np.interp over the built-in maps and random
+// 10-stop ramps); the first colour exactly at or below the
+// first stop, the last at or above the last stop and for a NaN t. `bands` > 0 quantizes t
+// into that many steps first, each taking the colour at its middle (Bozo's map): the step's
+// index plus 1/2 times the float32 1/bands.
 VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count, VB_TX t, int bands) {
-    if (bands > 0) t = (floor(t * (float)bands) + 0.5f) / (float)bands;
+    if (bands > 0) t = (floor(t * (float)bands) + 0.5f) * (1.0f / (float)bands);  // a product: no division a lane
     float4 first = stops[0], last = stops[count - 1];
-    // the segment (lo, hi) per lane, chosen downwards so that the lowest one whose end is >= t
-    // is chosen last; then one interpolation (a division per lane, not one per segment)
-    VB_TX lo_x = VB_TXC(stops[count - 2].x), lo_r = VB_TXC(stops[count - 2].y), lo_g = VB_TXC(stops[count - 2].z),
-          lo_b = VB_TXC(stops[count - 2].w), hi_x = VB_TXC(last.x), hi_r = VB_TXC(last.y), hi_g = VB_TXC(last.z),
-          hi_b = VB_TXC(last.w);
-    for (int i = count - 2; i >= 1; --i) {
-        float4 lo = stops[i - 1], hi = stops[i];
-        lo_x = select(lo_x, VB_TXC(lo.x), t <= hi.x); hi_x = select(hi_x, VB_TXC(hi.x), t <= hi.x);
-        lo_r = select(lo_r, VB_TXC(lo.y), t <= hi.x); hi_r = select(hi_r, VB_TXC(hi.y), t <= hi.x);
-        lo_g = select(lo_g, VB_TXC(lo.z), t <= hi.x); hi_g = select(hi_g, VB_TXC(hi.z), t <= hi.x);
-        lo_b = select(lo_b, VB_TXC(lo.w), t <= hi.x); hi_b = select(hi_b, VB_TXC(hi.w), t <= hi.x);
+    VB_TX r = VB_TXC(first.y), g = VB_TXC(first.z), b = VB_TXC(first.w);
+    for (int i = 0; i < count - 1; ++i) {
+        float lo = stops[i].x, hi = stops[i + 1].x;
+        float4 slope = stops[count + i];
+        VB_TX d = fmax(fmin(t, hi), lo) - lo;  // fmin(NaN, hi) is hi
+        r = fma(d, slope.y, r); g = fma(d, slope.z, g); b = fma(d, slope.w, b);
     }
-    VB_TX w = (t - lo_x) / (hi_x - lo_x);
-    VB_TX r = lo_r + w * (hi_r - lo_r), g = lo_g + w * (hi_g - lo_g), b = lo_b + w * (hi_b - lo_b);
-    // held beyond the ends (and a NaN t takes the last colour)
-    VB_TX3 c = VB_TX3_MAKE(select(VB_TXC(last.y), r, t <= last.x), select(VB_TXC(last.z), g, t <= last.x),
-                           select(VB_TXC(last.w), b, t <= last.x));
-    return VB_TX3_MAKE(select(c.x, VB_TXC(first.y), t <= first.x), select(c.y, VB_TXC(first.z), t <= first.x),
-                       select(c.z, VB_TXC(first.w), t <= first.x));
+    return VB_TX3_MAKE(select(r, VB_TXC(last.y), !(t < last.x)), select(g, VB_TXC(last.z), !(t < last.x)),
+                       select(b, VB_TXC(last.w), !(t < last.x)));
 }
 
 // wood: concentric shells f = rings * (s^2 + t^2) + warp * N around the axis through the

@@ -79,7 +79,8 @@ class FieldKernels:
             stops = spec.colormap.device_stops()
             self.stops = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=stops)
             # the arguments every texture kernel takes after (params, tables)
-            self.texture_args = (self.tex, self.stops, np.int32(len(stops)), np.int32(spec.colormap.bands))
+            self.texture_args = (self.tex, self.stops, np.int32(len(spec.colormap.stops)),
+                                 np.int32(spec.colormap.bands))
 
 
     @property
