@@ -271,6 +271,27 @@ VB_INLINE vb_iw vb_row_shared_int(__global const int* t, int i, const vb_row_cel
 VB_INLINE vb_fw vb_row_shared_float(__global const float* t, int i, const vb_row_cell* c) {
     return vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz);
 }
+// The same where the lanes fall in at most 16 consecutive cells (8-lane rows of about two cells
+// a voxel or fewer; the tables run on 15 entries past z_first's 255): two loads and a 16-entry
+// lookup by dz in registers. Perlin 1985's 24 reads a row: 1.22x there (AMD Zen 2); Perlin
+// 2002's 4 and trilinear value noise's 8 reads measured no faster, and take per-lane reads.
+VB_INLINE int vb_row_shared2(const vb_row_cell* c) {
+#if VB_SHARE_CELLS && VB_W == 8 && !defined(VB_PERIODIC)
+    return all(c->dz < 16);
+#else
+    return 0;
+#endif
+}
+#if VB_W == 8
+VB_INLINE vb_fw vb_row_shared2_float(__global const float* t, int i, const vb_row_cell* c) {
+    __global const float* at = t + i + c->z_first;
+    return vb_lookup16((float16)(vload8(0, at), vload8(1, at)), c->dz);
+}
+#else
+VB_INLINE vb_fw vb_row_shared2_float(__global const float* t, int i, const vb_row_cell* c) {  // unreached: vb_row_shared2 is 0
+    return (vb_fw)(0.0f);
+}
+#endif
 
 // Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
 // period z1 = z0 + 1 (the table repeats), so one pair_hash read gives both z corners.
@@ -444,24 +465,40 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 peri
     return vb_perlin_improved_row_value(&c, h);
 }
 
-// The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx.
+// t[i + z] of each lane's cell z, read `how`: 0 one load and a permute (vb_row_shared_float), 1
+// two loads and a lookup (vb_row_shared2_float), 2 per lane. Callers pass a constant.
+VB_INLINE vb_fw vb_row_read(__global const float* t, int i, const vb_row_cell* c, int how) {
+    if (how == 0) return vb_row_shared_float(t, i, c);
+    if (how == 1) return vb_row_shared2_float(t, i, c);
+    return vb_gather_float(t + i, c->z0);
+}
+// G[p[column + z]] of a row's 8 corners by component (grad_perm: no hash values needed), read `how`.
+VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int how, vb_fw gx[8], vb_fw gy[8],
+                                   vb_fw gz[8]) {
+    int base[4];
+    vb_row_columns(T, c, base);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) {
+        int i = base[k & 3] + (k >> 2);
+        gx[k] = vb_row_read(T->grad_perm[0], i, c, how);
+        gy[k] = vb_row_read(T->grad_perm[1], i, c, how);
+        gz[k] = vb_row_read(T->grad_perm[2], i, c, how);
+    }
+}
+// The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx: without a period
+// by the cheapest read the row's cells allow (per lane from grad_perm: 1.33x the hashes' two
+// levels of per-lane reads), with one through the hashes.
 VB_INLINE void vb_perlin_classic_row_gradients(const vb_row_cell* cell, vb_tables_ptr T, int4 period, vb_fw gx[8],
                                                vb_fw gy[8], vb_fw gz[8]) {
     vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
-    if (c.shared) {  // G[p[column + z]] by component, no hash values needed
-        int base[4];
-        vb_row_columns(T, &c, base);
-        #pragma unroll
-        for (int k = 0; k < 8; ++k) {
-            int i = base[k & 3] + (k >> 2);
-            gx[k] = vb_row_shared_float(T->grad_perm[0], i, &c);
-            gy[k] = vb_row_shared_float(T->grad_perm[1], i, &c);
-            gz[k] = vb_row_shared_float(T->grad_perm[2], i, &c);
-        }
-        return;
-    }
-#endif
+    if (c.shared)
+        vb_classic_row_read(T, &c, 0, gx, gy, gz);
+    else if (vb_row_shared2(&c))
+        vb_classic_row_read(T, &c, 1, gx, gy, gz);
+    else
+        vb_classic_row_read(T, &c, 2, gx, gy, gz);
+#else
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
@@ -470,6 +507,7 @@ VB_INLINE void vb_perlin_classic_row_gradients(const vb_row_cell* cell, vb_table
         vb_gather_float4(T->grad, h[k], g);
         gx[k] = g[0]; gy[k] = g[1]; gz[k] = g[2];
     }
+#endif
 }
 // A plane's terms of Perlin 1985 at the row's x and y from its 4 corners' gradient components, as
 // vb_classic_plane_terms: xy = G.x (fx - dx) + G.y (fy - dy), zc = G.z.
@@ -525,18 +563,22 @@ VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 perio
 VB_INLINE void vb_value_linear_row_corners(const vb_row_cell* cell, vb_tables_ptr T, int4 period, vb_fw v[8]) {
     vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
-    if (c.shared) {  // V[p[column + z]], no hash values needed
-        int base[4];
-        vb_row_columns(T, &c, base);
+    // V[p[column + z]], no hash values needed (per lane: 1.9x the hashes' two levels of reads)
+    int base[4];
+    vb_row_columns(T, &c, base);
+    if (c.shared) {
         #pragma unroll
-        for (int k = 0; k < 8; ++k) v[k] = vb_row_shared_float(T->value_perm, base[k & 3] + (k >> 2), &c);
-        return;
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 0);
+    } else {
+        #pragma unroll
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 2);
     }
-#endif
+#else
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k) v[k] = vb_gather_float(T->value, h[k]);
+#endif
 }
 
 VB_INLINE vb_fw vb_value_linear_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
