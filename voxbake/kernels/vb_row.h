@@ -395,13 +395,17 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     vb_improved_plane_w(h + 4, fx, x1, fy, y1, u, v, &a1, &b1);
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
+// vb_improved_grad_z of the 16 hashes (+0 or +-1, as vb_improved_grad_z_w gives them): a lookup
+// instead of its selects, fBm 8 1.03x (AMD Zen 2).
+#define VB_GRAD_Z16 ((float16)(0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1))
 // A row's corner k (k = dy*2 + dx) terms at hashes h: *xy, *zc and (with gx) the x and y
 // components *gx, *gy, for the row's x and y. The x-y terms are one lookup in the row's table
-// of the 16 hashes' terms (vb_improved_xy_table), the rest selects on the hash's bits.
+// of the 16 hashes' terms (vb_improved_xy_table), the z coefficients one in VB_GRAD_Z16, the x
+// and y components selects on the hash's bits.
 VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
     *xy = vb_lookup16(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), h);
-    *zc = vb_improved_grad_z_w(h);
+    *zc = vb_lookup16(VB_GRAD_Z16, h);
     if (gx) vb_improved_grad_xy_components_w(h, gx, gy);
 }
 // A row's plane blends (a, b) as vb_improved_plane from the plane's 4 corner hashes h (a vector
