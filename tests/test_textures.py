@@ -167,7 +167,7 @@ def _coord_of_grid(name: str, channels: dict, values: dict, grid: Grid) -> np.nd
 
 @pytest.mark.parametrize("name", sorted(TEXTURES))
 def test_grid_colours_are_the_colormap_at_the_written_coordinate(name):
-    """The row kernels shade VB_W voxels at once, the colormap by selects: every voxel's colour
+    """The row kernels shade VB_W voxels at once, the colormap as a sum of hinges: every voxel's colour
     (whole rows and the short last row of each column, nz = 20) is the numpy twin's colour at
     the coordinate its own pattern or density gives."""
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
@@ -192,7 +192,7 @@ TEN_STOPS = [[0.2, 0.9, 0.1, 0.1]] + [[0.2 + 0.6 * k / 9, 0.1 * k % 1, 0.9 - 0.0
 def test_grid_colours_hold_the_ramp_ends(bands, stops):
     """Coordinates past either end of a ramp whose stops lie inside (0.2, 0.8) take the end
     colours, in whole and short rows alike (spotted at amplitude 2: coordinates from about -0.4
-    to 1.4), for a short ramp and a long one (its segment chosen from 9 by selects)."""
+    to 1.4), for a short ramp and a long one (9 segments' hinges summed)."""
     points = [[0.2, 0.9, 0.1, 0.1], [0.45, 0.1, 0.8, 0.2], [0.8, 0.2, 0.3, 0.9]] if stops == 3 else TEN_STOPS
     ramp = from_control_points(points, bands=bands)
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (0.9, 1.0, 0.9), resolution=20)
@@ -285,11 +285,20 @@ def test_colormap_rules():
     spec = TextureSpec.create("bozo", colormap=custom)
     values, colour = evaluate_texture(PTS, spec)
     assert np.allclose(colour, evaluate(custom, values), atol=1e-6)
+    # the kernels sum the segments' hinges: a colour held between equal stops at the ramp's
+    # bounds stays exactly there (clamped), and every colour within [0, 1]
+    held = from_control_points([[0, 0.3, 0.7, 0.1], [0.7, 0, 1, 0], [0.9, 0, 1, 0], [1, 0.5, 0.5, 0.5]])
+    values, colour = evaluate_texture(PTS, TextureSpec.create("bozo", colormap=held))
+    flat = (values > 0.7) & (values < 0.9)
+    assert flat.sum() > 10 and np.all(colour[flat] == np.float32([0, 1, 0]))
+    assert colour.min() >= 0 and colour.max() <= 1
     for bad in ([[0, 1, 0, 0]], [[0.5, 0, 0, 0], [0.2, 1, 1, 1]], [[0, 2, 0, 0], [1, 0, 0, 0]],
                 [[0, 0, 0], [1, 1, 1]],
                 [[0.5, 0, 0, 0], [0.5 + 1e-12, 1, 1, 1]]):  # distinct in float64, one position in float32
         with pytest.raises(ParameterError):
             from_control_points(bad)
+    with pytest.raises(ParameterError, match="too close for float32"):  # a slope past float32's range
+        from_control_points([[0, 0, 0, 0], [1e-39, 1, 1, 1], [1, 1, 1, 1]])
     assert from_control_points([[0, 0, 0, 0], [1, 1, 1, 1]], bands=np.int64(4)).bands == 4
     # a Colormap made directly keeps the same rules
     for stops, bands in ((((0, (5, 0, 0)), (1, (0, 0, -3))), 0), (((1, (0, 0, 0)), (0, (1, 1, 1))), 0),
@@ -446,19 +455,19 @@ def _brick_runs_here(spec) -> bool:
 def test_texture_brick_runs_shade_the_brick_rows_texels(name, monkeypatch):
     """Sparse bakes of such textures take the bricks of a column on runs (vb_bake_texture_brick_runs):
     every channel's tree the brick rows' bit for bit, over a column with gaps."""
-    from voxbake.bake import sparse
+    from voxbake.bake import dense, sparse
     from voxbake.bake.bricks import BrickSet, all_bricks
 
     grid = Grid.from_bounds((-0.15, -0.15, -0.2), (0.15, 0.15, 1.9), voxel_size=0.02)  # 15 x 15 x 105, fire lit
     spec = TextureSpec.create(name, seed=5, **({"time": 0.7} if name == "fire" else {}))
-    assert sparse.takes_runs(spec.term_noise(), 8)
+    assert dense.takes_runs(spec.term_noise(), 8)
     everything = all_bricks(grid)
     bricks = BrickSet(grid, everything.origins[np.arange(everything.count) % 4 != 2], "gaps")
     made = []
     monkeypatch.setattr(sparse, "_runs_buffer", lambda *args, _made=sparse._runs_buffer: made.append(1) or _made(*args))
     runs = sparse.bake_bricks(spec, bricks, batch_bricks=9).trees
     assert made or not _brick_runs_here(spec)  # the runs were baked, on devices that have them
-    monkeypatch.setattr(sparse, "takes_runs", lambda *args: False)
+    monkeypatch.setattr(dense, "takes_runs", lambda *args: False)
     rows = sparse.bake_bricks(spec, bricks, batch_bricks=9).trees
     for channel, tree in rows.grids.items():
         shape = grid.dims + ((3,) if rows.components[channel] == 3 else ())

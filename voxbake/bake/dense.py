@@ -45,10 +45,17 @@ def takes_runs(spec, width: int) -> bool:
             and spec.warp_amplitude == 0.0 and width == 8)
 
 
-def _launch(k, kernel: str, runs: bool, nx: int, ny: int, nz: int, width: int, group: int):
-    """The kernel (its run form where `runs` and its program holds one) and its launch sizes."""
-    if runs and k.program.has_kernel(kernel.replace("_rows", "_runs")):
-        return k.program.kernel(kernel.replace("_rows", "_runs")), run_launch(nx, ny, nz, width, RUN_ROWS, group)
+def run_kernel(k, noise, name: str, width: int) -> str | None:
+    """`name`, a run kernel, where `noise` (a noise spec, or a texture's lattice term; None for
+    none) bakes on runs at `width` (takes_runs) and `k`'s program holds it; else None: the rows."""
+    return name if noise is not None and takes_runs(noise, width) and k.program.has_kernel(name) else None
+
+
+def _launch(k, kernel: str, noise, nx: int, ny: int, nz: int, width: int, group: int):
+    """The kernel (its run form where run_kernel gives one for `noise`) and its launch sizes."""
+    runs = run_kernel(k, noise, kernel.replace("_rows", "_runs"), width)
+    if runs:
+        return k.program.kernel(runs), run_launch(nx, ny, nz, width, RUN_ROWS, group)
     return k.program.kernel(kernel), row_launch(nx, ny, nz, width, group)
 
 
@@ -204,17 +211,17 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(k.program.kernel("vb_bake_texture_rows_vector")(
                 queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
         else:  # "rows" (in runs where they apply) and "lanes" (no lattice)
-            kernel, launch = _launch(k, "vb_bake_texture_rows", route == "rows" and takes_runs(k.lattice_noise, width),
+            kernel, launch = _launch(k, "vb_bake_texture_rows", k.lattice_noise if route == "rows" else None,
                                      nx, ny, nz, width, group)
             events.append(kernel(queue, *launch, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
                 queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
     elif gradient:
-        kernel, launch = _launch(k, "vb_bake_dense_rows_d", takes_runs(spec, width), nx, ny, nz, width, group)
+        kernel, launch = _launch(k, "vb_bake_dense_rows_d", spec, nx, ny, nz, width, group)
         events.append(kernel(queue, *launch, bufs["density"], bufs["gradient"], *noise_args, *place))
     else:
-        kernel, launch = _launch(k, "vb_bake_dense_rows", takes_runs(spec, width), nx, ny, nz, width, group)
+        kernel, launch = _launch(k, "vb_bake_dense_rows", spec, nx, ny, nz, width, group)
         events.append(kernel(queue, *launch, bufs["density"], *noise_args, *place))
     for name, a in arrays.items():
         cl.enqueue_copy(queue, a, bufs[name], wait_for=events)

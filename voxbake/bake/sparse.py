@@ -18,8 +18,8 @@ import pyopencl as cl
 
 from voxbake.bake.bricks import BRICK, BrickSet
 from voxbake.bake.dense import (RUN_ROWS, bake_block, check_finite, check_float_points, field_channels,
-                                 proven_finite, takes_runs, texel_outputs)
-from voxbake.bake.trees import Trees
+                                 proven_finite, run_kernel, texel_outputs)
+from voxbake.bake.trees import Trees, column_starts
 from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
 from voxbake.progress import Progress
@@ -56,9 +56,7 @@ def brick_runs(origins: np.ndarray, most: int = RUN_ROWS) -> np.ndarray:
     entries sharing x and y, what vb_bake_brick_runs bakes as runs of rows; each brick in one
     run."""
     n = len(origins)
-    starts_column = np.ones(n, bool)
-    starts_column[1:] = (origins[1:, :2] != origins[:-1, :2]).any(axis=1)
-    columns = np.flatnonzero(starts_column)
+    columns = np.flatnonzero(column_starts(origins))
     lengths = np.diff(np.append(columns, n))
     pieces = -(-lengths // most)  # runs per column
     piece = np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)  # which run of its column
@@ -68,10 +66,12 @@ def brick_runs(origins: np.ndarray, most: int = RUN_ROWS) -> np.ndarray:
 
 
 def _runs_buffer(queue, chunk: np.ndarray, keep: list):
-    """brick_runs(chunk) on the device (two int32 a run), kept in `keep`."""
-    buffer = cl.Buffer(queue.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=brick_runs(chunk))
+    """brick_runs(chunk) on the device, kept in `keep`, and the launch of a brick-run kernel
+    over them (global, local sizes: an item per row (x, y) of each run)."""
+    runs = brick_runs(chunk)
+    buffer = cl.Buffer(queue.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=runs)
     keep.append(buffer)
-    return buffer
+    return buffer, ((BRICK, BRICK, len(runs)), (BRICK, 2, 1))
 
 
 def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gradient: bool, keep: list) -> list:
@@ -89,14 +89,14 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), (BRICK, 2, 1))
+        runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
         if route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
-        elif route == "rows" and takes_runs(k.lattice_noise, BRICK) and k.program.has_kernel("vb_bake_texture_brick_runs"):
-            rbuf = _runs_buffer(queue, chunk, keep)
-            events = [k.program.kernel("vb_bake_texture_brick_runs")(
-                queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1), *texels, obuf, rbuf, k.term_params, k.tables,
-                lattice, *k.texture_args, *place)]
+        elif runs:
+            rbuf, launch = _runs_buffer(queue, chunk, keep)
+            events = [k.program.kernel(runs)(queue, *launch, *texels, obuf, rbuf, k.term_params, k.tables, lattice,
+                                             *k.texture_args, *place)]
         else:  # "rows" and "lanes" (no lattice)
             events = [k.program.kernel("vb_bake_texture_brick_rows")(
                 queue, *rows, *texels, obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
@@ -106,11 +106,10 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
         return events
     noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
     outputs = (bufs["density"], bufs["gradient"]) if gradient else (bufs["density"],)
-    run_kernel = "vb_bake_brick_runs_d" if gradient else "vb_bake_brick_runs"
-    if takes_runs(spec, BRICK) and k.program.has_kernel(run_kernel):
-        rbuf = _runs_buffer(queue, chunk, keep)
-        return [k.program.kernel(run_kernel)(queue, (BRICK, BRICK, rbuf.size // 8), (BRICK, 2, 1), *outputs, obuf,
-                                             rbuf, *noise, *place)]
+    runs = run_kernel(k, spec, "vb_bake_brick_runs_d" if gradient else "vb_bake_brick_runs", BRICK)
+    if runs:
+        rbuf, launch = _runs_buffer(queue, chunk, keep)
+        return [k.program.kernel(runs)(queue, *launch, *outputs, obuf, rbuf, *noise, *place)]
     if gradient:
         return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
                                                           bufs["gradient"], obuf, *noise, *place)]

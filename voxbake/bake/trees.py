@@ -16,6 +16,14 @@ from voxbake.openvdb_binding import vdb
 BRICK = 8  # OpenVDB's leaf edge: bricks and their trees line up with the leaves
 
 
+def column_starts(origins: np.ndarray) -> np.ndarray:
+    """A bool per brick of `origins` ((n, 3) voxel indices in BrickSet order): whether it starts a
+    column, the bricks sharing its x and y."""
+    starts = np.ones(len(origins), bool)
+    starts[1:] = (origins[1:, :2] != origins[:-1, :2]).any(axis=1)
+    return starts
+
+
 class Trees:
     """One OpenVDB grid per channel (FloatGrid for 1 component, Vec3SGrid for 3), filled in
     the index space of a voxbake Grid (transform set when written)."""
@@ -51,9 +59,8 @@ class Trees:
         15,512 bricks in 3,984 runs)."""
         dims = np.asarray(dims)
         origins = np.asarray(origins)
-        starts = np.ones(len(origins), bool)
-        starts[1:] = ((origins[1:, :2] != origins[:-1, :2]).any(axis=1)
-                      | (origins[1:, 2] != origins[:-1, 2] + BRICK))
+        starts = column_starts(origins)
+        starts[1:] |= origins[1:, 2] != origins[:-1, 2] + BRICK
         bounds = list(np.flatnonzero(starts)) + [len(origins)]
         for first, end in zip(bounds[:-1], bounds[1:]):
             o = origins[first]

@@ -3,7 +3,9 @@
 A ramp is a list of stops (position in [0, 1], (r, g, b) linear RGB in [0, 1]); colours are
 linear in linear RGB between stops and held beyond the ends; `bands` quantizes the position
 into equal steps first (each step takes the colour at its middle). The kernels evaluate the
-same rule (vb_colormap in kernels/vb_texture_shades.h); `evaluate` is its numpy twin.
+same rule as a sum of each segment's slope times the part of it below the position
+(vb_colormap in kernels/vb_texture_shades.h), within float32 rounding of it; `evaluate` is the
+rule itself in numpy (np.interp), which the tests hold the kernels to.
 """
 
 from __future__ import annotations
@@ -45,6 +47,9 @@ class Colormap:
         bands = self.bands
         if isinstance(bands, bool) or not isinstance(bands, numbers.Integral) or not 0 <= bands <= 256:
             raise ParameterError(f"bands = {bands!r} must be an integer in 0..256 (0: smooth)")
+        if not np.isfinite(self.device_stops()).all():
+            raise ParameterError(f"colormap {self.name!r}: two stops are too close for float32 (a colour changes by "
+                                 f"more than 3.4e38 per unit of position between them): {[r[0] for r in rows]}")
 
     def device_stops(self) -> np.ndarray:
         """What the kernels read (vb_colormap): the stops (position, r, g, b) as float32, then each
@@ -53,7 +58,8 @@ class Colormap:
         rise = np.diff(stops.astype(np.float64), axis=0)
         slopes = np.zeros_like(rise)
         slopes[:, 1:] = rise[:, 1:] / rise[:, :1]
-        return np.concatenate([stops, slopes.astype(np.float32)])
+        with np.errstate(over="ignore"):  # too steep for float32: inf, refused by __post_init__
+            return np.concatenate([stops, slopes.astype(np.float32)])
 
 
 def _map(name, description, stops, bands=0):
@@ -114,7 +120,8 @@ def get_colormap(name_or_map) -> Colormap:
 
 
 def evaluate(cmap, t) -> np.ndarray:
-    """Colours (..., 3) float32 of positions `t`, by the kernels' rule."""
+    """Colours (..., 3) float32 of positions `t`, by the ramp's rule (the kernels' within float32
+    rounding; a NaN position gives NaN here, the last colour there)."""
     cmap = get_colormap(cmap)
     t = np.asarray(t, dtype=np.float32)
     if cmap.bands:

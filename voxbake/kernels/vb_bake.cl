@@ -7,9 +7,9 @@
 // grid: the float voxel centres origin + index * voxel_size plus the warp, the row kernels VB_W
 // of them at once (vb_lanes.h).
 // -DVB_KERNELS=<mask> picks the kernels a program holds (PoCL compiles every kernel of a
-// program): 1 dense rows, 2 and 4 one voxel per work-item, value and value+gradient (the
+// program): 1 dense rows (and runs), 2 and 4 one voxel per work-item, value and value+gradient (the
 // scalar twins the tests hold the rows and lanes to), 8 float points, 16 brick rows (and runs)
-// (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (-DVB_W=8); default all. On a
+// (-DVB_W=8), 32 dense gradient rows, 64 brick gradient rows (and runs; -DVB_W=8); default all. On a
 // 16-lane device voxbake builds 80 at VB_W=8 and 47 at VB_W=16, so sparse and dense bakes
 // share one build of the kernels that do not depend on VB_W; on an 8-lane device one program
 // of all (127).
@@ -196,11 +196,10 @@ __kernel void vb_bake_brick_runs(__global float* restrict out, __global const in
                                  float voxel_size) {
     int2 xy;
     int row_z[VB_RUN_ROWS];
-    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
-    vb_noise_params P = *params;
+    float a;
     vb_fw value[VB_RUN_ROWS];
-    vb_run_sum(xy, run.y, row_z, lattice, &P, tables, value);
-    for (int r = 0; r < run.y; ++r) vb_store_w(P.amplitude * value[r], 0, out + vb_brick_run_at(run, r));
+    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &a, value);
+    for (int r = 0; r < run.y; ++r) vb_store_w(a * value[r], 0, out + vb_brick_run_at(run, r));
 }
 #endif
 

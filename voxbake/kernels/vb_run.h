@@ -181,6 +181,17 @@ VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_p
     *amplitude = P.amplitude;
     return first;
 }
+// The same for a brick-run kernel's work-item (vb_brick_run: its pair returned, *xy, row_z).
+VB_INLINE int2 vb_brick_run_noise(__global const int4* brick_origins, __global const int2* runs,
+                                  __global const vb_noise_params* params, vb_tables_ptr T,
+                                  __global const vb_octave_lattice* lattice, int2* xy, int row_z[VB_RUN_ROWS],
+                                  float* amplitude, vb_fw value[VB_RUN_ROWS]) {
+    int2 run = vb_brick_run(brick_origins, runs, xy, row_z);
+    vb_noise_params P = *params;
+    vb_run_sum(*xy, run.y, row_z, lattice, &P, T, value);
+    *amplitude = P.amplitude;
+    return run;
+}
 
 #ifndef VB_WARP
 VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN_ROWS],

@@ -99,13 +99,12 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
                                          VB_TEXTURE_ROW_PARAMS) {
     int2 xy;
     int row_z[VB_RUN_ROWS];
-    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
-    vb_noise_params P = *params;
+    float a;
     vb_fw term[VB_RUN_ROWS];
-    vb_run_sum(xy, run.y, row_z, lattice, &P, tables, term);
+    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &a, term);
     for (int r = 0; r < run.y; ++r) {
         vb_row p = {xy.x, xy.y, row_z[r], lattice};
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], 8, vb_brick_run_at(run, r),
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), a * term[r], 8, vb_brick_run_at(run, r),
                      VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }

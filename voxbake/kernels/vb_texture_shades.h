@@ -46,9 +46,10 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
 // Linear between the stops around t, held beyond the ends, as a sum of hinges:
 // c(t) = c_0 + sum_i slope_i (clamp(t, x_i, x_i+1) - x_i), no select or division per segment
 // (a segment's selects had cost wood and bozo a third of their rate). Within float32 rounding
-// of the interpolation (at most 1.8e-7 from np.interp over the built-in maps and random
-// 10-stop ramps); the first colour exactly at or below the
-// first stop, the last at or above the last stop and for a NaN t. `bands` > 0 quantizes t
+// of the interpolation, which grows slowly with the stops (at most 1.8e-7 from np.interp over
+// the built-in maps and random 10-stop ramps, about 1e-6 at 1000 stops), and clamped to the
+// colours' [0, 1]; the first colour exactly at or below the first stop, the last at or above
+// the last stop and for a NaN t. `bands` > 0 quantizes t
 // into that many steps first, each taking the colour at its middle (Bozo's map): the step's
 // index plus 1/2 times the float32 1/bands.
 VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count, VB_TX t, int bands) {
@@ -61,6 +62,7 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count,
         VB_TX d = fmax(fmin(t, hi), lo) - lo;  // fmin(NaN, hi) is hi
         r = fma(d, slope.y, r); g = fma(d, slope.z, g); b = fma(d, slope.w, b);
     }
+    r = clamp(r, 0.0f, 1.0f); g = clamp(g, 0.0f, 1.0f); b = clamp(b, 0.0f, 1.0f);  // a held colour's sum may drift past them
     return VB_TX3_MAKE(select(r, VB_TXC(last.y), !(t < last.x)), select(g, VB_TXC(last.z), !(t < last.x)),
                        select(b, VB_TXC(last.w), !(t < last.x)));
 }

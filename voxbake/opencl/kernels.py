@@ -22,7 +22,7 @@ _KERNELS_KEPT = 32
 # device's width is 8 anyway, one program holds them all: a program's fixed cost (1.0 s on the
 # AMD machine) is more than its kernels add to the build (1.8 s with all of them for Perlin
 # fBm), and each kernel is compiled for its work-group shape only when first launched.
-BRICK_ROWS = ("vb_bake_bricks", "vb_bake_bricks_rows_d")
+BRICK_ROWS = ("vb_bake_bricks", "vb_bake_bricks_rows_d", "vb_bake_brick_runs", "vb_bake_brick_runs_d")
 _BRICKS, _REST, _ALL = "80", "47", "127"  # VB_KERNELS masks, vb_bake.cl
 
 

@@ -2,7 +2,8 @@
 on disk beside the program cache, like a built program.
 
 What is tuned: the work-items per work-group of the dense row kernels (``vb_bake_dense_rows``:
-groups of that many rows along z, the rows padded to whole groups; row_launch) and of the run
+groups of that many rows, along z or split between z and y where that pads less, padded to
+whole groups; row_launch) and of the run
 kernels (``vb_bake_dense_runs``: that many runs of rows, 4 along z by the rest along y;
 run_launch; measured through them where the device takes runs, as the default noise's bake
 does). A device that was never tuned
