@@ -75,6 +75,62 @@ VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb
     }
 }
 
+#ifdef VB_WARP
+// vb_improved_grad_dot lane-wise, in fewer operations: h is 12 or 14 exactly when (h & 13) == 12,
+// and negation is a flip of the sign bit (bit for bit the same, zeros included).
+VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw z) {
+    vb_iw h = hash & 15;
+    vb_fw u = select(y, x, h < 8);
+    vb_fw v = select(select(z, x, (h & 13) == 12), y, h < 4);
+    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
+}
+// vb_improved_grad_vector lane-wise: su eu + sv ev, signed zeros as it makes them.
+VB_INLINE void vb_improved_grad_vector_w(vb_iw hash, vb_fw* gx, vb_fw* gy, vb_fw* gz) {
+    vb_iw h = hash & 15;
+    vb_fw one = (vb_fw)(1.0f), zero = (vb_fw)(0.0f);
+    vb_fw su = select(-one, one, (h & 1) == 0), sv = select(-one, one, (h & 2) == 0);
+    vb_iw u_is_x = h < 8, v_is_y = h < 4, v_is_x = (h == 12) | (h == 14);
+    vb_fw eux = select(zero, one, u_is_x), euy = select(one, zero, u_is_x);
+    vb_fw evx = select(select(zero, one, v_is_x), zero, v_is_y);
+    vb_fw evy = select(zero, one, v_is_y);
+    vb_fw evz = select(select(one, zero, v_is_x), zero, v_is_y);
+    *gx = su * eux + sv * evx;
+    *gy = su * euy + sv * evy;
+    *gz = su * zero + sv * evz;
+}
+// Perlin 2002 at each lane's point of a warped build: its corner hashes, then
+// vb_perlin_improved_dots_c and _dots_d_c lane-wise (Perlin's order: vb_perlin.h says where).
+VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8];
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_lanes_corner_hashes(T, &c, h);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k)
+        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
+                                      c.fz - (float)((k >> 2) & 1));
+    return vb_trilerp_w(v, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy), vb_fade_quintic_w(c.fz));
+}
+VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8], gx[8], gy[8], gz[8];
+    vb_lane_cell c = vb_lanes_locate(p, period);
+    vb_lanes_corner_hashes(T, &c, h);
+    #pragma unroll
+    for (int k = 0; k < 8; ++k) {
+        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
+                                      c.fz - (float)((k >> 2) & 1));
+        vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
+    }
+    vb_fw su = vb_fade_quintic_w(c.fx), sv = vb_fade_quintic_w(c.fy), sw = vb_fade_quintic_w(c.fz);
+    vb_row_dual t = vb_trilerp_d_w(v, su, sv, sw), r;
+    r.v = t.v;
+    r.x = vb_trilerp_w(gx, su, sv, sw) + vb_fade_quintic_d_w(c.fx) * t.x;
+    r.y = vb_trilerp_w(gy, su, sv, sw) + vb_fade_quintic_d_w(c.fy) * t.y;
+    r.z = vb_trilerp_w(gz, su, sv, sw) + vb_fade_quintic_d_w(c.fz) * t.z;
+    return r;
+}
+#else
 // Perlin 2002 at each lane's point: its corner hashes, then vb_perlin_improved_value and
 // vb_perlin_improved_d_c lane-wise.
 VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
@@ -93,6 +149,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 
     vb_improved_plane_hashes_d_w(h + 4, c.fx, x1, c.fy, y1, u, v, du, dv, upper);
     return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
 }
+#endif
 
 // Perlin 1985 at each lane's point: gradients G[h] by component, then vb_perlin_classic_c and _d
 // lane-wise. Without a period G[p[column + z]] is read by component (grad_perm), skipping the
