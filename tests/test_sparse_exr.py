@@ -81,6 +81,36 @@ def test_band_bricks_hold_every_band_voxel_and_little_else(dense):
     assert baked.active_voxels == bricks.voxel_count == int(voxel_brick.sum())
 
 
+def test_bricks_go_into_trees_as_blocks_exactly():
+    """Trees.add_bricks copies a batch as few blocks as tile it (stacks along z, and stacks side
+    by side along y over the same z): the same trees as brick by brick, cut to the grid's far
+    faces, scalar and vector, keeping or dropping voxels equal to the background, in batches
+    that cut columns."""
+    from voxbake.bake.trees import Trees
+
+    dims = (21, 30, 29)
+    rng = np.random.default_rng(3)
+    every = (np.argwhere(np.ones((3, 4, 4), bool)) * 8).astype(np.int32)
+    origins = every[rng.random(len(every)) < 0.7]
+    values = rng.random((len(origins), 8, 8, 8)).astype(np.float32)
+    values[values < 0.2] = 0.0
+    vectors = rng.random((len(origins), 8, 8, 8, 3)).astype(np.float32)
+    for keep_all in (True, False):
+        blocks, single = Trees([("d", 1), ("v", 3)]), Trees([("d", 1), ("v", 3)])
+        for part in np.array_split(np.arange(len(origins)), 3):
+            blocks.add_bricks("d", values[part], origins[part], dims, keep_all)
+            blocks.add_bricks("v", vectors[part], origins[part], dims, keep_all)
+        for b, o in enumerate(origins):
+            x, y, z = np.minimum(8, np.array(dims) - o)
+            single.add_block("d", values[b][:x, :y, :z], o, keep_all)
+            single.add_block("v", vectors[b][:x, :y, :z], o, keep_all)
+        for name, components in (("d", 1), ("v", 3)):
+            got, want = blocks.grids[name], single.grids[name]
+            assert got.activeVoxelCount() == want.activeVoxelCount() > 0
+            assert np.array_equal(tree_to_array(got, Grid.from_bounds((0, 0, 0), dims, voxel_size=1.0), components),
+                                  tree_to_array(want, Grid.from_bounds((0, 0, 0), dims, voxel_size=1.0), components))
+
+
 def test_inside_bricks_cover_the_inside():
     bricks = bricks_inside(DONUT, GRID)
     p = GRID.world_points().reshape(-1, 3).astype(np.float64)

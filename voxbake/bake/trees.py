@@ -53,21 +53,31 @@ class Trees:
 
     def add_bricks(self, name: str, bricks: np.ndarray, origins: np.ndarray, dims, keep_all: bool = True) -> None:
         """Copy a batch of bricks `bricks` [b, x, y, z(, 3)] at `origins` (b, 3); bricks on the
-        far faces of a grid of `dims` voxels are cut to the grid. Consecutive bricks that
-        continue one another along z go in as one block: a copyFromArray call costs about 10 us
-        whatever its size, more than copying a brick (a narrow band around a torus at 512^3:
-        15,512 bricks in 3,984 runs)."""
+        far faces of a grid of `dims` voxels are cut to the grid. A copyFromArray call costs
+        about 20 us whatever its size, more than copying a brick, so the bricks go in as few
+        blocks as tile them exactly: stacks of consecutive bricks along z, and stacks side by
+        side along y that span the same z (a narrow band around a torus at 512 x 512 x 171:
+        15,512 bricks, 3,984 stacks, 2,224 blocks)."""
         dims = np.asarray(dims)
         origins = np.asarray(origins)
         starts = column_starts(origins)
         starts[1:] |= origins[1:, 2] != origins[:-1, 2] + BRICK
-        bounds = list(np.flatnonzero(starts)) + [len(origins)]
-        for first, end in zip(bounds[:-1], bounds[1:]):
-            o = origins[first]
-            run = bricks[first] if end - first == 1 else \
-                np.concatenate(bricks[first:end], axis=2)  # [x, y, z(, 3)] of the whole run
-            ext = np.minimum(run.shape[:3], dims - o)
-            self.add_block(name, run[:ext[0], :ext[1], :ext[2]], o, keep_all)
+        first = np.flatnonzero(starts)
+        length = np.diff(np.append(first, len(origins)))
+        o = origins[first]
+        order = np.lexsort((o[:, 1], length, o[:, 2], o[:, 0]))  # by x, z, length, then y
+        joins = np.zeros(len(order), bool)  # stack order[i] continues order[i - 1]'s block along y
+        a, b = order[:-1], order[1:]
+        joins[1:] = ((o[a, 0] == o[b, 0]) & (o[a, 2] == o[b, 2]) & (length[a] == length[b])
+                     & (o[b, 1] == o[a, 1] + BRICK))
+        blocks = np.split(order, np.flatnonzero(~joins)[1:])
+        for stacks in blocks:
+            n = int(length[stacks[0]])
+            columns = [bricks[f] if n == 1 else np.concatenate(bricks[f:f + n], axis=2) for f in first[stacks]]
+            block = columns[0] if len(columns) == 1 else np.concatenate(columns, axis=1)  # [x, y, z(, 3)]
+            at = o[stacks[0]]
+            ext = np.minimum(block.shape[:3], dims - at)
+            self.add_block(name, block[:ext[0], :ext[1], :ext[2]], at, keep_all)
 
     @property
     def active_voxels(self) -> int:
