@@ -82,10 +82,10 @@ def test_band_bricks_hold_every_band_voxel_and_little_else(dense):
 
 
 def test_bricks_go_into_trees_as_blocks_exactly():
-    """Trees.add_bricks copies a batch as few blocks as tile it (stacks along z, and stacks side
-    by side along y over the same z): the same trees as brick by brick, cut to the grid's far
-    faces, scalar and vector, keeping or dropping voxels equal to the background, in batches
-    that cut columns."""
+    """Trees.add_bricks copies a batch in few blocks (stacks along z, joined with the stacks
+    beside them along y over the same z): the same trees as brick by brick, cut to the grid's
+    far faces, scalar and vector, keeping or dropping voxels equal to the background, in
+    batches that cut columns, and from a batch out of order (more, smaller blocks)."""
     from voxbake.bake.trees import Trees
 
     dims = (21, 30, 29)
@@ -95,11 +95,21 @@ def test_bricks_go_into_trees_as_blocks_exactly():
     values = rng.random((len(origins), 8, 8, 8)).astype(np.float32)
     values[values < 0.2] = 0.0
     vectors = rng.random((len(origins), 8, 8, 8, 3)).astype(np.float32)
-    for keep_all in (True, False):
+    vectors[values < 0.2] = 0.0
+    shuffled = rng.permutation(len(origins))
+    for keep_all, batches in ((True, np.array_split(np.arange(len(origins)), 3)), (False, [shuffled])):
         blocks, single = Trees([("d", 1), ("v", 3)]), Trees([("d", 1), ("v", 3)])
-        for part in np.array_split(np.arange(len(origins)), 3):
+        calls, stacks = [], 0
+        add_block = blocks.add_block
+        blocks.add_block = lambda name, *args: calls.append(name) or add_block(name, *args)
+        for part in batches:
             blocks.add_bricks("d", values[part], origins[part], dims, keep_all)
             blocks.add_bricks("v", vectors[part], origins[part], dims, keep_all)
+            o = origins[part]
+            stacks += 1 + int(((o[1:, :2] != o[:-1, :2]).any(axis=1) | (o[1:, 2] != o[:-1, 2] + 8)).sum())
+        blocks.add_bricks("d", values[:0], origins[:0], dims, keep_all)  # an empty batch: nothing
+        if keep_all:  # in order: stacks joined along y, fewer blocks than stacks
+            assert calls.count("d") == calls.count("v") < stacks < len(origins)
         for b, o in enumerate(origins):
             x, y, z = np.minimum(8, np.array(dims) - o)
             single.add_block("d", values[b][:x, :y, :z], o, keep_all)

@@ -54,12 +54,14 @@ class Trees:
     def add_bricks(self, name: str, bricks: np.ndarray, origins: np.ndarray, dims, keep_all: bool = True) -> None:
         """Copy a batch of bricks `bricks` [b, x, y, z(, 3)] at `origins` (b, 3); bricks on the
         far faces of a grid of `dims` voxels are cut to the grid. A copyFromArray call costs
-        about 20 us whatever its size, more than copying a brick, so the bricks go in as few
-        blocks as tile them exactly: stacks of consecutive bricks along z, and stacks side by
-        side along y that span the same z (a narrow band around a torus at 512 x 512 x 171:
-        15,512 bricks, 3,984 stacks, 2,224 blocks)."""
+        about 20 us whatever its size, more than copying a brick, so the bricks go in as fewer
+        blocks, each tiled exactly by bricks: stacks of consecutive bricks along z, joined with
+        the stacks beside them along y that span the same z (a narrow band around a torus at
+        512 x 512 x 171, in batches of 4096: 15,512 bricks, 3,984 stacks, 2,224 blocks)."""
         dims = np.asarray(dims)
         origins = np.asarray(origins)
+        if not len(origins):
+            return
         starts = column_starts(origins)
         starts[1:] |= origins[1:, 2] != origins[:-1, 2] + BRICK
         first = np.flatnonzero(starts)

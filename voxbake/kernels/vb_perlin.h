@@ -111,7 +111,7 @@ VB_INLINE float vb_perlin_improved_c(vb_cell cell, vb_tables_ptr T) {
 // The same sums in Perlin's own order: grad() the dot product g.(x, y, z), the 8 corners'
 // blended by vb_trilerp. The float points of warped builds take it (the warp and the sum at the
 // moved points: lanes and the scalar twin alike), where no lattice form has to agree with
-// them bit for bit and no window forms: on AVX2 a warped fBm 8 bakes 1.11x faster. Everything
+// them bit for bit and no window forms: on AVX2 a warped fBm 8 bakes 1.15x faster. Everything
 // else takes the planes' order, whose blends rows share (points then equal grid voxels bit
 // for bit where their coordinates are exact).
 VB_INLINE float vb_improved_grad_dot(int hash, float x, float y, float z) {
