@@ -272,27 +272,6 @@ VB_INLINE vb_iw vb_row_shared_int(__global const int* t, int i, const vb_row_cel
 VB_INLINE vb_fw vb_row_shared_float(__global const float* t, int i, const vb_row_cell* c) {
     return vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz);
 }
-// The same where the lanes fall in at most 16 consecutive cells (8-lane rows of about two cells
-// a voxel or fewer; the tables run on 15 entries past z_first's 255): two loads and a 16-entry
-// lookup by dz in registers. Perlin 1985's 24 reads a row: 1.22x there (AMD Zen 2); Perlin
-// 2002's 4 and trilinear value noise's 8 reads measured no faster, and take per-lane reads.
-VB_INLINE int vb_row_shared2(const vb_row_cell* c) {
-#if VB_SHARE_CELLS && VB_W == 8 && !defined(VB_PERIODIC)
-    return all(c->dz < 16);
-#else
-    return 0;
-#endif
-}
-#if VB_W == 8
-VB_INLINE vb_fw vb_row_shared2_float(__global const float* t, int i, const vb_row_cell* c) {
-    __global const float* at = t + i + c->z_first;
-    return vb_lookup16((float16)(vload8(0, at), vload8(1, at)), c->dz);
-}
-#else
-VB_INLINE vb_fw vb_row_shared2_float(__global const float* t, int i, const vb_row_cell* c) {  // unreached: vb_row_shared2 is 0
-    return (vb_fw)(0.0f);
-}
-#endif
 
 // Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
 // period z1 = z0 + 1 (the table repeats), so one pair_hash read gives both z corners.
@@ -470,39 +449,38 @@ VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 peri
     return vb_perlin_improved_row_value(&c, h);
 }
 
-// t[i + z] of each lane's cell z, read `how`: 0 one load and a permute (vb_row_shared_float), 1
-// two loads and a lookup (vb_row_shared2_float), 2 per lane. Callers pass a constant.
-VB_INLINE vb_fw vb_row_read(__global const float* t, int i, const vb_row_cell* c, int how) {
-    if (how == 0) return vb_row_shared_float(t, i, c);
-    if (how == 1) return vb_row_shared2_float(t, i, c);
-    return vb_gather_float(t + i, c->z0);
+// t[i + z] of each lane's cell z, read `shared`: by one load and a permute (vb_row_shared_float),
+// else per lane. Callers pass a constant. (Two loads and a 16-entry lookup where the lanes span
+// at most 16 cells made classic rows there 1.22x faster but fBm 8 only 1.02x, and its third
+// copy of the reads cost a classic program and its kernels 10% more compile time.)
+VB_INLINE vb_fw vb_row_read(__global const float* t, int i, const vb_row_cell* c, int shared) {
+    return shared ? vb_row_shared_float(t, i, c) : vb_gather_float(t + i, c->z0);
 }
-// G[p[column + z]] of a row's 8 corners by component (grad_perm: no hash values needed), read `how`.
-VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int how, vb_fw gx[8], vb_fw gy[8],
+// G[p[column + z]] of a row's 8 corners by component (grad_perm: no hash values needed), read as
+// vb_row_read.
+VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int shared, vb_fw gx[8], vb_fw gy[8],
                                    vb_fw gz[8]) {
     int base[4];
     vb_row_columns(T, c, base);
     #pragma unroll
     for (int k = 0; k < 8; ++k) {
         int i = base[k & 3] + (k >> 2);
-        gx[k] = vb_row_read(T->grad_perm[0], i, c, how);
-        gy[k] = vb_row_read(T->grad_perm[1], i, c, how);
-        gz[k] = vb_row_read(T->grad_perm[2], i, c, how);
+        gx[k] = vb_row_read(T->grad_perm[0], i, c, shared);
+        gy[k] = vb_row_read(T->grad_perm[1], i, c, shared);
+        gz[k] = vb_row_read(T->grad_perm[2], i, c, shared);
     }
 }
 // The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx: without a period
-// by the cheapest read the row's cells allow (per lane from grad_perm: 1.33x the hashes' two
-// levels of per-lane reads), with one through the hashes.
+// from grad_perm, shared or per lane (per lane: 1.33x the hashes' two levels of per-lane
+// reads), with one through the hashes.
 VB_INLINE void vb_perlin_classic_row_gradients(const vb_row_cell* cell, vb_tables_ptr T, int4 period, vb_fw gx[8],
                                                vb_fw gy[8], vb_fw gz[8]) {
     vb_row_cell c = *cell;
 #ifndef VB_PERIODIC
     if (c.shared)
-        vb_classic_row_read(T, &c, 0, gx, gy, gz);
-    else if (vb_row_shared2(&c))
         vb_classic_row_read(T, &c, 1, gx, gy, gz);
     else
-        vb_classic_row_read(T, &c, 2, gx, gy, gz);
+        vb_classic_row_read(T, &c, 0, gx, gy, gz);
 #else
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
@@ -573,10 +551,10 @@ VB_INLINE void vb_value_linear_row_corners(const vb_row_cell* cell, vb_tables_pt
     vb_row_columns(T, &c, base);
     if (c.shared) {
         #pragma unroll
-        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 0);
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 1);
     } else {
         #pragma unroll
-        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 2);
+        for (int k = 0; k < 8; ++k) v[k] = vb_row_read(T->value_perm, base[k & 3] + (k >> 2), &c, 0);
     }
 #else
     vb_iw h[8];
