@@ -34,13 +34,15 @@ RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
 
 
 def takes_runs(spec, width: int) -> bool:
-    """Whether a dense bake of noise `spec` (or of a texture whose lattice term it is) can run
-    on runs of rows (vb_bake_dense_runs, vb_bake_texture_runs: each lattice plane's blend
-    shared along the run, vb_run.h) rather than one row per work-item: Perlin noise (2002 or
+    """Whether a bake of noise `spec` (or of a texture whose lattice term it is) can run on runs
+    of rows (vb_bake_dense_runs, vb_bake_texture_runs, and for the bricks of a column
+    vb_bake_brick_runs and vb_bake_texture_brick_runs: each lattice plane's blend shared along
+    the run, vb_run.h) rather than one row per work-item: Perlin noise (2002 or
     1985) or tricubic value noise, plain or any sum, without a period or warp, on 8-lane rows.
     Its program holds a run kernel only where rows share cells (VB_SHARE_CELLS: AVX2 without
-    AVX-512), and gradient runs for tricubic noise only (vb_bake_dense_runs_d); the bake asks
-    the program (has_kernel) and takes the rows otherwise. Same values either way."""
+    AVX-512), and gradient runs for tricubic noise only (vb_bake_dense_runs_d,
+    vb_bake_brick_runs_d); the bake asks the program (has_kernel, run_kernel) and takes the
+    rows otherwise. Same values either way."""
     return (spec.noise in ("perlin", "perlin_classic", "value_cubic") and spec.period is None
             and spec.warp_amplitude == 0.0 and width == 8)
 
