@@ -44,10 +44,6 @@ VB_INLINE vb_cell vb_hash_cell(vb_cell c, vb_tables_ptr T, int h[8]) {
     return c;
 }
 
-VB_INLINE vb_cell vb_cell_hashes(float3 p, vb_tables_ptr T, int4 period, int h[8]) {
-    return vb_hash_cell(vb_locate(p, period), T, h);
-}
-
 // Fixed-point lattice coordinates (vb_params.h, vb_octave_lattice) of grid voxels. The cell is
 // the coordinate's integer part (already reduced modulo the repeat), the fraction its next 24
 // bits, exactly representable as a float in [0, 1).
