@@ -27,6 +27,7 @@ from voxbake.opencl.runtime import Runtime, get_runtime
 
 BATCH_BRICKS = 4096  # 8 MiB of float32 per scalar channel and batch
 PER_VOXEL_GROUP = (BRICK, BRICK, 1)  # the per-voxel brick kernels' work-group
+ROW_GROUP = (BRICK, 2, 1)  # the brick row and run kernels' work-group: rows (x, y) of one brick or run
 
 
 @dataclasses.dataclass
@@ -71,7 +72,7 @@ def _runs_buffer(queue, chunk: np.ndarray, keep: list):
     runs = brick_runs(chunk)
     buffer = cl.Buffer(queue.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=runs)
     keep.append(buffer)
-    return buffer, ((BRICK, BRICK, len(runs)), (BRICK, 2, 1))
+    return buffer, ((BRICK, BRICK, len(runs)), ROW_GROUP)
 
 
 def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gradient: bool, keep: list) -> list:
@@ -88,7 +89,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
         texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
         route, vector_route = k.texture_route
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
-        rows = ((BRICK, BRICK, n), (BRICK, 2, 1))
+        rows = ((BRICK, BRICK, n), ROW_GROUP)
         runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
         if route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
@@ -110,11 +111,8 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
     if runs:
         rbuf, launch = _runs_buffer(queue, chunk, keep)
         return [k.program.kernel(runs)(queue, *launch, *outputs, obuf, rbuf, *noise, *place)]
-    if gradient:
-        return [k.program.kernel("vb_bake_bricks_rows_d")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"],
-                                                          bufs["gradient"], obuf, *noise, *place)]
-    return [k.program.kernel("vb_bake_bricks")(queue, (BRICK, BRICK, n), (BRICK, 2, 1), bufs["density"], obuf,
-                                               *noise, *place)]
+    rows = k.program.kernel("vb_bake_bricks_rows_d" if gradient else "vb_bake_bricks")
+    return [rows(queue, (BRICK, BRICK, n), ROW_GROUP, *outputs, obuf, *noise, *place)]
 
 
 def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks: int = BATCH_BRICKS,

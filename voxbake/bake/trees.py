@@ -75,8 +75,8 @@ class Trees:
         blocks = np.split(order, np.flatnonzero(~joins)[1:])
         for stacks in blocks:
             n = int(length[stacks[0]])
-            columns = [bricks[f] if n == 1 else np.concatenate(bricks[f:f + n], axis=2) for f in first[stacks]]
-            block = columns[0] if len(columns) == 1 else np.concatenate(columns, axis=1)  # [x, y, z(, 3)]
+            along_z = [bricks[f] if n == 1 else np.concatenate(bricks[f:f + n], axis=2) for f in first[stacks]]
+            block = along_z[0] if len(along_z) == 1 else np.concatenate(along_z, axis=1)  # [x, y, z(, 3)]
             at = o[stacks[0]]
             ext = np.minimum(block.shape[:3], dims - at)
             self.add_block(name, block[:ext[0], :ext[1], :ext[2]], at, keep_all)

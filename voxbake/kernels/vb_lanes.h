@@ -98,30 +98,30 @@ VB_INLINE void vb_improved_grad_vector_w(vb_iw hash, vb_fw* gx, vb_fw* gy, vb_fw
     *gy = su * euy + sv * evy;
     *gz = su * zero + sv * evz;
 }
-// Perlin 2002 at each lane's point of a warped build: its corner hashes, then
-// vb_perlin_improved_dots_c and _dots_d_c lane-wise (Perlin's order: vb_perlin.h says where).
-VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
-    vb_iw h[8];
-    vb_fw v[8];
+// Perlin 2002 at each lane's point of a warped build: its corner hashes h and dot products
+// v[k] = g(h[k]) . (f - k), then vb_perlin_improved_dots_c and _dots_d_c lane-wise (Perlin's
+// order: vb_perlin.h says where).
+VB_INLINE vb_lane_cell vb_perlin_improved_lanes_dots(vb_pw p, vb_tables_ptr T, int4 period, vb_iw h[8], vb_fw v[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
     vb_lanes_corner_hashes(T, &c, h);
     #pragma unroll
     for (int k = 0; k < 8; ++k)
         v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
                                       c.fz - (float)((k >> 2) & 1));
+    return c;
+}
+VB_INLINE vb_fw vb_perlin_improved_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
+    vb_iw h[8];
+    vb_fw v[8];
+    vb_lane_cell c = vb_perlin_improved_lanes_dots(p, T, period, h, v);
     return vb_trilerp_w(v, vb_fade_quintic_w(c.fx), vb_fade_quintic_w(c.fy), vb_fade_quintic_w(c.fz));
 }
 VB_INLINE vb_row_dual vb_perlin_improved_lanes_d(vb_pw p, vb_tables_ptr T, int4 period) {
     vb_iw h[8];
     vb_fw v[8], gx[8], gy[8], gz[8];
-    vb_lane_cell c = vb_lanes_locate(p, period);
-    vb_lanes_corner_hashes(T, &c, h);
+    vb_lane_cell c = vb_perlin_improved_lanes_dots(p, T, period, h, v);
     #pragma unroll
-    for (int k = 0; k < 8; ++k) {
-        v[k] = vb_improved_grad_dot_w(h[k], c.fx - (float)(k & 1), c.fy - (float)((k >> 1) & 1),
-                                      c.fz - (float)((k >> 2) & 1));
-        vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
-    }
+    for (int k = 0; k < 8; ++k) vb_improved_grad_vector_w(h[k], &gx[k], &gy[k], &gz[k]);
     vb_fw su = vb_fade_quintic_w(c.fx), sv = vb_fade_quintic_w(c.fy), sw = vb_fade_quintic_w(c.fz);
     vb_row_dual t = vb_trilerp_d_w(v, su, sv, sw), r;
     r.v = t.v;

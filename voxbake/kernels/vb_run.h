@@ -1,12 +1,12 @@
 // vb_run.h: Perlin noise (2002 and 1985), tricubic value noise and their sums on runs of up to
 // VB_RUN_ROWS rows along z sharing x and y, each at its own z (consecutive rows of a dense
-// grid; in sparse bakes, rows of the bricks of one column), the values of vb_row.h's rows bit for
-// bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a
-// and b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at
-// least two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
+// grid; in sparse bakes, rows of the bricks of one column), the values of vb_row.h's rows bit
+// for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a and
+// b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at least
+// two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
 // (vb_improved_window: one vector load of their hashes, no per-lane reads), for as many of its
-// rows as fall in the window's VB_W - 1 cells (rows past it, or before it, take a new one), and each voxel reads its two planes' blends from
-// it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
+// rows as fall in the window's VB_W - 1 cells (a row past it, or before it, takes a new one),
+// and each voxel reads its two planes' blends from it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
 // take the rows (which use a window of their own where their lanes share cells). Windows are
 // the rule where shared cells are (VB_SHARE_CELLS: AVX2 without AVX-512); rows elsewhere. Only
 // without a period: cells then repeat every 256, and the tables a window reads (pair_hash,
@@ -51,8 +51,8 @@ VB_INLINE size_t vb_brick_run_at(int2 run, int r) {
 }
 
 // One octave (lattice entry L) on the run's first `rows` rows, row r from voxel (xy, z[r]) (z
-// ascending), of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own windows and
-// fades.
+// ascending), of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own
+// windows and fades.
 VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], __global const vb_octave_lattice* L,
                                    vb_tables_ptr T, int4 period, int classic, vb_fw n[VB_RUN_ROWS]) {
     vb_row first = {xy.x, xy.y, z[0], 0};

@@ -49,9 +49,9 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
 // of the interpolation, which grows slowly with the stops (at most 1.8e-7 from np.interp over
 // the built-in maps and random 10-stop ramps, about 1e-6 at 1000 stops), and clamped to the
 // colours' [0, 1]; the first colour exactly at or below the first stop, the last at or above
-// the last stop and for a NaN t. `bands` > 0 quantizes t
-// into that many steps first, each taking the colour at its middle (Bozo's map): the step's
-// index plus 1/2 times the float32 1/bands.
+// the last stop and for a NaN t. `bands` > 0 quantizes t into that many steps first, each
+// taking the colour at its middle (Bozo's map): the step's index plus 1/2 times the float32
+// 1/bands.
 VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count, VB_TX t, int bands) {
     if (bands > 0) t = (floor(t * (float)bands) + 0.5f) * (1.0f / (float)bands);  // a product: no division a lane
     float4 first = stops[0], last = stops[count - 1];
