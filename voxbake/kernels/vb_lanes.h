@@ -9,6 +9,7 @@
 // pair table read (p[i] | p[i+1] << 8) gives both corners along an axis, 7 reads for Perlin's
 // 14 lookups.
 #pragma once
+#include "vb_perlin.h"  // VB_POINTS_OWN_ORDER
 #include "vb_row.h"
 
 // VB_W points, by coordinate.
@@ -75,7 +76,7 @@ VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb
     }
 }
 
-#ifdef VB_WARP
+#ifdef VB_POINTS_OWN_ORDER
 // vb_improved_grad_dot lane-wise, in fewer operations: h is 12 or 14 exactly when (h & 13) == 12,
 // and negation is a flip of the sign bit (bit for bit the same, zeros included).
 VB_INLINE vb_fw vb_improved_grad_dot_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw z) {
@@ -98,7 +99,7 @@ VB_INLINE void vb_improved_grad_vector_w(vb_iw hash, vb_fw* gx, vb_fw* gy, vb_fw
     *gy = su * euy + sv * evy;
     *gz = su * zero + sv * evz;
 }
-// Perlin 2002 at each lane's point of a warped build: its corner hashes h and dot products
+// Perlin 2002 at each lane's point of a warped or off-lattice build: its corner hashes h and dot products
 // v[k] = g(h[k]) . (f - k), then vb_perlin_improved_dots_c and _dots_d_c lane-wise (Perlin's
 // order: vb_perlin.h says where).
 VB_INLINE vb_lane_cell vb_perlin_improved_lanes_dots(vb_pw p, vb_tables_ptr T, int4 period, vb_iw h[8], vb_fw v[8]) {

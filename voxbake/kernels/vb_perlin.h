@@ -109,11 +109,15 @@ VB_INLINE float vb_perlin_improved_c(vb_cell cell, vb_tables_ptr T) {
 }
 
 // The same sums in Perlin's own order: grad() the dot product g.(x, y, z), the 8 corners'
-// blended by vb_trilerp. The float points of warped builds take it (the warp and the sum at the
-// moved points: lanes and the scalar twin alike), where no lattice form has to agree with
-// them bit for bit and no window forms: on AVX2 a warped fBm 8 bakes 1.15x faster. Everything
-// else takes the planes' order, whose blends rows share (points then equal grid voxels bit
-// for bit where their coordinates are exact).
+// blended by vb_trilerp. The float points of warped builds (the warp and the sum at the moved
+// points) and of textures read off the lattice (planet, at its surface points) take it, lanes
+// and the scalar twin alike: there no lattice form has to agree with them bit for bit and no
+// window forms. On AVX2 a warped fBm 8 bakes 1.15x faster, planet 1.09-1.14x. Everything else
+// takes the planes' order, whose blends rows share (points then equal grid voxels bit for bit
+// where their coordinates are exact).
+#if defined(VB_WARP) || defined(VB_TEXTURE_OFF_LATTICE)
+#define VB_POINTS_OWN_ORDER
+#endif
 VB_INLINE float vb_improved_grad_dot(int hash, float x, float y, float z) {
     int h = hash & 15;
     float u = h < 8 ? x : y;
@@ -159,7 +163,7 @@ VB_INLINE float4 vb_perlin_improved_dots_d_c(vb_cell cell, vb_tables_ptr T) {
 }
 
 VB_INLINE float vb_perlin_improved(float3 p, vb_tables_ptr T, int4 period) {
-#ifdef VB_WARP
+#ifdef VB_POINTS_OWN_ORDER
     return vb_perlin_improved_dots_c(vb_locate(p, period), T);
 #else
     return vb_perlin_improved_c(vb_locate(p, period), T);
@@ -180,7 +184,7 @@ VB_INLINE float4 vb_perlin_improved_d_c(vb_cell cell, vb_tables_ptr T) {
     return vb_improved_planes_d(lower, upper, c.f.z, vb_fade_quintic(c.f.z), vb_fade_quintic_d(c.f.z));
 }
 VB_INLINE float4 vb_perlin_improved_d(float3 p, vb_tables_ptr T, int4 period) {
-#ifdef VB_WARP
+#ifdef VB_POINTS_OWN_ORDER
     return vb_perlin_improved_dots_d_c(vb_locate(p, period), T);
 #else
     return vb_perlin_improved_d_c(vb_locate(p, period), T);
