@@ -6,7 +6,7 @@ import pytest
 import noise_reference as ref
 from conftest import random_points
 from voxbake.bake.points import evaluate_points
-from voxbake.fields.tables import PERLIN_PERMUTATION, permutation
+from voxbake.fields.tables import PERLIN_PERMUTATION, device_tables, permutation
 
 
 def test_seed_zero_is_perlins_permutation():
@@ -14,6 +14,19 @@ def test_seed_zero_is_perlins_permutation():
     assert perm[:4].tolist() == [151, 160, 137, 91] and perm[-1] == 180
     assert sorted(perm.tolist()) == list(range(256))
     assert tuple(perm.tolist()) == PERLIN_PERMUTATION
+
+
+@pytest.mark.parametrize("seed", [0, 7])
+def test_xy_columns_are_perlins_two_hash_levels(seed):
+    """Entry x*256 + y of the lanes' one-read table packs p[p[x + dx] + y + dy] in byte
+    dy*2 + dx, Perlin's A = p[X] + Y, AA = p[A] ... written out for every x, y."""
+    p = np.concatenate([permutation(seed)] * 2).astype(np.int64)
+    packed = device_tables(seed)["xy_columns"].view(np.uint32).astype(np.int64).reshape(256, 256)
+    for x in (0, 1, 128, 254, 255):
+        for dy in (0, 1):
+            for dx in (0, 1):
+                want = p[p[x + dx] + np.arange(256) + dy]
+                assert np.array_equal((packed[x] >> (8 * (dy * 2 + dx))) & 255, want), (seed, x, dx, dy)
 
 
 def test_known_value_of_the_reference():

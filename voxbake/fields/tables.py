@@ -31,13 +31,15 @@ PERLIN_PERMUTATION = (
 # (p[p[x] + y] + z < 511, or one less than that + 4 for the cubic's 4 z values), so the
 # tables indexed by the last hash level run on past 512 entries.
 PAIR_HASHES = 528
+# xy_columns: a lane's four (x, y) columns in one read (vb_lanes_columns): entry x*256 + y
+# packs p[p[x + dx] + y + dy] into byte dy*2 + dx.
 PERM_RUN = 544
 
 TABLES_DTYPE = np.dtype([
     ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
     ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("quad_hash", "<u4", 512), ("value", "<f4", 256),
-    ("value_perm", "<f4", PERM_RUN), ("grad_perm", "<f4", (3, PERM_RUN))])
-assert TABLES_DTYPE.itemsize == 35904 + 4 * 4 * PERM_RUN
+    ("value_perm", "<f4", PERM_RUN), ("grad_perm", "<f4", (3, PERM_RUN)), ("xy_columns", "<i4", 256 * 256)])
+assert TABLES_DTYPE.itemsize == 35904 + 4 * 4 * PERM_RUN + 4 * 256 * 256
 SEED_MAX = 2**32 - 1
 
 _MASK64 = (1 << 64) - 1
@@ -113,5 +115,9 @@ def device_tables(seed: int) -> np.ndarray:
     tables["value4"] = np.stack([value[cyclic[k:k + 512]] for k in range(4)], axis=1)
     tables["grad_pair"][:, 0:3] = grad[cyclic[:512]]
     tables["grad_pair"][:, 4:7] = grad[cyclic[1:513]]
+    x, y = np.arange(256)[:, None], np.arange(256)[None, :]
+    columns = [cyclic[cyclic[x + dx] + y + dy] for dy in (0, 1) for dx in (0, 1)]  # k = dy*2 + dx
+    packed = sum(c.astype(np.uint32) << np.uint32(8 * k) for k, c in enumerate(columns))
+    tables["xy_columns"] = packed.reshape(-1).view(np.int32)
     tables.setflags(write=False)
     return tables

@@ -17,6 +17,7 @@ typedef struct {
     float value[256];       // lattice values in [-1, 1] for value noise
     float value_perm[544];  // V[p[i]]
     float grad_perm[3][544];  // G[p[i]] by component
+    int xy_columns[256 * 256];  // [x*256 + y]: p[p[x + dx] + y + dy] in byte dy*2 + dx (vb_lanes_columns)
 } vb_tables;
 
 typedef __global const vb_tables* vb_tables_ptr;

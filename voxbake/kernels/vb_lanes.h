@@ -5,9 +5,9 @@
 // rows of vb_row.h (the warp itself is read on them, vb_fractal.h), so nothing is shared between
 // lanes but the arithmetic, which runs in vectors
 // instead of one work-item per point (PoCL does not vectorize the scalar kernels across
-// work-items: their table reads defeat it). Table reads are per lane; without a period each
-// pair table read (p[i] | p[i+1] << 8) gives both corners along an axis, 7 reads for Perlin's
-// 14 lookups.
+// work-items: their table reads defeat it). Table reads are per lane; without a period one
+// read of xy_columns gives a cell's four (x, y) columns and each pair table read
+// (p[i] | p[i+1] << 8) both corners along z: 5 reads for Perlin's 14 lookups.
 #pragma once
 #include "vb_perlin.h"  // VB_POINTS_OWN_ORDER
 #include "vb_row.h"
@@ -44,7 +44,9 @@ VB_INLINE vb_lane_cell vb_lanes_locate(vb_pw p, int4 period) {
 }
 
 // p[p[x] + y] of the 4 (x, y) columns of each lane's cell, k = dy*2 + dx. Without a period
-// x1 = x0 + 1 and y1 = y0 + 1 up to the table's repeat, so pair reads give both.
+// x1 = x0 + 1 and y1 = y0 + 1 up to the table's repeat, so one read of xy_columns gives all
+// four (its three reads before, pair tables level by level, had cost warped and off-lattice
+// sums a fifth of their rate: planet 1.21-1.24x, a warped fBm 8 1.15x on Zen 2).
 VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw base[4]) {
 #ifdef VB_PERIODIC
     __global const int* p = T->perm;
@@ -52,10 +54,8 @@ VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw ba
     base[0] = vb_gather_int(p, px0 + c->y0); base[1] = vb_gather_int(p, px1 + c->y0);
     base[2] = vb_gather_int(p, px0 + c->y1); base[3] = vb_gather_int(p, px1 + c->y1);
 #else
-    __global const int* pair = T->pair_hash;
-    vb_iw px = vb_gather_int(pair, c->x0);
-    vb_iw a = vb_gather_int(pair, (px & 255) + c->y0), b = vb_gather_int(pair, (px >> 8) + c->y0);
-    base[0] = a & 255; base[1] = b & 255; base[2] = a >> 8; base[3] = b >> 8;
+    vb_iw q = vb_gather_int(T->xy_columns, (c->x0 << 8) | c->y0);
+    base[0] = q & 255; base[1] = (q >> 8) & 255; base[2] = (q >> 16) & 255; base[3] = (q >> 24) & 255;
 #endif
 }
 
