@@ -48,10 +48,21 @@ VB_INLINE void vb_store_row(vb_fw v, __global float* out, size_t at, int lanes) 
         for (int l = 0; l < lanes; ++l) out[at + l] = values[l];
     }
 }
-// The same for triples (x, y, z), interleaved: 3 floats per voxel from out + 3 at. (Whole
-// rows interleaved in registers by shuffle2 and stored as three vectors were no faster on Zen 2:
-// a texture bake's stores are bound by the bytes, 5 to 8 floats per voxel.)
+// The same for triples (x, y, z), interleaved: 3 floats per voxel from out + 3 at. An 8-lane
+// row is interleaved in registers and stored as three vectors (spotted 1.11x, a gradient
+// octave 1.05x, the other textures unchanged on Zen 2, in-process A/Bs); a part row and 16
+// lanes go through private arrays, a voxel at a time.
 VB_INLINE void vb_store_row3(vb_fw x, vb_fw y, vb_fw z, __global float* out, size_t at, int lanes) {
+#if VB_W == 8
+    if (lanes == VB_W) {
+        float16 xy = (float16)(x, y), zz = (float16)(z, z);  // x: 0-7, y: 8-15, z: 16-23
+        __global float* o = out + 3 * at;
+        vstore8(shuffle2(xy, zz, (uint8)(0, 8, 16, 1, 9, 17, 2, 10)), 0, o);
+        vstore8(shuffle2(xy, zz, (uint8)(18, 3, 11, 19, 4, 12, 20, 5)), 1, o);
+        vstore8(shuffle2(xy, zz, (uint8)(13, 21, 6, 14, 22, 7, 15, 23)), 2, o);
+        return;
+    }
+#endif
     float a[VB_W], b[VB_W], c[VB_W];
     vb_store_w(x, 0, a); vb_store_w(y, 0, b); vb_store_w(z, 0, c);
     for (int l = 0; l < lanes; ++l) vstore3((float3)(a[l], b[l], c[l]), at + l, out);
