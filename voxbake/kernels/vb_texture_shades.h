@@ -11,6 +11,19 @@
 // per form by vb_textures.h.
 
 #define VB_TXC(c) ((VB_TX)(c))
+// floor() is a library routine in PoCL (a dozen operations in vectors); clang's element-wise
+// builtin is one rounding instruction where the target has one (wood 1.05x, bozo 1.08-1.11x on
+// Zen 2). Both are exact, so the forms still agree bit for bit.
+#ifndef VB_FLOOR
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_elementwise_floor)
+#define VB_FLOOR(x) __builtin_elementwise_floor(x)
+#endif
+#endif
+#ifndef VB_FLOOR
+#define VB_FLOOR(x) floor(x)
+#endif
+#endif
 
 VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX density) {
     VB_TEXEL t = {pattern, coord, density, VB_TXC(0.0f), VB_TXC(0.0f)};
@@ -53,13 +66,13 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
 // taking the colour at its middle (Bozo's map): the step's index plus 1/2 times the float32
 // 1/bands.
 VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count, VB_TX t, int bands) {
-    if (bands > 0) t = (floor(t * (float)bands) + 0.5f) * (1.0f / (float)bands);  // a product: no division a lane
+    if (bands > 0) t = (VB_FLOOR(t * (float)bands) + 0.5f) * (1.0f / (float)bands);  // a product: no division a lane
     float4 first = stops[0], last = stops[count - 1];
     VB_TX r = VB_TXC(first.y), g = VB_TXC(first.z), b = VB_TXC(first.w);
     for (int i = 0; i < count - 1; ++i) {
         float lo = stops[i].x, hi = stops[i + 1].x;
         float4 slope = stops[count + i];
-        VB_TX d = fmax(fmin(t, hi), lo) - lo;  // fmin(NaN, hi) is hi
+        VB_TX d = max(min(t, hi), lo) - lo;  // not fmin, fmax: their NaN tests cost 4% (bozo, fleshy); a NaN t takes the last colour below
         r = fma(d, slope.y, r); g = fma(d, slope.z, g); b = fma(d, slope.w, b);
     }
     r = clamp(r, 0.0f, 1.0f); g = clamp(g, 0.0f, 1.0f); b = clamp(b, 0.0f, 1.0f);  // a held colour's sum may drift past them
@@ -76,7 +89,7 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_wood)(VB_TX3 p, VB_TX n, __global const fl
     VB_TX t = axis == 0 ? p.z : (axis == 1 ? p.x : p.y);
     VB_TX f = tp[0] * (s * s + t * t);
     if (tp[1] != 0.0f) f += tp[1] * n;
-    return VB_TXNAME(vb_texel3)(f, f - floor(f), VB_TXNAME(vb_band_density)(f));
+    return VB_TXNAME(vb_texel3)(f, f - VB_FLOOR(f), VB_TXNAME(vb_band_density)(f));
 }
 
 // marble: f = veins * r + turbulence * S(q), r along the direction (unit vector); colour
@@ -84,7 +97,7 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_wood)(VB_TX3 p, VB_TX n, __global const fl
 // tp: veins, turbulence, direction x, y, z.
 VB_INLINE VB_TEXEL VB_TXNAME(vb_shade_marble)(VB_TX3 p, VB_TX s, __global const float* tp) {
     VB_TX f = tp[0] * (p.x * tp[2] + p.y * tp[3] + p.z * tp[4]) + tp[1] * s;  // r as vb_dot3
-    return VB_TXNAME(vb_texel3)(f, f - floor(f), VB_TXNAME(vb_band_density)(f));
+    return VB_TXNAME(vb_texel3)(f, f - VB_FLOOR(f), VB_TXNAME(vb_band_density)(f));
 }
 
 // spotted: Gray(N(40 p)), one high frequency (the default frequency) through a gray ramp;
