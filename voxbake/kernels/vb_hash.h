@@ -22,11 +22,16 @@ typedef struct {
 
 typedef __global const vb_tables* vb_tables_ptr;
 
-// Split a coordinate into lattice cell and fraction. floor() is a library call in PoCL that
-// blocks its vectorizer; this is exact for |x| < 2^31.
+// Split a coordinate into lattice cell and fraction: the rounding builtin where there is one
+// (VB_FLOOR), else from the truncation (floor() is a library call in PoCL that
+// blocks its vectorizer); both exact for |x| < 2^31, where the hosts keep coordinates.
 VB_INLINE int vb_floor_int(float x) {
+#ifdef VB_FLOOR_BUILTIN
+    return (int)VB_FLOOR(x);
+#else
     int i = (int)x;
     return i - (x < (float)i);
+#endif
 }
 
 // Wrap a lattice coordinate into the table: Perlin's "& 255", or first by an integer period

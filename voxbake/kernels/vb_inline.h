@@ -11,6 +11,21 @@
 // rounds the same expression the same way, so bakes agree bit for bit.
 #pragma OPENCL FP_CONTRACT OFF
 
+// floor() is a library routine in PoCL (a dozen operations in vectors); clang's element-wise
+// builtin is one rounding instruction where the target has one (wood 1.05x, bozo 1.08-1.11x, a
+// warped Perlin sum 1.05x on
+// Zen 2). Both are exact, so every form of a field agrees bit for bit whichever it takes.
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_elementwise_floor)
+#define VB_FLOOR_BUILTIN
+#endif
+#endif
+#ifdef VB_FLOOR_BUILTIN
+#define VB_FLOOR(x) __builtin_elementwise_floor(x)
+#else
+#define VB_FLOOR(x) floor(x)
+#endif
+
 #define VB_CAT_(a, b) a##b
 #define VB_CAT(a, b) VB_CAT_(a, b)
 

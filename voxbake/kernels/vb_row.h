@@ -107,8 +107,12 @@ VB_INLINE vb_row vb_brick_row(__global const int4* brick_origins, __global const
 // Vector twins of vb_wrap, the fades and the lerp.
 // vb_floor_int lane-wise (a true comparison is -1 in a vector, 1 in a scalar).
 VB_INLINE vb_iw vb_floor_int_w(vb_fw x) {
+#ifdef VB_FLOOR_BUILTIN
+    return vb_convert_iw(VB_FLOOR(x));
+#else
     vb_iw i = vb_convert_iw(x);
     return i + (x < vb_convert_fw(i));
+#endif
 }
 // With a period, the float quotient corrected by one period either way: a vector integer
 // division has no instruction and runs lane by lane (periodic lanes were no faster than the

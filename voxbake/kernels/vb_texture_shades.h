@@ -11,19 +11,6 @@
 // per form by vb_textures.h.
 
 #define VB_TXC(c) ((VB_TX)(c))
-// floor() is a library routine in PoCL (a dozen operations in vectors); clang's element-wise
-// builtin is one rounding instruction where the target has one (wood 1.05x, bozo 1.08-1.11x on
-// Zen 2). Both are exact, so the forms still agree bit for bit.
-#ifndef VB_FLOOR
-#if defined(__has_builtin)
-#if __has_builtin(__builtin_elementwise_floor)
-#define VB_FLOOR(x) __builtin_elementwise_floor(x)
-#endif
-#endif
-#ifndef VB_FLOOR
-#define VB_FLOOR(x) floor(x)
-#endif
-#endif
 
 VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX density) {
     VB_TEXEL t = {pattern, coord, density, VB_TXC(0.0f), VB_TXC(0.0f)};
