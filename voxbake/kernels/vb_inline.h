@@ -13,8 +13,8 @@
 
 // floor() is a library routine in PoCL (a dozen operations in vectors); clang's element-wise
 // builtin is one rounding instruction where the target has one (wood 1.05x, bozo 1.08-1.11x, a
-// warped Perlin sum 1.05x on
-// Zen 2). Both are exact, so every form of a field agrees bit for bit whichever it takes.
+// warped Perlin sum 1.05x on Zen 2). Both are exact, so every form of a field agrees bit for
+// bit whichever it takes.
 #if defined(__has_builtin)
 #if __has_builtin(__builtin_elementwise_floor)
 #define VB_FLOOR_BUILTIN
