@@ -22,15 +22,15 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
         assert (gx, lx) == (nx, 1) and lz & (lz - 1) == 0 and ly & (ly - 1) == 0
         assert padded_z % lz == 0 and padded_y % ly == 0
         assert rows <= padded_z < rows + lz and ny <= padded_y < ny + ly
-        if rows < group:  # a short block: one whole group along z (the shape of full groups)
-            assert (padded_z, lz, ly) == (group, group, 1)
+        if rows < group:  # a short block: one group along z, never more than half padding
+            assert ly == 1 and padded_z == lz < 2 * rows
         else:  # full groups, split between z and y only where that pads less
             assert lz * ly == group and ly <= ny
             assert padded_z * padded_y < 2 * rows * ny
     # one shape for every block whose rows fill its groups along z, whatever divides its size
     shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 128), (7, 3, 1000)]}
     assert shapes == {(16, 1, 1)}
-    assert tuning.row_launch(23, 8, 37, 8, 16) == ((16, 8, 23), (16, 1, 1))  # 5 rows: one group, 11 pad
+    assert tuning.row_launch(23, 8, 37, 8, 16) == ((8, 8, 23), (8, 1, 1))  # 5 rows: a group of 8, 3 pad
     # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
     assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
 

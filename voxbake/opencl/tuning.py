@@ -85,18 +85,17 @@ def row_group(runtime: Runtime) -> int:
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
     """Global and local sizes of the dense row kernels (vb_dense_row in vb_row.h) for a block of
     nx, ny, nz voxels at `width` voxels per item: groups of `group` rows, along z or split
-    between z and y, whichever pads least; a short block (fewer rows than a group) takes one
-    whole group along z. z and y are padded to whole groups (padding items store nothing).
+    between z and y, whichever pads least; a short block's groups are the power of two at or
+    above its rows, along z. z and y are padded to whole groups (padding items store nothing).
     The driver compiles a kernel once per group shape it is launched with (0.5 to 3 s each on
     PoCL): blocks of any size, and the slabs of a streamed bake, share one of at most
-    log2(group) + 1 shapes; groups that divided the block exactly, along z, y or x, compiled
-    a shape for nearly every size. A short block's padding costs nothing measurable: 512 x 512
-    x 8 voxels (one row a column, 15 of 16 items padding) baked in 46.6 ms against 48.6 ms in
-    groups of one row, 13 x 11 x 19 in 62 us either way, where the power of two at or above
-    the rows (as before) had compiled up to 4 more shapes per kernel (Zen 2, PoCL 3.1)."""
+    2 log2(group) + 1 shapes; groups that divided the block exactly, along z, y or x, compiled
+    a shape for nearly every size. At most half the items of a short block pad, and fewer than
+    a group's z extent per column."""
     rows = -(-nz // width)
     if rows < group:
-        return (group, ny, nx), (group, 1, 1)
+        g = 1 << (rows - 1).bit_length()
+        return (g, ny, nx), (g, 1, 1)
     # full groups, gz items along z by gy along y (gz gy = group): the most along z that pads at
     # most 1/8 (nz = 171, 22 rows a column: 24 in (8, 2), not 32 in (16, 1)), else the fewest
     # items. Along z, a group's stores run on in memory: at one octave (8, 2) measured 476 M/s,
