@@ -86,7 +86,10 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     """Global and local sizes of the dense row kernels (vb_dense_row in vb_row.h) for a block of
     nx, ny, nz voxels at `width` voxels per item: groups of `group` rows, along z or split
     between z and y, whichever pads least; a short block's groups are the power of two at or
-    above its rows, along z. z and y are padded to whole groups (padding items store nothing).
+    above its rows, along z. z and y are padded to whole groups; a padding item computes a row
+    of the block in full and stores nothing (an early return cost the row kernels 15-20%), so
+    padding is work: one whole group for a short block made 512 x 512 x 8 of value noise 13x
+    slower.
     The driver compiles a kernel once per group shape it is launched with (0.5 to 3 s each on
     PoCL): blocks of any size, and the slabs of a streamed bake, share one of at most
     2 log2(group) + 1 shapes; groups that divided the block exactly, along z, y or x, compiled
