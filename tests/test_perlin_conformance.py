@@ -19,7 +19,8 @@ def test_seed_zero_is_perlins_permutation():
 @pytest.mark.parametrize("seed", [0, 7])
 def test_xy_columns_are_perlins_two_hash_levels(seed):
     """Entry x*256 + y of the lanes' one-read table packs p[p[x + dx] + y + dy] in byte
-    dy*2 + dx, Perlin's A = p[X] + Y, AA = p[A] ... written out for every x, y."""
+    dy*2 + dx, Perlin's A = p[X] + Y, AA = p[A] ... written out for every y of five x, the
+    table's first, middle and last."""
     p = np.concatenate([permutation(seed)] * 2).astype(np.int64)
     packed = device_tables(seed)["xy_columns"].view(np.uint32).astype(np.int64).reshape(256, 256)
     for x in (0, 1, 128, 254, 255):

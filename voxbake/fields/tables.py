@@ -31,10 +31,10 @@ PERLIN_PERMUTATION = (
 # (p[p[x] + y] + z < 511, or one less than that + 4 for the cubic's 4 z values), so the
 # tables indexed by the last hash level run on past 512 entries.
 PAIR_HASHES = 528
-# xy_columns: a lane's four (x, y) columns in one read (vb_lanes_columns): entry x*256 + y
-# packs p[p[x + dx] + y + dy] into byte dy*2 + dx.
 PERM_RUN = 544
 
+# xy_columns: a lane's four (x, y) columns in one read (vb_lanes_columns): entry x*256 + y
+# packs p[p[x + dx] + y + dy] into byte dy*2 + dx.
 TABLES_DTYPE = np.dtype([
     ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
     ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("quad_hash", "<u4", 512), ("value", "<f4", 256),
@@ -97,6 +97,11 @@ def lattice_values(seed: int) -> np.ndarray:
     return v / np.abs(v).max()
 
 
+def _pack_bytes(parts) -> np.ndarray:
+    """Byte k of each uint32 from parts[k] (values 0..255)."""
+    return sum(part.astype(np.uint32) << np.uint32(8 * k) for k, part in enumerate(parts))
+
+
 @functools.lru_cache(maxsize=64)
 def device_tables(seed: int) -> np.ndarray:
     """The packed ``vb_tables`` struct for `seed`, ready to upload (read-only)."""
@@ -109,7 +114,7 @@ def device_tables(seed: int) -> np.ndarray:
     tables["grad"][:, :3] = grad
     tables["value"] = value
     tables["pair_hash"] = cyclic[:PAIR_HASHES] | (cyclic[1:PAIR_HASHES + 1] << 8)
-    tables["quad_hash"] = sum(cyclic[k:k + 512].astype(np.uint32) << np.uint32(8 * k) for k in range(4))
+    tables["quad_hash"] = _pack_bytes([cyclic[k:k + 512] for k in range(4)])
     tables["value_perm"] = value[cyclic[:PERM_RUN]]
     tables["grad_perm"] = grad[cyclic[:PERM_RUN]].T
     tables["value4"] = np.stack([value[cyclic[k:k + 512]] for k in range(4)], axis=1)
@@ -117,7 +122,6 @@ def device_tables(seed: int) -> np.ndarray:
     tables["grad_pair"][:, 4:7] = grad[cyclic[1:513]]
     x, y = np.arange(256)[:, None], np.arange(256)[None, :]
     columns = [cyclic[cyclic[x + dx] + y + dy] for dy in (0, 1) for dx in (0, 1)]  # k = dy*2 + dx
-    packed = sum(c.astype(np.uint32) << np.uint32(8 * k) for k, c in enumerate(columns))
-    tables["xy_columns"] = packed.reshape(-1).view(np.int32)
+    tables["xy_columns"] = _pack_bytes(columns).reshape(-1).view(np.int32)
     tables.setflags(write=False)
     return tables

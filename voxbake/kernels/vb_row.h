@@ -6,7 +6,8 @@
 // row; each lane reads only the last level, several consecutive table entries per load
 // (vb_tables' pair and quad tables). Each function performs the arithmetic of its scalar twin
 // in vb_perlin.h / vb_value.h operation for operation, so rows and points agree bit for bit
-// (Perlin 2002's float points in warped builds take Perlin's own order: vb_perlin.h).
+// (Perlin 2002's float points in warped and off-lattice builds take Perlin's own order:
+// vb_perlin.h).
 // The _row_d forms give value and gradient (vb_row_dual) for every basis. Small
 // fixed loops are unrolled: rolled, their corner values went through the stack (737 vs 618 M samples/s).
 #pragma once

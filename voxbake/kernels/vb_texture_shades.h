@@ -59,7 +59,9 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count,
     for (int i = 0; i < count - 1; ++i) {
         float lo = stops[i].x, hi = stops[i + 1].x;
         float4 slope = stops[count + i];
-        VB_TX d = max(min(t, hi), lo) - lo;  // not fmin, fmax: their NaN tests cost 4% (bozo, fleshy); a NaN t takes the last colour below
+        // min and max, not fmin and fmax, whose NaN tests cost bozo and fleshy 4%: a NaN t takes
+        // the last colour below whatever its hinges make
+        VB_TX d = max(min(t, hi), lo) - lo;
         r = fma(d, slope.y, r); g = fma(d, slope.z, g); b = fma(d, slope.w, b);
     }
     r = clamp(r, 0.0f, 1.0f); g = clamp(g, 0.0f, 1.0f); b = clamp(b, 0.0f, 1.0f);  // a held colour's sum may drift past them
