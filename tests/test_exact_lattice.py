@@ -101,11 +101,11 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     """Perlin noise (2002, 1985), tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
     where rows share cells: each lattice plane's blend (tricubic: the 4 slices of 8 cells) once
     per window, read by the run's voxels, the sum taken octave by octave for all the rows. Bit
-    for bit the voxel kernel's value (tricubic: and its gradient, on gradient runs) over windows
+    for bit the voxel kernel's value (tricubic and Perlin 2002: and its gradient, on gradient runs) over windows
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at half a cell per voxel (the windows' limit) and just past it, in
     the finer octaves (rows), for every sum (hybrid's masks too); and so do the bricks of a
-    column on runs (vb_bake_brick_runs, tricubic's gradient too), gaps between them included."""
+    column on runs (vb_bake_brick_runs, the gradients too), gaps between them included."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),
                      phase=(0.1, 0.2, 250.35), seed=4, offset=0.7, gain=1.7)
@@ -122,7 +122,7 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     for x, y, z in bricks.origins:
         inside[x:x + 8, y:y + 8, z:z + 8] = True
     assert baked[inside].tobytes() == voxels[inside].tobytes() and not baked[~inside].any()
-    if noise == "value_cubic":
+    if noise in ("value_cubic", "perlin"):
         baked, (values, gradient) = bake_dense(spec, grid, gradient=True), voxel_kernel(spec, grid, gradient=True)
         assert baked.values.tobytes() == values.tobytes() and baked.gradient.tobytes() == gradient.tobytes()
         trees = bake_sparse(spec, bricks, batch_bricks=11, gradient=True).trees

@@ -40,7 +40,7 @@ def takes_runs(spec, width: int) -> bool:
     the run, vb_run.h) rather than one row per work-item: Perlin noise (2002 or
     1985) or tricubic value noise, plain or any sum, without a period or warp, on 8-lane rows.
     Its program holds a run kernel only where rows share cells (VB_SHARE_CELLS: AVX2 without
-    AVX-512), and gradient runs for tricubic noise only (vb_bake_dense_runs_d,
+    AVX-512), and gradient runs for tricubic and Perlin 2002 noise (vb_bake_dense_runs_d,
     vb_bake_brick_runs_d); the bake asks the program (has_kernel, run_kernel) and takes the
     rows otherwise. Same values either way."""
     return (spec.noise in ("perlin", "perlin_classic", "value_cubic") and spec.period is None

@@ -229,8 +229,8 @@ __kernel void vb_bake_dense_rows_d(__global float* restrict out, __global float*
 
 #if (VB_KERNELS & 32) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_D_, VB_BASIS) && \
     VB_SHARE_CELLS
-// Value and gradient on runs of rows (vb_run.h), tricubic value noise: same values as
-// vb_bake_dense_rows_d.
+// Value and gradient on runs of rows (vb_run.h), tricubic value noise and Perlin 2002: same
+// values as vb_bake_dense_rows_d.
 #include "vb_run.h"
 __kernel void vb_bake_dense_runs_d(__global float* restrict out, __global float* restrict out_gradient,
                                    __global const vb_noise_params* params, vb_tables_ptr tables,

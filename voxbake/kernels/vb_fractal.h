@@ -21,6 +21,7 @@
 #define VB_RUNS_vb_perlin_classic 1
 #define VB_RUNS_vb_value_cubic 1
 #define VB_RUNS_D_vb_value_cubic 1  // and value and gradient on runs (vb_bake_dense_runs_d)
+#define VB_RUNS_D_vb_perlin_improved 1  // Perlin 2002 too: its gradient 1.08x (one octave), 1.21x (fBm 6)
 
 
 // Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.

@@ -194,6 +194,49 @@ VB_INLINE int2 vb_brick_run_noise(__global const int4* brick_origins, __global c
 }
 
 #ifndef VB_WARP
+// Perlin 2002's value and gradient on a run, as vb_plane_run_octave: a window of the planes'
+// blends and derivatives (vb_improved_plane_d_w) serves every row it covers; each voxel reads
+// its two planes by permutes (vb_window_planes_d) and blends them as vb_perlin_improved_row_d.
+VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB_RUN_ROWS],
+                                               __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
+                                               vb_row_dual n[VB_RUN_ROWS]) {
+    vb_row first = {xy.x, xy.y, z[0], 0};
+    vb_row_cell c = vb_row_locate(first, L, period);
+#if VB_SHARE_CELLS && !defined(VB_PERIODIC)
+    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_plane_run_octave
+        vb_fw u = (vb_fw)(vb_fade_quintic(c.fx)), v = (vb_fw)(vb_fade_quintic(c.fy));
+        vb_fw du = (vb_fw)(vb_fade_quintic_d(c.fx)), dv = (vb_fw)(vb_fade_quintic_d(c.fy));
+        int base[4];
+        vb_row_columns(T, &c, base);
+        vb_fw window[6];
+        int start = -1;  // the window's first plane; none yet
+        for (int r = 0; r < rows; ++r) {
+            vb_iw iz = c.iz;
+            vb_fw fz = c.fz;
+            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
+            if (start < 0 || ((iz.s0 - start) & 255) >= VB_W - 1 || ((iz.s7 - start) & 255) >= VB_W - 1) {
+                start = iz.s0;
+                vb_iw h[4];
+                vb_fw xyt[4], zc[4], gx[4], gy[4];
+                #pragma unroll
+                for (int k = 0; k < 4; ++k) {
+                    h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + start);
+                    vb_improved_row_corner(&c, h[k], k, &xyt[k], &zc[k], &gx[k], &gy[k]);
+                }
+                vb_improved_plane_d_w(xyt, zc, gx, gy, u, v, du, dv, window);
+            }
+            vb_fw lower[6], upper[6];
+            vb_window_planes_d(window, (iz - start) & 255, lower, upper);
+            n[r] = vb_improved_planes_d_w(lower, upper, fz, vb_fade_quintic_w(fz), vb_fade_quintic_d_w(fz));
+        }
+        return;
+    }
+#endif
+    for (int r = 0; r < rows; ++r) {
+        vb_row p = {xy.x, xy.y, z[r], 0};
+        n[r] = vb_perlin_improved_row_d(vb_row_locate(p, L, period), T, period);
+    }
+}
 VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN_ROWS],
                                            __global const vb_octave_lattice* L, vb_tables_ptr T, int4 period,
                                            vb_row_dual n[VB_RUN_ROWS]) {
