@@ -424,13 +424,15 @@ def test_texture_grid_bakes_far_out_take_their_term_off_the_lattice():
     evaluate_texture(np.array([[0.0, 0.0, 1e7]], np.float32), TextureSpec.create("wood", warp=0.0))
 
 
-# a plain noise term (wood), an fBm (marble) and fire's (its own term, and the heat outputs);
-# each compiles the row and the run kernel of its program
-@pytest.mark.parametrize("name", ["wood", "marble", "fire"])
+# a plain noise term (wood), an fBm (marble), fire's (its own term, and the heat outputs) and
+# a vector field from the term's gradient (stucco); each compiles the row and the run kernel
+# of its program
+@pytest.mark.parametrize("name", ["wood", "marble", "fire", "stucco"])
 def test_texture_runs_shade_the_rows_texels(name, monkeypatch):
     """Textures whose term is Perlin noise or fBm on the lattice bake dense grids on runs of 8
-    rows (vb_bake_texture_runs, each lattice plane's blend shared along the run) where rows are
-    8 lanes: every channel the row kernel's bit for bit, over a run cut short by the grid's end."""
+    rows (vb_bake_texture_runs, each lattice plane's blend shared along the run; with a vector
+    field from the term's gradient, vb_bake_texture_runs_vector) where rows are 8 lanes: every
+    channel the row kernel's bit for bit, over a run cut short by the grid's end."""
     from voxbake.bake import dense
 
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105

@@ -209,9 +209,10 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
                 queue, (1, ny, nx), (1, 1, 1), columns, k.term_params, k.tables, lattice, *place[2:]))
             events.append(k.program.kernel("vb_bake_texture_columns_vector")(
                 queue, *rows, *texels, bufs[vec], columns, *k.texture_args, *place))
-        elif route == "rows_vector":
-            events.append(k.program.kernel("vb_bake_texture_rows_vector")(
-                queue, *rows, *texels, bufs[vec], k.term_params, k.tables, lattice, *k.texture_args, *place))
+        elif route == "rows_vector":  # on runs where the term's gradient runs
+            kernel, launch = _launch(k, "vb_bake_texture_rows_vector", k.lattice_noise, nx, ny, nz, width, group)
+            events.append(kernel(queue, *launch, *texels, bufs[vec], k.term_params, k.tables, lattice,
+                                 *k.texture_args, *place))
         else:  # "rows" (in runs where they apply) and "lanes" (no lattice)
             kernel, launch = _launch(k, "vb_bake_texture_rows", k.lattice_noise if route == "rows" else None,
                                      nx, ny, nz, width, group)

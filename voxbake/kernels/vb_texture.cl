@@ -133,6 +133,31 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
     vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
 }
 
+#if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
+    VB_CAT(VB_RUNS_D_, VB_BASIS) && VB_SHARE_CELLS
+#include "vb_run.h"
+// The same on runs of VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs_d): the term's value and
+// gradient for the run's rows at once, then each row's texels and vector field as
+// vb_bake_texture_rows_vector makes them; the same values (launch: vb_dense_run).
+__kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
+                                          int4 index_min, int4 dims) {
+    size_t at;
+    int rows, z, row_z[VB_RUN_ROWS];
+    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z, row_z);
+    vb_noise_params P = *params;
+    vb_row_dual f[VB_RUN_ROWS];
+    vb_run_sum_d(first.xy, rows, row_z, lattice, &P, tables, f);
+    for (int r = 0; r < rows; ++r) {
+        vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
+        vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
+        int lanes = vb_run_lanes(dims, z, r);
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, lanes, at + r * VB_W, VB_TEXEL_ARGS, texture_params,
+                     stops, stop_count, bands);
+        vb_shade_vector_row(t, out_vector, texture_params, at + r * VB_W, lanes);
+    }
+}
+#endif
+
 #ifdef VB_TEXTURE_TERM_2D
 // Textures whose term does not depend on z (water: a height field over x and y): the term
 // and its gradient once per column, (v, dv/dx, dv/dy, dv/dz) at columns[x * ny + y], from lane

@@ -86,7 +86,8 @@ class FieldKernels:
     @property
     def texture_route(self) -> tuple[str, str | None]:
         """How grid bakes of a texture run, as (texels, vector): texels "rows_vector" (texels and
-        vector field from one value-and-gradient row of the term), "columns_vector" (the same
+        vector field from one value-and-gradient row of the term, on runs of rows where the
+        term's gradient runs: vb_bake_texture_runs_vector), "columns_vector" (the same
         from the term once per (x, y) column: water, whose term does not depend on z; brick
         rows, one per column, take "rows_vector"), "rows" (the term on lattice rows) or "lanes"
         (planet: the row kernels read its term at the voxel centres, with no lattice); the
