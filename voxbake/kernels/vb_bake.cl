@@ -262,8 +262,8 @@ __kernel void vb_bake_bricks_rows_d(__global float* restrict out, __global float
 
 #if (VB_KERNELS & 64) && VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && VB_CAT(VB_RUNS_D_, VB_BASIS) && \
     VB_SHARE_CELLS
-// Bricks as vb_bake_brick_runs, value and gradient (tricubic value noise): the values of
-// vb_bake_bricks_rows_d.
+// Bricks as vb_bake_brick_runs, value and gradient (tricubic value noise and Perlin 2002): the
+// values of vb_bake_bricks_rows_d.
 #include "vb_run.h"
 __kernel void vb_bake_brick_runs_d(__global float* restrict out, __global float* restrict out_gradient,
                                    __global const int4* restrict brick_origins, __global const int2* restrict runs,

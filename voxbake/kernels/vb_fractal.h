@@ -20,8 +20,10 @@
 #define VB_RUNS_vb_perlin_improved 1
 #define VB_RUNS_vb_perlin_classic 1
 #define VB_RUNS_vb_value_cubic 1
-#define VB_RUNS_D_vb_value_cubic 1  // and value and gradient on runs (vb_bake_dense_runs_d)
-#define VB_RUNS_D_vb_perlin_improved 1  // Perlin 2002 too: its gradient 1.08x (one octave), 1.21x (fBm 6)
+// and value and gradient on runs (vb_bake_dense_runs_d, vb_bake_brick_runs_d and the vector
+// textures' vb_bake_texture_runs_vector): Perlin 2002's gradient 1.08x (one octave), 1.21x (fBm 6)
+#define VB_RUNS_D_vb_value_cubic 1
+#define VB_RUNS_D_vb_perlin_improved 1
 
 
 // Dual numbers (f, grad f) as float4: product rule, constants, |.|, clamps.

@@ -113,7 +113,8 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
 #ifdef VB_TEXTURE_VECTOR_SHADE
 // Textures whose vector field is shaded from the term's gradient: one value-and-gradient row
 // (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
-// field both; dense rows (as vb_bake_texture_rows) and brick rows (as vb_bake_texture_brick_rows).
+// field both; dense rows (as vb_bake_texture_rows), their runs where the term's gradient runs
+// (vb_bake_texture_runs_vector) and brick rows (as vb_bake_texture_brick_rows).
 VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
                                    int lanes) {
     vb_pw g = {f.x, f.y, f.z};
@@ -134,7 +135,7 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
 }
 
 #if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
-    VB_CAT(VB_RUNS_D_, VB_BASIS) && VB_SHARE_CELLS
+    !defined(VB_TEXTURE_TERM_2D) && VB_CAT(VB_RUNS_D_, VB_BASIS) && VB_SHARE_CELLS
 #include "vb_run.h"
 // The same on runs of VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs_d): the term's value and
 // gradient for the run's rows at once, then each row's texels and vector field as
