@@ -3,11 +3,14 @@
 // grid; in sparse bakes, rows of the bricks of one column), the values of vb_row.h's rows bit
 // for bit. Along such a run the blend of each lattice plane z = const (vb_improved_plane: a and
 // b, the plane's value a + b (fz - dz)) depends on the plane alone, so where cells are at least
-// two voxels wide the run keeps a window of VB_W consecutive planes, a plane per lane
-// (vb_improved_window: one vector load of their hashes, no per-lane reads), for as many of its
-// rows as fall in the window's VB_W - 1 cells (a row past it, or before it, takes a new one),
-// and each voxel reads its two planes' blends from it by register permutes. Octaves whose cells are narrower (more than half a cell per voxel)
-// take the rows (which use a window of their own where their lanes share cells). Windows are
+// 7/6 of a voxel wide (VB_PLANE_RUN_STEP; tricubic's slices: two voxels) the run keeps a window
+// of VB_W consecutive planes, a plane per lane (vb_improved_window: one vector load of their
+// hashes, no per-lane reads), for as many of its rows as fall in the window's VB_W - 1 cells (a
+// row past it, or before it, takes a new one), and each voxel reads its two planes' blends from
+// it by register permutes; the run locates its column and reads its hashes once. Octaves whose
+// cells are narrower take the rows (which use a window of their own where their lanes share
+// cells). Up to 6/7 of a cell per voxel rather than 1/2 (a row's lanes within 7 cells, not 4):
+// spotted 1.08x, bumpy 1.05x, a Perlin fBm 4 whose last octave falls between 1.03x (Zen 2). Windows are
 // the rule where shared cells are (VB_SHARE_CELLS: AVX2 without AVX-512); rows elsewhere. Only
 // without a period: cells then repeat every 256, and the tables a window reads (pair_hash,
 // grad_perm for Perlin 1985, value_perm for tricubic) run on past 256, so its loads need no wrap.
@@ -15,6 +18,9 @@
 #include "vb_row.h"
 
 #define VB_RUN_ROWS 8
+// The largest z step (cells per voxel, fixed point) at which a run's windows of VB_W planes
+// can serve its rows: 7 steps between a row's first and last lane stay within 6 cells.
+#define VB_PLANE_RUN_STEP ((((ulong)6) << VB_FIX_BITS) / 7)
 
 // The run of a run kernel's work-item. Global size (ceil(nz / (VB_RUN_ROWS VB_W)) and ny padded
 // to whole groups, nx; voxbake.opencl.tuning.run_launch): work-item (r, y, x) is
@@ -58,9 +64,9 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
     vb_row first = {xy.x, xy.y, z[0], 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
-    // at most half a cell per voxel (step >= 0: cells rise along z), so a row spans at most 4
-    // cells and lies in a window of 8 exactly when its first and last lanes do
-    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {
+    // at most 6/7 of a cell per voxel (step >= 0: cells rise along z), so a row's 8 lanes span
+    // at most 7 cells and lie in a window of 8 planes exactly when its first and last lanes do
+    if (L->step[2] <= VB_PLANE_RUN_STEP) {
         int base[4];
         vb_row_columns(T, &c, base);
         vb_fw a = (vb_fw)(0.0f), b = a;
@@ -203,7 +209,7 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
     vb_row first = {xy.x, xy.y, z[0], 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
-    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_plane_run_octave
+    if (L->step[2] <= VB_PLANE_RUN_STEP) {  // as vb_plane_run_octave
         vb_fw u = (vb_fw)(vb_fade_quintic(c.fx)), v = (vb_fw)(vb_fade_quintic(c.fy));
         vb_fw du = (vb_fw)(vb_fade_quintic_d(c.fx)), dv = (vb_fw)(vb_fade_quintic_d(c.fy));
         int base[4];
