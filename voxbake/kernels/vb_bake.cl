@@ -237,11 +237,10 @@ __kernel void vb_bake_dense_runs_d(__global float* restrict out, __global float*
                                    __global const vb_octave_lattice* lattice,
                                    float4 origin, float voxel_size, int4 index_min, int4 dims) {
     size_t at;
-    int rows, z, row_z[VB_RUN_ROWS];
-    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z, row_z);
-    vb_noise_params P = *params;
+    int rows, z;
+    vb_noise_params P;
     vb_row_dual f[VB_RUN_ROWS];
-    vb_run_sum_d(first.xy, rows, row_z, lattice, &P, tables, f);
+    vb_run_noise_d(index_min, dims, params, tables, lattice, &at, &rows, &z, &P, f);
     for (int r = 0; r < rows; ++r)  // as vb_noise_row_d
         vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, at + r * VB_W, vb_run_lanes(dims, z, r));
 }

@@ -257,5 +257,18 @@ VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN
 #define VB_RUN_VALUE(n) (n).v
 #define VB_RUN_SCALE(n, s) ((n).x = (n).x * (s), (n).y = (n).y * (s), (n).z = (n).z * (s))
 #include "vb_run_sum_body.h"
+
+// The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and the sum's
+// value and gradient there; the caller takes the noise of row r as vb_noise_of_sum_d(f[r], P)
+// as it stores (as vb_noise_row_d): the dense gradient runs and the vector textures' runs.
+VB_INLINE int4 vb_run_noise_d(int4 index_min, int4 dims, __global const vb_noise_params* params, vb_tables_ptr T,
+                              __global const vb_octave_lattice* lattice, size_t* at, int* rows, int* z,
+                              vb_noise_params* P, vb_row_dual f[VB_RUN_ROWS]) {
+    int row_z[VB_RUN_ROWS];
+    int4 first = vb_dense_run(index_min, dims, at, rows, z, row_z);
+    *P = *params;
+    vb_run_sum_d(first.xy, *rows, row_z, lattice, P, T, f);
+    return first;
+}
 #endif
 #endif

@@ -143,11 +143,10 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
 __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
     size_t at;
-    int rows, z, row_z[VB_RUN_ROWS];
-    int4 first = vb_dense_run(index_min, dims, &at, &rows, &z, row_z);
-    vb_noise_params P = *params;
+    int rows, z;
+    vb_noise_params P;
     vb_row_dual f[VB_RUN_ROWS];
-    vb_run_sum_d(first.xy, rows, row_z, lattice, &P, tables, f);
+    int4 first = vb_run_noise_d(index_min, dims, params, tables, lattice, &at, &rows, &z, &P, f);
     for (int r = 0; r < rows; ++r) {
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
         vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
