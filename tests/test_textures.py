@@ -450,13 +450,15 @@ def _brick_runs_here(spec) -> bool:
     from voxbake.opencl.runtime import get_runtime
 
     kernels = field_kernels(spec, get_runtime(), row_width=8)
-    return kernels.program.has_kernel("vb_bake_texture_brick_runs")
+    vector = "_vector" if spec.texture.vector_on_lattice else ""
+    return kernels.program.has_kernel("vb_bake_texture_brick_runs" + vector)
 
 
-@pytest.mark.parametrize("name", ["wood", "fire"])
+@pytest.mark.parametrize("name", ["wood", "fire", "stucco"])
 def test_texture_brick_runs_shade_the_brick_rows_texels(name, monkeypatch):
-    """Sparse bakes of such textures take the bricks of a column on runs (vb_bake_texture_brick_runs):
-    every channel's tree the brick rows' bit for bit, over a column with gaps."""
+    """Sparse bakes of such textures take the bricks of a column on runs (vb_bake_texture_brick_runs;
+    with a vector field from the term's gradient, vb_bake_texture_brick_runs_vector): every
+    channel's tree the brick rows' bit for bit, over a column with gaps."""
     from voxbake.bake import dense, sparse
     from voxbake.bake.bricks import BrickSet, all_bricks
 

@@ -91,7 +91,13 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), ROW_GROUP)
         runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
-        if route in ("rows_vector", "columns_vector"):  # a brick row is its own column
+        vector_runs = run_kernel(k, k.lattice_noise if route == "rows_vector" else None,
+                                 "vb_bake_texture_brick_runs_vector", BRICK)
+        if vector_runs:  # texels and vector field on runs where the term's gradient runs
+            rbuf, launch = _runs_buffer(queue, chunk, keep)
+            events = [k.program.kernel(vector_runs)(queue, *launch, *texels, bufs[vec], obuf, rbuf, k.term_params,
+                                                    k.tables, lattice, *k.texture_args, *place)]
+        elif route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
                 queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
         elif runs:

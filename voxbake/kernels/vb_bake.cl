@@ -270,10 +270,9 @@ __kernel void vb_bake_brick_runs_d(__global float* restrict out, __global float*
                                    __global const vb_octave_lattice* lattice, float4 origin, float voxel_size) {
     int2 xy;
     int row_z[VB_RUN_ROWS];
-    int2 run = vb_brick_run(brick_origins, runs, &xy, row_z);
-    vb_noise_params P = *params;
+    vb_noise_params P;
     vb_row_dual f[VB_RUN_ROWS];
-    vb_run_sum_d(xy, run.y, row_z, lattice, &P, tables, f);
+    int2 run = vb_brick_run_noise_d(brick_origins, runs, params, tables, lattice, &xy, row_z, &P, f);
     for (int r = 0; r < run.y; ++r)  // as vb_noise_row_d
         vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, vb_brick_run_at(run, r), 8);
 }

@@ -270,5 +270,15 @@ VB_INLINE int4 vb_run_noise_d(int4 index_min, int4 dims, __global const vb_noise
     vb_run_sum_d(first.xy, *rows, row_z, lattice, P, T, f);
     return first;
 }
+// The same for a brick-run kernel's work-item (vb_brick_run: its pair returned, *xy, row_z).
+VB_INLINE int2 vb_brick_run_noise_d(__global const int4* brick_origins, __global const int2* runs,
+                                    __global const vb_noise_params* params, vb_tables_ptr T,
+                                    __global const vb_octave_lattice* lattice, int2* xy, int row_z[VB_RUN_ROWS],
+                                    vb_noise_params* P, vb_row_dual f[VB_RUN_ROWS]) {
+    int2 run = vb_brick_run(brick_origins, runs, xy, row_z);
+    *P = *params;
+    vb_run_sum_d(*xy, run.y, row_z, lattice, P, T, f);
+    return run;
+}
 #endif
 #endif

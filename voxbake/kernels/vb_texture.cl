@@ -156,6 +156,25 @@ __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vec
         vb_shade_vector_row(t, out_vector, texture_params, at + r * VB_W, lanes);
     }
 }
+// The bricks of a column on runs (launch: vb_brick_run, as vb_bake_brick_runs_d): the texels and
+// vector field of vb_bake_texture_brick_rows_vector.
+__kernel void vb_bake_texture_brick_runs_vector(VB_TEXEL_OUTS, __global float* out_vector,
+                                                __global const int4* brick_origins, __global const int2* runs,
+                                                VB_TEXTURE_ROW_PARAMS) {
+    int2 xy;
+    int row_z[VB_RUN_ROWS];
+    vb_noise_params P;
+    vb_row_dual f[VB_RUN_ROWS];
+    int2 run = vb_brick_run_noise_d(brick_origins, runs, params, tables, lattice, &xy, row_z, &P, f);
+    for (int r = 0; r < run.y; ++r) {
+        vb_row p = {xy.x, xy.y, row_z[r], lattice};
+        vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
+        size_t at = vb_brick_run_at(run, r);
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, 8, at, VB_TEXEL_ARGS, texture_params, stops,
+                     stop_count, bands);
+        vb_shade_vector_row(t, out_vector, texture_params, at, 8);
+    }
+}
 #endif
 
 #ifdef VB_TEXTURE_TERM_2D
