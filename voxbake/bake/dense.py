@@ -41,8 +41,9 @@ def takes_runs(spec, width: int) -> bool:
     1985) or tricubic value noise, plain or any sum, without a period or warp, on 8-lane rows.
     Its program holds a run kernel only where rows share cells (VB_SHARE_CELLS: AVX2 without
     AVX-512), and gradient runs for tricubic and Perlin 2002 noise (vb_bake_dense_runs_d,
-    vb_bake_brick_runs_d, vb_bake_texture_runs_vector); the bake asks the program (has_kernel, run_kernel) and takes the
-    rows otherwise. Same values either way."""
+    vb_bake_brick_runs_d, and the vector textures' vb_bake_texture_runs_vector and
+    vb_bake_texture_brick_runs_vector); the bake asks the program (has_kernel, run_kernel)
+    and takes the rows otherwise. Same values either way."""
     return (spec.noise in ("perlin", "perlin_classic", "value_cubic") and spec.period is None
             and spec.warp_amplitude == 0.0 and width == 8)
 
