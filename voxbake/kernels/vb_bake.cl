@@ -89,10 +89,10 @@ __kernel void vb_bake_dense_runs(__global float* restrict out, __global const vb
                                  float4 origin, float voxel_size, int4 index_min, int4 dims) {
     size_t at;
     int rows, z;
-    float a;
+    vb_noise_params P;
     vb_fw value[VB_RUN_ROWS];
-    vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &a, value);
-    for (int r = 0; r < rows; ++r) vb_store_row(a * value[r], out, at + r * VB_W, vb_run_lanes(dims, z, r));
+    vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &P, value);
+    for (int r = 0; r < rows; ++r) vb_store_row(P.amplitude * value[r], out, at + r * VB_W, vb_run_lanes(dims, z, r));
 }
 #endif
 
@@ -196,10 +196,10 @@ __kernel void vb_bake_brick_runs(__global float* restrict out, __global const in
                                  float voxel_size) {
     int2 xy;
     int row_z[VB_RUN_ROWS];
-    float a;
+    vb_noise_params P;
     vb_fw value[VB_RUN_ROWS];
-    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &a, value);
-    for (int r = 0; r < run.y; ++r) vb_store_w(a * value[r], 0, out + vb_brick_run_at(run, r));
+    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &P, value);
+    for (int r = 0; r < run.y; ++r) vb_store_w(P.amplitude * value[r], 0, out + vb_brick_run_at(run, r));
 }
 #endif
 

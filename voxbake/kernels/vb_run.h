@@ -174,31 +174,6 @@ VB_INLINE void vb_value_cubic_run_octave(int2 xy, int rows, const int z[VB_RUN_R
 #define VB_RUN_SCALE(n, s)
 #include "vb_run_sum_body.h"
 
-// The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and its sum
-// there; the noise is *amplitude times it (as vb_noise_row row by row; applied by the caller as
-// it stores, a pass of its own cost one octave 4%).
-VB_INLINE int4 vb_run_noise(int4 index_min, int4 dims, __global const vb_noise_params* params, vb_tables_ptr T,
-                            __global const vb_octave_lattice* lattice, size_t* at, int* rows, int* z,
-                            float* amplitude, vb_fw value[VB_RUN_ROWS]) {
-    int row_z[VB_RUN_ROWS];
-    int4 first = vb_dense_run(index_min, dims, at, rows, z, row_z);
-    vb_noise_params P = *params;
-    vb_run_sum(first.xy, *rows, row_z, lattice, &P, T, value);
-    *amplitude = P.amplitude;
-    return first;
-}
-// The same for a brick-run kernel's work-item (vb_brick_run: its pair returned, *xy, row_z).
-VB_INLINE int2 vb_brick_run_noise(__global const int4* brick_origins, __global const int2* runs,
-                                  __global const vb_noise_params* params, vb_tables_ptr T,
-                                  __global const vb_octave_lattice* lattice, int2* xy, int row_z[VB_RUN_ROWS],
-                                  float* amplitude, vb_fw value[VB_RUN_ROWS]) {
-    int2 run = vb_brick_run(brick_origins, runs, xy, row_z);
-    vb_noise_params P = *params;
-    vb_run_sum(*xy, run.y, row_z, lattice, &P, T, value);
-    *amplitude = P.amplitude;
-    return run;
-}
-
 #ifndef VB_WARP
 // Perlin 2002's value and gradient on a run, as vb_plane_run_octave: a window of the planes'
 // blends and derivatives (vb_improved_plane_d_w) serves every row it covers; each voxel reads
@@ -257,28 +232,5 @@ VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN
 #define VB_RUN_VALUE(n) (n).v
 #define VB_RUN_SCALE(n, s) ((n).x = (n).x * (s), (n).y = (n).y * (s), (n).z = (n).z * (s))
 #include "vb_run_sum_body.h"
-
-// The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and the sum's
-// value and gradient there; the caller takes the noise of row r as vb_noise_of_sum_d(f[r], P)
-// as it stores (as vb_noise_row_d): the dense gradient runs and the vector textures' runs.
-VB_INLINE int4 vb_run_noise_d(int4 index_min, int4 dims, __global const vb_noise_params* params, vb_tables_ptr T,
-                              __global const vb_octave_lattice* lattice, size_t* at, int* rows, int* z,
-                              vb_noise_params* P, vb_row_dual f[VB_RUN_ROWS]) {
-    int row_z[VB_RUN_ROWS];
-    int4 first = vb_dense_run(index_min, dims, at, rows, z, row_z);
-    *P = *params;
-    vb_run_sum_d(first.xy, *rows, row_z, lattice, P, T, f);
-    return first;
-}
-// The same for a brick-run kernel's work-item (vb_brick_run: its pair returned, *xy, row_z).
-VB_INLINE int2 vb_brick_run_noise_d(__global const int4* brick_origins, __global const int2* runs,
-                                    __global const vb_noise_params* params, vb_tables_ptr T,
-                                    __global const vb_octave_lattice* lattice, int2* xy, int row_z[VB_RUN_ROWS],
-                                    vb_noise_params* P, vb_row_dual f[VB_RUN_ROWS]) {
-    int2 run = vb_brick_run(brick_origins, runs, xy, row_z);
-    *P = *params;
-    vb_run_sum_d(*xy, run.y, row_z, lattice, P, T, f);
-    return run;
-}
 #endif
 #endif

@@ -1,5 +1,6 @@
 // vb_run_sum_body.h: the sum over the octaves on a run of rows (vb_run.h), as vb_fractal_row
-// (_d) takes it row by row, written once for values and for value and gradient. The includer
+// (_d) takes it row by row, and the run kernels' prologue around it (a dense run's, a brick
+// run's), written once for values and for value and gradient. The includer
 // defines:
 //   VB_RUN_NUM          vb_fw (values) or vb_row_dual (value and gradient);
 //   VB_RUN_NAME(f)      the form's name of f (f, f ## _d);
@@ -52,6 +53,31 @@ VB_INLINE void VB_RUN_NAME(vb_run_sum)(int2 xy, int rows, const int z[VB_RUN_ROW
         amp *= P->octave_gain;
         scale *= P->lacunarity;
     }
+}
+
+// The work-item's run (vb_dense_run: its first voxel returned, *at, *rows, *z) and the sum
+// there, *P the noise's parameters. The caller takes row r's noise as it stores (as
+// vb_noise_row and vb_noise_row_d row by row): P->amplitude times value[r], or
+// vb_noise_of_sum_d(value[r], P) (a pass of its own cost one octave 4%).
+VB_INLINE int4 VB_RUN_NAME(vb_run_noise)(int4 index_min, int4 dims, __global const vb_noise_params* params,
+                                         vb_tables_ptr T, __global const vb_octave_lattice* lattice, size_t* at,
+                                         int* rows, int* z, vb_noise_params* P, VB_RUN_NUM value[VB_RUN_ROWS]) {
+    int row_z[VB_RUN_ROWS];
+    int4 first = vb_dense_run(index_min, dims, at, rows, z, row_z);
+    *P = *params;
+    VB_RUN_NAME(vb_run_sum)(first.xy, *rows, row_z, lattice, P, T, value);
+    return first;
+}
+// The same for a brick-run kernel's work-item (vb_brick_run: its pair returned, *xy, row_z).
+VB_INLINE int2 VB_RUN_NAME(vb_brick_run_noise)(__global const int4* brick_origins, __global const int2* runs,
+                                               __global const vb_noise_params* params, vb_tables_ptr T,
+                                               __global const vb_octave_lattice* lattice, int2* xy,
+                                               int row_z[VB_RUN_ROWS], vb_noise_params* P,
+                                               VB_RUN_NUM value[VB_RUN_ROWS]) {
+    int2 run = vb_brick_run(brick_origins, runs, xy, row_z);
+    *P = *params;
+    VB_RUN_NAME(vb_run_sum)(*xy, run.y, row_z, lattice, P, T, value);
+    return run;
 }
 
 #undef VB_RUN_NUM

@@ -83,12 +83,12 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     size_t at;
     int rows, z;
-    float a;
+    vb_noise_params P;
     vb_fw term[VB_RUN_ROWS];
-    int4 first = vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &a, term);
+    int4 first = vb_run_noise(index_min, dims, params, tables, lattice, &at, &rows, &z, &P, term);
     for (int r = 0; r < rows; ++r) {
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), a * term[r], vb_run_lanes(dims, z, r),
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], vb_run_lanes(dims, z, r),
                      at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }
@@ -99,12 +99,12 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
                                          VB_TEXTURE_ROW_PARAMS) {
     int2 xy;
     int row_z[VB_RUN_ROWS];
-    float a;
+    vb_noise_params P;
     vb_fw term[VB_RUN_ROWS];
-    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &a, term);
+    int2 run = vb_brick_run_noise(brick_origins, runs, params, tables, lattice, &xy, row_z, &P, term);
     for (int r = 0; r < run.y; ++r) {
         vb_row p = {xy.x, xy.y, row_z[r], lattice};
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), a * term[r], 8, vb_brick_run_at(run, r),
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], 8, vb_brick_run_at(run, r),
                      VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
     }
 }
