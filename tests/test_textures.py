@@ -102,6 +102,24 @@ def test_wood_rings_are_s2_plus_t2_without_warp():
         assert np.allclose(values, PTS[:, a] ** 2 + PTS[:, b] ** 2, rtol=1e-6)
 
 
+def test_band_density_is_sin_squared_of_pi_f():
+    """Wood's and marble's fog density, sin^2(pi f) of their pattern f (vb_band_density's
+    polynomial), at points and on a grid's rows: within 1.5e-7, exactly 0 at whole f and 1 at
+    half-whole f. (Its bound for every float32 fraction, checked exhaustively against float64
+    by emulating the kernel's float32 steps, is 1.49e-7.)"""
+    wood = TextureSpec.create("wood", rings=3.7, warp=0.0, axis="z")
+    got = evaluate_field(PTS, wood)
+    assert np.abs(got["density"] - np.sin(np.pi * got["pattern"].astype(np.float64)) ** 2).max() < 1.5e-7
+    edges = np.array([[1, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0], [2, 0, 0], [2.5, 1.5, 0], [0, 0, 0]], np.float32)
+    whole = evaluate_field(edges, TextureSpec.create("wood", rings=1.0, warp=0.0, axis="z"))["density"]
+    assert whole.tolist() == [0.0, 1.0, whole[2], 0.0, 1.0, 0.0] and abs(whole[2] - 0.5) < 1e-7  # f = 1, 1/2, 1/4, 4, 8.5, 0
+    grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=24)
+    for spec in (wood, TextureSpec.create("marble", turbulence=0.8)):
+        baked = bake_texture(spec, grid)
+        f = baked.channels["pattern"].astype(np.float64)
+        assert np.abs(baked.values - np.sin(np.pi * f) ** 2).max() < 1.5e-7
+
+
 def test_colours_stay_in_unit_range_and_fields_finite():
     grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=24)
     for name in TEXTURES:

@@ -16,10 +16,25 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX densit
     VB_TEXEL t = {pattern, coord, density, VB_TXC(0.0f), VB_TXC(0.0f)};
     return t;
 }
-// 1/2 - cos(2 pi f)/2: a fog density in [0, 1] from a banded pattern, 1 at f = 1/2 mod 1 (where
-// the veins and rings of the colormaps sit), smooth across the wrap at whole f.
+// 1/2 - cos(2 pi f)/2 = sin^2(pi f): a fog density in [0, 1] from a banded pattern, 1 at
+// f = 1/2 mod 1 (where the veins and rings of the colormaps sit), smooth across the wrap at
+// whole f. Not through cospi, PoCL's library routine (wood ran 1.14x, marble 1.05x without
+// it). The fraction u of |f| (sin^2 is even; the fraction of a negative f would round) and
+// its distance w = min(u, 1 - u) to a whole number are exact; t = min(w, 1/2 - w) in [0, 1/4]
+// and s = sin(pi t), its Taylor polynomial to t^9 (truncation under 2e-9), give
+// sin^2(pi w) = s^2 (w <= 1/4) or 1 - s^2 (one rounding each). Within 1.5e-7 of sin^2(pi f)
+// for every float32 fraction (checked exhaustively against float64, tests/test_textures.py);
+// 0 at whole f, 1 at half-whole f, NaN for NaN and inf.
 VB_INLINE VB_TX VB_TXNAME(vb_band_density)(VB_TX f) {
-    return 0.5f - 0.5f * cospi(2.0f * f);
+    VB_TX a = fabs(f);
+    VB_TX u = a - VB_FLOOR(a);
+    VB_TX w = min(u, 1.0f - u);
+    VB_TX t = min(w, 0.5f - w);
+    VB_TX t2 = t * t;
+    // pi, -pi^3/3!, pi^5/5!, -pi^7/7!, pi^9/9! in float32
+    VB_TX s = t * fma(t2, fma(t2, fma(t2, fma(t2, VB_TXC(0x1.507834p-4f), VB_TXC(-0x1.32d2ccp-1f)),
+                                          VB_TXC(0x1.466bc6p+1f)), VB_TXC(-0x1.4abbcep+2f)), VB_TXC(0x1.921fb6p+1f));
+    return select(s * s, fma(-s, s, VB_TXC(1.0f)), w > 0.25f);
 }
 // |p|, the squares summed in a fixed order (as vb_dot3); outside 2^-60 <= max |p_i| <= 2^60,
 // where the squares would underflow or overflow (as OpenCL's length() guards against), p is
