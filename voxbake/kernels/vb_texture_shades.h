@@ -48,9 +48,14 @@ VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {
     VB_TX x = p.x * s, y = p.y * s, z = p.z * s;
     return sqrt(x * x + y * y + z * z) / s;
 }
-// v / |v|, and 0 for the zero vector (as OpenCL's normalize()).
+// v / |v|, and 0 for the zero vector (as OpenCL's normalize()). Where every lane's sum of
+// squares lies in (3 2^-120, 2^120], every lane's max |v_i| lies in [2^-60, 2^60] (the squares
+// round monotonically): vb_length's scale is 1 in each, and its length the square root of this
+// very sum, taken as it stands without the scale's operations (bumpy 1.09x, the same bits). A
+// NaN or a zero vector fails the test and goes vb_length's way.
 VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
-    VB_TX len = VB_TXNAME(vb_length)(v);
+    VB_TX sq = v.x * v.x + v.y * v.y + v.z * v.z;
+    VB_TX len = VB_TX_ANY(!(sq > 0x1.8p-119f && sq <= 0x1.0p120f)) ? VB_TXNAME(vb_length)(v) : sqrt(sq);
     return VB_TX3_MAKE(select(v.x / len, VB_TXC(0.0f), len == 0.0f), select(v.y / len, VB_TXC(0.0f), len == 0.0f),
                        select(v.z / len, VB_TXC(0.0f), len == 0.0f));
 }

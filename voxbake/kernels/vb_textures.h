@@ -27,23 +27,27 @@ typedef struct {  // VB_W texels, a voxel per lane
 #define VB_TX3_MAKE(x, y, z) ((float3)((x), (y), (z)))
 #define VB_TEXEL vb_texel
 #define VB_TXNAME(f) f
+#define VB_TX_ANY(c) (c)
 #include "vb_texture_shades.h"
 #undef VB_TX
 #undef VB_TX3
 #undef VB_TX3_MAKE
 #undef VB_TEXEL
 #undef VB_TXNAME
+#undef VB_TX_ANY
 #define VB_TX vb_fw
 #define VB_TX3 vb_pw
 #define VB_TX3_MAKE(x, y, z) ((vb_pw){(x), (y), (z)})
 #define VB_TEXEL vb_texel_w
 #define VB_TXNAME(f) VB_CAT(f, _w)
+#define VB_TX_ANY(c) any(c)
 #include "vb_texture_shades.h"
 #undef VB_TX
 #undef VB_TX3
 #undef VB_TX3_MAKE
 #undef VB_TEXEL
 #undef VB_TXNAME
+#undef VB_TX_ANY
 
 VB_INLINE float3 vb_texture_q(float3 p, const vb_noise_params* P) {
     return vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);
