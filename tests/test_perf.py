@@ -83,10 +83,14 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     assert tuning.row_group(rt) == tuning.DEFAULT_ROW_GROUP  # another cache knows nothing
 
 
-def test_only_bounded_noises_skip_the_finiteness_pass():
+def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
     assert proven_finite(NoiseSpec(fractal="fbm", octaves=8), "density")
     assert proven_finite(NoiseSpec(noise="value_cubic", fractal="turbulence"), "density")
     assert not proven_finite(NoiseSpec(fractal="fbm"), "gradient")  # scaled by lacunarity^octave
     assert not proven_finite(NoiseSpec(fractal="fbm", warp_amplitude=0.5), "density")  # float points
     assert not proven_finite(NoiseSpec(fractal="ridged_multifractal"), "density")  # no bound
     assert not proven_finite(TextureSpec.create("marble"), "density")
+    for name in ("marble", "fire", "bumpy"):  # vb_colormap clamps; a NaN coordinate takes the last colour
+        spec = TextureSpec.create(name)
+        assert proven_finite(spec, "Cd") and not proven_finite(spec, "pattern")
+        assert not any(proven_finite(spec, c) for c in ("temperature", "flame", spec.texture.vector) if c)

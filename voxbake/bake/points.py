@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from voxbake.bake.dense import check_finite, texel_outputs
+from voxbake.bake.dense import check_finite, proven_finite, texel_outputs
 from voxbake.errors import ParameterError
 from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.kernels import field_kernels
@@ -94,7 +94,8 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
         cl.enqueue_copy(queue, a, bufs[name])
     queue.finish()
     for name, a in out.items():  # point values must be finite, as a bake's are
-        check_finite(a, name, points=True)
+        if not proven_finite(spec, name):
+            check_finite(a, name, points=True)
     return out
 
 
