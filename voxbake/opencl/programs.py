@@ -1,6 +1,7 @@
 """Building OpenCL programs from the .cl/.h files in voxbake/kernels.
 
-A program is built once per context and kept in memory with its Kernel objects; its binary
+A program is built once per context and kept in memory with its Kernel objects (for the
+process's life: an edit to the sources takes effect in a new process); its binary
 is also cached on disk (``$VOXBAKE_CACHE_DIR``, else ``$XDG_CACHE_HOME/voxbake``, else
 ``~/.cache/voxbake``) under a key of: every kernel source file, the entry file, the build
 options, the device name and OpenCL and driver versions, the platform version and the
@@ -106,10 +107,11 @@ def program_key(runtime: Runtime, entry: str, options: list[str]) -> str:
 def get_program(runtime: Runtime, entry: str, defines: dict[str, str | None]) -> Program:
     """The program `entry` (a .cl file in voxbake/kernels) built with `defines` for `runtime`."""
     options = build_options(defines)
-    key = program_key(runtime, entry, options)
-    memo = (runtime.context, key)  # the context itself: an id could be reused once it is freed
+    # the context itself (an id could be reused once it is freed), and the sources' folder: a
+    # process keeps what it built from them, so an edit to them takes effect in a new process
+    memo = (runtime.context, str(kernels_dir()), entry, tuple(options))
     if memo not in _programs:
-        _programs[memo] = _load_or_build(runtime, entry, options, key)
+        _programs[memo] = _load_or_build(runtime, entry, options, program_key(runtime, entry, options))
     return _programs[memo]
 
 
