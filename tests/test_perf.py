@@ -8,6 +8,7 @@ import pytest
 from voxbake import Grid, NoiseSpec, TextureSpec
 from voxbake.bake.dense import bake_block, proven_finite
 from voxbake.bench import tune
+from voxbake.errors import ParameterError
 from voxbake.opencl import tuning
 from voxbake.opencl.runtime import get_runtime
 
@@ -81,6 +82,22 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     assert list(tmp_path.glob("tuning-*.json"))  # kept beside the program cache
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path / "elsewhere"))
     assert tuning.row_group(rt) == tuning.DEFAULT_ROW_GROUP  # another cache knows nothing
+
+
+def test_the_finiteness_pass_in_chunks_finds_every_non_finite():
+    """all_finite splits large arrays into chunks for a thread per core: a NaN or inf in any
+    chunk, the last partial one included, fails it; check_finite then names the voxel."""
+    from voxbake.bake.dense import _FINITE_CHUNK, all_finite, check_finite
+    values = np.zeros((_FINITE_CHUNK + 11, 3), np.float32)  # 3 chunks and a few floats
+    assert all_finite(values)
+    for at, bad in ((0, np.nan), (_FINITE_CHUNK + 7, np.inf), (values.size - 1, -np.inf)):
+        values.reshape(-1)[at] = bad
+        assert not all_finite(values)
+        values.reshape(-1)[at] = 0.0
+    grid = np.zeros((128, 128, 130), np.float32)
+    grid[100, 2, 129] = np.nan
+    with pytest.raises(ParameterError, match=r"at 1 voxels, the first at index \(100, 2, 129\)"):
+        check_finite(grid, "bake")
 
 
 def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():

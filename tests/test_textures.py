@@ -112,7 +112,8 @@ def test_band_density_is_sin_squared_of_pi_f():
     assert np.abs(got["density"] - np.sin(np.pi * got["pattern"].astype(np.float64)) ** 2).max() < 1.5e-7
     edges = np.array([[1, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0], [2, 0, 0], [2.5, 1.5, 0], [0, 0, 0]], np.float32)
     whole = evaluate_field(edges, TextureSpec.create("wood", rings=1.0, warp=0.0, axis="z"))["density"]
-    assert whole.tolist() == [0.0, 1.0, whole[2], 0.0, 1.0, 0.0] and abs(whole[2] - 0.5) < 1e-7  # f = 1, 1/2, 1/4, 4, 8.5, 0
+    # f = 1, 1/2, 1/4, 4, 8.5, 0
+    assert whole.tolist() == [0.0, 1.0, whole[2], 0.0, 1.0, 0.0] and abs(whole[2] - 0.5) < 1e-7
     grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=24)
     for spec in (wood, TextureSpec.create("marble", turbulence=0.8)):
         baked = bake_texture(spec, grid)

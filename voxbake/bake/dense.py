@@ -5,7 +5,10 @@ launch, for any field. Arrays are float32, C order, indexed [x, y, z] (offset
 from __future__ import annotations
 
 import dataclasses
+import os
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pyopencl as cl
@@ -147,20 +150,40 @@ def check_float_points(spec, grid: Grid) -> None:
         spec.check_float_lattice(reach, "a warped bake's voxels", "move the grid nearer the origin", grid=True)
 
 
+_FINITE_CHUNK = 1 << 20  # floats a task tests: its bool temporary stays in the cache
+_finite_pool: ThreadPoolExecutor | None = None
+_finite_pool_lock = threading.Lock()
+
+
+def all_finite(values: np.ndarray) -> bool:
+    """Whether every value is finite. Large arrays go in chunks to a thread per core: numpy's
+    isfinite runs on one core and releases the GIL (256^3 floats on 2 cores: 7.1 -> 3.7 ms)."""
+    global _finite_pool
+    flat = values.reshape(-1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if flat.size < 2 * _FINITE_CHUNK or cores < 2:
+        return bool(np.isfinite(flat).all())
+    with _finite_pool_lock:
+        if _finite_pool is None:
+            _finite_pool = ThreadPoolExecutor(cores, thread_name_prefix="voxbake-finite")
+    starts = range(0, flat.size, _FINITE_CHUNK)
+    return all(_finite_pool.map(lambda i: bool(np.isfinite(flat[i:i + _FINITE_CHUNK]).all()), starts))
+
+
 def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: bool = False) -> None:
     """A bake's output must be finite: NaN or inf is an error naming how many voxels and the
     first one, never a value written to a file (where NaN voxels went missing). With `points`,
     `values` are a point evaluation's ((N,) or (N, 3)), counted by point and row."""
-    finite = np.isfinite(values)
-    if not finite.all():
-        items = values.shape[:1] if points else values.shape[:3]
-        bad = np.argwhere(~finite.reshape(items + (-1,)).all(axis=-1))
-        if points:
-            where = f"{len(bad):,} points, the first at row {int(bad[0][0])}"
-        else:
-            where = f"{len(bad):,} voxels, the first at index {tuple(int(i + o) for i, o in zip(bad[0], index_min))}"
-        raise ParameterError(f"the {what} came out non-finite (NaN or inf) at {where}: these parameters overflow "
-                             "float32; lower the amplitude, gain, lacunarity or octaves")
+    if all_finite(values):
+        return
+    items = values.shape[:1] if points else values.shape[:3]
+    bad = np.argwhere(~np.isfinite(values).reshape(items + (-1,)).all(axis=-1))
+    if points:
+        where = f"{len(bad):,} points, the first at row {int(bad[0][0])}"
+    else:
+        where = f"{len(bad):,} voxels, the first at index {tuple(int(i + o) for i, o in zip(bad[0], index_min))}"
+    raise ParameterError(f"the {what} came out non-finite (NaN or inf) at {where}: these parameters overflow "
+                         "float32; lower the amplitude, gain, lacunarity or octaves")
 
 
 def proven_finite(spec, channel: str) -> bool:
