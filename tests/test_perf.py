@@ -100,6 +100,22 @@ def test_the_finiteness_pass_in_chunks_finds_every_non_finite():
         check_finite(grid, "bake")
 
 
+def test_the_finiteness_pass_runs_in_a_forked_child():
+    """A child forked after the pass made its threads has none of them: it makes its own pool
+    (a pool inherited as it stands would wait forever)."""
+    import multiprocessing
+    from voxbake.bake.dense import _FINITE_CHUNK, all_finite
+    values = np.zeros(3 * _FINITE_CHUNK, np.float32)
+    assert all_finite(values)
+    child = multiprocessing.get_context("fork").Process(target=all_finite, args=(values,))
+    child.start()
+    child.join(60)
+    hung = child.is_alive()
+    if hung:
+        child.kill()
+    assert not hung and child.exitcode == 0
+
+
 def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
     assert proven_finite(NoiseSpec(fractal="fbm", octaves=8), "density")
     assert proven_finite(NoiseSpec(noise="value_cubic", fractal="turbulence"), "density")

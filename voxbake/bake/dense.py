@@ -155,6 +155,16 @@ _finite_pool: ThreadPoolExecutor | None = None
 _finite_pool_lock = threading.Lock()
 
 
+def _forget_finite_pool() -> None:
+    # a forked child inherits the pool but not its threads: it makes its own
+    global _finite_pool, _finite_pool_lock
+    _finite_pool, _finite_pool_lock = None, threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_finite_pool)
+
+
 def all_finite(values: np.ndarray) -> bool:
     """Whether every value is finite. Large arrays go in chunks to a thread per core: numpy's
     isfinite runs on one core and releases the GIL (256^3 floats on 2 cores: 7.1 -> 3.7 ms)."""
