@@ -30,9 +30,11 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)
 	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -e '.[render,usd,synth,dask,test]'
 	@# pip byte-compiles every file one at a time, the packages' own tests included (12 s here);
-	@# this compiles the rest, and voxbake, on every core (7 s), so no process compiles them again
-	@$(PY) -m compileall -q -j 0 -x '/site-packages/.+/tests?/' \
-	    "$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" voxbake
+	@# this compiles the rest, and voxbake, on every core (7 s), so no process compiles them again.
+	@# A file that does not compile (pip ignores those) is compiled, or refused, when imported.
+	@$(PY) -m compileall -qq -j 0 -x '/site-packages/.+/tests?/' \
+	    "$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" voxbake \
+	    || echo "note: some files did not byte-compile; they compile when imported"
 	@# the driver caches the default bake's programs now, not in the first bake (about 2 s on PoCL)
 	@$(PY) -m voxbake devices --warm || echo "note: could not build the default programs ahead (see voxbake devices)"
 	@touch $@

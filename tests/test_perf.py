@@ -123,6 +123,7 @@ def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
     assert not proven_finite(NoiseSpec(fractal="fbm", warp_amplitude=0.5), "density")  # float points
     assert not proven_finite(NoiseSpec(fractal="ridged_multifractal"), "density")  # no bound
     assert not proven_finite(TextureSpec.create("marble"), "density")
+    assert not proven_finite(NoiseSpec(fractal="fbm", octaves=8), "density", lattice=False)  # points
     for name in ("marble", "fire", "bumpy"):  # vb_colormap clamps; a NaN coordinate takes the last colour
         spec = TextureSpec.create(name)
         assert proven_finite(spec, "Cd") and not proven_finite(spec, "pattern")

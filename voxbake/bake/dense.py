@@ -196,17 +196,17 @@ def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: 
                          "float32; lower the amplitude, gain, lacunarity or octaves")
 
 
-def proven_finite(spec, channel: str) -> bool:
+def proven_finite(spec, channel: str, *, lattice: bool = True) -> bool:
     """True where the field's construction already proves every value of `channel` finite, so
     its bakes skip check_finite, a pass over the array that cost 27 ms at 256^3, twice the
     kernel of one octave (and 18% of a spotted texture's bake at 128^3, most of it the colour):
     the values of an unwarped noise whose sum has a bound (plain, fBm, turbulence) located on
-    the exact lattice table, and every texture's colour, which vb_colormap clamps to [0, 1]
-    from finite stops and slopes (Colormap refuses others), a NaN coordinate taking the last
-    stop's colour."""
+    the exact lattice table (so not at points: `lattice` False), and every texture's colour,
+    which vb_colormap clamps to [0, 1] from finite stops and slopes (Colormap refuses others),
+    a NaN coordinate taking the last stop's colour."""
     if spec.kind == "texture":
         return channel == "Cd"
-    return (spec.kind == "noise" and channel == "density" and spec.warp_amplitude == 0.0
+    return (lattice and spec.kind == "noise" and channel == "density" and spec.warp_amplitude == 0.0
             and spec.output_bound() < 1e30)
 
 

@@ -94,7 +94,7 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
         cl.enqueue_copy(queue, a, bufs[name])
     queue.finish()
     for name, a in out.items():  # point values must be finite, as a bake's are
-        if not proven_finite(spec, name):
+        if not proven_finite(spec, name, lattice=False):
             check_finite(a, name, points=True)
     return out
 

@@ -5,7 +5,10 @@
 //   VB_TX3         a point, colour or vector of three VB_TX (float3, or vb_pw by component);
 //   VB_TX3_MAKE    builds one from three VB_TX;
 //   VB_TEXEL       the texel type (vb_texel, vb_texel_w);
-//   VB_TXNAME(f)   the form's name of f (f itself, f ## _w).
+//   VB_TXNAME(f)   the form's name of f (f itself, f ## _w);
+//   VB_TX_ANY(c)   whether any lane of the comparison c holds;
+//   VB_TXFMA       the form's fused multiply-add (vb_fmaf for one point: PoCL's scalar fma()
+//                  is a call it never inlines; fma() for lanes): one rounding in both.
 // Both forms run the same operations in the same order, lane by lane; every choice is a
 // select(), so a lane takes no branch of its own. Deliberately no #pragma once: included once
 // per form by vb_textures.h.
@@ -18,23 +21,26 @@ VB_INLINE VB_TEXEL VB_TXNAME(vb_texel3)(VB_TX pattern, VB_TX coord, VB_TX densit
 }
 // 1/2 - cos(2 pi f)/2 = sin^2(pi f): a fog density in [0, 1] from a banded pattern, 1 at
 // f = 1/2 mod 1 (where the veins and rings of the colormaps sit), smooth across the wrap at
-// whole f. Not through cospi, PoCL's library routine (wood ran 1.14x, marble 1.05x without
-// it). The fraction u of |f| (sin^2 is even; the fraction of a negative f would round) and
+// whole f. Not through cospi, PoCL's library routine (wood ran 1.13x, marble 1.00-1.05x
+// without it). The fraction u of |f| (sin^2 is even; the fraction of a negative f would round) and
 // its distance w = min(u, 1 - u) to a whole number are exact; t = min(w, 1/2 - w) in [0, 1/4]
 // and s = sin(pi t), its Taylor polynomial to t^9 (truncation under 2e-9), give
-// sin^2(pi w) = s^2 (w <= 1/4) or 1 - s^2 (one rounding each). Within 1.5e-7 of sin^2(pi f)
-// for every float32 fraction (checked exhaustively against float64, tests/test_textures.py);
-// 0 at whole f, 1 at half-whole f, NaN for NaN and inf.
+// sin^2(pi w) = s^2 (w <= 1/4) or 1 - s^2 (one rounding each). Within 1.49e-7 of
+// sin^2(pi f) for every float32 fraction (an exhaustive float64 emulation of these float32
+// steps; tests/test_textures.py holds the kernels to 1.5e-7); 0 at whole f, 1 at half-whole
+// f, NaN for NaN and inf.
 VB_INLINE VB_TX VB_TXNAME(vb_band_density)(VB_TX f) {
     VB_TX a = fabs(f);
     VB_TX u = a - VB_FLOOR(a);
     VB_TX w = min(u, 1.0f - u);
     VB_TX t = min(w, 0.5f - w);
     VB_TX t2 = t * t;
-    // pi, -pi^3/3!, pi^5/5!, -pi^7/7!, pi^9/9! in float32
-    VB_TX s = t * fma(t2, fma(t2, fma(t2, fma(t2, VB_TXC(0x1.507834p-4f), VB_TXC(-0x1.32d2ccp-1f)),
-                                          VB_TXC(0x1.466bc6p+1f)), VB_TXC(-0x1.4abbcep+2f)), VB_TXC(0x1.921fb6p+1f));
-    return select(s * s, fma(-s, s, VB_TXC(1.0f)), w > 0.25f);
+    // pi, -pi^3/3!, pi^5/5!, -pi^7/7!, pi^9/9! in float32, by Horner in t^2
+    VB_TX c = VB_TXFMA(t2, VB_TXC(0x1.507834p-4f), VB_TXC(-0x1.32d2ccp-1f));
+    c = VB_TXFMA(t2, c, VB_TXC(0x1.466bc6p+1f));
+    c = VB_TXFMA(t2, c, VB_TXC(-0x1.4abbcep+2f));
+    VB_TX s = t * VB_TXFMA(t2, c, VB_TXC(0x1.921fb6p+1f));
+    return select(s * s, VB_TXFMA(-s, s, VB_TXC(1.0f)), w > 0.25f);
 }
 // |p|, the squares summed in a fixed order (as vb_dot3); outside 2^-60 <= max |p_i| <= 2^60,
 // where the squares would underflow or overflow (as OpenCL's length() guards against), p is
@@ -51,7 +57,7 @@ VB_INLINE VB_TX VB_TXNAME(vb_length)(VB_TX3 p) {
 // v / |v|, and 0 for the zero vector (as OpenCL's normalize()). Where every lane's sum of
 // squares lies in (3 2^-120, 2^120], every lane's max |v_i| lies in [2^-60, 2^60] (the squares
 // round monotonically): vb_length's scale is 1 in each, and its length the square root of this
-// very sum, taken as it stands without the scale's operations (bumpy 1.09x, the same bits). A
+// very sum, taken as it stands without the scale's operations (bumpy 1.10x, the same bits). A
 // NaN or a zero vector fails the test and goes vb_length's way.
 VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
     VB_TX sq = v.x * v.x + v.y * v.y + v.z * v.z;
@@ -82,7 +88,7 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_colormap)(__global const float4* stops, int count,
         // min and max, not fmin and fmax, whose NaN tests cost bozo and fleshy 4%: a NaN t takes
         // the last colour below whatever its hinges make
         VB_TX d = max(min(t, hi), lo) - lo;
-        r = fma(d, slope.y, r); g = fma(d, slope.z, g); b = fma(d, slope.w, b);
+        r = VB_TXFMA(d, slope.y, r); g = VB_TXFMA(d, slope.z, g); b = VB_TXFMA(d, slope.w, b);
     }
     r = clamp(r, 0.0f, 1.0f); g = clamp(g, 0.0f, 1.0f); b = clamp(b, 0.0f, 1.0f);  // a held colour's sum may drift past them
     return VB_TX3_MAKE(select(r, VB_TXC(last.y), !(t < last.x)), select(g, VB_TXC(last.z), !(t < last.x)),

@@ -28,6 +28,7 @@ typedef struct {  // VB_W texels, a voxel per lane
 #define VB_TEXEL vb_texel
 #define VB_TXNAME(f) f
 #define VB_TX_ANY(c) (c)
+#define VB_TXFMA(a, b, c) vb_fmaf(a, b, c)
 #include "vb_texture_shades.h"
 #undef VB_TX
 #undef VB_TX3
@@ -35,12 +36,14 @@ typedef struct {  // VB_W texels, a voxel per lane
 #undef VB_TEXEL
 #undef VB_TXNAME
 #undef VB_TX_ANY
+#undef VB_TXFMA
 #define VB_TX vb_fw
 #define VB_TX3 vb_pw
 #define VB_TX3_MAKE(x, y, z) ((vb_pw){(x), (y), (z)})
 #define VB_TEXEL vb_texel_w
 #define VB_TXNAME(f) VB_CAT(f, _w)
 #define VB_TX_ANY(c) any(c)
+#define VB_TXFMA(a, b, c) fma(a, b, c)
 #include "vb_texture_shades.h"
 #undef VB_TX
 #undef VB_TX3
@@ -48,6 +51,7 @@ typedef struct {  // VB_W texels, a voxel per lane
 #undef VB_TEXEL
 #undef VB_TXNAME
 #undef VB_TX_ANY
+#undef VB_TXFMA
 
 VB_INLINE float3 vb_texture_q(float3 p, const vb_noise_params* P) {
     return vb_mul_add3(p, P->frequency.xyz, P->phase.xyz);

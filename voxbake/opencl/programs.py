@@ -1,7 +1,8 @@
 """Building OpenCL programs from the .cl/.h files in voxbake/kernels.
 
-A program is built once per context and kept in memory with its Kernel objects (for the
-process's life: an edit to the sources takes effect in a new process); its binary
+A program is built once per context and kept in memory with its Kernel objects for the
+process's life (an edit to the sources reaches the programs built after it, not those already
+built); its binary
 is also cached on disk (``$VOXBAKE_CACHE_DIR``, else ``$XDG_CACHE_HOME/voxbake``, else
 ``~/.cache/voxbake``) under a key of: every kernel source file, the entry file, the build
 options, the device name and OpenCL and driver versions, the platform version and the
@@ -53,10 +54,12 @@ _digests: dict[tuple, bytes] = {}
 
 def _sources_digest() -> bytes:
     """Digest of every kernel source, so an edit to any included header changes every key.
-    Kept per listing of (name, size, mtime) of the sources: every bake asks for its program's
-    key, and reading and hashing the 28 files each time cost 1.8 ms of a 13.6 ms texture bake."""
+    Kept per listing of the sources' names, inodes, sizes and change and modification times
+    (the change time moves even where a copy keeps the modification time): reading and hashing
+    the 28 files for every key cost 1.8 ms of a 13.6 ms texture bake."""
     paths = sorted(p for p in kernels_dir().iterdir() if p.suffix in (".cl", ".h"))
-    stamp = tuple((str(p), st.st_size, st.st_mtime_ns) for p in paths for st in (p.stat(),))
+    stamp = tuple((str(p), st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+                  for p in paths for st in (p.stat(),))
     if stamp not in _digests:
         h = hashlib.sha256()
         for path in paths:
@@ -108,7 +111,7 @@ def get_program(runtime: Runtime, entry: str, defines: dict[str, str | None]) ->
     """The program `entry` (a .cl file in voxbake/kernels) built with `defines` for `runtime`."""
     options = build_options(defines)
     # the context itself (an id could be reused once it is freed), and the sources' folder: a
-    # process keeps what it built from them, so an edit to them takes effect in a new process
+    # process keeps what it built from them, so an edit to them reaches only later builds
     memo = (runtime.context, str(kernels_dir()), entry, tuple(options))
     if memo not in _programs:
         _programs[memo] = _load_or_build(runtime, entry, options, program_key(runtime, entry, options))
