@@ -167,7 +167,7 @@ if hasattr(os, "register_at_fork"):
 
 def all_finite(values: np.ndarray) -> bool:
     """Whether every value is finite. Large arrays go in chunks to a thread per core: numpy's
-    isfinite runs on one core and releases the GIL (256^3 floats on 2 cores: 7.1 -> 3.7 ms)."""
+    isfinite runs on one core and releases the GIL (256^3 floats on 2 cores: 6.9 -> 4.4 ms)."""
     global _finite_pool
     flat = values.reshape(-1)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
