@@ -74,6 +74,20 @@ def test_amplitude_frequency_phase():
 
 
 @pytest.mark.parametrize("noise", NOISES)
+def test_gradient_bound_holds(noise):
+    """BASES[noise].gradient_bound (the slope bound that lets gradient bakes skip the finiteness
+    pass) is above every sampled slope, in lattice units at frequency 1 and scaled by an fBm's
+    octaves, and not far above the steepest (within 4x: a bound, not the maximum)."""
+    pts = random_points(400_000, -100, 100, seed=5)
+    _, g = evaluate_points(pts, NoiseSpec(noise=noise), gradient=True)
+    steepest = np.abs(g.astype(np.float64)).max()
+    assert steepest <= BASES[noise].gradient_bound < 4 * steepest
+    fbm = NoiseSpec(noise=noise, fractal="fbm", octaves=4.5, frequency=(3.0, 0.5, 1.0), amplitude=2.0)
+    _, g = evaluate_points(pts * np.float32(0.01), fbm, gradient=True)
+    assert np.abs(g.astype(np.float64)).max() <= fbm.gradient_bound()
+
+
+@pytest.mark.parametrize("noise", NOISES)
 def test_statistics_mean_and_bound(noise):
     pts = random_points(1_000_000, -200, 200, seed=31)
     v = evaluate_points(pts, noise=noise).astype(np.float64)

@@ -119,7 +119,10 @@ def test_the_finiteness_pass_runs_in_a_forked_child():
 def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
     assert proven_finite(NoiseSpec(fractal="fbm", octaves=8), "density")
     assert proven_finite(NoiseSpec(noise="value_cubic", fractal="turbulence"), "density")
-    assert not proven_finite(NoiseSpec(fractal="fbm"), "gradient")  # scaled by lacunarity^octave
+    assert proven_finite(NoiseSpec(fractal="fbm", octaves=8), "gradient")  # gradient_bound 68
+    steep = NoiseSpec(fractal="fbm", octaves=32, lacunarity=16.0, beta=1.0)  # slopes up to 16^31 lattice units
+    assert steep.output_bound() < 1e30 < steep.gradient_bound()
+    assert proven_finite(steep, "density") and not proven_finite(steep, "gradient")
     assert not proven_finite(NoiseSpec(fractal="fbm", warp_amplitude=0.5), "density")  # float points
     assert not proven_finite(NoiseSpec(fractal="ridged_multifractal"), "density")  # no bound
     assert not proven_finite(TextureSpec.create("marble"), "density")

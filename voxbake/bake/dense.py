@@ -200,14 +200,17 @@ def proven_finite(spec, channel: str, *, lattice: bool = True) -> bool:
     """True where the field's construction already proves every value of `channel` finite, so
     its bakes skip check_finite, a pass over the array that cost 27 ms at 256^3, twice the
     kernel of one octave (and 18% of a spotted texture's bake at 128^3, most of it the colour):
-    the values of an unwarped noise whose sum has a bound (plain, fBm, turbulence) located on
-    the exact lattice table (so not at points: `lattice` False), and every texture's colour,
+    the values and gradients of an unwarped noise whose sum has a bound (plain, fBm,
+    turbulence; NoiseSpec.output_bound, gradient_bound) under 1e30, float32's overflow 3.4e38,
+    located on the exact lattice table (so not at points: `lattice` False), and every texture's colour,
     which vb_colormap clamps to [0, 1] from finite stops and slopes (Colormap refuses others),
     a NaN coordinate taking the last stop's colour."""
     if spec.kind == "texture":
         return channel == "Cd"
-    return (lattice and spec.kind == "noise" and channel == "density" and spec.warp_amplitude == 0.0
-            and spec.output_bound() < 1e30)
+    if not (lattice and spec.kind == "noise" and spec.warp_amplitude == 0.0):
+        return False
+    bound = {"density": spec.output_bound, "gradient": spec.gradient_bound}.get(channel)
+    return bound is not None and bound() < 1e30
 
 
 def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | None = None,

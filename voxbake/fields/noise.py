@@ -257,15 +257,30 @@ class NoiseSpec:
                 f"{reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction; lower "
                 f"{', '.join(levers)}, or {lever}{aside}")
 
+    def _octave_weights(self) -> list[float]:
+        n, rest = int(self.octaves), self.octaves - int(self.octaves)
+        return [self.octave_gain ** i for i in range(n)] + ([rest * self.octave_gain ** n] if rest else [])
+
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""
         b = BASES[self.noise].bound
-        n, rest = int(self.octaves), self.octaves - int(self.octaves)
-        weights = [self.octave_gain ** i for i in range(n)] + ([rest * self.octave_gain ** n] if rest else [])
         if self.fractal == "none":
             total = b
         elif self.fractal in ("fbm", "turbulence"):
-            total = b * sum(weights)
+            total = b * sum(self._octave_weights())
         else:
             return math.inf  # products and weights of the Musgrave sums have no tight bound
+        return abs(self.amplitude) * total
+
+    def gradient_bound(self) -> float:
+        """An upper bound of every component of F's gradient in world units, over all points
+        of an unwarped field: the basis's slope bound times each octave's weight, scale and
+        the largest frequency (turbulence's |n| has n's slopes)."""
+        g = BASES[self.noise].gradient_bound * max(abs(f) for f in self.frequency)
+        if self.fractal == "none":
+            total = g
+        elif self.fractal in ("fbm", "turbulence"):
+            total = g * sum(w * s for w, s in zip(self._octave_weights(), self.octave_scales()))
+        else:
+            return math.inf
         return abs(self.amplitude) * total

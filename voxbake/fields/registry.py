@@ -83,6 +83,13 @@ class Basis:
     # chosen to point along (p - corner) (tests/test_noise_properties.py recomputes it), rounded up.
     bound: float
     description: str
+    # |dn/du| along any lattice axis u never exceeds this (an upper bound, not the maximum). For
+    # the gradient noises, sum_c |dw_c/du| |g_c.(f - c)| + sum_c w_c |g_cu| with the fade's
+    # slope at most S' (quintic 1.875, cubic 1.5), so sum_c |dw_c/du| <= 2 S': Perlin 2002
+    # 2 1.875 2 + 1 (its g.(f - c) is +-a +-b, at most 2), classic 2 1.5 sqrt(3) + 1 (unit g);
+    # trilinear values in [-1, 1]: 2; tricubic: max_t sum |w_i'(t)| = 3 (Catmull-Rom) times the
+    # other axes' sum |w| <= 1.25 each. tests/test_noise_properties.py samples each against it.
+    gradient_bound: float = math.inf
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,13 +102,13 @@ class Fractal:
 
 BASES = {b.name: b for b in (
     Basis("perlin", "vb_perlin_improved", "vb_perlin_improved_d", 1.03636,
-          "Perlin's improved gradient noise (2002): his permutation, quintic fade, 12 edge gradients"),
+          "Perlin's improved gradient noise (2002): his permutation, quintic fade, 12 edge gradients", 8.5),
     Basis("perlin_classic", "vb_perlin_classic", "vb_perlin_classic_d", 0.86603,
-          "Perlin's original gradient noise (1985): random unit gradients, cubic Hermite blend"),
+          "Perlin's original gradient noise (1985): random unit gradients, cubic Hermite blend", 3 * 3 ** 0.5 + 1),
     Basis("value_linear", "vb_value_linear", "vb_value_linear_d", 1.0,
-          "value noise: random lattice values, trilinear interpolation"),
+          "value noise: random lattice values, trilinear interpolation", 2.0),
     Basis("value_cubic", "vb_value_cubic", "vb_value_cubic_d", 1.25 ** 3,
-          "value noise: random lattice values, tricubic Catmull-Rom interpolation"),
+          "value noise: random lattice values, tricubic Catmull-Rom interpolation", 3.0 * 1.25 ** 2),
 )}
 
 FRACTALS = {f.name: f for f in (
