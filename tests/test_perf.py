@@ -90,7 +90,9 @@ def test_the_finiteness_pass_in_chunks_finds_every_non_finite():
     from voxbake.bake.dense import _FINITE_CHUNK, all_finite, check_finite
     values = np.zeros((_FINITE_CHUNK + 11, 3), np.float32)  # 3 chunks and a few floats
     assert all_finite(values)
-    for at, bad in ((0, np.nan), (_FINITE_CHUNK + 7, np.inf), (values.size - 1, -np.inf)):
+    edges = (_FINITE_CHUNK - 1, _FINITE_CHUNK, 2 * _FINITE_CHUNK - 1)  # each side of a chunk's end
+    cases = ((0, np.nan), *((e, np.inf) for e in edges), (_FINITE_CHUNK + 7, np.nan), (values.size - 1, -np.inf))
+    for at, bad in cases:
         values.reshape(-1)[at] = bad
         assert not all_finite(values)
         values.reshape(-1)[at] = 0.0
@@ -123,6 +125,11 @@ def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
     steep = NoiseSpec(fractal="fbm", octaves=32, lacunarity=16.0, beta=1.0)  # slopes up to 16^31 lattice units
     assert steep.output_bound() < 1e30 < steep.gradient_bound()
     assert proven_finite(steep, "density") and not proven_finite(steep, "gradient")
+    for amplitude in (1e-20, 0.0):  # the sum overflows before the amplitude scales it: still checked
+        faint = NoiseSpec(fractal="fbm", octaves=32, lacunarity=16.0, beta=1.0, frequency=100.0, amplitude=amplitude)
+        assert not proven_finite(faint, "gradient")
+        with pytest.raises(ParameterError, match="the gradient came out non-finite"):
+            bake_block(faint, Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=16), gradient=True)
     assert not proven_finite(NoiseSpec(fractal="fbm", warp_amplitude=0.5), "density")  # float points
     assert not proven_finite(NoiseSpec(fractal="ridged_multifractal"), "density")  # no bound
     assert not proven_finite(TextureSpec.create("marble"), "density")

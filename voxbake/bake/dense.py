@@ -177,7 +177,10 @@ def all_finite(values: np.ndarray) -> bool:
         if _finite_pool is None:
             _finite_pool = ThreadPoolExecutor(cores, thread_name_prefix="voxbake-finite")
     starts = range(0, flat.size, _FINITE_CHUNK)
-    return all(_finite_pool.map(lambda i: bool(np.isfinite(flat[i:i + _FINITE_CHUNK]).all()), starts))
+    try:
+        return all(_finite_pool.map(lambda i: bool(np.isfinite(flat[i:i + _FINITE_CHUNK]).all()), starts))
+    except RuntimeError:  # the interpreter is shutting down and takes no new futures
+        return bool(np.isfinite(flat).all())
 
 
 def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: bool = False) -> None:
@@ -198,8 +201,9 @@ def check_finite(values: np.ndarray, what: str, index_min=(0, 0, 0), *, points: 
 
 def proven_finite(spec, channel: str, *, lattice: bool = True) -> bool:
     """True where the field's construction already proves every value of `channel` finite, so
-    its bakes skip check_finite, a pass over the array that cost 27 ms at 256^3, twice the
-    kernel of one octave (and 18% of a spotted texture's bake at 128^3, most of it the colour):
+    its bakes skip check_finite, a pass over the array that cost 27 ms at 256^3 on one core,
+    twice the kernel of one octave (and 18% of a spotted texture's bake at 128^3, most of it the
+    colour):
     the values and gradients of an unwarped noise whose sum has a bound (plain, fBm,
     turbulence; NoiseSpec.output_bound, gradient_bound) under 1e30, float32's overflow 3.4e38,
     located on the exact lattice table (so not at points: `lattice` False), and every texture's colour,

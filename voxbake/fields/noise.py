@@ -273,14 +273,17 @@ class NoiseSpec:
         return abs(self.amplitude) * total
 
     def gradient_bound(self) -> float:
-        """An upper bound of every component of F's gradient in world units, over all points
-        of an unwarped field: the basis's slope bound times each octave's weight, scale and
-        the largest frequency (turbulence's |n| has n's slopes)."""
-        g = BASES[self.noise].gradient_bound * max(abs(f) for f in self.frequency)
+        """An upper bound of every component of F's gradient in world units over all points of
+        an unwarped field, and of what the kernels form on the way to it: the octaves' sum in
+        lattice units (the basis's slope bound times each octave's weight and scale; turbulence's
+        |n| has n's slopes), then times the frequency, then times the amplitude. So the
+        frequency and the amplitude count as at least 1: a sum that overflows float32 before a
+        tiny amplitude scales it down is not bounded by the product."""
+        g = BASES[self.noise].gradient_bound * max(1.0, max(abs(f) for f in self.frequency))
         if self.fractal == "none":
             total = g
         elif self.fractal in ("fbm", "turbulence"):
             total = g * sum(w * s for w, s in zip(self._octave_weights(), self.octave_scales()))
         else:
             return math.inf
-        return abs(self.amplitude) * total
+        return max(1.0, abs(self.amplitude)) * total
