@@ -17,7 +17,7 @@ import numpy as np
 import pyopencl as cl
 
 from voxbake.bake.bricks import BRICK, BrickSet
-from voxbake.bake.dense import (RUN_ROWS, all_finite, bake_block, check_finite, check_float_points, field_channels,
+from voxbake.bake.dense import (RUN_ROWS, bake_block, check_finite, check_float_points, field_channels,
                                  proven_finite, run_kernel, texel_outputs)
 from voxbake.bake.trees import Trees, column_starts
 from voxbake.domain.grid import Grid
@@ -163,7 +163,9 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
         cl.wait_for_events(copies)
         n = len(chunk)
         for name, _ in channels:
-            if not proven_finite(spec, name) and not all_finite(host[name][:n]):
+            # one thread: the device bakes the next batch meanwhile, on the same cores (the
+            # chunked all_finite made a 192^3 sparse texture bake 216 -> 225 ms)
+            if not proven_finite(spec, name) and not np.isfinite(host[name][:n]).all():
                 bad = np.isfinite(host[name][:n]).reshape(n, -1).all(axis=1)
                 b = int(np.argmin(bad))
                 check_finite(host[name][b], "bake" if name == "density" else name, tuple(int(v) for v in chunk[b]))
