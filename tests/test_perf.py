@@ -102,6 +102,22 @@ def test_the_finiteness_pass_in_chunks_finds_every_non_finite():
         check_finite(grid, "bake")
 
 
+def test_the_finiteness_pass_after_the_pool_stops(monkeypatch):
+    """Late in the interpreter's shutdown the pool takes no new work: the pass runs on one
+    thread and still finds a NaN."""
+    import voxbake.bake.dense as dense
+
+    class Stopped:
+        def map(self, *args):
+            raise RuntimeError("cannot schedule new futures after interpreter shutdown")
+
+    monkeypatch.setattr(dense, "_finite_pool", Stopped())
+    values = np.zeros(3 * dense._FINITE_CHUNK, np.float32)
+    assert dense.all_finite(values)
+    values[-1] = np.nan
+    assert not dense.all_finite(values)
+
+
 def test_the_finiteness_pass_runs_in_a_forked_child():
     """A child forked after the pass made its threads has none of them: it makes its own pool
     (a pool inherited as it stands would wait forever)."""
