@@ -56,6 +56,13 @@ VB_INLINE size_t vb_brick_run_at(int2 run, int r) {
     return (((size_t)(run.x + r) * 8 + get_global_id(1)) * 8 + get_global_id(0)) * 8;
 }
 
+// Whether a row whose lanes lie in cells iz (rising along z) leaves the window that serves
+// `cells` cells from `start` (none yet: start < 0): the run then takes a new window. A macro,
+// the test written in place: as an inline function PoCL compiled the run kernels otherwise
+// (Perlin fBm 4 0.985-0.99x).
+#define VB_RUN_LEAVES_WINDOW(iz, start, cells) \
+    ((start) < 0 || (((iz).s0 - (start)) & 255) >= (cells) || (((iz).s7 - (start)) & 255) >= (cells))
+
 // One octave (lattice entry L) on the run's first `rows` rows, row r from voxel (xy, z[r]) (z
 // ascending), of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own
 // windows and fades.
@@ -75,7 +82,7 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
             if (r > 0) vb_row_z(L, z[r], &iz, &fz);
-            if (window < 0 || ((iz.s0 - window) & 255) >= VB_W - 1 || ((iz.s7 - window) & 255) >= VB_W - 1) {
+            if (VB_RUN_LEAVES_WINDOW(iz, window, VB_W - 1)) {
                 window = iz.s0;
                 if (classic)
                     vb_classic_window(&c, base, window, T, &a, &b);
@@ -114,14 +121,14 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
     vb_row first = {xy.x, xy.y, z[0], 0};
     vb_row_cell c = vb_row_locate(first, L, period);
 #if VB_SHARE_CELLS && !defined(VB_PERIODIC)
-    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // as vb_plane_run_octave
+    if (L->step[2] <= ((ulong)1 << (VB_FIX_BITS - 1))) {  // half a cell per voxel (Perlin's planes go to 6/7)
         vb_fw s[4], sx[4], sy[4];
         int window = -1;
         for (int r = 0; r < rows; ++r) {
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
             if (r > 0) vb_row_z(L, z[r], &iz, &fz);
-            if (window < 0 || ((iz.s0 - window) & 255) >= VB_W || ((iz.s7 - window) & 255) >= VB_W) {
+            if (VB_RUN_LEAVES_WINDOW(iz, window, VB_W)) {
                 window = iz.s0;
                 vb_row_cell w = c;
                 w.z_first = window;
@@ -195,7 +202,7 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
             if (r > 0) vb_row_z(L, z[r], &iz, &fz);
-            if (start < 0 || ((iz.s0 - start) & 255) >= VB_W - 1 || ((iz.s7 - start) & 255) >= VB_W - 1) {
+            if (VB_RUN_LEAVES_WINDOW(iz, start, VB_W - 1)) {
                 start = iz.s0;
                 vb_iw h[4];
                 vb_fw xyt[4], zc[4], gx[4], gy[4];
