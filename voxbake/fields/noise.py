@@ -257,20 +257,22 @@ class NoiseSpec:
                 f"{reach:.3g}, past the {MAX_FLOAT_LATTICE:.0f} from where float32 keeps no fraction; lower "
                 f"{', '.join(levers)}, or {lever}{aside}")
 
-    def _octave_weights(self) -> list[float]:
+    def _sum_factor(self, slopes: bool) -> float:
+        """The factor a basis's bound takes over the sum: 1 for one octave; for fBm and
+        turbulence the octaves' weights summed, each times its scale lacunarity^k for `slopes`;
+        inf for the Musgrave sums, whose products and weights have no tight bound."""
+        if self.fractal == "none":
+            return 1.0
+        if self.fractal not in ("fbm", "turbulence"):
+            return math.inf
         n, rest = int(self.octaves), self.octaves - int(self.octaves)
-        return [self.octave_gain ** i for i in range(n)] + ([rest * self.octave_gain ** n] if rest else [])
+        weights = [self.octave_gain ** i for i in range(n)] + ([rest * self.octave_gain ** n] if rest else [])
+        return sum(w * s for w, s in zip(weights, self.octave_scales())) if slopes else sum(weights)
 
     def output_bound(self) -> float:
         """An upper bound of |F| over all points (from the basis bound and the sum's weights)."""
-        b = BASES[self.noise].bound
-        if self.fractal == "none":
-            total = b
-        elif self.fractal in ("fbm", "turbulence"):
-            total = b * sum(self._octave_weights())
-        else:
-            return math.inf  # products and weights of the Musgrave sums have no tight bound
-        return abs(self.amplitude) * total
+        factor = self._sum_factor(slopes=False)
+        return math.inf if factor == math.inf else abs(self.amplitude) * BASES[self.noise].bound * factor
 
     def gradient_bound(self) -> float:
         """An upper bound of every component of F's gradient in world units over all points of
@@ -279,11 +281,8 @@ class NoiseSpec:
         |n| has n's slopes), then times the frequency, then times the amplitude. So the
         frequency and the amplitude count as at least 1: a sum that overflows float32 before a
         tiny amplitude scales it down is not bounded by the product."""
-        g = BASES[self.noise].gradient_bound * max(1.0, max(abs(f) for f in self.frequency))
-        if self.fractal == "none":
-            total = g
-        elif self.fractal in ("fbm", "turbulence"):
-            total = g * sum(w * s for w, s in zip(self._octave_weights(), self.octave_scales()))
-        else:
+        factor = self._sum_factor(slopes=True)
+        if factor == math.inf:
             return math.inf
-        return max(1.0, abs(self.amplitude)) * total
+        g = BASES[self.noise].gradient_bound * max(1.0, max(abs(f) for f in self.frequency))
+        return max(1.0, abs(self.amplitude)) * g * factor
