@@ -230,6 +230,8 @@ def test_bench_end_to_end_reports_every_stage(capsys):
     assert stages["half"]["file_bytes"] < stages["blosc"]["file_bytes"]
     (f,) = report["frames"]
     assert f["frames"] == 6 and len(f["job_write_seconds"]) == 6
+    units = f["device_compute_units"]  # the first two frames bake before any write has ended
+    assert f["job_compute_units"][:2] == [units] * 2 and set(f["job_compute_units"]) <= {units, units - 1}
     assert f["overlapped_seconds"] <= f["serial_seconds"]
     assert "cpu" in report and report["cpu"]
 

@@ -1,6 +1,6 @@
 """What speed depends on, never changing a value: per-device launch shapes
-(voxbake.opencl.tuning, measured once, kept per device and driver) and the finiteness check a
-bound makes unnecessary."""
+(voxbake.opencl.tuning, measured once, kept per device and driver), the finiteness check a
+bound makes unnecessary, and frames baked on a core fewer beside their writes."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,10 @@ from voxbake.bake.dense import bake_block, proven_finite
 from voxbake.bench import tune
 from voxbake.errors import ParameterError
 from voxbake.opencl import tuning
+from voxbake.job.model import make_job
+from voxbake.job import run as job_run
 from voxbake.opencl.runtime import get_runtime
+from voxbake.openvdb_binding import vdb
 
 
 @pytest.mark.parametrize("dims", [(5, 7, 33), (1, 1, 1), (64, 64, 64), (3, 48, 250), (4, 13, 171), (2, 3, 200)])
@@ -154,3 +157,52 @@ def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
         spec = TextureSpec.create(name)
         assert proven_finite(spec, "Cd") and not proven_finite(spec, "pattern")
         assert not any(proven_finite(spec, c) for c in ("temperature", "flame", spec.texture.vector) if c)
+
+
+def test_a_bake_leaving_a_core_runs_on_the_others_and_matches():
+    rt = get_runtime()
+    if rt.leaving_cores(1) is None:
+        pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+    sub = rt.leaving_cores(1)
+    assert sub.compute_units == rt.compute_units - 1 and rt.leaving_cores(1) is sub
+    assert sub.context is not rt.context and sub in rt.runtimes()
+    assert rt.leaving_cores(rt.compute_units) is None  # no unit left to bake on
+    spec, grid = NoiseSpec(fractal="fbm", octaves=5, frequency=3.3), Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=24)
+    full, fewer = bake_block(spec, grid, gradient=True, runtime=rt), bake_block(spec, grid, gradient=True, runtime=sub)
+    for name in ("density", "gradient"):
+        assert np.array_equal(full.channels[name], fewer.channels[name])
+
+
+@pytest.mark.parametrize("work, write, cores, beside", [
+    (0.4, 0.6, 2, True),    # on one core 0.4 s, within the 0.6 s write
+    (0.8, 0.6, 2, False),   # on one core the bake would set the pace
+    (0.8, 0.6, 3, True),    # on two of three cores 0.4 s
+    (0.4, None, 2, False),  # no write has ended yet
+    (0.1, 0.6, 1, False),   # no core to leave
+])
+def test_a_frame_bakes_beside_a_write_on_a_core_fewer_only_within_the_write(work, write, cores, beside):
+    assert job_run.bake_beside_write(work, write, cores) is beside
+
+
+def test_frames_baked_beside_writes_equal_frames_baked_on_every_core(tmp_path, monkeypatch):
+    rt = get_runtime()
+    if rt.leaving_cores(1) is None:
+        pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+    spec = TextureSpec.create("fire")  # an animated texture: density, Cd and the rest per frame
+    files = {}
+    for label, beside in (("all", False), ("fewer", True)):
+        monkeypatch.setattr(job_run, "bake_beside_write", lambda *args, beside=beside: beside)
+        result = job_run.run(make_job(spec, [tmp_path / f"{label}_####.vdb"], resolution=20, frames="1-4"))
+        units = [f.compute_units for f in result.frames]
+        # the first two frames bake before any write has ended; then the rule decides
+        assert units == [rt.compute_units] * 2 + [rt.compute_units - (1 if beside else 0)] * 2
+        files[label] = [tmp_path / f"{label}_{f:04d}.vdb" for f in range(1, 5)]
+    for a, b in zip(files["all"], files["fewer"]):
+        grids_a, grids_b = vdb.readAll(str(a))[0], vdb.readAll(str(b))[0]
+        assert [g.name for g in grids_a] == [g.name for g in grids_b] and len(grids_a) > 1
+        for ga, gb in zip(grids_a, grids_b):
+            shape = (20, 20, 20) + ((3,) if ga.valueTypeName.startswith("vec3") else ())
+            va, vb = np.zeros(shape, np.float32), np.zeros(shape, np.float32)
+            ga.copyToArray(va)
+            gb.copyToArray(vb)
+            assert va.any() and np.array_equal(va, vb), (a.name, ga.name)

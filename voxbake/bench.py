@@ -354,6 +354,8 @@ def frame_sequence(size: int = 256, frames: int = 6, octaves: float = 6, runtime
             "frame_bake_seconds": bake, "frame_write_seconds": write,
             "job_bake_seconds": [f.bake_seconds for f in result.frames],
             "job_write_seconds": [f.write_seconds for f in result.frames],
+            "job_compute_units": [f.compute_units for f in result.frames],
+            "device_compute_units": runtime.compute_units,
             "serial_seconds": serial, "overlapped_seconds": overlapped,
             "total_over_overlapped": result.total_seconds / overlapped,
             "total_over_serial": result.total_seconds / serial, "load": load_average()}

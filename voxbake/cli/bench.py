@@ -115,6 +115,11 @@ def _peer_row(r: dict) -> str:
             f"reused {r['reused_ratio']:.2f}  ({r['load']})")
 
 
+def _beside(f: dict) -> str:
+    fewer = sum(u is not None and u < f["device_compute_units"] for u in f["job_compute_units"])
+    return f"{fewer} of {f['frames']} frames baked on a core fewer beside a write"
+
+
 def run_end_to_end(args, runtime) -> int:
     sizes = tuple(args.sizes) if args.sizes != [128, 256] else (512,)
     octaves = args.octaves[-1] if args.octaves != [1, 8] else 6
@@ -137,7 +142,7 @@ def run_end_to_end(args, runtime) -> int:
             print(f"{f['frames']} frames at {f['size']}^3: job {f['total_seconds']:.2f} s; one frame bakes in "
                   f"{f['frame_bake_seconds']:.3f} s and writes in {f['frame_write_seconds']:.3f} s: frames x "
                   f"(bake + write) {f['serial_seconds']:.2f} s, frames x max {f['overlapped_seconds']:.2f} s "
-                  f"(job / max {f['total_over_overlapped']:.2f})  ({f['load']})", flush=True)
+                  f"(job / max {f['total_over_overlapped']:.2f}; {_beside(f)})  ({f['load']})", flush=True)
     if args.json:
         print(json.dumps({"cpu": bench.cpu_model(), "device": runtime.label, "stages": rows, "frames": frames},
                          indent=2))

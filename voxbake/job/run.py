@@ -56,6 +56,7 @@ class BakedFrame:
     active_voxels: int
     kernel_seconds: float
     bake_seconds: float
+    compute_units: int | None = None  # of the device that baked it (see bake_beside_write)
 
 
 @dataclasses.dataclass
@@ -71,6 +72,7 @@ class FrameResult:
     bake_seconds: float
     write_seconds: float
     paths: list[Path]
+    compute_units: int | None = None  # of the device that baked it (see bake_beside_write)
 
 
 @dataclasses.dataclass
@@ -334,6 +336,18 @@ def write_frame(p: Plan, baked: BakedFrame, *, root=None) -> list[Path]:
     return written
 
 
+def bake_beside_write(kernel_unit_seconds: float, write_seconds: float | None, cores: int) -> bool:
+    """Whether a frame baked while the one before is written should leave the writer a core
+    (bake on `cores` - 1 of the device's `cores` compute units): where the kernel, whose work is
+    `kernel_unit_seconds` (seconds x compute units), would still end within a write's
+    `write_seconds` on one unit fewer, the write sets the frames' pace either way, and a writer
+    sharing every core with the bake's threads only slows down. Work divides evenly among the
+    units (a kernel's groups far outnumber them)."""
+    if write_seconds is None or cores < 2:
+        return False
+    return kernel_unit_seconds / (cores - 1) <= write_seconds
+
+
 def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_frame=None) -> JobResult:
     """Run `job`: bake every frame and write every output. The device is resolved once (the
     job's, or `runtime`) and used by every stage; kernels are built once for all frames; each
@@ -351,6 +365,11 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
     # i - 1 is written from the other, and frame i - 2's write has ended before frame i - 1's
     # began. Fresh 512^3 arrays cost their page faults on every frame.
     buffers = [{}, {}] if len(times) > 1 and job.domain.mode == "dense" else [None, None]
+    # A dense frame baked beside a write may bake on all but one of a CPU's cores (a
+    # sub-device; bake_beside_write says when): OpenVDB's writer is one thread, and beside a
+    # bake on every core it ran 1.2-1.4x slower (2 cores, AMD Zen 2; docs/performance.md).
+    beside = p.runtime.leaving_cores(1) if buffers[0] is not None else None
+    beside_plan = dataclasses.replace(p, runtime=beside) if beside is not None else None
 
     def timed_write(baked: BakedFrame):
         write_start = time.perf_counter()
@@ -359,7 +378,7 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
     def finish(future, baked: BakedFrame):
         paths, write_seconds = future.result()  # the write's own time, not its wait for the next bake
         r = FrameResult(baked.frame, baked.time, baked.mode, p.grid, baked.min, baked.max, baked.active_voxels,
-                        baked.kernel_seconds, baked.bake_seconds, write_seconds, paths)
+                        baked.kernel_seconds, baked.bake_seconds, write_seconds, paths, baked.compute_units)
         results.append(r)
         if on_frame:
             progress.clear()  # the caller's lines go above the bar, not into it
@@ -368,8 +387,18 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=1) as writer:
         try:
+            # The least of the frames' kernel seconds x units and of their writes' seconds: what
+            # each costs alone (the first frame bakes alone; a kernel and a write that shared the
+            # cores took longer, and comparing those made the choice alternate frame by frame).
+            work = float("inf")
             for i, (frame, t) in enumerate(times):
-                baked = bake_frame(p, frame, t, quiet=quiet or len(times) > 1, out=buffers[i % 2])
+                on = p
+                if beside_plan is not None and results and bake_beside_write(  # results: a write has ended
+                        work, min(r.write_seconds for r in results), p.runtime.compute_units):
+                    on = beside_plan
+                baked = bake_frame(on, frame, t, quiet=quiet or len(times) > 1, out=buffers[i % 2])
+                baked.compute_units = on.runtime.compute_units
+                work = min(work, baked.kernel_seconds * baked.compute_units)
                 if pending is not None:
                     finish(*pending)
                 pending = (writer.submit(timed_write, baked), baked)

@@ -128,6 +128,33 @@ class Runtime:
         self.context = cl.Context([device])
         self.queue = cl.CommandQueue(self.context, device,
                                      properties=cl.command_queue_properties.PROFILING_ENABLE)
+        self._leaving: dict[int, Runtime | None] = {}
+
+    @property
+    def compute_units(self) -> int:
+        return int(self.device.max_compute_units)
+
+    def leaving_cores(self, cores: int = 1) -> Runtime | None:
+        """This CPU device less `cores` compute units: a runtime of its own on a sub-device
+        (an OpenCL partition by counts), whose kernels run on the other cores' threads, so that
+        host work beside a bake (a frame's write) keeps its cores. Programs build for it from
+        the driver's cache of this device's (PoCL: 0.08 s). None where the device is not a
+        CPU, has no more than `cores` compute units, or cannot be partitioned. Made once."""
+        if cores not in self._leaving:
+            self._leaving[cores] = None
+            if self.is_cpu and self.compute_units > cores:
+                try:
+                    sub = self.device.create_sub_devices(
+                        [cl.device_partition_property.BY_COUNTS, self.compute_units - cores])
+                except cl.Error:
+                    sub = []  # a driver without partitions by counts
+                if len(sub) == 1:
+                    self._leaving[cores] = Runtime(self.platform, sub[0], self.index)
+        return self._leaving[cores]
+
+    def runtimes(self) -> list[Runtime]:
+        """This runtime and the sub-device runtimes made from it."""
+        return [self, *(r for r in self._leaving.values() if r is not None)]
 
     @property
     def label(self) -> str:
@@ -158,7 +185,7 @@ def finish_queues() -> None:
     """Wait for every kernel still running on the runtimes' queues. A signal stops the host
     while a kernel writes into a numpy array (USE_HOST_PTR); leaving then frees the array under
     the driver's threads, and the process ended with a segfault after its one-line message."""
-    for runtime in list(_runtimes.values()):
+    for runtime in [r for parent in list(_runtimes.values()) for r in parent.runtimes()]:
         try:
             runtime.queue.finish()
         except (Exception, KeyboardInterrupt):  # noqa: BLE001 - leaving anyway: a failing driver or
