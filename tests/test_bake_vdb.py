@@ -3,6 +3,7 @@
 import json
 import re
 import shutil
+from pathlib import Path
 import subprocess
 
 import numpy as np
@@ -116,6 +117,29 @@ def test_zero_valued_voxels_stay_active(tmp_path):
     assert np.all(values == 0)
     path = write_vdb(tmp_path / "zeros.vdb", [VolumeGrid("density", values, grid)])
     assert vdb.read(str(path), "density").activeVoxelCount() == 512
+
+
+READ_AND_LIST_MAPPINGS = """
+import json, sys
+from voxbake.openvdb_binding import vdb
+grid = vdb.read(sys.argv[1], "density")  # delayed loading: the voxels stay in the mapped file
+files = {line.split(None, 5)[-1].strip() for line in open("/proc/self/maps") if line.count(" ") >= 5}
+print(json.dumps(sorted(f for f in files if "openvdb_temp" in f or f.endswith(".vdb"))))
+"""
+
+
+@pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="needs Linux's /proc")
+def test_reading_a_file_maps_it_without_a_temporary_copy(tmp_path):
+    import os
+    import sys
+
+    grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=32)
+    path = write_vdb(tmp_path / "n.vdb", [VolumeGrid("density", bake_dense(NoiseSpec(), grid).values, grid)])
+    env = {k: v for k, v in os.environ.items() if k != "OPENVDB_DELAYED_LOAD_COPY_MAX_BYTES"}
+    out = subprocess.run([sys.executable, "-c", READ_AND_LIST_MAPPINGS, str(path)], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    # OpenVDB's own default maps "/tmp/openvdb_temp_... (deleted)", a whole copy made at open
+    assert json.loads(out) == [str(path)]
 
 
 def test_write_errors_leave_nothing(tmp_path):
