@@ -134,20 +134,23 @@ def test_one_grid_in_units_equals_single_process(tmp_path, client, case):
         job_of = lambda out: make_job(NOISE, [out / "band.vdb"], mask="band", mesh="torus",  # noqa: E731
                                       resolution=96, gradient=True)
         kw = {"unit_bricks": 64}
-    elif case == "above_texture":  # each worker selects its range's bricks, exactly
+    elif case == "above_texture":  # each worker selects its range's bricks, exactly; two of three channels
         job_of = lambda out: make_job(TextureSpec.create("marble", veins=3.0), [out / "above.vdb"],  # noqa: E731
-                                      mask="above", cutoff=0.6, resolution=48)
+                                      mask="above", cutoff=0.6, resolution=48, channels=("density", "pattern"))
         kw = {"unit_bricks": 16}
     elif case == "shape":  # trimmed per unit, flood-filled once assembled
         job_of = lambda out: make_job(NOISE, [out / "shape.vdb"], shape="torus", resolution=56)  # noqa: E731
         kw = {"unit_bricks": 40}
     else:  # slabs along x into a tree, and an EXR densified from it
         job_of = lambda out: make_job(TextureSpec.create("wood"), [out / "wood.vdb", out / "wood.exr"],  # noqa: E731
-                                      bounds=box, resolution=40)
+                                      bounds=box, resolution=40, channels=("density", "Cd"))
         kw = {"slab_voxels": 2000}  # slabs 3 voxels thick
     ref, out, result = bake_both(tmp_path, job_of, client, **kw)
     assert_same_files(ref, out)
     assert result.units >= 4 and result.raw_bytes > result.bytes_received > 0
+    wanted = {"above_texture": ["density", "pattern"], "dense_exr": ["Cd", "density"]}.get(case)
+    if wanted:  # the units baked only the job's channels
+        assert sorted(g.name for g in vdb.readAll(str(next(out.glob("*.vdb"))))[0]) == wanted
     assert len(result.frames) == 1 and result.frames[0].active_voxels > 0
 
 

@@ -4,6 +4,7 @@ the layout's floors and bad input."""
 
 import ast
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -15,8 +16,11 @@ from voxbake.bake.sparse import bricks_above_exact
 from voxbake.bake.dense import bake_block
 from voxbake.bake.sparse import bake_bricks, bake_streamed
 from voxbake.cli.main import main
+from voxbake.errors import ParameterError
+from voxbake.files.exr import read_exr_volume
+from voxbake.files.verify import check_exr_file
 from voxbake.fields.textures import TEXTURES
-from voxbake.job.model import job_from_dict, make_job
+from voxbake.job.model import JobError, job_from_dict, make_job
 from voxbake.job.presets import job_toml, load_job
 from voxbake.job.run import bake_arrays, run
 from voxbake.openvdb_binding import vdb
@@ -70,6 +74,68 @@ def test_texture_in_every_domain_mode_equals_dense(name):
         block = dense.values[o[0]:o[0] + 8, o[1]:o[1] + 8, o[2]:o[2] + 8]
         assert (block.max() >= cutoff) == (tuple(o) in chosen)
     assert_trees_equal_dense(bake_bricks(spec, above).trees, dense, GRID)
+
+
+@pytest.mark.parametrize("name, channels", [
+    ("fire", ("density", "temperature", "flame")),  # no colour, no vector field (its own kernel)
+    ("water", ("density", "N")),                     # the column route, no colour
+    ("stucco", ("density", "Cd")),                   # value rows instead of value-and-gradient rows
+    ("planet", ("density", "pattern")),              # the term in lanes, no colour
+])
+def test_some_channels_in_every_domain_mode_equal_the_whole_bake(name, channels):
+    spec = TextureSpec.create(name)
+    whole = bake_block(spec, GRID)
+    part = bake_block(spec, GRID, channels=channels[::-1])  # the field's order, whatever the asking's
+    assert list(part.channels) == list(channels)
+    for c in channels:
+        assert np.array_equal(part.channels[c], whole.channels[c]), c
+    streamed = bake_streamed(spec, GRID, slab_voxels=28 * 10 * 5, channels=channels)
+    bricks = bake_bricks(spec, all_bricks(GRID), batch_bricks=5, channels=channels)
+    for trees in (streamed.trees, bricks.trees):
+        assert sorted(trees.grids) == sorted(channels)
+        assert_trees_equal_dense(trees, part, GRID)
+
+
+@pytest.mark.parametrize("channels, message", [
+    (("Cd",), "channels must include density"),
+    (("density", "N"), "wood has no channel 'N'; its channels: density, Cd, pattern"),
+    (("density", "Cd", "Cd"), "channel 'Cd' is listed twice"),
+    ((), "channels must include density (the field's own grid), got none"),
+    ("density", "must be a list of channel names"),
+])
+def test_bad_channels_are_refused(channels, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        bake_block(TextureSpec.create("wood"), GRID, channels=channels)
+    with pytest.raises(JobError, match=re.escape(message)):
+        make_job(TextureSpec.create("wood"), resolution=8, channels=channels)
+
+
+def test_a_job_writes_the_channels_it_names_to_every_output(tmp_path, capsys):
+    channels = ["density", "temperature", "flame"]  # what Blender's Principled Volume reads of fire
+    job = make_job(TextureSpec.create("fire"), [tmp_path / "f_####.vdb", tmp_path / "f_####.exr",
+                                               tmp_path / "f.usda"], resolution=16, frames="1-2", channels=channels)
+    assert job.outputs.channels == tuple(channels) and job_toml(job).count("channels = ") == 1
+    assert load_job_text(job_toml(job), tmp_path) == job
+    result = run(job)
+    whole = bake_block(job.field_at(result.frames[1].time), result.frames[1].grid)
+    grids = {g.name: g for g in vdb.readAll(str(tmp_path / "f_0002.vdb"))[0]}
+    assert sorted(grids) == sorted(channels)
+    for c in channels:
+        assert np.array_equal(dense_of(grids[c], result.frames[1].grid), whole.channels[c]), c
+    exr = check_exr_file(tmp_path / "f_0002.exr")
+    assert all(sorted(part.channels) == sorted(channels) for part in exr.parts)
+    assert read_exr_volume(tmp_path / "f_0002.exr")[0].shape == result.frames[1].grid.dims + (3,)
+    from pxr import Usd, UsdVol
+
+    stage = Usd.Stage.Open(str(tmp_path / "f.usda"))  # held: its prims die with it
+    volume = UsdVol.Volume(stage.GetPrimAtPath("/World/fire"))
+    assert set(volume.GetFieldPaths()) == set(channels)
+    # the command line says the same, and a noise refuses the option (--gradient is its own)
+    assert main(["bake", "fire", "--res", "16", "--frames", "1-2", "-o", str(tmp_path / "c_####.vdb"),
+                 "--channels", " density, temperature,flame", "--save-job", str(tmp_path / "c.toml"), "-q"]) == 0
+    assert load_job(tmp_path / "c.toml").outputs.channels == tuple(channels)
+    assert main(["bake", "perlin", "--res", "8", "-o", str(tmp_path / "n.vdb"), "--channels", "density"]) == 1
+    assert "channels picks a texture's grids; a noise writes its density" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("noise", ["perlin", "perlin_classic", "value_linear", "value_cubic"])

@@ -21,16 +21,41 @@ from voxbake.opencl.runtime import Runtime, get_runtime
 from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width, run_launch
 
 
-def field_channels(spec, gradient: bool = False) -> list[tuple[str, int]]:
+def field_channels(spec, gradient: bool = False, channels=None) -> list[tuple[str, int]]:
     """The channels a bake of `spec` produces, as (name, components): a noise gives "density"
     (and "gradient" when asked); a texture its fog "density" (>= 0), its colour "Cd", its raw
     "pattern", fire's "temperature" and "flame", and its vector field under its own name ("N",
-    "displacement", "vel") where it has one (Texture.channels)."""
+    "displacement", "vel") where it has one (Texture.channels). `channels` (names) keeps only
+    those, in this order (check_channels)."""
     if spec.kind == "noise":
-        return [("density", 1)] + ([("gradient", 3)] if gradient else [])
-    if gradient:
+        every = [("density", 1)] + ([("gradient", 3)] if gradient else [])
+    elif gradient:
         raise ParameterError(f"the gradient grid is for noises; {spec.name} is a texture")
-    return spec.texture.channels
+    else:
+        every = list(spec.texture.channels)
+    if channels is None:
+        return every
+    chosen = set(check_channels(spec, channels, gradient))
+    return [(name, comps) for name, comps in every if name in chosen]
+
+
+def check_channels(spec, channels, gradient: bool = False) -> tuple[str, ...]:
+    """`channels` (names) as a tuple, or ParameterError naming what is wrong: each must be one
+    of the field's channels (field_channels), once, and "density" among them (the field's
+    own grid: a bake's range, a sparse bake's cutoff and a shape's trim are the density's)."""
+    every = [name for name, _ in field_channels(spec, gradient)]
+    if isinstance(channels, str) or not all(isinstance(c, str) for c in channels):
+        raise ParameterError(f"channels must be a list of channel names, got {channels!r}")
+    channels = tuple(channels)
+    unknown = [c for c in channels if c not in every]
+    if unknown:
+        raise ParameterError(f"{spec.name} has no channel {unknown[0]!r}; its channels: {', '.join(every)}")
+    twice = sorted({c for c in channels if channels.count(c) > 1})
+    if twice:
+        raise ParameterError(f"channel {twice[0]!r} is listed twice")
+    if "density" not in channels:
+        raise ParameterError(f"channels must include density (the field's own grid), got {', '.join(channels) or 'none'}")
+    return channels
 
 
 RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)
@@ -69,6 +94,18 @@ def texel_outputs(spec) -> list[str]:
     """The channels a texture's bake kernels write, in their argument order (all but the
     vector field, which has its own kernel)."""
     return [name for name, _ in spec.texture.channels if name != spec.texture.vector]
+
+
+def texture_route(k, bufs: dict) -> tuple[list, str, str | None]:
+    """The texel buffers of a texture's row kernels, in their argument order (None, a NULL
+    output, for each channel not in `bufs`), and its route (FieldKernels.texture_route): a bake
+    without the vector field takes the term's value rows instead of its value-and-gradient
+    rows (the same values: vb_noise_row_d's value is vb_noise_row's bit for bit); water's
+    columns keep their route, with no vector stored."""
+    route, vector_route = k.texture_route
+    if k.spec.texture.vector not in bufs:
+        route, vector_route = ("rows" if route == "rows_vector" else route), None
+    return [bufs.get(n) for n in texel_outputs(k.spec)], route, vector_route
 
 
 @dataclasses.dataclass
@@ -218,17 +255,21 @@ def proven_finite(spec, channel: str, *, lattice: bool = True) -> bool:
 
 
 def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | None = None,
-               region=None, out: dict[str, np.ndarray] | None = None, row_group: int | None = None) -> DenseBake:
+               region=None, out: dict[str, np.ndarray] | None = None, row_group: int | None = None,
+               channels=None) -> DenseBake:
     """Evaluate any field (NoiseSpec or TextureSpec) at every voxel centre of `grid`, or of the
     block `region` = (index_min, dims) of it (voxel indices, x y z); the arrays then have the
     block's shape. `out` may hold arrays (by channel name) to bake into instead of fresh ones
-    (their page faults cost more than the kernel on a CPU device). `row_group` sets the
-    work-items per work-group of the row kernel (default: the device's, voxbake.opencl.tuning);
-    it changes the speed, never a value."""
+    (their page faults cost more than the kernel on a CPU device). `channels` (names, density
+    among them) bakes only those: the others are neither stored nor, where they are shaded on
+    their own (a colour's ramp, a vector field), computed; the same values. `row_group` sets
+    the work-items per work-group of the row kernel (default: the device's,
+    voxbake.opencl.tuning); it changes the speed, never a value."""
     start = time.perf_counter()
     runtime = runtime or get_runtime()
     index_min, (nx, ny, nz) = _check_region(grid, region)
-    channels = field_channels(spec, gradient)
+    channels = field_channels(spec, gradient, channels)
+    gradient = gradient and "gradient" in dict(channels)
     check_dense_fits(runtime, nx * ny * nz, sum(c for _, c in channels), "grid")
     out = out or {}
     arrays = {name: _check_out(out.get(name), (nx, ny, nz) + ((3,) if comps == 3 else ()), f"out[{name!r}]")
@@ -245,8 +286,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     events = []
     group = row_group or device_row_group(runtime)
     if spec.kind == "texture":
-        texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
-        route, vector_route = k.texture_route
+        (texels, route, vector_route), vec = texture_route(k, bufs), spec.texture.vector
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = row_launch(nx, ny, nz, width, group)
         if route == "columns_vector":  # the term once per column, then every row shaded from it
@@ -254,7 +294,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(k.program.kernel("vb_texture_column_terms")(
                 queue, (1, ny, nx), (1, 1, 1), columns, k.term_params, k.tables, lattice, *place[2:]))
             events.append(k.program.kernel("vb_bake_texture_columns_vector")(
-                queue, *rows, *texels, bufs[vec], columns, *k.texture_args, *place))
+                queue, *rows, *texels, bufs.get(vec), columns, *k.texture_args, *place))
         elif route == "rows_vector":  # on runs where the term's gradient runs
             kernel, launch = _launch(k, "vb_bake_texture_rows_vector", k.lattice_noise, nx, ny, nz, width, group)
             events.append(kernel(queue, *launch, *texels, bufs[vec], k.term_params, k.tables, lattice,

@@ -48,7 +48,7 @@ def displacement_reach(spec) -> float:
 
 
 def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False, gradient: bool = False,
-                 check_memory: bool = True):
+                 check_memory: bool = True, channels=None):
     """What a shaped bake evaluates and how it trims each batch: (bricks, trim), the bricks
     inside `mesh` and within the band (plus any displacement) of its surface, and
     `trim(batch, origins) -> keep` for bake_bricks' on_batch (fills the extra channel "surface"
@@ -64,7 +64,7 @@ def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False,
     inner = bricks_inside(mesh, grid)
     both = np.unique(np.concatenate([near.origins, inner.origins]), axis=0).astype(np.int32)
     bricks = BrickSet(grid, both, f"inside a mesh and a band of {reach:g}")
-    channels = field_channels(spec, gradient)
+    channels = field_channels(spec, gradient, channels)
     if check_memory:
         floats = sum(c for _, c in channels) + 1  # and the level set
         check_host_fits(tree_bytes(bricks.voxel_count, floats) + int(phi0.memUsage()),
@@ -93,12 +93,13 @@ def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False,
 
 
 def bake_shape(spec, mesh, grid: Grid, band: float, *, displace: bool = False, gradient: bool = False,
-               runtime=None, quiet: bool = False) -> ShapeBake:
+               runtime=None, quiet: bool = False, channels=None) -> ShapeBake:
     """`spec` on the voxels of `grid` inside `mesh` (closed), and the level set "surface" of
-    the mesh (moved by the field with `displace`), in a band of `band` world units."""
-    bricks, trim = shape_bricks(spec, mesh, grid, band, displace=displace, gradient=gradient)
+    the mesh (moved by the field with `displace`), in a band of `band` world units; `channels`
+    as bake_block takes them."""
+    bricks, trim = shape_bricks(spec, mesh, grid, band, displace=displace, gradient=gradient, channels=channels)
     baked = bake_bricks(spec, bricks, gradient=gradient, runtime=runtime, quiet=quiet, on_batch=trim,
-                        background={"surface": band}, extra_channels=[("surface", 1)])
+                        background={"surface": band}, extra_channels=[("surface", 1)], channels=channels)
     baked.trees.grids["surface"].signedFloodFill()  # inactive voxels inside the surface become -band
     return ShapeBake(baked.grid, spec, baked.trees, baked.kernel_seconds, baked.total_seconds, baked.batches,
                      band=band)

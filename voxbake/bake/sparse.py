@@ -18,7 +18,7 @@ import pyopencl as cl
 
 from voxbake.bake.bricks import BRICK, BrickSet
 from voxbake.bake.dense import (RUN_ROWS, bake_block, check_finite, check_float_points, field_channels,
-                                 proven_finite, run_kernel, texel_outputs)
+                                 proven_finite, run_kernel, texture_route)
 from voxbake.bake.trees import Trees, column_starts
 from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
@@ -86,8 +86,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
-        texels, vec = [bufs[n] for n in texel_outputs(spec)], spec.texture.vector
-        route, vector_route = k.texture_route
+        (texels, route, vector_route), vec = texture_route(k, bufs), spec.texture.vector
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), ROW_GROUP)
         runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
@@ -99,7 +98,8 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
                                                     k.tables, lattice, *k.texture_args, *place)]
         elif route in ("rows_vector", "columns_vector"):  # a brick row is its own column
             events = [k.program.kernel("vb_bake_texture_brick_rows_vector")(
-                queue, *rows, *texels, bufs[vec], obuf, k.term_params, k.tables, lattice, *k.texture_args, *place)]
+                queue, *rows, *texels, bufs.get(vec), obuf, k.term_params, k.tables, lattice, *k.texture_args,
+                *place)]
         elif runs:
             rbuf, launch = _runs_buffer(queue, chunk, keep)
             events = [k.program.kernel(runs)(queue, *launch, *texels, obuf, rbuf, k.term_params, k.tables, lattice,
@@ -122,9 +122,10 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
 
 
 def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks: int = BATCH_BRICKS,
-                  runtime: Runtime | None = None, extra_channels=()):
+                  runtime: Runtime | None = None, extra_channels=(), channels=None):
     """Evaluate `spec` on the bricks of `bricks` in batches, yielding (batch, origins,
-    kernel_seconds) per batch: `batch` maps each channel name to float32 [b, x, y, z(, 3)]
+    kernel_seconds) per batch: `batch` maps each channel name (of `channels`, as bake_block
+    takes them; default every one) to float32 [b, x, y, z(, 3)]
     (valid until the next batch is asked for: copy what must outlive it), with
     `extra_channels` ((name, components) pairs) allocated but left for the caller to fill;
     `origins` (b, 3) int32. What bake_bricks writes into trees, and what distributed workers
@@ -132,7 +133,8 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
     takes batch i (into trees, over the network)."""
     runtime = runtime or get_runtime()
     grid = bricks.grid
-    channels = field_channels(spec, gradient)
+    channels = field_channels(spec, gradient, channels)
+    gradient = gradient and "gradient" in dict(channels)
     all_channels = channels + list(extra_channels)
     check_float_points(spec, grid)
     k = field_kernels(spec, runtime, row_width=BRICK)
@@ -184,7 +186,7 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
 
 def bake_bricks(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks: int = BATCH_BRICKS,
                 runtime: Runtime | None = None, quiet: bool = False, on_batch=None,
-                background: dict[str, float] | None = None, extra_channels=()) -> TreeBake:
+                background: dict[str, float] | None = None, extra_channels=(), channels=None) -> TreeBake:
     """Evaluate `spec` (any field) on the bricks of `bricks` only; every voxel of a baked brick
     is active, everything else reads the background (0 unless `background` says otherwise).
 
@@ -195,14 +197,15 @@ def bake_bricks(spec, bricks: BrickSet, *, gradient: bool = False, batch_bricks:
     field and build their level set, through the same writer."""
     start = time.perf_counter()
     grid = bricks.grid
-    all_channels = field_channels(spec, gradient) + list(extra_channels)
+    all_channels = field_channels(spec, gradient, channels) + list(extra_channels)
     trees = Trees(all_channels, background)
     kernel_seconds, batches = 0.0, 0
     progress = Progress(-(-bricks.count // max(1, min(batch_bricks, bricks.count or 1))), "baking bricks",
                         quiet=quiet)
     try:
         for batch, chunk, seconds in brick_batches(spec, bricks, gradient=gradient, batch_bricks=batch_bricks,
-                                                   runtime=runtime, extra_channels=extra_channels):
+                                                   runtime=runtime, extra_channels=extra_channels,
+                                                   channels=channels):
             kernel_seconds += seconds
             keep = on_batch(batch, chunk) if on_batch else {}
             for name, _ in all_channels:
@@ -231,7 +234,8 @@ def bricks_above_exact(spec, grid: Grid, cutoff: float, *, runtime: Runtime | No
     dims = np.array(grid.dims)
     local = np.stack(np.meshgrid(*[np.arange(BRICK)] * 3, indexing="ij"), -1)
     keep = []
-    for batch, chunk, _ in brick_batches(spec, everything, batch_bricks=batch_bricks, runtime=runtime):
+    for batch, chunk, _ in brick_batches(spec, everything, batch_bricks=batch_bricks, runtime=runtime,
+                                         channels=("density",)):
         inside = ((chunk[:, None, None, None, :] + local[None]) < dims).all(-1)  # voxels within the grid
         values = np.where(inside, batch["density"], -np.inf)
         keep.append(values.reshape(len(chunk), -1).max(axis=1) >= cutoff)
@@ -247,14 +251,16 @@ def bake_sparse(spec, bricks: BrickSet, *, background: float = 0.0, batch_bricks
 
 
 def bake_streamed(spec, grid: Grid, *, gradient: bool = False, slab_voxels: int = 1 << 24,
-                  runtime: Runtime | None = None, quiet: bool = False) -> TreeBake:
+                  runtime: Runtime | None = None, quiet: bool = False, channels=None) -> TreeBake:
     """A dense bake in slabs along x of about `slab_voxels` voxels each, each slab copied into
-    the trees and dropped: the working set is one slab, whatever the grid's size."""
+    the trees and dropped: the working set is one slab, whatever the grid's size. `channels`
+    as bake_block takes them."""
     start = time.perf_counter()
     runtime = runtime or get_runtime()
     nx, ny, nz = grid.dims
     thickness = max(1, min(nx, slab_voxels // (ny * nz)))
-    channels = field_channels(spec, gradient)
+    channels = field_channels(spec, gradient, channels)
+    gradient = gradient and "gradient" in dict(channels)
     trees = Trees(channels)
     kernel_seconds, batches = 0.0, 0
     slabs = {name: np.empty((thickness, ny, nz) + ((3,) if c == 3 else ()), np.float32) for name, c in channels}
@@ -264,7 +270,7 @@ def bake_streamed(spec, grid: Grid, *, gradient: bool = False, slab_voxels: int 
             t = min(thickness, nx - x0)
             out = slabs if t == thickness else None
             part = bake_block(spec, grid, gradient=gradient, runtime=runtime, out=out,
-                              region=((x0, 0, 0), (t, ny, nz)))
+                              region=((x0, 0, 0), (t, ny, nz)), channels=[name for name, _ in channels])
             kernel_seconds += part.kernel_seconds
             for name, values in part.channels.items():
                 trees.add_block(name, values, (x0, 0, 0))

@@ -44,6 +44,9 @@ def add_parser(sub) -> None:
     p.add_argument("--grid-name", help="noises: name of the scalar grid (default density)")
     p.add_argument("--gradient", action="store_true", default=None,
                    help="noises: also write the analytic gradient as a Vec3 grid named gradient")
+    p.add_argument("--channels", type=_names, metavar="NAMES",
+                   help="textures: bake and write only these channels, comma-separated, density among them "
+                        "(density,Cd; fire: density,temperature,flame; default all: voxbake show TEXTURE)")
     p.add_argument("--exr-layout", choices=["slices", "atlas"], help="EXR: one part per z slice "
                    "(default) or a 2D atlas of slices")
     p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
@@ -88,6 +91,11 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
+def _names(text: str) -> list[str]:
+    """A comma-separated list of names (spaces around them ignored); the job checks them."""
+    return [n.strip() for n in text.split(",")] if text.strip() else []
+
+
 def _sections(args) -> dict:
     """What the user typed, as job sections (see voxbake.job.model)."""
     out: dict = {}
@@ -99,8 +107,9 @@ def _sections(args) -> dict:
     if args.voxel_size is not None:
         grid["voxel_size"] = args.voxel_size
     output = {k: v for k, v in (("files", args.output), ("grid_name", args.grid_name),
-                                ("gradient", args.gradient), ("exr_layout", args.exr_layout),
-                                ("half", args.half), ("streamed", args.streamed)) if v is not None}
+                                ("gradient", args.gradient), ("channels", args.channels),
+                                ("exr_layout", args.exr_layout), ("half", args.half),
+                                ("streamed", args.streamed)) if v is not None}
     sparse = {k: getattr(args, k) for k in ("mesh", "cutoff", "margin") if getattr(args, k) is not None}
     if args.sparse:
         sparse["mask"] = args.sparse

@@ -81,11 +81,13 @@ def run_show(args) -> int:
     if args.name in TEXTURES:
         item, kind = TEXTURES[args.name], "texture"
         params = [_param_dict(p) for p in item.all_params]
+        channels = [{"name": name, "components": comps} for name, comps in item.channels]
         if args.json:
             print(json.dumps({"name": item.name, "kind": kind, "description": item.description,
-                              "colormap": item.colormap, "parameters": params}, indent=2))
+                              "colormap": item.colormap, "channels": channels, "parameters": params}, indent=2))
             return 0
         print(f"{item.name} (texture): {item.description}; colormap {item.colormap}")
+        print(f"  channels: {', '.join(c['name'] for c in channels)} (bake fewer with --channels)")
         _print_params(params)
         return 0
     if args.name in BASES:

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.bake.bricks import BRICK, BrickSet, bricks_above, brick_dims
-from voxbake.bake.dense import bake_block, field_channels
+from voxbake.bake.dense import bake_block
 from voxbake.bake.shape import shape_bricks
 from voxbake.bake.sparse import BATCH_BRICKS, brick_batches, bricks_above_exact
 from voxbake.bake.trees import Trees
@@ -46,8 +46,8 @@ from voxbake.domain.mesh import BUILT_IN_MESHES
 from voxbake.errors import VoxbakeError
 from voxbake.files.atomic import stale_temporaries
 from voxbake.job.model import Job, JobError, job_from_dict, job_to_dict
-from voxbake.job.run import (FrameResult, JobResult, bake_frame, check_outputs, is_usd, plan, stage_fields,
-                             tree_frame, write_frame, write_stages)
+from voxbake.job.run import (FrameResult, JobResult, bake_frame, check_outputs, is_usd, job_channels, plan,
+                             stage_fields, tree_frame, write_frame, write_stages)
 from voxbake.opencl.memory import check_host_fits, tree_bytes
 from voxbake.opencl.runtime import get_runtime
 from voxbake.progress import Progress
@@ -145,7 +145,8 @@ def _shape_of(entry, t: float):
         p = entry["plan"]
         spec = p.job.field_at(t)
         entry["shape"] = shape_bricks(spec, p.mesh, p.grid, p.band, displace=p.job.domain.displace,
-                                      gradient=p.job.outputs.gradient, check_memory=False)  # one batch here
+                                      gradient=p.job.outputs.gradient, check_memory=False,  # one batch here
+                                      channels=p.job.outputs.channels)
     return entry["shape"]
 
 
@@ -197,7 +198,7 @@ def _brick_unit(job_dict: dict, root: str, frame, t: float, first: int, stop: in
     blocks, kernel, raw, payload = [], 0.0, 0, 0
     if part.count:
         for batch, chunk, seconds in brick_batches(spec, part, gradient=gradient, runtime=p.runtime,
-                                                   extra_channels=extra):
+                                                   extra_channels=extra, channels=p.job.outputs.channels):
             keep = trim(batch, chunk) if trim else {}
             kernel += seconds
             raw += sum(a.nbytes for a in batch.values())
@@ -215,7 +216,7 @@ def _slab_unit(job_dict: dict, root: str, frame, t: float, x0: int, thickness: i
     p = _worker_plan(job_dict, root, whole=False)["plan"]
     ny, nz = p.grid.dims[1:]
     baked = bake_block(p.job.field_at(t), p.grid, gradient=p.job.outputs.gradient, runtime=p.runtime,
-                       region=((x0, 0, 0), (thickness, ny, nz)))
+                       region=((x0, 0, 0), (thickness, ny, nz)), channels=p.job.outputs.channels)
     channels = {name: (pack(a), a.shape) for name, a in baked.channels.items()}
     return {"x0": x0, "channels": channels, "kernel": baked.kernel_seconds,
             "raw": sum(a.nbytes for a in baked.channels.values()),
@@ -349,7 +350,7 @@ def _units(job: Job, p, unit_bricks: int | None, slab_voxels: int, workers: int)
     if mode == "shape":
         spec = job.field_at(t)
         bricks, _ = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
-                                 gradient=job.outputs.gradient)
+                                 gradient=job.outputs.gradient, channels=job.outputs.channels)
     elif p.bricks is not None:
         bricks = p.bricks
     else:
@@ -390,7 +391,7 @@ def run_distributed(job: Job, client, *, quiet: bool = True, on_frame=None, on_u
     p = plan(job, device=False)  # the client opens no device unless an EXR needs its memory check
     kind, units = _units(job, p, unit_bricks, slab_voxels, workers)
     if kind == "slabs" and job.domain.mode == "dense":  # the client holds the dense grid as trees
-        floats = sum(c for _, c in field_channels(job.field, job.outputs.gradient))
+        floats = sum(c for _, c in job_channels(job))
         check_host_fits(tree_bytes(p.grid.voxel_count, floats), f"a dense grid of {p.grid.voxel_count:,} voxels "
                         "assembled on this client", "use a larger voxel size (or --res), or --sparse")
     job_dict = job_to_dict(job)
@@ -401,7 +402,7 @@ def run_distributed(job: Job, client, *, quiet: bool = True, on_frame=None, on_u
     progress = Progress(len(units), f"baking {len(units)} {kind} on {workers} workers", quiet=quiet)
     trees = None
     if kind != "frames":
-        channels = field_channels(job.field, job.outputs.gradient)
+        channels = job_channels(job)
         if job.domain.mode == "shape":
             trees = Trees(channels + [("surface", 1)], {"surface": p.band})
         else:

@@ -13,7 +13,7 @@ Its dictionary form (`Job.to_dict`, `job_from_dict`) is the TOML form, section b
     [sparse]               mask = "band" | "inside" | "above", mesh, band, cutoff, margin
     [shape]                mesh, band, displace
     [time]                 time | frames = "1-48", fps, axis, speed
-    [output]               files, grid_name, gradient, exr_layout, half, streamed
+    [output]               files, grid_name, gradient, channels, exr_layout, half, streamed
     [device]               name
 """
 
@@ -116,6 +116,7 @@ class Outputs:
     gradient: bool = False
     exr_layout: str = "slices"
     half: bool = False
+    channels: tuple[str, ...] | None = None  # a texture's channels to bake and write (None: all)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -196,6 +197,8 @@ def job_to_dict(job: Job) -> dict:
     for key, default in (("grid_name", "density"), ("gradient", False), ("exr_layout", "slices"), ("half", False)):
         if getattr(o, key) != default:
             output[key] = getattr(o, key)
+    if o.channels is not None:
+        output["channels"] = list(o.channels)
     if d.streamed:
         output["streamed"] = True
     out["output"] = output
@@ -211,7 +214,7 @@ SECTION_KEYS = {
     "sparse": ("mask", "mesh", "band", "cutoff", "margin"),
     "shape": ("mesh", "band", "displace"),
     "time": ("time", "frames", "fps", "axis", "speed"),
-    "output": ("files", "grid_name", "gradient", "exr_layout", "half", "streamed"),
+    "output": ("files", "grid_name", "gradient", "channels", "exr_layout", "half", "streamed"),
     "device": ("name",),
     "noise": tuple(NOISE_PARAMS_BY_NAME),
     "texture": None,  # name, colormap, bands and the texture's own parameters
@@ -242,6 +245,8 @@ _TYPES = {
                           and all(isinstance(f, str) and f for f in v)),
     ("output", "grid_name"): ("a non-empty string", lambda v: isinstance(v, str) and v != ""),
     ("output", "gradient"): ("true or false", lambda v: isinstance(v, bool)),
+    ("output", "channels"): ("a list of channel names", lambda v: isinstance(v, (list, tuple))
+                             and all(isinstance(c, str) for c in v)),
     ("output", "exr_layout"): ('"slices" or "atlas"', lambda v: v in EXR_LAYOUTS),
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
@@ -357,6 +362,17 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "output", f"gradient is for noises; {field.name} is a texture")
         if output.get("grid_name", "density") != "density":
             raise _fail(source, "output", "grid_name is for noises; a texture writes density, Cd and its vector")
+    channels = None
+    if "channels" in output:
+        if field.kind == "noise":
+            raise _fail(source, "output", "channels picks a texture's grids; a noise writes its density, and its "
+                        "gradient with gradient = true (--gradient)")
+        from voxbake.bake.dense import check_channels
+
+        try:
+            channels = check_channels(field, output["channels"])
+        except ParameterError as err:
+            raise _fail(source, "output", f"channels: {err}") from None
     if output.get("gradient") and shape:
         raise _fail(source, "output", "the gradient grid is not baked by shape bakes")
     domain = Domain(
@@ -372,7 +388,7 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
                     fps=float(tsec.get("fps", 24.0)), axis=tsec.get("axis", "z"), speed=float(tsec.get("speed", 1.0)))
     outputs = Outputs(files=tuple(output.get("files", ())), grid_name=output.get("grid_name", "density"),
                       gradient=bool(output.get("gradient", False)), exr_layout=output.get("exr_layout", "slices"),
-                      half=bool(output.get("half", False)))
+                      half=bool(output.get("half", False)), channels=channels)
     return Job(field, domain, timing, outputs, None if "name" not in device else str(device["name"]), source)
 
 
@@ -421,12 +437,13 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
              margin: float | None = None, shape: str | None = None, displace: bool = False,
              time: float | None = None, frames=None, fps: float = 24.0, axis: str = "z", speed: float = 1.0,
              grid_name: str = "density", gradient: bool = False, exr_layout: str = "slices", half: bool = False,
-             device: str | None = None) -> Job:
+             channels=None, device: str | None = None) -> Job:
     """A Job from keywords (the Python API's way to say what the CLI and presets say): `field`
     a NoiseSpec or TextureSpec; the domain from `grid` (a Grid: its bounds and voxel size) or
     `bounds` ((x0, y0, z0), (x1, y1, z1)) with `resolution` or `voxel_size`, or from the mesh;
-    `mask` "band" | "inside" | "above" for sparse bakes; `shape` a mesh to trim to. Checked
-    exactly as a preset is."""
+    `mask` "band" | "inside" | "above" for sparse bakes; `shape` a mesh to trim to; `channels`
+    a texture's channels to bake and write (density among them; default all). Checked exactly
+    as a preset is."""
     section, fdict = _field_to_dict(field)
     if section == "texture" and (time is not None or frames is not None):
         fdict.pop("time", None)  # the job's time or frames set a texture's own time
@@ -450,6 +467,8 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
                                           ("fps", fps)) if v is not None} | _phase_motion(axis, speed)
     data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
                       "exr_layout": exr_layout, "half": half, "streamed": streamed}
+    if channels is not None:  # a lone string stays one, for the check to refuse
+        data["output"]["channels"] = channels if isinstance(channels, str) else list(channels)
     if device is not None:
         data["device"] = {"name": str(device)}
     return job_from_dict(data)

@@ -142,7 +142,7 @@ def plan(job: Job, runtime: Runtime | None = None, *, device: bool = True) -> Pl
     mesh = load_mesh(d.mesh_name) if d.mesh_name is not None else None
     grid = resolve_grid(job, mesh)
     band = band_width(job, grid.voxel_size) if (d.mask == "band" or d.shape is not None) else None
-    floats = sum(c for _, c in field_channels(job.field, job.outputs.gradient)) + (d.shape is not None)
+    floats = sum(c for _, c in job_channels(job)) + (d.shape is not None)
     advice = "use a larger voxel size (or --res), or smaller bounds"
     # (a dense bake's arrays are checked by bake_block itself, before it allocates them)
     if d.mode in ("sparse", "shape"):
@@ -247,10 +247,16 @@ def grid_class(job: Job, name: str, vector: bool) -> str:
     return conventional_class(name, vector)
 
 
+def job_channels(job: Job) -> list[tuple[str, int]]:
+    """(name, components) of the field's channels the job bakes and writes: those of
+    [output] channels, else every one (field_channels)."""
+    return field_channels(job.field, job.outputs.gradient, job.outputs.channels)
+
+
 def stage_fields(job: Job) -> list[tuple[str, int, str]]:
     """(grid name, components, grid class) of every grid the job writes, for its USD stages."""
     out = []
-    for name, comps in field_channels(job.field, job.outputs.gradient):
+    for name, comps in job_channels(job):
         if name == "density" and job.field.kind == "noise":
             name = job.outputs.grid_name
         out.append((name, comps, grid_class(job, name, comps == 3)))
@@ -269,7 +275,7 @@ def frame_bricks(p: Plan, spec) -> BrickSet:
         bricks = bricks_above(spec, grid, job.domain.cutoff, job.domain.margin or 0.0, runtime=p.runtime)
     else:  # textures clamp and threshold: an exact density pass
         bricks = bricks_above_exact(spec, grid, job.domain.cutoff, runtime=p.runtime)
-    floats = sum(c for _, c in field_channels(spec, job.outputs.gradient))
+    floats = sum(c for _, c in field_channels(spec, job.outputs.gradient, job.outputs.channels))
     check_host_fits(tree_bytes(bricks.voxel_count, floats), f"a sparse bake of {bricks.count:,} bricks",
                     "use a larger voxel size (or --res), or a higher cutoff")
     return bricks
@@ -285,8 +291,9 @@ def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
     gradient = job.outputs.gradient
     mode = job.domain.mode
     start = time.perf_counter()
+    channels = job.outputs.channels
     if mode == "dense":
-        baked = bake_block(spec, grid, gradient=gradient, runtime=runtime, out=out)
+        baked = bake_block(spec, grid, gradient=gradient, runtime=runtime, out=out, channels=channels)
         if out is not None:
             out.update(baked.channels)
         meta = frame_metadata(p, frame, t)
@@ -295,12 +302,13 @@ def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
         return BakedFrame(frame, t, mode, grids, baked.min, baked.max, grid.voxel_count, baked.kernel_seconds,
                           time.perf_counter() - start)
     if mode == "streamed":
-        baked = bake_streamed(spec, grid, gradient=gradient, runtime=runtime, quiet=quiet)
+        baked = bake_streamed(spec, grid, gradient=gradient, runtime=runtime, quiet=quiet, channels=channels)
     elif mode == "sparse":
-        baked = bake_bricks(spec, frame_bricks(p, spec), gradient=gradient, runtime=runtime, quiet=quiet)
+        baked = bake_bricks(spec, frame_bricks(p, spec), gradient=gradient, runtime=runtime, quiet=quiet,
+                            channels=channels)
     else:
         baked = bake_shape(spec, p.mesh, grid, p.band, displace=job.domain.displace, runtime=runtime,
-                           quiet=quiet)
+                           quiet=quiet, channels=channels)
     return tree_frame(p, frame, t, baked.trees, baked.kernel_seconds, time.perf_counter() - start)
 
 

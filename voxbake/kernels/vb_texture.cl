@@ -7,7 +7,10 @@
 // (x, y) column; then the row's voxels shaded at their centres, VB_W at once (vb_shade_*_w).
 // -DVB_TEXTURE_TERM_W=<vb_term_*_w function> is the term at VB_W float points (point lanes). Layout as vb_bake.cl: out[(x*ny + y)*nz + z], colours interleaved (r, g, b)
 // per voxel. Every bake kernel writes the same channels, in this argument order (the host's
-// voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame].
+// voxbake.fields.textures.Texture.channels): density, Cd, pattern[, temperature, flame]. The
+// row kernels take a NULL output for a channel the bake does not make (channels= on the host)
+// and skip its shading where it is its own (the colormap, the vector field); density is
+// always made. The point kernels write every channel.
 #include "vb_fractal.h"
 #include "vb_grid.h"
 #include "vb_textures.h"
@@ -15,8 +18,9 @@
 #ifdef VB_TEXTURE_HEAT
 #define VB_HEAT_ARGS , __global float* out_temperature, __global float* out_flame
 #define VB_STORE_HEAT(t, at) out_temperature[at] = (t).temperature; out_flame[at] = (t).flame;
-#define VB_STORE_HEAT_ROW(t, at, lanes) \
-    vb_store_row((t).temperature, out_temperature, at, lanes); vb_store_row((t).flame, out_flame, at, lanes);
+#define VB_STORE_HEAT_ROW(t, at, lanes)                                  \
+    if (out_temperature) vb_store_row((t).temperature, out_temperature, at, lanes); \
+    if (out_flame) vb_store_row((t).flame, out_flame, at, lanes);
 #else
 #define VB_HEAT_ARGS
 #define VB_STORE_HEAT(t, at)
@@ -48,9 +52,11 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
                             int bands) {
     vb_texel_w t = VB_CAT(VB_TEXTURE_SHADE, _w)(centres, term, texture_params);
     vb_store_row(t.density, out, at, lanes);
-    vb_store_row(t.pattern, out_pattern, at, lanes);
-    vb_pw c = vb_colormap_w(stops, stop_count, t.coord, bands);
-    vb_store_row3(c.x, c.y, c.z, out_colour, at, lanes);
+    if (out_pattern) vb_store_row(t.pattern, out_pattern, at, lanes);
+    if (out_colour) {  // the ramp is most of a one-octave texture's shade
+        vb_pw c = vb_colormap_w(stops, stop_count, t.coord, bands);
+        vb_store_row3(c.x, c.y, c.z, out_colour, at, lanes);
+    }
     VB_STORE_HEAT_ROW(t, at, lanes)
 }
 
@@ -117,6 +123,7 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
 // (vb_bake_texture_runs_vector) and brick rows (as vb_bake_texture_brick_rows).
 VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
                                    int lanes) {
+    if (!out) return;  // a bake without the vector field (the host takes the value rows where it can)
     vb_pw g = {f.x, f.y, f.z};
     vb_pw v = VB_CAT(VB_TEXTURE_VECTOR_SHADE, _w)(f.v, g, tp);
     vb_store_row3(v.x, v.y, v.z, out, at, lanes);
