@@ -67,7 +67,7 @@ def texture_point_kernel(spec, points) -> dict:
     out = {name: np.empty((n, 3) if comps[name] == 3 else n, np.float32) for name in names}
     bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, out[name].nbytes) for name in names]
     xyz = cl.Buffer(rt.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
-    k.program.kernel("vb_texture_points")(rt.queue, (-(-n // 64) * 64,), (64,), *bufs, xyz, k.params, k.tables,
+    k.program.kernel("vb_texture_points")(rt.queue, (-(-n // 64) * 64,), (64,), None, *bufs, xyz, k.params, k.tables,
                                           *k.texture_args, np.int32(n))
     for name, b in zip(names, bufs):
         cl.enqueue_copy(rt.queue, out[name], b)

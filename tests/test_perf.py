@@ -206,3 +206,37 @@ def test_frames_baked_beside_writes_equal_frames_baked_on_every_core(tmp_path, m
             ga.copyToArray(va)
             gb.copyToArray(vb)
             assert va.any() and np.array_equal(va, vb), (a.name, ga.name)
+
+
+@pytest.mark.parametrize("name, sparse", [("wood", False), ("bumpy", False), ("water", False), ("fire", True),
+                                          ("stucco", True)])
+def test_the_texture_kernels_flag_a_value_that_is_not_finite(name, sparse):
+    """Texture bakes skip the host's pass over their texels where the row kernels' nonfinite flag
+    stays 0. No parameter in range gives a texture a NaN, so the test puts NaN in the uploaded
+    parameters (the texture's, and its noise term's amplitude), and the bake must still be
+    refused: the host then finds the voxel. Each texture's route: rows, value-and-gradient rows,
+    water's columns, and brick rows and runs."""
+    import pyopencl as cl
+
+    from voxbake.bake.bricks import all_bricks
+    from voxbake.bake.sparse import bake_bricks
+    from voxbake.fields.noise import NOISE_PARAMS_DTYPE
+    from voxbake.opencl import kernels
+
+    spec, grid, rt = TextureSpec.create(name), Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=20), get_runtime()
+    bake = (lambda: bake_bricks(spec, all_bricks(grid), quiet=True)) if sparse else (lambda: bake_block(spec, grid))
+    bake()  # finite: no error
+    k = kernels.field_kernels(spec, rt, row_width=8 if sparse else None)
+    good_tex, good_term = spec.texture_params(), np.empty(1, NOISE_PARAMS_DTYPE)
+    cl.enqueue_copy(rt.queue, good_term, k.term_params).wait()
+    bad_term = good_term.copy()
+    bad_term["amplitude"] = np.nan
+    try:
+        cl.enqueue_copy(rt.queue, k.tex, np.full_like(good_tex, np.nan)).wait()
+        cl.enqueue_copy(rt.queue, k.term_params, bad_term).wait()
+        with pytest.raises(ParameterError, match="came out non-finite"):
+            bake()
+    finally:
+        cl.enqueue_copy(rt.queue, k.tex, good_tex).wait()
+        cl.enqueue_copy(rt.queue, k.term_params, good_term).wait()
+    bake()

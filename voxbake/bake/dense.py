@@ -96,16 +96,30 @@ def texel_outputs(spec) -> list[str]:
     return [name for name, _ in spec.texture.channels if name != spec.texture.vector]
 
 
-def texture_route(k, bufs: dict) -> tuple[list, str, str | None]:
-    """The texel buffers of a texture's row kernels, in their argument order (None, a NULL
-    output, for each channel not in `bufs`), and its route (FieldKernels.texture_route): a bake
-    without the vector field takes the term's value rows instead of its value-and-gradient
-    rows (the same values: vb_noise_row_d's value is vb_noise_row's bit for bit); water's
-    columns keep their route, with no vector stored."""
+def texture_route(k, bufs: dict, nonfinite=None) -> tuple[list, str, str | None]:
+    """The leading arguments of a texture's row kernels: the `nonfinite` flag buffer (an int the
+    kernels set to 1 where a value they store is not finite; None: not asked) and the texel
+    buffers in their argument order (None, a NULL output, for each channel not in `bufs`);
+    and its route (FieldKernels.texture_route): a bake without the vector field takes the
+    term's value rows instead of its value-and-gradient rows (the same values:
+    vb_noise_row_d's value is vb_noise_row's bit for bit); water's columns keep their route,
+    with no vector stored."""
     route, vector_route = k.texture_route
     if k.spec.texture.vector not in bufs:
         route, vector_route = ("rows" if route == "rows_vector" else route), None
-    return [bufs.get(n) for n in texel_outputs(k.spec)], route, vector_route
+    return [nonfinite, *(bufs.get(n) for n in texel_outputs(k.spec))], route, vector_route
+
+
+def flagged_channels(spec, route: str) -> set[str]:
+    """The channels of a texture whose non-finite values its row kernels flag on `route`: the
+    texels, and the vector field where it comes from the term's row (not the points kernel)."""
+    return set(texel_outputs(spec)) | ({spec.texture.vector} if route in ("rows_vector", "columns_vector") else set())
+
+
+def nonfinite_flag(ctx) -> tuple[np.ndarray, cl.Buffer]:
+    """A zeroed int on the host and its device buffer, for the texture kernels' nonfinite flag."""
+    flag = np.zeros(1, np.int32)
+    return flag, cl.Buffer(ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=flag)
 
 
 @dataclasses.dataclass
@@ -285,8 +299,10 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     bufs = {name: _host_buffer(ctx, a) for name, a in arrays.items()}
     events = []
     group = row_group or device_row_group(runtime)
+    flagged = set()  # channels the kernels proved finite (their nonfinite flag stayed 0)
     if spec.kind == "texture":
-        (texels, route, vector_route), vec = texture_route(k, bufs), spec.texture.vector
+        flag, flag_buf = nonfinite_flag(ctx)
+        (texels, route, vector_route), vec = texture_route(k, bufs, flag_buf), spec.texture.vector
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = row_launch(nx, ny, nz, width, group)
         if route == "columns_vector":  # the term once per column, then every row shaded from it
@@ -314,9 +330,14 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
         events.append(kernel(queue, *launch, bufs["density"], *noise_args, *place))
     for name, a in arrays.items():
         cl.enqueue_copy(queue, a, bufs[name], wait_for=events)
+    if spec.kind == "texture":
+        cl.enqueue_copy(queue, flag, flag_buf, wait_for=events)
     queue.finish()
+    if spec.kind == "texture" and not flag[0]:
+        flagged = flagged_channels(spec, route)
     for name, a in arrays.items():
-        if not proven_finite(spec, name):
+        # the host's pass over the texels cost 10-26% of a one-octave texture's bake (128^3)
+        if not proven_finite(spec, name) and name not in flagged:
             check_finite(a, "bake" if name == "density" else name, index_min)
     return DenseBake(grid, spec, arrays, sum(_seconds(e) for e in events), time.perf_counter() - start)
 

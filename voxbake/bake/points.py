@@ -85,8 +85,8 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
             k.program.kernel("vb_eval_points")(queue, *lanes, bufs["density"], xyz, k.params, k.tables, count)
     else:
         lanes = _launch(-(-n // k.program.row_width))  # VB_W points per work-item
-        k.program.kernel("vb_texture_point_lanes")(queue, *lanes, *[bufs[c] for c in texel_outputs(spec)], xyz,
-                                                   k.params, k.tables, *k.texture_args, count)
+        k.program.kernel("vb_texture_point_lanes")(queue, *lanes, None, *[bufs[c] for c in texel_outputs(spec)],
+                                                   xyz, k.params, k.tables, *k.texture_args, count)  # None: no flag
         if vector:
             k.program.kernel("vb_texture_vector_points")(queue, *launch, bufs[spec.texture.vector], xyz,
                                                          k.params, k.tables, k.tex, count)

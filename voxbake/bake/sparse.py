@@ -18,7 +18,7 @@ import pyopencl as cl
 
 from voxbake.bake.bricks import BRICK, BrickSet
 from voxbake.bake.dense import (RUN_ROWS, bake_block, check_finite, check_float_points, field_channels,
-                                 proven_finite, run_kernel, texture_route)
+                                 flagged_channels, nonfinite_flag, proven_finite, run_kernel, texture_route)
 from voxbake.bake.trees import Trees, column_starts
 from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
@@ -75,18 +75,20 @@ def _runs_buffer(queue, chunk: np.ndarray, keep: list):
     return buffer, ((BRICK, BRICK, len(runs)), ROW_GROUP)
 
 
-def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gradient: bool, keep: list) -> list:
+def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gradient: bool, keep: list,
+                   nonfinite=None) -> list:
     """Enqueue the brick kernels of `spec` for the bricks at `chunk` ((n, 3) origins, also in
     `obuf`); returns their events, and appends to `keep` what must live until they finish.
     Noises and the noise terms of textures locate their voxels through the grid's exact
     lattice table (a texture is shaded at its float voxel centres); planet's term is read at
-    those centres. The bricks of a column run as runs of rows where dense bakes do."""
+    those centres. The bricks of a column run as runs of rows where dense bakes do. A
+    texture's row kernels set the int of `nonfinite` where a value they store is not finite."""
     n = len(chunk)
     origin = np.array([*grid.origin, 0.0], dtype=np.float32)
     place = (origin, np.float32(grid.voxel_size))
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
-        (texels, route, vector_route), vec = texture_route(k, bufs), spec.texture.vector
+        (texels, route, vector_route), vec = texture_route(k, bufs, nonfinite), spec.texture.vector
         lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), ROW_GROUP)
         runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
@@ -139,6 +141,8 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
     check_float_points(spec, grid)
     k = field_kernels(spec, runtime, row_width=BRICK)
     ctx, queue = runtime.context, runtime.queue
+    # what the texture kernels' nonfinite flag covers on this bake's route
+    flagged = (flagged_channels(spec, texture_route(k, dict(channels))[1]) if spec.kind == "texture" else set())
     batch_bricks = max(1, min(batch_bricks, bricks.count or 1))
     buffers = []
     for _ in range(2 if bricks.count > batch_bricks else 1):
@@ -154,19 +158,25 @@ def brick_batches(spec, bricks: BrickSet, *, gradient: bool = False, batch_brick
         origins = np.zeros((n, 4), dtype=np.int32)
         origins[:, :3] = chunk
         obuf = cl.Buffer(ctx, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=origins)
-        keep = [obuf]  # alive until the kernels finish
-        events = _launch_bricks(spec, k, queue, bufs, obuf, chunk, grid, gradient, keep)
+        flag, flag_buf = nonfinite_flag(ctx) if spec.kind == "texture" else (None, None)
+        keep = [obuf, flag_buf]  # alive until the kernels finish
+        events = _launch_bricks(spec, k, queue, bufs, obuf, chunk, grid, gradient, keep, flag_buf)
         copies = [cl.enqueue_copy(queue, host[name][:n], bufs[name], wait_for=events, is_blocking=False)
                   for name, _ in channels]
-        return host, chunk, events, copies, keep
+        if flag is not None:
+            copies.append(cl.enqueue_copy(queue, flag, flag_buf, wait_for=events, is_blocking=False))
+        return host, chunk, events, copies, keep, flag
 
     def finish(launched):
-        host, chunk, events, copies, _ = launched
+        host, chunk, events, copies, _, flag = launched
         cl.wait_for_events(copies)
         n = len(chunk)
+        proven = flagged if flag is not None and not flag[0] else set()  # the kernels' flag stayed 0
         for name, _ in channels:
             # one thread: the device bakes the next batch meanwhile, on the same cores (the
             # chunked all_finite made a 192^3 sparse texture bake 216 -> 225 ms)
+            if name in proven:
+                continue
             if not proven_finite(spec, name) and not np.isfinite(host[name][:n]).all():
                 bad = np.isfinite(host[name][:n]).reshape(n, -1).all(axis=1)
                 b = int(np.argmin(bad))

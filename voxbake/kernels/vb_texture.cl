@@ -27,12 +27,32 @@
 #define VB_STORE_HEAT_ROW(t, at, lanes)
 #endif
 
-#define VB_TEXEL_OUTS __global float* out, __global float* out_colour, __global float* out_pattern VB_HEAT_ARGS
+// `nonfinite` (NULL: not asked) is set to 1 by a work-item that stored a value that is not
+// finite, in any channel but the colour (vb_colormap clamps it): the host then looks for the
+// voxel (check_finite) instead of reading every channel back for it. The rows' stored values
+// times 0 (NaN where a value is inf or NaN) add up in `poison`, and each work-item tests it
+// once at its end (VB_RAISE_NONFINITE): a test and a store in each row's shade made the
+// kernels 8-18% slower, this 0-6% (wood 6%, water 4%; the host's pass it spares was 10-26% of
+// a one-octave texture's bake at 128^3). Work-items race only to write 1.
+#define VB_TEXEL_OUTS \
+    __global int* nonfinite, __global float* out, __global float* out_colour, __global float* out_pattern VB_HEAT_ARGS
+#define VB_SHADE_OUTS \
+    vb_fw* poison, __global float* out, __global float* out_colour, __global float* out_pattern VB_HEAT_ARGS
 #ifdef VB_TEXTURE_HEAT
-#define VB_TEXEL_ARGS out, out_colour, out_pattern, out_temperature, out_flame
+#define VB_SHADE_ARGS &poison, out, out_colour, out_pattern, out_temperature, out_flame
+#define VB_HEAT_POISON(t)                                   \
+    if (out_temperature) VB_ADD_POISON((t).temperature); \
+    if (out_flame) VB_ADD_POISON((t).flame);
 #else
-#define VB_TEXEL_ARGS out, out_colour, out_pattern
+#define VB_SHADE_ARGS &poison, out, out_colour, out_pattern
+#define VB_HEAT_POISON(t)
 #endif
+// A row's value v times 0 added to *poison, every lane: the lanes past a block's end, which
+// are not stored, hold values of points just outside it, finite wherever the field is, and at
+// worst send the host to look for a voxel it does not find (masking them cost 1-2%).
+#define VB_ADD_POISON(v) *poison = fma((v), 0.0f, *poison)
+#define VB_RAISE_NONFINITE \
+    if (nonfinite && any(poison != poison)) *nonfinite = 1;
 // What every row kernel takes after its outputs (and brick origins): the term's parameters,
 // tables and lattice, then the texture's parameters and colormap and the grid's placement.
 #define VB_TEXTURE_ROW_PARAMS                                                                    \
@@ -47,10 +67,13 @@
 
 // A row's voxels shaded at their centres, VB_W at once, from the row's noise term: the first
 // `lanes` of them stored from `at` on.
-VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_TEXEL_OUTS,
+VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_SHADE_OUTS,
                             __global const float* texture_params, __global const float4* stops, int stop_count,
                             int bands) {
     vb_texel_w t = VB_CAT(VB_TEXTURE_SHADE, _w)(centres, term, texture_params);
+    VB_ADD_POISON(t.density);  // NaN where a stored value is inf or NaN
+    if (out_pattern) VB_ADD_POISON(t.pattern);
+    VB_HEAT_POISON(t)
     vb_store_row(t.density, out, at, lanes);
     if (out_pattern) vb_store_row(t.pattern, out_pattern, at, lanes);
     if (out_colour) {  // the ramp is most of a one-octave texture's shade
@@ -71,13 +94,15 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
 // noise term (TextureSpec.term_noise), which for fire and water differ from its noise's
 // (planet: its noise, no lattice).
 __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
+    vb_fw poison = 0.0f;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
     vb_pw centres = vb_row_centers(p, origin, voxel_size);
-    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), lanes, at, VB_TEXEL_ARGS,
+    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), lanes, at, VB_SHADE_ARGS,
                  texture_params, stops, stop_count, bands);
+    VB_RAISE_NONFINITE
 }
 
 #if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
@@ -87,6 +112,7 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 // of VB_RUN_ROWS rows (vb_run.h, as vb_bake_dense_runs): the term of the run's rows at once, then
 // each row shaded as vb_bake_texture_rows shades it; the same texels (launch: vb_dense_run).
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
+    vb_fw poison = 0.0f;
     size_t at;
     int rows, z;
     vb_noise_params P;
@@ -95,14 +121,16 @@ __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
     for (int r = 0; r < rows; ++r) {
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
         vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], vb_run_lanes(dims, z, r),
-                     at + r * VB_W, VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
+                     at + r * VB_W, VB_SHADE_ARGS, texture_params, stops, stop_count, bands);
     }
+    VB_RAISE_NONFINITE
 }
 
 // Brick rows of such a texture on runs (launch: vb_brick_run, as vb_bake_brick_runs): the texels
 // of vb_bake_texture_brick_rows.
 __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* brick_origins, __global const int2* runs,
                                          VB_TEXTURE_ROW_PARAMS) {
+    vb_fw poison = 0.0f;
     int2 xy;
     int row_z[VB_RUN_ROWS];
     vb_noise_params P;
@@ -111,8 +139,9 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
     for (int r = 0; r < run.y; ++r) {
         vb_row p = {xy.x, xy.y, row_z[r], lattice};
         vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], 8, vb_brick_run_at(run, r),
-                     VB_TEXEL_ARGS, texture_params, stops, stop_count, bands);
+                     VB_SHADE_ARGS, texture_params, stops, stop_count, bands);
     }
+    VB_RAISE_NONFINITE
 }
 #endif
 
@@ -121,24 +150,29 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
 // (vb_noise_row_d, whose value is vb_noise_row's bit for bit) gives the texels and the vector
 // field both; dense rows (as vb_bake_texture_rows), their runs where the term's gradient runs
 // (vb_bake_texture_runs_vector) and brick rows (as vb_bake_texture_brick_rows).
-VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, __global const float* tp, size_t at,
-                                   int lanes) {
+VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, vb_fw* poison, __global const float* tp,
+                                   size_t at, int lanes) {
     if (!out) return;  // a bake without the vector field (the host takes the value rows where it can)
     vb_pw g = {f.x, f.y, f.z};
     vb_pw v = VB_CAT(VB_TEXTURE_VECTOR_SHADE, _w)(f.v, g, tp);
+    VB_ADD_POISON(v.x);
+    VB_ADD_POISON(v.y);
+    VB_ADD_POISON(v.z);
     vb_store_row3(v.x, v.y, v.z, out, at, lanes);
 }
 
 __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
+    vb_fw poison = 0.0f;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
-    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops,
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_SHADE_ARGS, texture_params, stops,
                  stop_count, bands);
-    vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
+    vb_shade_vector_row(f, out_vector, &poison, texture_params, at, lanes);
+    VB_RAISE_NONFINITE
 }
 
 #if VB_W == 8 && !defined(VB_PERIODIC) && !defined(VB_WARP) && !defined(VB_TEXTURE_OFF_LATTICE) && \
@@ -149,6 +183,7 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
 // vb_bake_texture_rows_vector makes them; the same values (launch: vb_dense_run).
 __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
+    vb_fw poison = 0.0f;
     size_t at;
     int rows, z;
     vb_noise_params P;
@@ -158,16 +193,18 @@ __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vec
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
         vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
         int lanes = vb_run_lanes(dims, z, r);
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, lanes, at + r * VB_W, VB_TEXEL_ARGS, texture_params,
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, lanes, at + r * VB_W, VB_SHADE_ARGS, texture_params,
                      stops, stop_count, bands);
-        vb_shade_vector_row(t, out_vector, texture_params, at + r * VB_W, lanes);
+        vb_shade_vector_row(t, out_vector, &poison, texture_params, at + r * VB_W, lanes);
     }
+    VB_RAISE_NONFINITE
 }
 // The bricks of a column on runs (launch: vb_brick_run, as vb_bake_brick_runs_d): the texels and
 // vector field of vb_bake_texture_brick_rows_vector.
 __kernel void vb_bake_texture_brick_runs_vector(VB_TEXEL_OUTS, __global float* out_vector,
                                                 __global const int4* brick_origins, __global const int2* runs,
                                                 VB_TEXTURE_ROW_PARAMS) {
+    vb_fw poison = 0.0f;
     int2 xy;
     int row_z[VB_RUN_ROWS];
     vb_noise_params P;
@@ -177,10 +214,11 @@ __kernel void vb_bake_texture_brick_runs_vector(VB_TEXEL_OUTS, __global float* o
         vb_row p = {xy.x, xy.y, row_z[r], lattice};
         vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
         size_t at = vb_brick_run_at(run, r);
-        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, 8, at, VB_TEXEL_ARGS, texture_params, stops,
+        vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, 8, at, VB_SHADE_ARGS, texture_params, stops,
                      stop_count, bands);
-        vb_shade_vector_row(t, out_vector, texture_params, at, 8);
+        vb_shade_vector_row(t, out_vector, &poison, texture_params, at, 8);
     }
+    VB_RAISE_NONFINITE
 }
 #endif
 
@@ -204,27 +242,31 @@ __kernel void vb_bake_texture_columns_vector(VB_TEXEL_OUTS, __global float* out_
                                              __global const float4* columns, __global const float* texture_params,
                                              __global const float4* stops, int stop_count, int bands, float4 origin,
                                              float voxel_size, int4 index_min, int4 dims) {
+    vb_fw poison = 0.0f;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, 0, &at, &lanes);
     float4 c = columns[(size_t)(p.x - index_min.x) * dims.y + (p.y - index_min.y)];
     vb_row_dual f = {(vb_fw)(c.x), (vb_fw)(c.y), (vb_fw)(c.z), (vb_fw)(c.w)};
-    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_TEXEL_ARGS, texture_params, stops,
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_SHADE_ARGS, texture_params, stops,
                  stop_count, bands);
-    vb_shade_vector_row(f, out_vector, texture_params, at, lanes);
+    vb_shade_vector_row(f, out_vector, &poison, texture_params, at, lanes);
+    VB_RAISE_NONFINITE
 }
 #endif
 
 #if VB_W == 8
 __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
                                                 __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
+    vb_fw poison = 0.0f;
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
-    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, 8, at, VB_TEXEL_ARGS, texture_params, stops,
+    vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, 8, at, VB_SHADE_ARGS, texture_params, stops,
                  stop_count, bands);
-    vb_shade_vector_row(f, out_vector, texture_params, at, 8);
+    vb_shade_vector_row(f, out_vector, &poison, texture_params, at, 8);
+    VB_RAISE_NONFINITE
 }
 #endif
 #endif
@@ -234,12 +276,14 @@ __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* o
 // bricks, origins a multiple of 8); output [brick, x, y, z], out[((b*8 + x)*8 + y)*8 + z]
 // (colours interleaved at the same index): the dense rows' values at the same voxels.
 __kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
+    vb_fw poison = 0.0f;
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_pw centres = vb_row_centers(p, origin, voxel_size);
-    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), 8, at, VB_TEXEL_ARGS,
+    vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), 8, at, VB_SHADE_ARGS,
                  texture_params, stops, stop_count, bands);
+    VB_RAISE_NONFINITE
 }
 #endif
 
@@ -271,11 +315,13 @@ __kernel void vb_texture_point_lanes(VB_TEXEL_OUTS, __global const float* xyz,
                                      __global const vb_noise_params* params, vb_tables_ptr tables,
                                      __global const float* texture_params, __global const float4* stops,
                                      int stop_count, int bands, int count) {
+    vb_fw poison = 0.0f;
     int first = get_global_id(0) * VB_W, lanes;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
-    vb_shade_row(p, VB_TEXTURE_TERM_W(p, &P, tables, texture_params), lanes, first, VB_TEXEL_ARGS, texture_params,
+    vb_shade_row(p, VB_TEXTURE_TERM_W(p, &P, tables, texture_params), lanes, first, VB_SHADE_ARGS, texture_params,
                  stops, stop_count, bands);
+    VB_RAISE_NONFINITE
 }
 
 // The same one point per work-item (vb_tex_*): the scalar twin the tests hold the lanes to.
