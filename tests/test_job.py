@@ -97,17 +97,35 @@ def test_some_channels_in_every_domain_mode_equal_the_whole_bake(name, channels)
 
 
 @pytest.mark.parametrize("channels, message", [
-    (("Cd",), "channels must include density"),
+    (("Cd",), 'channels = ["Cd"]: density must be among them'),
     (("density", "N"), "wood has no channel 'N'; its channels: density, Cd, pattern"),
-    (("density", "Cd", "Cd"), "channel 'Cd' is listed twice"),
-    ((), "channels must include density (the field's own grid), got none"),
+    (("density", "Cd", "Cd"), "'Cd' is listed twice"),
+    ((), "channels = []: density must be among them (the field's own grid)"),
+    (("density", " "), 'channels = ["density", " "]: an empty name'),
     ("density", "must be a list of channel names"),
+    (5, "must be a list of channel names"),
 ])
 def test_bad_channels_are_refused(channels, message):
     with pytest.raises(ParameterError, match=re.escape(message)):
         bake_block(TextureSpec.create("wood"), GRID, channels=channels)
     with pytest.raises(JobError, match=re.escape(message)):
         make_job(TextureSpec.create("wood"), resolution=8, channels=channels)
+
+
+def test_channels_are_kept_in_the_field_order_and_all_undoes_a_preset(tmp_path):
+    wood = TextureSpec.create("wood")
+    a, b = (make_job(wood, resolution=8, channels=c) for c in (("Cd", "density"), ("density", "Cd")))
+    assert a == b and a.outputs.channels == ("density", "Cd")
+    preset = tmp_path / "w.toml"
+    preset.write_text(job_toml(make_job(wood, [tmp_path / "w.vdb"], resolution=8, channels=("density",))))
+    from voxbake.cli.bake import job_from_args
+    from voxbake.cli.main import build_parser
+
+    for typed, want in (([], ("density",)), (["--channels", "all"], None), (["--channels", "pattern,density"],
+                                                                           ("density", "pattern"))):
+        args = build_parser().parse_args(["bake", str(preset), *typed])
+        args.usage_error = pytest.fail
+        assert job_from_args(args).outputs.channels == want
 
 
 def test_a_job_writes_the_channels_it_names_to_every_output(tmp_path, capsys):

@@ -173,6 +173,26 @@ def test_a_bake_leaving_a_core_runs_on_the_others_and_matches():
         assert np.array_equal(full.channels[name], fewer.channels[name])
 
 
+def test_a_signal_waits_for_the_kernels_of_the_sub_device_too(monkeypatch):
+    """finish_queues (on Ctrl-C) waits for every queue a kernel may write host memory through."""
+    from voxbake.opencl.runtime import finish_queues
+
+    rt = get_runtime()
+    if rt.leaving_cores(1) is None:
+        pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+    finished = []
+
+    class Queue:
+        def finish(self):
+            finished.append(self)
+
+    queues = {r: Queue() for r in rt.runtimes()}
+    for r, q in queues.items():
+        monkeypatch.setattr(r, "queue", q)
+    finish_queues()
+    assert queues[rt.leaving_cores(1)] in finished and queues[rt] in finished
+
+
 @pytest.mark.parametrize("work, write, cores, beside", [
     (0.4, 0.6, 2, True),    # on one core 0.4 s, within the 0.6 s write
     (0.8, 0.6, 2, False),   # on one core the bake would set the pace

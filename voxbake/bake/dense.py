@@ -40,22 +40,29 @@ def field_channels(spec, gradient: bool = False, channels=None) -> list[tuple[st
 
 
 def check_channels(spec, channels, gradient: bool = False) -> tuple[str, ...]:
-    """`channels` (names) as a tuple, or ParameterError naming what is wrong: each must be one
-    of the field's channels (field_channels), once, and "density" among them (the field's
-    own grid: a bake's range, a sparse bake's cutoff and a shape's trim are the density's)."""
+    """`channels` (names) as a tuple in the field's order (field_channels), or ParameterError
+    naming what is wrong: each must be one of the field's channels, once, and "density" among
+    them (the field's own grid: a bake's range, a sparse bake's cutoff and a shape's trim are
+    the density's)."""
     every = [name for name, _ in field_channels(spec, gradient)]
-    if isinstance(channels, str) or not all(isinstance(c, str) for c in channels):
+    try:
+        names = [] if isinstance(channels, str) else list(channels)
+    except TypeError:
+        names = None
+    if isinstance(channels, str) or names is None or not all(isinstance(c, str) for c in names):
         raise ParameterError(f"channels must be a list of channel names, got {channels!r}")
-    channels = tuple(channels)
-    unknown = [c for c in channels if c not in every]
+    said = "channels = [" + ", ".join(f'"{c}"' for c in names) + "]"
+    if "" in (c.strip() for c in names):
+        raise ParameterError(f"{said}: an empty name")
+    unknown = [c for c in names if c not in every]
     if unknown:
-        raise ParameterError(f"{spec.name} has no channel {unknown[0]!r}; its channels: {', '.join(every)}")
-    twice = sorted({c for c in channels if channels.count(c) > 1})
+        raise ParameterError(f"{said}: {spec.name} has no channel {unknown[0]!r}; its channels: {', '.join(every)}")
+    twice = sorted({c for c in names if names.count(c) > 1})
     if twice:
-        raise ParameterError(f"channel {twice[0]!r} is listed twice")
-    if "density" not in channels:
-        raise ParameterError(f"channels must include density (the field's own grid), got {', '.join(channels) or 'none'}")
-    return channels
+        raise ParameterError(f"{said}: {twice[0]!r} is listed twice")
+    if "density" not in names:
+        raise ParameterError(f"{said}: density must be among them (the field's own grid)")
+    return tuple(c for c in every if c in names)
 
 
 RUN_ROWS = 8  # rows per work-item of vb_bake_dense_runs (VB_RUN_ROWS, vb_run.h)

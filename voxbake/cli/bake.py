@@ -46,7 +46,8 @@ def add_parser(sub) -> None:
                    help="noises: also write the analytic gradient as a Vec3 grid named gradient")
     p.add_argument("--channels", type=_names, metavar="NAMES",
                    help="textures: bake and write only these channels, comma-separated, density among them "
-                        "(density,Cd; fire: density,temperature,flame; default all: voxbake show TEXTURE)")
+                        "(density,Cd; fire: density,temperature,flame; default all, which 'all' also says over "
+                        "a preset's: voxbake show TEXTURE lists them)")
     p.add_argument("--exr-layout", choices=["slices", "atlas"], help="EXR: one part per z slice "
                    "(default) or a 2D atlas of slices")
     p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
@@ -91,8 +92,11 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
-def _names(text: str) -> list[str]:
-    """A comma-separated list of names (spaces around them ignored); the job checks them."""
+def _names(text: str) -> list[str] | str:
+    """A comma-separated list of names (spaces around them ignored), or "all"; the job checks
+    them."""
+    if text.strip() == "all":
+        return "all"
     return [n.strip() for n in text.split(",")] if text.strip() else []
 
 

@@ -245,8 +245,8 @@ _TYPES = {
                           and all(isinstance(f, str) and f for f in v)),
     ("output", "grid_name"): ("a non-empty string", lambda v: isinstance(v, str) and v != ""),
     ("output", "gradient"): ("true or false", lambda v: isinstance(v, bool)),
-    ("output", "channels"): ("a list of channel names", lambda v: isinstance(v, (list, tuple))
-                             and all(isinstance(c, str) for c in v)),
+    ("output", "channels"): ('a list of channel names, or "all"', lambda v: v == "all" or (
+                             isinstance(v, (list, tuple)) and all(isinstance(c, str) for c in v))),
     ("output", "exr_layout"): ('"slices" or "atlas"', lambda v: v in EXR_LAYOUTS),
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
@@ -362,8 +362,8 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "output", f"gradient is for noises; {field.name} is a texture")
         if output.get("grid_name", "density") != "density":
             raise _fail(source, "output", "grid_name is for noises; a texture writes density, Cd and its vector")
-    channels = None
-    if "channels" in output:
+    channels = None  # every channel; "all" says so (and undoes a preset's list)
+    if output.get("channels", "all") != "all":
         if field.kind == "noise":
             raise _fail(source, "output", "channels picks a texture's grids; a noise writes its density, and its "
                         "gradient with gradient = true (--gradient)")
@@ -372,7 +372,7 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         try:
             channels = check_channels(field, output["channels"])
         except ParameterError as err:
-            raise _fail(source, "output", f"channels: {err}") from None
+            raise _fail(source, "output", err) from None
     if output.get("gradient") and shape:
         raise _fail(source, "output", "the gradient grid is not baked by shape bakes")
     domain = Domain(
@@ -467,8 +467,8 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
                                           ("fps", fps)) if v is not None} | _phase_motion(axis, speed)
     data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
                       "exr_layout": exr_layout, "half": half, "streamed": streamed}
-    if channels is not None:  # a lone string stays one, for the check to refuse
-        data["output"]["channels"] = channels if isinstance(channels, str) else list(channels)
+    if channels is not None:  # as given unless a list: the check names what is wrong
+        data["output"]["channels"] = list(channels) if isinstance(channels, (tuple, set, frozenset)) else channels
     if device is not None:
         data["device"] = {"name": str(device)}
     return job_from_dict(data)

@@ -143,13 +143,14 @@ class Runtime:
         if cores not in self._leaving:
             self._leaving[cores] = None
             if self.is_cpu and self.compute_units > cores:
+                counts = cl.device_partition_property
                 try:
                     sub = self.device.create_sub_devices(
-                        [cl.device_partition_property.BY_COUNTS, self.compute_units - cores])
+                        [counts.BY_COUNTS, self.compute_units - cores, counts.BY_COUNTS_LIST_END])
+                    if len(sub) == 1:
+                        self._leaving[cores] = Runtime(self.platform, sub[0], self.index)
                 except cl.Error:
-                    sub = []  # a driver without partitions by counts
-                if len(sub) == 1:
-                    self._leaving[cores] = Runtime(self.platform, sub[0], self.index)
+                    pass  # a driver without partitions by counts, or one refusing a context on them
         return self._leaving[cores]
 
     def runtimes(self) -> list[Runtime]:
