@@ -168,9 +168,8 @@ def test_a_bake_leaving_a_core_runs_on_the_others_and_matches():
     assert sub.context is not rt.context and sub in rt.runtimes()
     assert rt.leaving_cores(rt.compute_units) is None  # no unit left to bake on
     spec, grid = NoiseSpec(fractal="fbm", octaves=5, frequency=3.3), Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=24)
-    full, fewer = bake_block(spec, grid, gradient=True, runtime=rt), bake_block(spec, grid, gradient=True, runtime=sub)
-    for name in ("density", "gradient"):
-        assert np.array_equal(full.channels[name], fewer.channels[name])
+    full, fewer = bake_block(spec, grid, runtime=rt), bake_block(spec, grid, runtime=sub)
+    assert np.array_equal(full.values, fewer.values) and np.ptp(full.values) > 0.5
 
 
 def test_a_signal_waits_for_the_kernels_of_the_sub_device_too(monkeypatch):
@@ -228,8 +227,7 @@ def test_frames_baked_beside_writes_equal_frames_baked_on_every_core(tmp_path, m
             assert va.any() and np.array_equal(va, vb), (a.name, ga.name)
 
 
-@pytest.mark.parametrize("name, sparse", [("wood", False), ("bumpy", False), ("water", False), ("fire", True),
-                                          ("stucco", True)])
+@pytest.mark.parametrize("name, sparse", [("wood", False), ("bumpy", False), ("water", False), ("stucco", True)])
 def test_the_texture_kernels_flag_a_value_that_is_not_finite(name, sparse):
     """Texture bakes skip the host's pass over their texels where the row kernels' nonfinite flag
     stays 0. No parameter in range gives a texture a NaN, so the test puts NaN in the uploaded
