@@ -256,6 +256,28 @@ def test_dense_frames_reusing_arrays_equal_single_bakes(tmp_path):
     assert not np.array_equal(first, third)  # the frames move
 
 
+def test_a_shaped_sequence_makes_its_level_set_once(tmp_path, monkeypatch):
+    import voxbake.bake.shape as shape
+
+    calls = []
+    real = shape.level_set
+    monkeypatch.setattr(shape, "level_set", lambda *a, **k: calls.append(a) or real(*a, **k))
+    spec = NoiseSpec(fractal="fbm", octaves=3, frequency=2.0, amplitude=0.1)
+    kw = dict(resolution=24, shape="torus", displace=True)
+    result = run(make_job(spec, [tmp_path / "s_####.vdb"], frames="1-3", **kw))
+    assert len(calls) == 1  # the mesh's level set, for every frame (the bricks' coarse ones apart)
+    for frame in result.frames[1:]:
+        one = run(make_job(spec, [tmp_path / "one.vdb"], time=frame.time, **kw)).frames[0]
+        for name in ("density", "surface"):
+            a = vdb.read(str(tmp_path / f"s_{frame.frame:04d}.vdb"), name)
+            b = vdb.read(str(tmp_path / "one.vdb"), name)
+            assert a.activeVoxelCount() == b.activeVoxelCount() > 0, name
+            background = a.background
+            assert np.array_equal(dense_of(a, one.grid, background=background),
+                                  dense_of(b, one.grid, background=background)), (frame.frame, name)
+    assert len(calls) == 3  # and once for each single bake
+
+
 def test_noise_animates_by_phase_along_the_axis():
     spec = NoiseSpec(frequency=3.0)
     job = make_job(spec, resolution=16, frames="1-2", fps=10, axis="y", speed=0.5)

@@ -93,11 +93,13 @@ def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False,
 
 
 def bake_shape(spec, mesh, grid: Grid, band: float, *, displace: bool = False, gradient: bool = False,
-               runtime=None, quiet: bool = False, channels=None) -> ShapeBake:
+               runtime=None, quiet: bool = False, channels=None, shape=None) -> ShapeBake:
     """`spec` on the voxels of `grid` inside `mesh` (closed), and the level set "surface" of
     the mesh (moved by the field with `displace`), in a band of `band` world units; `channels`
-    as bake_block takes them."""
-    bricks, trim = shape_bricks(spec, mesh, grid, band, displace=displace, gradient=gradient, channels=channels)
+    as bake_block takes them. `shape`: what shape_bricks gave for the same arguments, kept by
+    the caller across the frames of a sequence (its mesh-to-level-set was most of a frame)."""
+    bricks, trim = shape or shape_bricks(spec, mesh, grid, band, displace=displace, gradient=gradient,
+                                         channels=channels)
     baked = bake_bricks(spec, bricks, gradient=gradient, runtime=runtime, quiet=quiet, on_batch=trim,
                         background={"surface": band}, extra_channels=[("surface", 1)], channels=channels)
     baked.trees.grids["surface"].signedFloodFill()  # inactive voxels inside the surface become -band

@@ -16,7 +16,7 @@ import numpy as np
 
 from voxbake.bake.bricks import BrickSet, bricks_above, bricks_inside, bricks_near_surface
 from voxbake.bake.dense import bake_block, field_channels
-from voxbake.bake.shape import bake_shape
+from voxbake.bake.shape import bake_shape, displacement_reach, shape_bricks
 from voxbake.bake.sparse import bake_bricks, bake_streamed, bricks_above_exact
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import load_mesh
@@ -33,7 +33,8 @@ from voxbake.progress import Progress
 
 @dataclasses.dataclass
 class Plan:
-    """What every frame of a job shares: the runtime, the grid, the mesh and the brick mask."""
+    """What every frame of a job shares: the runtime, the grid, the mesh and the brick mask, and
+    a shape's bricks and level set (made by the first frame that needs them)."""
 
     job: Job
     runtime: Runtime
@@ -41,6 +42,7 @@ class Plan:
     mesh: object | None
     bricks: BrickSet | None
     band: float | None
+    shapes: dict = dataclasses.field(default_factory=dict)  # displacement reach -> shape_bricks'
 
 
 @dataclasses.dataclass
@@ -281,6 +283,20 @@ def frame_bricks(p: Plan, spec) -> BrickSet:
     return bricks
 
 
+def frame_shape(p: Plan, spec):
+    """shape_bricks of a shaped job's frame (the field at one time): its bricks and trim, which
+    hold the mesh's level set, made once for every frame whose displacement reaches as far (the
+    same for every frame of a job: a noise's bound does not move with its phase). The level set
+    was most of a frame: 2.1 of 2.5 s at 256^3 (a band of 11.5 voxels, torus)."""
+    job = p.job
+    reach = displacement_reach(spec) if job.domain.displace else 0.0
+    if reach not in p.shapes:
+        p.shapes.clear()
+        p.shapes[reach] = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
+                                       gradient=job.outputs.gradient, channels=job.outputs.channels)
+    return p.shapes[reach]
+
+
 def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
                out: dict[str, np.ndarray] | None = None) -> BakedFrame:
     """Bake one frame of the plan's job at time `t` into VolumeGrids. A dense bake fills the
@@ -308,7 +324,7 @@ def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
                             channels=channels)
     else:
         baked = bake_shape(spec, p.mesh, grid, p.band, displace=job.domain.displace, runtime=runtime,
-                           quiet=quiet, channels=channels)
+                           quiet=quiet, channels=channels, shape=frame_shape(p, spec))
     return tree_frame(p, frame, t, baked.trees, baked.kernel_seconds, time.perf_counter() - start)
 
 
