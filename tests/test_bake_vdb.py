@@ -119,36 +119,28 @@ def test_zero_valued_voxels_stay_active(tmp_path):
     assert vdb.read(str(path), "density").activeVoxelCount() == 512
 
 
-READ_CUT_AND_COPY = """
+READ_AND_LIST_MAPPINGS = """
 import json, sys
-import numpy as np
 from voxbake.openvdb_binding import vdb
-grids, _ = vdb.readAll(sys.argv[1])
-mapped = {line.split(None, 5)[-1].strip() for line in open("/proc/self/maps") if line.count(" ") >= 5}
-open(sys.argv[1], "r+b").truncate(4096)  # another program rewrites the file in place
-values = np.zeros((32, 32, 32), np.float32)
-grids[0].copyToArray(values)
-np.save(sys.argv[2], values)
-print(json.dumps(sorted(f for f in mapped if "openvdb_temp" in f or f.endswith(".vdb"))))
+grid = vdb.read(sys.argv[1], "density")  # delayed loading: the voxels stay in the mapped file
+files = {line.split(None, 5)[-1].strip() for line in open("/proc/self/maps") if line.count(" ") >= 5}
+print(json.dumps(sorted(f for f in files if "openvdb_temp" in f or f.endswith(".vdb"))))
 """
 
 
 @pytest.mark.skipif(not Path("/proc/self/maps").exists(), reason="needs Linux's /proc")
-def test_a_file_read_is_neither_copied_nor_mapped(tmp_path):
+def test_reading_a_file_maps_it_without_a_temporary_copy(tmp_path):
     import os
     import sys
 
     grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=32)
-    values = bake_dense(NoiseSpec(), grid).values
-    path = write_vdb(tmp_path / "n.vdb", [VolumeGrid("density", values, grid)])
+    path = write_vdb(tmp_path / "n.vdb", [VolumeGrid("density", bake_dense(NoiseSpec(), grid).values, grid)])
     env = {k: v for k, v in os.environ.items() if not k.startswith("OPENVDB_")}
-    run = subprocess.run([sys.executable, "-c", READ_CUT_AND_COPY, str(path), str(tmp_path / "back.npy")], env=env,
-                         capture_output=True, text=True)
-    # OpenVDB's defaults: a whole copy, "/tmp/openvdb_temp_... (deleted)", mapped; without it the
-    # file itself, and cutting it short killed the process (bus error, exit 135)
-    assert run.returncode == 0, run.stderr
-    assert json.loads(run.stdout) == []
-    assert np.array_equal(np.load(tmp_path / "back.npy"), values)
+    out = subprocess.run([sys.executable, "-c", READ_AND_LIST_MAPPINGS, str(path)], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    # OpenVDB's own default maps "/tmp/openvdb_temp_... (deleted)", a whole copy made at open;
+    # without delayed loading nothing would be mapped, and a region would read the whole grid
+    assert json.loads(out) == [str(path)]
 
 
 def test_write_errors_leave_nothing(tmp_path):

@@ -227,13 +227,26 @@ def test_frames_baked_beside_writes_equal_frames_baked_on_every_core(tmp_path, m
             assert va.any() and np.array_equal(va, vb), (a.name, ga.name)
 
 
-@pytest.mark.parametrize("name, sparse", [("wood", False), ("bumpy", False), ("water", False), ("stucco", True)])
-def test_the_texture_kernels_flag_a_value_that_is_not_finite(name, sparse):
+FLAG_ROUTES = [  # texture, its noise, sparse, the parameter made inf (None: every one NaN), the channel named
+    ("wood", "perlin", False, None, "bake"),            # runs of rows (vb_bake_texture_runs)
+    ("wood", "value_linear", False, None, "bake"),      # rows
+    ("wood", "perlin", True, None, "bake"),             # brick runs
+    ("wood", "value_linear", True, None, "bake"),       # brick rows
+    ("bumpy", "perlin", False, "bump", "N"),            # runs of value-and-gradient rows: the normals alone
+    ("bumpy", "value_linear", False, "bump", "N"),      # value-and-gradient rows: the normals alone
+    ("water", "perlin", False, None, "pattern"),        # columns (its density clamps the NaN away)
+    ("water", "perlin", True, None, "pattern"),         # brick value-and-gradient rows
+    ("stucco", "perlin", True, None, "pattern"),        # brick runs of value-and-gradient rows
+]
+
+
+@pytest.mark.parametrize("name, noise, sparse, inf_param, channel", FLAG_ROUTES)
+def test_the_texture_kernels_flag_a_value_that_is_not_finite(name, noise, sparse, inf_param, channel):
     """Texture bakes skip the host's pass over their texels where the row kernels' nonfinite flag
-    stays 0. No parameter in range gives a texture a NaN, so the test puts NaN in the uploaded
-    parameters (the texture's, and its noise term's amplitude), and the bake must still be
-    refused: the host then finds the voxel. Each texture's route: rows, value-and-gradient rows,
-    water's columns, and brick rows and runs."""
+    stays 0. No parameter in range gives a texture a NaN, so the test writes NaN into the
+    uploaded parameters (the texture's and its noise term's amplitude), or inf into one of them
+    (bumpy's bump: its normals alone turn NaN), on each route a texture's grid bakes take; the
+    bake must still be refused, naming the channel (the host then finds the voxel)."""
     import pyopencl as cl
 
     from voxbake.bake.bricks import all_bricks
@@ -241,18 +254,24 @@ def test_the_texture_kernels_flag_a_value_that_is_not_finite(name, sparse):
     from voxbake.fields.noise import NOISE_PARAMS_DTYPE
     from voxbake.opencl import kernels
 
-    spec, grid, rt = TextureSpec.create(name), Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=20), get_runtime()
+    spec = TextureSpec.create(name, noise=noise)
+    grid, rt = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=20), get_runtime()
     bake = (lambda: bake_bricks(spec, all_bricks(grid), quiet=True)) if sparse else (lambda: bake_block(spec, grid))
     bake()  # finite: no error
     k = kernels.field_kernels(spec, rt, row_width=8 if sparse else None)
     good_tex, good_term = spec.texture_params(), np.empty(1, NOISE_PARAMS_DTYPE)
     cl.enqueue_copy(rt.queue, good_term, k.term_params).wait()
-    bad_term = good_term.copy()
+    bad_tex, bad_term = np.full_like(good_tex, np.nan), good_term.copy()
     bad_term["amplitude"] = np.nan
+    if inf_param is not None:  # its index in texture_params: the parameters before it, vec3 as 3
+        at = sum(3 if q.kind == "vec3" else 1 for q in spec.texture.params[:[q.name for q in spec.texture.params]
+                                                                           .index(inf_param)])
+        bad_tex, bad_term = good_tex.copy(), good_term
+        bad_tex[at] = np.inf
     try:
-        cl.enqueue_copy(rt.queue, k.tex, np.full_like(good_tex, np.nan)).wait()
+        cl.enqueue_copy(rt.queue, k.tex, bad_tex).wait()
         cl.enqueue_copy(rt.queue, k.term_params, bad_term).wait()
-        with pytest.raises(ParameterError, match="came out non-finite"):
+        with pytest.raises(ParameterError, match=f"the {channel} came out non-finite"):
             bake()
     finally:
         cl.enqueue_copy(rt.queue, k.tex, good_tex).wait()

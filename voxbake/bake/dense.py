@@ -26,14 +26,14 @@ def field_channels(spec, gradient: bool = False, channels=None) -> list[tuple[st
     (and "gradient" when asked); a texture its fog "density" (>= 0), its colour "Cd", its raw
     "pattern", fire's "temperature" and "flame", and its vector field under its own name ("N",
     "displacement", "vel") where it has one (Texture.channels). `channels` (names) keeps only
-    those, in this order (check_channels)."""
+    those, in this order (check_channels); None or "all" keeps every one."""
     if spec.kind == "noise":
         every = [("density", 1)] + ([("gradient", 3)] if gradient else [])
     elif gradient:
         raise ParameterError(f"the gradient grid is for noises; {spec.name} is a texture")
     else:
         every = list(spec.texture.channels)
-    if channels is None:
+    if channels is None or (isinstance(channels, str) and channels == "all"):
         return every
     chosen = set(check_channels(spec, channels, gradient))
     return [(name, comps) for name, comps in every if name in chosen]

@@ -431,6 +431,13 @@ def band_width(job: Job, voxel_size: float) -> float:
     return DEFAULT_BAND_VOXELS * voxel_size
 
 
+def _as_list(value):
+    try:
+        return list(value)
+    except TypeError:
+        return value
+
+
 def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resolution: int | None = None,
              voxel_size: float | None = None, streamed: bool = False, mask: str | None = None,
              mesh: str | None = None, band: float | None = None, cutoff: float | None = None,
@@ -467,8 +474,8 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
                                           ("fps", fps)) if v is not None} | _phase_motion(axis, speed)
     data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
                       "exr_layout": exr_layout, "half": half, "streamed": streamed}
-    if channels is not None:  # as given unless a list: the check names what is wrong
-        data["output"]["channels"] = list(channels) if isinstance(channels, (tuple, set, frozenset)) else channels
+    if channels is not None:  # any iterable of names as a list; anything else as given, for the check to name
+        data["output"]["channels"] = channels if isinstance(channels, str) else _as_list(channels)
     if device is not None:
         data["device"] = {"name": str(device)}
     return job_from_dict(data)

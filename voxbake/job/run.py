@@ -290,11 +290,12 @@ def frame_shape(p: Plan, spec):
     was most of a frame: 2.1 of 2.5 s at 256^3 (a band of 11.5 voxels, torus)."""
     job = p.job
     reach = displacement_reach(spec) if job.domain.displace else 0.0
-    if reach not in p.shapes:
-        p.shapes.clear()
-        p.shapes[reach] = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
-                                       gradient=job.outputs.gradient, channels=job.outputs.channels)
-    return p.shapes[reach]
+    shape = p.shapes.get(reach)
+    if shape is None:
+        shape = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
+                             gradient=job.outputs.gradient, channels=job.outputs.channels)
+        p.shapes = {reach: shape}  # a new dict, never one cleared under another thread's read
+    return shape
 
 
 def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
