@@ -256,6 +256,36 @@ def test_dense_frames_reusing_arrays_equal_single_bakes(tmp_path):
     assert not np.array_equal(first, third)  # the frames move
 
 
+def test_bricks_copied_by_layers_equal_bricks_copied_one_by_one():
+    """copy_bricks (a shaped bake's level set into its batches) against a copyToArray per
+    brick: edge bricks past the grid, batches that split a layer, and scattered bricks (a
+    layer whose box would be too large goes brick by brick)."""
+    from voxbake.bake.bricks import bricks_inside, bricks_near_surface
+    from voxbake.bake.shape import copy_bricks
+    from voxbake.domain.mesh import level_set, load_mesh
+    from voxbake.files.vdb import transform_for
+
+    grid = Grid.from_bounds((-1.5, -1.5, -0.6), (1.5, 1.5, 0.6), resolution=45)  # 45 x 45 x 18: edge bricks
+    mesh = load_mesh("torus")
+    phi0 = level_set(mesh, transform_for(grid), 3.0)
+    origins = np.unique(np.concatenate([bricks_near_surface(mesh, grid, 0.1).origins,
+                                        bricks_inside(mesh, grid).origins]), axis=0).astype(np.int32)
+    dims = np.array(grid.dims)
+    scattered = origins[::9]
+    for chosen in (origins, scattered):
+        want = np.full((len(chosen), 8, 8, 8), 0.25, np.float32)
+        for b, o in enumerate(chosen):
+            ext = np.minimum(8, dims - o)
+            block = np.zeros(tuple(ext), np.float32)
+            phi0.copyToArray(block, ijk=tuple(int(v) for v in o))
+            want[b, :ext[0], :ext[1], :ext[2]] = block
+        got = np.zeros_like(want)
+        for first in range(0, len(chosen), 37):  # batches that split layers
+            copy_bricks(phi0, chosen[first:first + 37], grid.dims, got[first:first + 37], 0.25)
+        assert np.array_equal(got, want)
+        assert (want == 0.25).any() and (want < 0).any()  # edge voxels kept the fill; the inside is negative
+
+
 def test_a_shaped_sequence_makes_its_level_set_once(tmp_path, monkeypatch):
     import voxbake.bake.shape as shape
 

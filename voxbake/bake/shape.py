@@ -47,6 +47,38 @@ def displacement_reach(spec) -> float:
     return bound
 
 
+def copy_bricks(tree, origins: np.ndarray, dims, out: np.ndarray, fill: float) -> None:
+    """The values of `tree` (a FloatGrid, every voxel, active or not) in the 8^3 bricks at
+    `origins` ((n, 3) voxel indices, multiples of 8) into out[:n] ((n, 8, 8, 8)); a brick's voxels
+    past the grid's `dims` hold `fill`. One copy per layer of bricks along x, of the layer's
+    bricks' y-z bounding box, and a gather: a copyToArray per brick was most of a shaped
+    bake's host time (0.26 of a frame's 0.49 s at 256^3). A layer whose box would be more than
+    four times its bricks goes brick by brick."""
+    n = len(origins)
+    out[:n].fill(fill)
+    dims = np.asarray(dims)
+    steps = np.arange(BRICK)
+    for x in np.unique(origins[:, 0]):
+        rows = np.flatnonzero(origins[:, 0] == x)
+        lo = origins[rows].min(axis=0)
+        hi = np.minimum(origins[rows].max(axis=0) + BRICK, dims)
+        if np.prod(hi - lo) > 4 * len(rows) * BRICK ** 3:
+            for b in rows:
+                ext = np.minimum(BRICK, dims - origins[b])
+                block = np.zeros(tuple(ext), np.float32)
+                tree.copyToArray(block, ijk=tuple(int(v) for v in origins[b]))
+                out[b, :ext[0], :ext[1], :ext[2]] = block
+            continue
+        box = np.full(tuple(origins[rows].max(axis=0) + BRICK - lo), fill, np.float32)
+        inside = np.zeros(tuple(hi - lo), np.float32)  # contiguous: the binding misreads strided views
+        tree.copyToArray(inside, ijk=tuple(int(v) for v in lo))
+        box[:inside.shape[0], :inside.shape[1], :inside.shape[2]] = inside
+        rel = origins[rows] - lo
+        out[rows] = box[rel[:, 0, None, None, None] + steps[None, :, None, None],
+                        rel[:, 1, None, None, None] + steps[None, None, :, None],
+                        rel[:, 2, None, None, None] + steps[None, None, None, :]]
+
+
 def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False, gradient: bool = False,
                  check_memory: bool = True, channels=None):
     """What a shaped bake evaluates and how it trims each batch: (bricks, trim), the bricks
@@ -73,12 +105,7 @@ def shape_bricks(spec, mesh, grid: Grid, band: float, *, displace: bool = False,
 
     def trim(batch: dict, origins: np.ndarray) -> dict:
         phi = batch["surface"]
-        phi.fill(band)  # voxels of edge bricks past the grid are never written: keep them defined
-        for b, o in enumerate(origins):
-            ext = np.minimum(BRICK, dims - o)
-            block = np.zeros(tuple(ext), np.float32)
-            phi0.copyToArray(block, ijk=tuple(int(v) for v in o))
-            phi[b, :ext[0], :ext[1], :ext[2]] = block
+        copy_bricks(phi0, origins, dims, phi, band)
         if displace:
             phi -= batch["density"]
         outside = phi > 0
