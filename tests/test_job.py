@@ -271,19 +271,33 @@ def test_bricks_copied_by_layers_equal_bricks_copied_one_by_one():
     origins = np.unique(np.concatenate([bricks_near_surface(mesh, grid, 0.1).origins,
                                         bricks_inside(mesh, grid).origins]), axis=0).astype(np.int32)
     dims = np.array(grid.dims)
-    scattered = origins[::9]
-    for chosen in (origins, scattered):
+
+    class Counted:  # the tree, counting its copies
+        copies = 0
+
+        def copyToArray(self, array, ijk):
+            Counted.copies += 1
+            phi0.copyToArray(array, ijk=ijk)
+
+    layer = origins[origins[:, 0] == origins[:, 0].min()]
+    corners = layer[[np.argmin(layer[:, 1] + layer[:, 2]), np.argmax(layer[:, 1] + layer[:, 2])]]  # far apart
+    for chosen, batch, by_layer in ((origins, 37, True), (corners, 2, False)):
         want = np.full((len(chosen), 8, 8, 8), 0.25, np.float32)
         for b, o in enumerate(chosen):
             ext = np.minimum(8, dims - o)
             block = np.zeros(tuple(ext), np.float32)
             phi0.copyToArray(block, ijk=tuple(int(v) for v in o))
             want[b, :ext[0], :ext[1], :ext[2]] = block
-        got = np.zeros_like(want)
-        for first in range(0, len(chosen), 37):  # batches that split layers
-            copy_bricks(phi0, chosen[first:first + 37], grid.dims, got[first:first + 37], 0.25)
+        got = np.full_like(want, 7.0)  # every voxel must be written
+        Counted.copies = 0
+        for first in range(0, len(chosen), batch):  # batches of 37 split layers
+            copy_bricks(Counted(), chosen[first:first + batch], grid.dims, got[first:first + batch], 0.25)
         assert np.array_equal(got, want)
-        assert (want == 0.25).any() and (want < 0).any()  # edge voxels kept the fill; the inside is negative
+        # a layer's box at once, or (two far corners of a layer) brick by brick
+        assert Counted.copies < len(chosen) if by_layer else Counted.copies == len(chosen) == 2
+    full = np.full((len(origins), 8, 8, 8), 0.25, np.float32)
+    copy_bricks(phi0, origins, grid.dims, full, 0.25)
+    assert (full == 0.25).any() and (full < 0).any()  # edge voxels kept the fill; the inside is negative
 
 
 def test_a_shaped_sequence_makes_its_level_set_once(tmp_path, monkeypatch):

@@ -60,16 +60,16 @@ def copy_bricks(tree, origins: np.ndarray, dims, out: np.ndarray, fill: float) -
     steps = np.arange(BRICK)
     for x in np.unique(origins[:, 0]):
         rows = np.flatnonzero(origins[:, 0] == x)
-        lo = origins[rows].min(axis=0)
-        hi = np.minimum(origins[rows].max(axis=0) + BRICK, dims)
-        if np.prod(hi - lo) > 4 * len(rows) * BRICK ** 3:
+        lo, top = origins[rows].min(axis=0), origins[rows].max(axis=0) + BRICK
+        hi = np.minimum(top, dims)
+        if np.prod(top - lo) > 4 * len(rows) * BRICK ** 3:  # the box as allocated, edge bricks whole
             for b in rows:
                 ext = np.minimum(BRICK, dims - origins[b])
                 block = np.zeros(tuple(ext), np.float32)
                 tree.copyToArray(block, ijk=tuple(int(v) for v in origins[b]))
                 out[b, :ext[0], :ext[1], :ext[2]] = block
             continue
-        box = np.full(tuple(origins[rows].max(axis=0) + BRICK - lo), fill, np.float32)
+        box = np.full(tuple(top - lo), fill, np.float32)
         inside = np.zeros(tuple(hi - lo), np.float32)  # contiguous: the binding misreads strided views
         tree.copyToArray(inside, ijk=tuple(int(v) for v in lo))
         box[:inside.shape[0], :inside.shape[1], :inside.shape[2]] = inside
