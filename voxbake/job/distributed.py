@@ -46,8 +46,8 @@ from voxbake.domain.mesh import BUILT_IN_MESHES
 from voxbake.errors import VoxbakeError
 from voxbake.files.atomic import stale_temporaries
 from voxbake.job.model import Job, JobError, job_from_dict, job_to_dict
-from voxbake.job.run import (FrameResult, JobResult, bake_frame, check_outputs, is_usd, job_channels, plan,
-                             stage_fields, tree_frame, write_frame, write_stages)
+from voxbake.job.run import (FrameResult, JobResult, bake_frame, check_outputs, frame_shape, is_usd, job_channels,
+                             plan, stage_fields, tree_frame, write_frame, write_stages)
 from voxbake.opencl.memory import check_host_fits, tree_bytes
 from voxbake.opencl.runtime import get_runtime
 from voxbake.progress import Progress
@@ -130,24 +130,13 @@ def _worker_plan(job_dict: dict, root: str | None, whole: bool = True):
         p = dataclasses.replace(p, job=job, runtime=p.runtime or get_runtime(job.device))
         if len(_PLANS) >= _PLANS_KEPT:
             _PLANS.pop(next(iter(_PLANS)))
-        _PLANS[key] = {"plan": p, "shape": None}
+        _PLANS[key] = {"plan": p}
         PLAN_BUILDS += 1
     return _PLANS[key]
 
 
 def _digest(origins: np.ndarray) -> str:
     return hashlib.sha1(np.ascontiguousarray(origins, dtype=np.int32).tobytes()).hexdigest()
-
-
-def _shape_of(entry, t: float):
-    """(bricks, trim) of a shaped job on this worker, computed once."""
-    if entry["shape"] is None:
-        p = entry["plan"]
-        spec = p.job.field_at(t)
-        entry["shape"] = shape_bricks(spec, p.mesh, p.grid, p.band, displace=p.job.domain.displace,
-                                      gradient=p.job.outputs.gradient, check_memory=False,  # one batch here
-                                      channels=p.job.outputs.channels)
-    return entry["shape"]
 
 
 def _frame_unit(job_dict: dict, root: str, frame: int, t: float) -> dict:
@@ -173,13 +162,12 @@ def _range_bricks(grid, first: int, stop: int) -> BrickSet:
 def _brick_unit(job_dict: dict, root: str, frame, t: float, first: int, stop: int, digest: str | None) -> dict:
     """Bake a range of one grid's bricks; return its origins and channels as compressed blocks."""
     start = time.perf_counter()
-    entry = _worker_plan(job_dict, root)
-    p = entry["plan"]
+    p = _worker_plan(job_dict, root)["plan"]
     spec = p.job.field_at(t)
     gradient = p.job.outputs.gradient
     trim, extra = None, ()
     if p.job.domain.mode == "shape":
-        bricks, trim = _shape_of(entry, t)
+        bricks, trim = frame_shape(p, spec, check_memory=False)  # once per worker, kept in its plan
         extra = (("surface", 1),)
     elif p.bricks is not None:
         bricks = p.bricks

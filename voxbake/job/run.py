@@ -283,17 +283,20 @@ def frame_bricks(p: Plan, spec) -> BrickSet:
     return bricks
 
 
-def frame_shape(p: Plan, spec):
+def frame_shape(p: Plan, spec, *, check_memory: bool = True):
     """shape_bricks of a shaped job's frame (the field at one time): its bricks and trim, which
     hold the mesh's level set, made once for every frame whose displacement reaches as far (the
-    same for every frame of a job: a noise's bound does not move with its phase). The level set
-    was most of a frame: 2.1 of 2.5 s at 256^3 (a band of 11.5 voxels, torus)."""
+    same for every frame of a job: a noise's bound does not move with its phase), and for every
+    unit a distributed worker bakes of it (`check_memory` False: a worker holds one batch of the
+    trees). The level set was most of a frame: 2.1 of 2.5 s at 256^3 (a band of 11.5 voxels,
+    torus)."""
     job = p.job
     reach = displacement_reach(spec) if job.domain.displace else 0.0
     shape = p.shapes.get(reach)
     if shape is None:
         shape = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
-                             gradient=job.outputs.gradient, channels=job.outputs.channels)
+                             gradient=job.outputs.gradient, channels=job.outputs.channels,
+                             check_memory=check_memory)
         p.shapes = {reach: shape}  # a new dict, never one cleared under another thread's read
     return shape
 
