@@ -159,10 +159,14 @@ def test_only_bounded_noises_and_colours_skip_the_finiteness_pass():
         assert not any(proven_finite(spec, c) for c in ("temperature", "flame", spec.texture.vector) if c)
 
 
-def test_a_bake_leaving_a_core_runs_on_the_others_and_matches():
-    rt = get_runtime()
+def need_sub_device(rt):
     if rt.leaving_cores(1) is None:
         pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+
+
+def test_a_bake_leaving_a_core_runs_on_the_others_and_matches():
+    rt = get_runtime()
+    need_sub_device(rt)
     sub = rt.leaving_cores(1)
     assert sub.compute_units == rt.compute_units - 1 and rt.leaving_cores(1) is sub
     assert sub.context is not rt.context and sub in rt.runtimes()
@@ -177,8 +181,7 @@ def test_a_signal_waits_for_the_kernels_of_the_sub_device_too(monkeypatch):
     from voxbake.opencl.runtime import finish_queues
 
     rt = get_runtime()
-    if rt.leaving_cores(1) is None:
-        pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+    need_sub_device(rt)
     finished = []
 
     class Queue:
@@ -205,8 +208,7 @@ def test_a_frame_bakes_beside_a_write_on_a_core_fewer_only_within_the_write(work
 
 def test_frames_baked_beside_writes_equal_frames_baked_on_every_core(tmp_path, monkeypatch):
     rt = get_runtime()
-    if rt.leaving_cores(1) is None:
-        pytest.skip("the device is not a CPU of several compute units that partitions by counts")
+    need_sub_device(rt)
     spec = TextureSpec.create("fire")  # an animated texture: density, Cd and the rest per frame
     files = {}
     for label, beside in (("all", False), ("fewer", True)):
