@@ -9,6 +9,7 @@ import pyopencl as cl
 
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.runtime import get_runtime
+from voxbake.opencl.tuning import voxel_launch
 
 
 def voxel_kernel(spec, grid, gradient: bool = False):
@@ -20,7 +21,7 @@ def voxel_kernel(spec, grid, gradient: bool = False):
     arrays = [np.empty(grid.dims, np.float32)] + ([np.empty(grid.dims + (3,), np.float32)] if gradient else [])
     bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in arrays]
     k.program.kernel("vb_bake_dense_d" if gradient else "vb_bake_dense")(
-        rt.queue, (nz, ny, nx), None, *bufs, k.params, k.tables, k.lattice(grid.origin, grid.voxel_size),
+        rt.queue, *voxel_launch(nx, ny, nz), *bufs, k.params, k.tables, k.lattice(grid.origin, grid.voxel_size),
         np.array([*grid.origin, 0], np.float32), np.float32(grid.voxel_size), np.zeros(4, np.int32),
         np.array([nx, ny, nz, 0], np.int32))
     for a, b in zip(arrays, bufs):

@@ -54,6 +54,38 @@ def test_padding_items_along_y_store_nothing():
     assert bake_block(spec, grid, row_group=16).values.tobytes() == voxel_kernel(spec, grid).tobytes()
 
 
+def test_per_voxel_and_search_launches_take_one_group_shape():
+    """The per-voxel grid kernels, the window and vector searches and solid synthesis launch in
+    one group shape whatever their size (PoCL compiles a kernel once per shape), padded to
+    whole groups."""
+    dims = [(5, 7, 33), (1, 1, 1), (64, 64, 64), (3, 48, 250), (2, 3, 65)]
+    assert {tuning.voxel_launch(*d)[1] for d in dims} == {(tuning.VOXEL_GROUP_Z, 1, 1)}
+    for nx, ny, nz in dims:
+        (gz, gy, gx), _ = tuning.voxel_launch(nx, ny, nz)
+        assert (gy, gx) == (ny, nx) and gz % tuning.VOXEL_GROUP_Z == 0 and nz <= gz < nz + tuning.VOXEL_GROUP_Z
+    assert tuning.padded_launch((37, 5), (4, 4)) == ((40, 8), (4, 4))
+    assert tuning.padded_launch((64,), (16,)) == ((64,), (16,))
+
+
+def test_padding_voxels_of_the_vector_kernel_store_nothing():
+    """Fire's vector field (one voxel per work-item) on a grid whose z (37) is not a whole
+    group: its padding items, which would be voxels of the next column, store nothing, and
+    every voxel is the point kernel's at its centre."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from kernel_twins import float_centres
+    from voxbake.bake.points import evaluate_texture_vector
+
+    grid = Grid.from_bounds((-0.5, -0.4, -1.0), (0.0, 0.2, 2.7), voxel_size=0.1)  # 5 x 6 x 37
+    assert grid.dims == (5, 6, 37) and 37 % tuning.VOXEL_GROUP_Z
+    spec = TextureSpec.create("fire", seed=5, time=0.3)
+    baked = bake_block(spec, grid).channels["vel"]
+    want = evaluate_texture_vector(float_centres(grid), spec).reshape(baked.shape)
+    assert baked.tobytes() == want.tobytes()
+
+
 def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()

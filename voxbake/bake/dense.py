@@ -18,7 +18,7 @@ from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.memory import check_dense_fits
 from voxbake.opencl.runtime import Runtime, get_runtime
-from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width, run_launch
+from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width, run_launch, voxel_launch
 
 
 def field_channels(spec, gradient: bool = False, channels=None) -> list[tuple[str, int]]:
@@ -328,7 +328,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
             events.append(kernel(queue, *launch, *texels, k.term_params, k.tables, lattice, *k.texture_args, *place))
         if vector_route == "points":
             events.append(k.program.kernel("vb_bake_texture_vector")(
-                queue, (nz, ny, nx), None, bufs[vec], k.params, k.tables, k.tex, *place))
+                queue, *voxel_launch(nx, ny, nz), bufs[vec], k.params, k.tables, k.tex, *place))
     elif gradient:
         kernel, launch = _launch(k, "vb_bake_dense_rows_d", spec, nx, ny, nz, width, group)
         events.append(kernel(queue, *launch, bufs["density"], bufs["gradient"], *noise_args, *place))

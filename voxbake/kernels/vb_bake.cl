@@ -59,6 +59,7 @@ __kernel void vb_bake_dense(__global float* out, __global const vb_noise_params*
                             vb_tables_ptr tables, __global const vb_octave_lattice* lattice,
                             float4 origin, float voxel_size, int4 index_min, int4 dims) {
     int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    if (z >= dims.z) return;  // padding: z padded to whole groups (voxel_launch)
     vb_noise_params P = *params;
     float v = vb_grid_noise(index_min + (int4)(x, y, z, 0), lattice, origin, voxel_size, &P, tables);
     out[((size_t)x * dims.y + y) * dims.z + z] = v;
@@ -102,6 +103,7 @@ __kernel void vb_bake_dense_d(__global float* out, __global float* out_gradient,
                               __global const vb_octave_lattice* lattice,
                               float4 origin, float voxel_size, int4 index_min, int4 dims) {
     int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    if (z >= dims.z) return;  // padding, as vb_bake_dense
     vb_noise_params P = *params;
     float4 f = vb_grid_noise_d(index_min + (int4)(x, y, z, 0), lattice, origin, voxel_size, &P, tables);
     size_t at = ((size_t)x * dims.y + y) * dims.z + z;

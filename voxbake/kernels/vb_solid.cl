@@ -147,6 +147,7 @@ __kernel void vb_solid_search(__global const float4* solid, int4 dims, int perio
                               __global const int* prev, int use_prev, __global int* match,
                               __global float* d2_out) {
     int index = get_global_id(0), axis = get_global_id(1);
+    if (index >= dims.x * dims.y * dims.z) return;  // padding: whole groups (padded_launch)
     int4 v = vb_solid_voxel(index, dims);
     int h = n / 2, dfull = n * n * 3, out = index * 3 + axis;
     if (vb_solid_skip(v, dims, periodic, axis, h, out, match, d2_out)) return;
@@ -182,6 +183,7 @@ __kernel void vb_solid_search_coherent(__global const float4* solid, int4 dims, 
                                        __global const int* prev, __global int* match,
                                        __global float* d2_out) {
     int index = get_global_id(0), axis = get_global_id(1);
+    if (index >= dims.x * dims.y * dims.z) return;  // padding: whole groups (padded_launch)
     int4 v = vb_solid_voxel(index, dims);
     int h = n / 2, dfull = n * n * 3, out = index * 3 + axis;
     if (vb_solid_skip(v, dims, periodic, axis, h, out, match, d2_out)) return;
@@ -228,6 +230,7 @@ __kernel void vb_solid_update(__global const float4* solid, __global float4* sol
                               __global const int* match, __global const float* weight,
                               __global const float* excess, int bins, float4 hist_lo, float4 hist_scale) {
     int index = get_global_id(0);
+    if (index >= dims.x * dims.y * dims.z) return;  // padding, as vb_solid_search
     int4 v = vb_solid_voxel(index, dims);
     int h = n / 2;
     float3 acc = (float3)(0.0f);

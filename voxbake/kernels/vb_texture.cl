@@ -293,6 +293,7 @@ __kernel void vb_bake_texture_vector(__global float* out, __global const vb_nois
                                      vb_tables_ptr tables, __global const float* texture_params,
                                      float4 origin, float voxel_size, int4 index_min, int4 dims) {
     int z = get_global_id(0), y = get_global_id(1), x = get_global_id(2);
+    if (z >= dims.z) return;  // padding: z padded to whole groups (voxel_launch)
     vb_noise_params P = *params;
     float3 p = vb_voxel_center(index_min + (int4)(x, y, z, 0), origin, voxel_size);
     vstore3(VB_TEXTURE_VECTOR(p, &P, tables, texture_params), ((size_t)x * dims.y + y) * dims.z + z, out);

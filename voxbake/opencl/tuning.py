@@ -41,6 +41,10 @@ CANDIDATES = (4, 8, 16, 32, 64)  # work-items per group tried by voxbake.bench.t
 # order. AMD Zen 2, 256^3, one octave (M samples/s): (4, 4) 943, (4, 1) 933, (1, 1) 885,
 # (1, 4) 853, (1, 16) 771 runs along (z, y); fBm 8 56-59 whatever the shape.
 RUN_GROUP_Z = 4
+# Items per group along z of the per-voxel grid kernels (voxel_launch). Fire's vector field at
+# 100^3, 128^3 and 200^3 (AMD Zen 2, M samples/s): 828-838 in (64, 1), 545-912 in (8, 8),
+# 515-829 in PoCL's own choice, which was a new shape, so a new compile, for every grid size.
+VOXEL_GROUP_Z = 64
 
 _memo: dict = {}
 
@@ -108,6 +112,21 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     shapes = [(group >> k, 1 << k) for k in range(group.bit_length()) if (1 << k) <= ny]
     gz, gy = next((s for s in shapes if 8 * items(s) <= 9 * rows * ny), min(shapes, key=items))
     return (-(-rows // gz) * gz, -(-ny // gy) * gy, nx), (gz, gy, 1)
+
+
+def padded_launch(items: tuple[int, ...], group: tuple[int, ...]) -> tuple[tuple, tuple]:
+    """Global and local sizes for `items` work-items per dimension in groups of `group`: each
+    dimension padded to whole groups, for kernels whose padding items return at once. One group
+    shape whatever the size: the driver compiles a kernel once per shape it is launched with
+    (0.5 to 3 s each on PoCL), and PoCL's own choice (local size None) was a new shape for
+    nearly every size."""
+    return tuple(-(-n // g) * g for n, g in zip(items, group)), tuple(group)
+
+
+def voxel_launch(nx: int, ny: int, nz: int) -> tuple[tuple, tuple]:
+    """Global and local sizes of the per-voxel grid kernels (an item per voxel (z, y, x) of a
+    block of nx, ny, nz voxels): groups of VOXEL_GROUP_Z items along z, z padded."""
+    return padded_launch((nz, ny, nx), (VOXEL_GROUP_Z, 1, 1))
 
 
 def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int) -> tuple[tuple, tuple]:

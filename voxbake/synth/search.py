@@ -37,11 +37,17 @@ import pyopencl as cl
 from voxbake.errors import GridTooLargeError, ParameterError
 from voxbake.opencl.programs import Program, get_program
 from voxbake.opencl.runtime import Runtime, get_runtime
+from voxbake.opencl.tuning import padded_launch
 
 RUN = 16  # VB_SYNTH_RUN: window candidates per work-item
 QUERIES = 8  # VB_SYNTH_QUERIES: queries a work-group of a vector search compares at once
 MAX_DIMS = 256  # VB_SYNTH_MAX_DIMS in vb_synth.cl: the local-memory query of vector searches
 BACKENDS = ("device", "numpy")
+# Work-groups of the window search, (runs, candidate rows): PoCL's own choice was a new shape,
+# so a new compile, for each exemplar size, and at 200 x 200 (15 x 15 windows, AMD Zen 2) took
+# 1.43 ms a query against 0.73-0.81 for (4, 4), (2, 8) or (1, 16).
+WINDOW_GROUP = (4, 4)
+ERRORS_GROUP = (64, 1)  # the vector search's error matrix, (candidates, queries)
 
 
 def program(runtime: Runtime) -> Program:
@@ -141,9 +147,10 @@ class WindowSearch:
             queue = self.runtime.queue
             for buf, host in zip(self.tap_bufs, (offsets, tv, tw)):
                 cl.enqueue_copy(queue, buf, host, is_blocking=False)  # the blocking read below waits
-            event = self.kernel(queue, (self.stride // RUN, rows), None, self.ex_buf, np.int32(self.channels),
-                                np.int32(self.plane), np.int32(self.exemplar.shape[1]), np.int32(rows),
-                                np.int32(self.stride), *self.tap_bufs, np.int32(len(offsets)), self.err_buf)
+            launch = padded_launch((self.stride // RUN, rows), WINDOW_GROUP)
+            event = self.kernel(queue, *launch, self.ex_buf, np.int32(self.channels), np.int32(self.plane),
+                                np.int32(self.exemplar.shape[1]), np.int32(rows), np.int32(self.stride),
+                                *self.tap_bufs, np.int32(len(offsets)), self.err_buf)
             cl.enqueue_copy(queue, self.errors_host, self.err_buf, wait_for=[event])
             out = self.errors_host[:, :cols].copy()
         self.calls += 1
@@ -247,8 +254,8 @@ class VectorSearch:
         qbuf, mbuf = self._upload(q, m)
         obuf = cl.Buffer(ctx, cl.mem_flags.WRITE_ONLY, out.nbytes)
         event = self.program.kernel("vb_synth_vector_errors")(
-            queue, (self.count, len(q)), None, self.buf, np.int32(self.count), np.int32(self.stride), qbuf, mbuf,
-            np.int32(len(q)), np.int32(self.dims), obuf)
+            queue, *padded_launch((self.count, len(q)), ERRORS_GROUP), self.buf, np.int32(self.count),
+            np.int32(self.stride), qbuf, mbuf, np.int32(len(q)), np.int32(self.dims), obuf)
         cl.enqueue_copy(queue, out, obuf, wait_for=[event])
         return out
 

@@ -55,6 +55,7 @@ from voxbake.files.vdb import VolumeGrid
 from voxbake.opencl.memory import check_dense_fits
 from voxbake.opencl.programs import get_program
 from voxbake.opencl.runtime import Runtime, get_runtime
+from voxbake.opencl.tuning import padded_launch
 from voxbake.synth.exemplar import as_exemplar, pyramid, srgb_to_linear
 
 HIST_BINS = 16
@@ -253,16 +254,12 @@ def upsample_matches(match: np.ndarray, coarse_dims, fine_dims, coarse_cand: tup
 # The device steps
 
 
-def _largest_divisor(n: int, limit: int) -> int:
-    return max(d for d in range(1, min(n, limit) + 1) if n % d == 0)
-
-
 class SolidSearch:
     """Device state for one resolution: the exemplars (one per axis, all the same size), their
     PCA bases and candidates, and buffers for a solid of `dims` voxels. `search` and `update`
     are the two steps of an iteration; arrays in and out are on the host."""
 
-    GROUP = 16  # work-items per group (PoCL's own choice measured no faster)
+    GROUP = 16  # work-items per group, the voxels padded to whole groups (PoCL's own choice measured no faster)
 
     def __init__(self, runtime: Runtime, exemplars, pcas, n: int, dims, periodic: bool):
         self.runtime, self.n, self.periodic = runtime, int(n), bool(periodic)
@@ -300,7 +297,6 @@ class SolidSearch:
         self.buf_excess = cl.Buffer(ctx, rw, 3 * HIST_BINS * 4)
         self.buf_kset, self.k = None, 0
         self.program = get_program(runtime, "vb_solid.cl", {"VB_SOLID_DIMS": str(width)})
-        self.group = _largest_divisor(v, self.GROUP)
         self.search_seconds = 0.0
         self.update_seconds = 0.0
 
@@ -318,7 +314,7 @@ class SolidSearch:
         if prev is not None:
             cl.enqueue_copy(q, self.buf_prev, np.ascontiguousarray(prev, dtype=np.int32))
         k = self.program.kernel("vb_solid_search")
-        event = k(q, (self.voxels, 3), (self.group, 1), self.buf_solid, *self._args_common(),
+        event = k(q, *padded_launch((self.voxels, 3), (self.GROUP, 1)), self.buf_solid, *self._args_common(),
                   self.buf_exemplar, self._ex(), np.int32(self.cand_w), np.int32(self.cand_count),
                   self.buf_mean, self.buf_basis, self.buf_coeff, self.buf_norm2, self.buf_prev,
                   np.int32(prev is not None), self.buf_match, self.buf_d2)
@@ -344,7 +340,7 @@ class SolidSearch:
         cl.enqueue_copy(q, self.buf_solid, _solid4(solid, self.dims))
         cl.enqueue_copy(q, self.buf_prev, np.ascontiguousarray(prev, dtype=np.int32))
         k = self.program.kernel("vb_solid_search_coherent")
-        event = k(q, (self.voxels, 3), (self.group, 1), self.buf_solid, *self._args_common(),
+        event = k(q, *padded_launch((self.voxels, 3), (self.GROUP, 1)), self.buf_solid, *self._args_common(),
                   self.buf_exemplar, self._ex(), np.int32(self.cand_w), np.int32(self.cand_h),
                   np.int32(self.cand_count), self.buf_mean, self.buf_basis, self.buf_coeff, self.buf_norm2,
                   self.buf_kset, np.int32(self.k), self.buf_prev, self.buf_match, self.buf_d2)
@@ -372,8 +368,8 @@ class SolidSearch:
         cl.enqueue_copy(q, self.buf_weight, np.ascontiguousarray(weight, dtype=np.float32))
         cl.enqueue_copy(q, self.buf_excess, np.ascontiguousarray(excess, dtype=np.float32))
         k = self.program.kernel("vb_solid_update")
-        event = k(q, (self.voxels,), (self.group,), self.buf_solid, self.buf_solid_out, *self._args_common(),
-                  self.buf_exemplar, self._ex(), np.int32(self.cand_w), self.buf_match, self.buf_weight,
+        event = k(q, *padded_launch((self.voxels,), (self.GROUP,)), self.buf_solid, self.buf_solid_out,
+                  *self._args_common(), self.buf_exemplar, self._ex(), np.int32(self.cand_w), self.buf_match, self.buf_weight,
                   self.buf_excess, np.int32(HIST_BINS), np.array([*bins[0], 0], dtype=np.float32),
                   np.array([*bins[1], 0], dtype=np.float32))
         out = np.empty((self.voxels, 4), dtype=np.float32)
