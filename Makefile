@@ -35,8 +35,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	@$(PY) -m compileall -qq -j 0 -x '/site-packages/.+/tests?/' \
 	    "$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" voxbake \
 	    || echo "note: some files did not byte-compile; they compile when imported"
-	@# the driver caches the default bake's programs now, not in the first bake (about 2 s on PoCL)
-	@$(PY) -m voxbake devices --warm || echo "note: could not build the default programs ahead (see voxbake devices)"
+	@# the driver caches every field's programs now (each basis plain and summed, each texture),
+	@# not in a user's first bake (2-4 s a field on PoCL); the tests find them built too
+	@$(PY) -m voxbake devices --warm || echo "note: could not build the programs ahead (see voxbake devices)"
 	@touch $@
 
 bake: setup

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from voxbake import Grid, NoiseSpec, bake_dense
+from voxbake import Grid, NoiseSpec, TextureSpec, bake_dense
 from voxbake.openvdb_binding import vdb
 from voxbake import bench
 from voxbake.cli.main import main
@@ -141,19 +141,41 @@ def test_devices_command(capsys):
     assert out.startswith("*0: Portable Computing Language") and "compute units" in out and "fp64" in out
 
 
-def test_devices_warm_bakes_the_default_job(capsys):
-    """What make setup runs so that a first bake finds its programs built: the default bake's
-    field (Perlin, the defaults) on the default device, through the kernel cache bakes use."""
+def test_devices_warm_bakes_each_fields_default_job(capsys):
+    """What make setup runs so that a first bake finds its programs built: each field's default
+    job on the default device, through the kernel cache bakes use (one job bakes in this
+    process); every basis plain and summed and every texture when no field is named."""
+    from voxbake.fields.registry import BASES
+    from voxbake.fields.textures import TEXTURES
+    from voxbake.job.run import warm_jobs
     from voxbake.opencl import kernels
     from voxbake.opencl.runtime import get_runtime
 
-    assert main(["devices", "--warm"]) == 0
-    assert capsys.readouterr().out.startswith("built and cached the default bake's programs on Portable")
-    assert any(key[1] == NoiseSpec() and key[2] is get_runtime().context for key in kernels._KERNELS)
+    assert main(["devices", "--warm", "marble"]) == 0
+    assert capsys.readouterr().out.startswith("built and cached the programs of marble (1 default job) on Portable")
+    assert any(key[1] == TextureSpec.create("marble") and key[2] is get_runtime().context for key in kernels._KERNELS)
+    fields = [job.field for job in warm_jobs()]
+    assert fields == ([s for b in BASES for s in (NoiseSpec(noise=b), NoiseSpec(noise=b, fractal="fbm"))]
+                      + [TextureSpec.create(t) for t in TEXTURES])
+    assert warm_jobs(["perlin", "perlin"])[0].field == NoiseSpec() and len(warm_jobs(["perlin", "perlin"])) == 2
+    assert main(["devices", "--warm", "nope"]) == 1
+    assert "cannot warm 'nope'" in capsys.readouterr().err
     assert main(["devices", "--warm", "--json"]) == 1
     assert "--json lists devices" in capsys.readouterr().err
-    assert main(["devices", "--warm", "--device", "0"]) == 0  # it opens a device: --device applies
+    assert main(["devices", "--warm", "marble", "--device", "0"]) == 0  # it opens a device: --device applies
     assert main(["devices", "--device", "0"]) == 2  # the list opens none
+
+
+def test_warming_several_fields_fills_the_drivers_cache(tmp_path, monkeypatch):
+    """Several jobs bake in worker processes: their programs and kernels land in the driver's
+    cache (PoCL's, here a fresh folder), where a user's later bakes find them."""
+    from voxbake.job.run import warm_up
+
+    monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path))
+    warm_up(fields=["value_linear"])  # plain and summed: two jobs, two processes
+    assert len(list(tmp_path.rglob("program.bc"))) == 2
+    kernels = {p.parent.parent.name for p in tmp_path.rglob("*.so")}
+    assert "vb_bake_dense_rows" in kernels or "vb_bake_dense_runs" in kernels
 
 
 def test_make_bake_command_line(tmp_path):

@@ -11,7 +11,8 @@ from voxbake.opencl.runtime import get_runtime, list_devices
 EXAMPLE = """example:
   voxbake devices            # numbered list; the default device is marked *
   voxbake bake perlin --device 1 ...   # or VOXBAKE_DEVICE=1, or a name part: --device gpu
-  voxbake devices --warm     # build the default bake's programs now (make setup does)"""
+  voxbake devices --warm     # build every field's programs now (make setup does)
+  voxbake devices --warm marble perlin   # only these fields"""
 
 
 def add_parser(sub) -> None:
@@ -19,21 +20,25 @@ def add_parser(sub) -> None:
                        description="List OpenCL platforms and devices with their OpenCL version, "
                                    "compute units, memory and fp64 support.")
     p.add_argument("--json", action="store_true", help="print a JSON list")
-    p.add_argument("--warm", action="store_true",
-                   help="instead: bake the default job once, writing nothing, so that the driver caches "
-                        "its programs and a first bake does not pay their build (about 2 s on PoCL)")
+    p.add_argument("--warm", nargs="*", metavar="FIELD", default=None,
+                   help="instead: bake the default job of each FIELD (noise bases and textures; none "
+                        "named: every one) once, writing nothing, so that the driver caches their "
+                        "programs and a first bake does not pay their build (2-4 s a field on PoCL)")
     p.set_defaults(run=run)
 
 
 def run(args) -> int:
-    if args.warm:
+    if args.warm is not None:
         if args.json:
             raise ParameterError("--json lists devices; --warm prints one line: give one of them")
-        from voxbake.job.run import warm_up  # the bake stack, for this option only
+        from voxbake.job.run import warm_jobs, warm_up  # the bake stack, for this option only
 
-        seconds = warm_up(args.device)
-        print(f"built and cached the default bake's programs on {get_runtime(args.device).label} "
-              f"in {seconds:.1f} s")
+        fields = args.warm or None
+        count = len(warm_jobs(fields))  # refuses an unknown name before any build
+        seconds = warm_up(args.device, fields)
+        what = ", ".join(dict.fromkeys(fields)) if fields else "every noise basis and texture"
+        print(f"built and cached the programs of {what} ({count} default job{'s' * (count != 1)}) on "
+              f"{get_runtime(args.device).label} in {seconds:.1f} s")
         return 0
     devices = list_devices()
     default = get_runtime(args.device).index

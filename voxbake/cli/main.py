@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
 
     args.usage_error = usage_error
     try:
-        if args.device is not None and args.command in NO_DEVICE and not getattr(args, "warm", False):
+        if args.device is not None and args.command in NO_DEVICE and getattr(args, "warm", None) is None:
             usage_error(f"--device does not apply to {args.command}: it opens no OpenCL device")
         with _signals_raise():
             code = args.run(args)

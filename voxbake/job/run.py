@@ -451,14 +451,54 @@ def bake_arrays(job: Job, *, runtime: Runtime | None = None, frame: int | None =
     return {g.name: (g.values if g.values is not None else _densify(g)) for g in baked.grids}
 
 
-def warm_up(device: str | None = None) -> float:
-    """Bake the default job (Perlin noise on the default grid) once, writing nothing, so that
-    the driver builds and caches its programs now rather than in a user's first bake (on PoCL
-    a cold build is about 2 s, mostly a fixed cost per program). `make setup` runs it
-    (`voxbake devices --warm`). Returns the seconds it took."""
+def warm_jobs(fields=None, device: str | None = None) -> list[Job]:
+    """The default jobs that warm_up bakes for `fields` (noise basis or texture names; None:
+    every one): a basis plain and summed (two programs: the sums are one, with the sum a
+    run-time parameter), a texture as it is. Unknown names are refused."""
     from voxbake.fields.noise import NoiseSpec
+    from voxbake.fields.registry import BASES
+    from voxbake.fields.textures import TEXTURES, TextureSpec
     from voxbake.job.model import make_job
 
+    names = list(BASES) + list(TEXTURES) if fields is None else list(fields)
+    unknown = [n for n in names if n not in BASES and n not in TEXTURES]
+    if unknown or not names:
+        raise ParameterError(f"cannot warm {unknown[0] if unknown else 'no field'!r}: name noise bases "
+                             f"({', '.join(BASES)}) or textures ({', '.join(TEXTURES)}), or none for all")
+    specs = []
+    for name in dict.fromkeys(names):
+        if name in BASES:
+            specs += [NoiseSpec(noise=name), NoiseSpec(noise=name, fractal="fbm")]
+        else:
+            specs.append(TextureSpec.create(name))
+    return [make_job(spec, device=device) for spec in specs]
+
+
+def _warm_one(job: Job) -> None:
+    bake_arrays(job)
+
+
+def warm_up(device: str | None = None, fields=None) -> float:
+    """Bake the default job of every field in `fields` (noise basis or texture names; None: all
+    of them, what `make setup` runs through `voxbake devices --warm`) once, writing nothing, so
+    that the driver builds and caches their programs and kernels now rather than in a user's
+    first bake: on PoCL a first texture bake took 3.7-4.7 s, 1.0-1.4 s once cached (AMD Zen 2).
+    Several jobs bake in worker processes, one a core (a process compiles one program at a
+    time; threads gained nothing), one job in this process. Returns the seconds it took."""
+    import multiprocessing
+    import os
+
     start = time.perf_counter()
-    bake_arrays(make_job(NoiseSpec(), device=device))
+    jobs = warm_jobs(fields, device)
+    workers = min(len(jobs), os.cpu_count() or 1)
+    if workers == 1:
+        for job in jobs:
+            _warm_one(job)
+    else:
+        # spawned, not forked: a fork would copy this process's OpenCL driver state
+        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        try:
+            list(pool.map(_warm_one, jobs))
+        finally:  # an error or a signal: the jobs not started are dropped, not baked first
+            pool.shutdown(wait=True, cancel_futures=True)
     return time.perf_counter() - start
