@@ -26,8 +26,10 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
         assert (gx, lx) == (nx, 1) and lz & (lz - 1) == 0 and ly & (ly - 1) == 0
         assert padded_z % lz == 0 and padded_y % ly == 0
         assert rows <= padded_z < rows + lz and ny <= padded_y < ny + ly
-        if rows < group:  # a short block: one group along z, never more than half padding
-            assert ly == 1 and padded_z == lz < 2 * rows
+        if rows < group and 8 * -(-ny // group) * group <= 9 * ny:  # short, in groups along y
+            assert (lz, ly) == (1, group) and padded_z == rows and 8 * padded_y <= 9 * ny
+        elif rows < group:  # else one group along z, never more than half padding
+            assert ly == 1 and padded_z == lz < 2 * rows and 8 * -(-ny // group) * group > 9 * ny
         else:  # full groups, split between z and y only where that pads less
             assert lz * ly == group and ly <= ny
             assert padded_z * padded_y < 2 * rows * ny
@@ -35,13 +37,17 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
     shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 128), (7, 3, 1000)]}
     assert shapes == {(16, 1, 1)}
     assert tuning.row_launch(23, 8, 37, 8, 16) == ((8, 8, 23), (8, 1, 1))  # 5 rows: a group of 8, 3 pad
+    # short blocks of many columns share one shape, along y: 5 rows, 512 columns in 32 groups
+    assert tuning.row_launch(512, 512, 40, 8, 16) == ((5, 512, 512), (1, 16, 1))
+    assert {tuning.row_launch(64, ny, nz, 8, 16)[1] for ny, nz in [(512, 8), (300, 100), (128, 17)]} == {(1, 16, 1)}
     # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
     assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
 
 
 def test_padding_items_along_y_store_nothing():
-    """Row groups split between z and y pad y too (13 columns in groups of 2): the padding rows
-    store nothing, and every voxel is the voxel kernel's."""
+    """Row groups split between z and y pad y too (13 columns in groups of 2; a short block's
+    130 columns in groups of 16): the padding rows store nothing, and every voxel is the voxel
+    kernel's."""
     import sys
     from pathlib import Path
 
@@ -52,6 +58,10 @@ def test_padding_items_along_y_store_nothing():
     assert tuning.row_launch(*grid.dims, 8, 16)[1] == (8, 2, 1)
     spec = NoiseSpec(noise="value_linear", fractal="fbm", octaves=2, frequency=0.7, seed=3)
     assert bake_block(spec, grid, row_group=16).values.tobytes() == voxel_kernel(spec, grid).tobytes()
+    # a short block (5 rows a column) in groups of 16 columns along y: 130 columns, 14 pad
+    short = Grid.from_bounds((0.0, 0.0, 0.0), (0.3, 13.0, 3.3), voxel_size=0.1)  # 3 x 130 x 33
+    assert tuning.row_launch(*short.dims, 8, 16) == ((5, 144, 3), (1, 16, 1))
+    assert bake_block(spec, short, row_group=16).values.tobytes() == voxel_kernel(spec, short).tobytes()
 
 
 def test_per_voxel_and_search_launches_take_one_group_shape():
