@@ -9,6 +9,7 @@ import pyopencl as cl
 
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.runtime import get_runtime
+from voxbake.bake.points import point_launch
 from voxbake.opencl.tuning import voxel_launch
 
 
@@ -40,7 +41,7 @@ def point_kernel(spec, points, gradient: bool = False):
     value, grad = np.empty(n, np.float32), np.empty((n, 3), np.float32)
     bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, a.nbytes) for a in (value, grad)]
     xyz = cl.Buffer(rt.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
-    k.program.kernel("vb_eval_points_scalar")(rt.queue, (-(-n // 64) * 64,), (64,), *bufs, xyz, k.params, k.tables,
+    k.program.kernel("vb_eval_points_scalar")(rt.queue, *point_launch(n), *bufs, xyz, k.params, k.tables,
                                               np.int32(n), np.int32(gradient))
     cl.enqueue_copy(rt.queue, value, bufs[0])
     cl.enqueue_copy(rt.queue, grad, bufs[1])
@@ -68,7 +69,7 @@ def texture_point_kernel(spec, points) -> dict:
     out = {name: np.empty((n, 3) if comps[name] == 3 else n, np.float32) for name in names}
     bufs = [cl.Buffer(rt.context, cl.mem_flags.WRITE_ONLY, out[name].nbytes) for name in names]
     xyz = cl.Buffer(rt.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR, hostbuf=pts)
-    k.program.kernel("vb_texture_points")(rt.queue, (-(-n // 64) * 64,), (64,), None, *bufs, xyz, k.params, k.tables,
+    k.program.kernel("vb_texture_points")(rt.queue, *point_launch(n), None, *bufs, xyz, k.params, k.tables,
                                           *k.texture_args, np.int32(n))
     for name, b in zip(names, bufs):
         cl.enqueue_copy(rt.queue, out[name], b)

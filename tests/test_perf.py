@@ -77,6 +77,24 @@ def test_per_voxel_and_search_launches_take_one_group_shape():
     assert tuning.padded_launch((64,), (16,)) == ((64,), (16,))
 
 
+def test_point_launches_take_one_shape_in_rows():
+    """Point kernels launch in groups of 64, in rows of 512 groups: one shape whatever the
+    count, each dimension under 65,536 (PoCL compiled another variant past it), and a point
+    in a later row gets the same value as alone."""
+    from voxbake.bake.points import POINTS_GROUP, evaluate_field, point_launch
+
+    for items in (1, 63, 64, 32768, 32769, 100_000, 3_000_000):
+        (gx, gy), local = point_launch(items)
+        assert local == (POINTS_GROUP, 1) and gx % POINTS_GROUP == 0 and gx < 65536 and gy < 65536
+        assert items <= gx * gy < items + gx
+    pts = np.random.default_rng(8).uniform(-3, 3, (300_001, 3)).astype(np.float32)
+    spec = NoiseSpec(noise="value_linear", fractal="fbm", octaves=2, seed=2)
+    whole = evaluate_field(pts, spec, gradient=True)  # lanes: 2 rows; the gradient, a point an item: 10
+    tail = evaluate_field(pts[-4001:], spec, gradient=True)
+    for name in ("density", "gradient"):
+        assert whole[name][-4001:].tobytes() == tail[name].tobytes()
+
+
 def test_padding_voxels_of_the_vector_kernel_store_nothing():
     """Fire's vector field (one voxel per work-item) on a grid whose z (37) is not a whole
     group: its padding items, which would be voxels of the next column, store nothing, and

@@ -28,11 +28,19 @@ def _refuse_non_finite_points(pts: np.ndarray) -> None:
                          f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
 
 
-def _launch(items: int) -> tuple[tuple, tuple]:
-    """Global and local size for `items` work-items: one work-group size for every count (the
-    driver compiles a kernel once per group size it is launched with, and PoCL picked one per
-    count); padding items store nothing."""
-    return (-(-items // POINTS_GROUP) * POINTS_GROUP,), (POINTS_GROUP,)
+POINT_ROW_GROUPS = 512  # groups per row of a point launch: rows of 32,768 items
+
+
+def point_launch(items: int) -> tuple[tuple, tuple]:
+    """Global and local size for `items` work-items of the point kernels (vb_point_item in
+    vb_grid.h): groups of POINTS_GROUP, in rows of up to POINT_ROW_GROUPS groups along
+    dimension 0 and as many rows as needed along 1; padding items store nothing. One group
+    size for every count, and each dimension under 65,536: the driver compiles a kernel once
+    per group size (PoCL picked one per count), and PoCL compiled a second variant of each
+    point kernel for a dimension of 65,536 items or more (800,000 points)."""
+    groups = max(1, -(-items // POINTS_GROUP))
+    per_row = min(groups, POINT_ROW_GROUPS)
+    return (per_row * POINTS_GROUP, -(-groups // per_row)), (POINTS_GROUP, 1)
 
 
 def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False,
@@ -75,16 +83,16 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     xyz = cl.Buffer(ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=pts)
     bufs = {name: cl.Buffer(ctx, mf.WRITE_ONLY, a.nbytes) for name, a in out.items()}
     count = np.int32(n)
-    launch = _launch(n)
+    launch = point_launch(n)
     if spec.kind == "noise":
-        lanes = _launch(-(-n // device_row_width(runtime)))  # VB_W points per work-item
+        lanes = point_launch(-(-n // device_row_width(runtime)))  # VB_W points per work-item
         if gradient:  # lane-wise in warped builds, one point per work-item otherwise
             k.program.kernel("vb_eval_points_d")(queue, *(lanes if spec.warp_amplitude > 0.0 else launch),
                                                  bufs["density"], bufs["gradient"], xyz, k.params, k.tables, count)
         else:
             k.program.kernel("vb_eval_points")(queue, *lanes, bufs["density"], xyz, k.params, k.tables, count)
     else:
-        lanes = _launch(-(-n // k.program.row_width))  # VB_W points per work-item
+        lanes = point_launch(-(-n // k.program.row_width))  # VB_W points per work-item
         k.program.kernel("vb_texture_point_lanes")(queue, *lanes, None, *[bufs[c] for c in texel_outputs(spec)],
                                                    xyz, k.params, k.tables, *k.texture_args, count)  # None: no flag
         if vector:

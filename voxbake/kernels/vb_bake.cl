@@ -125,7 +125,7 @@ VB_INLINE void vb_store_dual_row(vb_row_dual f, __global float* out, __global fl
 // consecutive points per work-item (vb_point_lanes, vb_lanes.h).
 __kernel void vb_eval_points(__global float* out, __global const float* xyz,
                              __global const vb_noise_params* params, vb_tables_ptr tables, int count) {
-    int first = get_global_id(0) * VB_W, lanes;
+    int first = vb_point_item() * VB_W, lanes;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
     vb_store_row(vb_noise_lanes(p, &P, tables), out, first, lanes);
@@ -138,7 +138,7 @@ __kernel void vb_eval_points(__global float* out, __global const float* xyz,
 __kernel void vb_eval_points_scalar(__global float* out, __global float* out_gradient, __global const float* xyz,
                                     __global const vb_noise_params* params, vb_tables_ptr tables, int count,
                                     int gradient) {
-    int i = get_global_id(0);
+    int i = vb_point_item();
     if (i >= count) return;
     vb_noise_params P = *params;
     if (gradient) {
@@ -158,11 +158,11 @@ __kernel void vb_eval_points_d(__global float* out, __global float* out_gradient
                                vb_tables_ptr tables, int count) {
     vb_noise_params P = *params;
 #ifdef VB_WARP
-    int first = get_global_id(0) * VB_W, lanes;
+    int first = vb_point_item() * VB_W, lanes;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_store_dual_row(vb_noise_lanes_d(p, &P, tables), out, out_gradient, first, lanes);
 #else
-    int i = get_global_id(0);
+    int i = vb_point_item();
     if (i >= count) return;
     float4 f = vb_noise_d(vload3(i, xyz), &P, tables);
     out[i] = f.x;

@@ -17,3 +17,9 @@ VB_INLINE int4 vb_brick_voxel(__global const int4* brick_origins, size_t* at) {
     *at = (((size_t)b * 8 + x) * 8 + y) * 8 + z;
     return brick_origins[b] + (int4)(x, y, z, 0);
 }
+
+// The work-item of the point kernels, whose items run in rows of get_global_size(0) (a
+// multiple of the group) along dimension 1 (voxbake.bake.points.point_launch): each dimension
+// stays under 65,536 items, where PoCL compiled a second variant of each kernel (its
+// "smallgrid" specialization holds only below).
+VB_INLINE int vb_point_item(void) { return (int)(get_global_id(1) * get_global_size(0) + get_global_id(0)); }

@@ -302,7 +302,7 @@ __kernel void vb_bake_texture_vector(__global float* out, __global const vb_nois
 __kernel void vb_texture_vector_points(__global float* out, __global const float* xyz,
                                        __global const vb_noise_params* params, vb_tables_ptr tables,
                                        __global const float* texture_params, int count) {
-    int i = get_global_id(0);
+    int i = vb_point_item();
     if (i >= count) return;
     vb_noise_params P = *params;
     vstore3(VB_TEXTURE_VECTOR(vload3(i, xyz), &P, tables, texture_params), i, out);
@@ -317,7 +317,7 @@ __kernel void vb_texture_point_lanes(VB_TEXEL_OUTS, __global const float* xyz,
                                      __global const float* texture_params, __global const float4* stops,
                                      int stop_count, int bands, int count) {
     vb_fw poison = 0.0f;
-    int first = get_global_id(0) * VB_W, lanes;
+    int first = vb_point_item() * VB_W, lanes;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
     vb_shade_row(p, VB_TEXTURE_TERM_W(p, &P, tables, texture_params), lanes, first, VB_SHADE_ARGS, texture_params,
@@ -330,7 +330,7 @@ __kernel void vb_texture_points(VB_TEXEL_OUTS, __global const float* xyz,
                                 __global const vb_noise_params* params, vb_tables_ptr tables,
                                 __global const float* texture_params, __global const float4* stops,
                                 int stop_count, int bands, int count) {
-    int i = get_global_id(0);
+    int i = vb_point_item();
     if (i >= count) return;
     vb_noise_params P = *params;
     vb_texel t = VB_TEXTURE(vload3(i, xyz), &P, tables, texture_params);
