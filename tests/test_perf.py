@@ -40,6 +40,8 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
     # short blocks of many columns share one shape, along y: 5 rows, 512 columns in 32 groups
     assert tuning.row_launch(512, 512, 40, 8, 16) == ((5, 512, 512), (1, 16, 1))
     assert {tuning.row_launch(64, ny, nz, 8, 16)[1] for ny, nz in [(512, 8), (300, 100), (128, 17)]} == {(1, 16, 1)}
+    assert tuning.row_launch(64, 100, 40, 8, 16) == ((5, 112, 64), (1, 16, 1))  # 12 of 100 pad: at most 1/8
+    assert tuning.row_launch(64, 10, 40, 8, 16) == ((8, 10, 64), (8, 1, 1))  # 10 -> 16 would pad 60%
     # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
     assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
 
@@ -78,21 +80,26 @@ def test_per_voxel_and_search_launches_take_one_group_shape():
 
 
 def test_point_launches_take_one_shape_in_rows():
-    """Point kernels launch in groups of 64, in rows of 512 groups: one shape whatever the
-    count, each dimension under 65,536 (PoCL compiled another variant past it), and a point
-    in a later row gets the same value as alone."""
+    """Point kernels launch in groups of 64, in as few rows of at most 512 groups as hold them:
+    one shape whatever the count, each dimension under 65,536 (PoCL compiled another variant
+    past it), under a group a row of padding; and a point in a later row gets the same values
+    as alone, in the lane kernels (noise, a texture's texels) and the one-point kernels (the
+    gradient, fire's vector field)."""
     from voxbake.bake.points import POINTS_GROUP, evaluate_field, point_launch
 
     for items in (1, 63, 64, 32768, 32769, 100_000, 3_000_000):
         (gx, gy), local = point_launch(items)
         assert local == (POINTS_GROUP, 1) and gx % POINTS_GROUP == 0 and gx < 65536 and gy < 65536
-        assert items <= gx * gy < items + gx
+        assert items <= gx * gy < items + gy * POINTS_GROUP
+    assert point_launch(32769) == ((16448, 2), (64, 1))  # 513 groups: 257 and 256, not 1024
     pts = np.random.default_rng(8).uniform(-3, 3, (300_001, 3)).astype(np.float32)
-    spec = NoiseSpec(noise="value_linear", fractal="fbm", octaves=2, seed=2)
-    whole = evaluate_field(pts, spec, gradient=True)  # lanes: 2 rows; the gradient, a point an item: 10
-    tail = evaluate_field(pts[-4001:], spec, gradient=True)
-    for name in ("density", "gradient"):
-        assert whole[name][-4001:].tobytes() == tail[name].tobytes()
+    tail = pts[-4001:]
+    assert point_launch(-(-len(pts) // 8))[0][1] == 2 and point_launch(len(pts))[0][1] == 10
+    noise = NoiseSpec(noise="value_linear", fractal="fbm", octaves=2, seed=2)
+    for spec, kw in [(noise, {}), (noise, {"gradient": True}), (TextureSpec.create("fire", time=0.2), {"vector": True})]:
+        whole, alone = evaluate_field(pts, spec, **kw), evaluate_field(tail, spec, **kw)
+        for name, values in alone.items():
+            assert whole[name][-4001:].tobytes() == values.tobytes(), (spec.name, name)
 
 
 def test_padding_voxels_of_the_vector_kernel_store_nothing():

@@ -239,8 +239,8 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     candidate once per round, rounds interleaved (order reversed every other round); the choice
     is the smallest group whose median rate is within 3% of the best. The grid's columns hold
     twice the largest candidate's rows and its planes twice its runs, so that every candidate
-    runs groups of its own size (row_launch caps a group at a short block's rows; run_launch
-    groups runs along y). Returns the stored record (rates in M samples/s, the grid, the load
+    runs groups of its own size (row_launch gives a block of fewer rows a column than a group
+    another shape; run_launch groups runs along y). Returns the stored record (rates in M samples/s, the grid, the load
     during the measurement)."""
     import os
     import statistics

@@ -28,19 +28,22 @@ def _refuse_non_finite_points(pts: np.ndarray) -> None:
                          f"inf (or past float32's range), the first at row {int(np.argmax(bad))}")
 
 
-POINT_ROW_GROUPS = 512  # groups per row of a point launch: rows of 32,768 items
+POINT_ROW_GROUPS = 512  # at most, groups per row of a point launch: rows of 32,768 items
 
 
 def point_launch(items: int) -> tuple[tuple, tuple]:
     """Global and local size for `items` work-items of the point kernels (vb_point_item in
-    vb_grid.h): groups of POINTS_GROUP, in rows of up to POINT_ROW_GROUPS groups along
-    dimension 0 and as many rows as needed along 1; padding items store nothing. One group
-    size for every count, and each dimension under 65,536: the driver compiles a kernel once
-    per group size (PoCL picked one per count), and PoCL compiled a second variant of each
-    point kernel for a dimension of 65,536 items or more (800,000 points)."""
+    vb_grid.h): groups of POINTS_GROUP, in as few rows of at most POINT_ROW_GROUPS groups
+    along dimension 0 as hold them, the groups spread evenly over the rows (fewer than one
+    group a row pads; padding items store nothing, but the lane kernels' compute a row of
+    points first). One group size for every count, and each dimension under 65,536: the
+    driver compiles a kernel once per group size (PoCL picked one per count), whatever the
+    global size, and PoCL compiled a second variant of each point kernel for a dimension of
+    65,536 items or more (524,288 points at 8 an item)."""
     groups = max(1, -(-items // POINTS_GROUP))
-    per_row = min(groups, POINT_ROW_GROUPS)
-    return (per_row * POINTS_GROUP, -(-groups // per_row)), (POINTS_GROUP, 1)
+    rows = -(-groups // POINT_ROW_GROUPS)
+    per_row = -(-groups // rows)
+    return (per_row * POINTS_GROUP, rows), (POINTS_GROUP, 1)
 
 
 def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False,

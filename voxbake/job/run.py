@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import dataclasses
+import signal
 import time
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from voxbake.bake.shape import bake_shape, displacement_reach, shape_bricks
 from voxbake.bake.sparse import bake_bricks, bake_streamed, bricks_above_exact
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import load_mesh
-from voxbake.errors import ParameterError
+from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.files.atomic import check_output_path
 from voxbake.files.exr import write_exr
 from voxbake.files.vdb import VolumeGrid, conventional_class, write_vdb
@@ -474,8 +475,20 @@ def warm_jobs(fields=None, device: str | None = None) -> list[Job]:
     return [make_job(spec, device=device) for spec in specs]
 
 
+WARM_WORKERS = 4  # at most: each worker process holds 0.4-0.5 GB while it compiles
+
+
 def _warm_one(job: Job) -> None:
-    bake_arrays(job)
+    try:
+        bake_arrays(job)
+    except VoxbakeError as err:  # which field failed, in the one line the CLI prints
+        raise type(err)(f"warming {job.field.name}: {err}") from None
+
+
+def _ignore_interrupts() -> None:
+    """A warm worker's start: Ctrl-C reaches the whole process group, and the parent alone
+    answers it (it ends the workers), so no worker prints a traceback of its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def warm_up(device: str | None = None, fields=None) -> float:
@@ -483,22 +496,37 @@ def warm_up(device: str | None = None, fields=None) -> float:
     of them, what `make setup` runs through `voxbake devices --warm`) once, writing nothing, so
     that the driver builds and caches their programs and kernels now rather than in a user's
     first bake: on PoCL a first texture bake took 3.7-4.7 s, 1.0-1.4 s once cached (AMD Zen 2).
-    Several jobs bake in worker processes, one a core (a process compiles one program at a
-    time; threads gained nothing), one job in this process. Returns the seconds it took."""
+    What is warmed is each field's dense default bake (its program and the kernels that bake
+    launches); periodic and warped builds, gradient, brick and point kernels compile at their
+    first use. Several jobs bake in spawned worker processes, one a core this process may run
+    on (at most WARM_WORKERS; a process compiles one program at a time, and threads gained
+    nothing), one job in this process: a script that calls this with several fields must
+    guard its own code with `if __name__ == "__main__":`, as any spawning program must. The
+    device is opened here first, so a bad one fails before any worker starts. Returns the
+    seconds it took."""
     import multiprocessing
     import os
 
     start = time.perf_counter()
+    get_runtime(device)
     jobs = warm_jobs(fields, device)
-    workers = min(len(jobs), os.cpu_count() or 1)
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    workers = max(1, min(len(jobs), cores, WARM_WORKERS))
     if workers == 1:
         for job in jobs:
             _warm_one(job)
-    else:
-        # spawned, not forked: a fork would copy this process's OpenCL driver state
-        pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        try:
-            list(pool.map(_warm_one, jobs))
-        finally:  # an error or a signal: the jobs not started are dropped, not baked first
-            pool.shutdown(wait=True, cancel_futures=True)
+        return time.perf_counter() - start
+    # spawned, not forked: a fork would copy this process's OpenCL driver state
+    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                                  initializer=_ignore_interrupts)
+    try:
+        list(pool.map(_warm_one, jobs))
+    except BaseException:
+        # an error, Ctrl-C or SIGTERM: end the workers now rather than wait for their bakes
+        # (the executor has no public way before Python 3.14's terminate_workers)
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     return time.perf_counter() - start
