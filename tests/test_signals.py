@@ -114,3 +114,39 @@ def _uses_opencl(pid: int) -> bool:
         return "libpocl" in Path(f"/proc/{pid}/maps").read_text()
     except OSError:
         return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_ends_the_warm_and_its_workers(tmp_path, sig):
+    """`voxbake devices --warm` bakes in worker processes: Ctrl-C (to the whole process group,
+    as a terminal sends it) or SIGTERM (to voxbake alone) ends them too, at once rather than
+    after their bakes, with voxbake's one line and no worker traceback, and leaves no worker
+    running."""
+    import psutil
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "POCL_CACHE_DIR": str(tmp_path)}  # a cold cache: seconds of work
+    proc = subprocess.Popen([sys.executable, "-m", "voxbake", "devices", "--warm", "value_linear", "value_cubic"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
+                            start_new_session=True)
+    parent = psutil.Process(proc.pid)
+    deadline = time.monotonic() + 60
+
+    def workers():  # not multiprocessing's resource tracker beside them
+        return [c for c in parent.children() if "spawn_main" in " ".join(c.cmdline())]
+
+    while len(workers()) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)  # the workers' own start (spawned: a fresh interpreter each)
+    started = workers()
+    assert len(started) == 2, "the warm ended before its workers started"
+    time.sleep(0.2)  # into their imports (a job's import and cold build take seconds)
+    if sig == signal.SIGINT:
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == EXPECTED_CODE[sig], stderr
+    assert stderr.strip().splitlines() == [f"voxbake devices: {WORDS[sig]}"], stderr
+    gone, alive = psutil.wait_procs(started, timeout=10)
+    assert alive == []
+    # ended, not let finish their jobs first (each would have left its program in the cache)
+    assert len(list(tmp_path.rglob("program.bc"))) < 2

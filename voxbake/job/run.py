@@ -10,6 +10,7 @@ from __future__ import annotations
 import concurrent.futures
 import dataclasses
 import signal
+import threading
 import time
 from pathlib import Path
 
@@ -485,12 +486,6 @@ def _warm_one(job: Job) -> None:
         raise type(err)(f"warming {job.field.name}: {err}") from None
 
 
-def _ignore_interrupts() -> None:
-    """A warm worker's start: Ctrl-C reaches the whole process group, and the parent alone
-    answers it (it ends the workers), so no worker prints a traceback of its own."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def warm_up(device: str | None = None, fields=None) -> float:
     """Bake the default job of every field in `fields` (noise basis or texture names; None: all
     of them, what `make setup` runs through `voxbake devices --warm`) once, writing nothing, so
@@ -517,10 +512,21 @@ def warm_up(device: str | None = None, fields=None) -> float:
             _warm_one(job)
         return time.perf_counter() - start
     # spawned, not forked: a fork would copy this process's OpenCL driver state
-    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                                  initializer=_ignore_interrupts)
+    pool = concurrent.futures.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
     try:
-        list(pool.map(_warm_one, jobs))
+        # Ctrl-C reaches the whole process group; this process alone answers it (it ends the
+        # workers), so they start with SIGINT ignored, which an exec keeps and Python then
+        # leaves alone: a handler set in the worker came too late for one still unpickling its
+        # first job (a KeyboardInterrupt traceback from it, 2 runs in 10). submit starts them.
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
+        try:
+            futures = [pool.submit(_warm_one, job) for job in jobs]
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGINT, previous)
+        for future in futures:
+            future.result()
     except BaseException:
         # an error, Ctrl-C or SIGTERM: end the workers now rather than wait for their bakes
         # (the executor has no public way before Python 3.14's terminate_workers)
