@@ -124,6 +124,8 @@ def test_a_signal_ends_the_warm_and_its_workers(tmp_path, sig):
     running."""
     import psutil
 
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("one core: the warm bakes in its own process, with no workers")
     env = {**os.environ, "PYTHONPATH": str(ROOT), "POCL_CACHE_DIR": str(tmp_path)}  # a cold cache: seconds of work
     proc = subprocess.Popen([sys.executable, "-m", "voxbake", "devices", "--warm", "value_linear", "value_cubic"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
@@ -136,9 +138,9 @@ def test_a_signal_ends_the_warm_and_its_workers(tmp_path, sig):
 
     while len(workers()) < 2 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)  # the workers' own start (spawned: a fresh interpreter each)
-    started = workers()
-    assert len(started) == 2, "the warm ended before its workers started"
+    assert len(workers()) >= 2, "the warm ended before its workers started"  # 4 jobs: 2 to 4 workers
     time.sleep(0.2)  # into their imports (a job's import and cold build take seconds)
+    started = workers()
     if sig == signal.SIGINT:
         os.killpg(proc.pid, sig)
     else:

@@ -497,8 +497,9 @@ def warm_up(device: str | None = None, fields=None) -> float:
     on (at most WARM_WORKERS; a process compiles one program at a time, and threads gained
     nothing), one job in this process: a script that calls this with several fields must
     guard its own code with `if __name__ == "__main__":`, as any spawning program must. The
-    device is opened here first, so a bad one fails before any worker starts. Returns the
-    seconds it took."""
+    workers start with SIGINT ignored when this runs in the main thread (a Ctrl-C is this
+    process's to answer: it ends them). The device is opened here first, so a bad one fails
+    before any worker starts. Returns the seconds it took."""
     import multiprocessing
     import os
 
@@ -523,9 +524,11 @@ def warm_up(device: str | None = None, fields=None) -> float:
         try:
             futures = [pool.submit(_warm_one, job) for job in jobs]
         finally:
-            if main_thread:
+            if previous is not None:  # None: a handler from C, which Python cannot set back
                 signal.signal(signal.SIGINT, previous)
-        for future in futures:
+        # the first failure as it happens, not after every job submitted before it
+        done, _ = concurrent.futures.wait(futures, return_when=concurrent.futures.FIRST_EXCEPTION)
+        for future in [f for f in futures if f in done and f.exception() is not None] + futures:
             future.result()
     except BaseException:
         # an error, Ctrl-C or SIGTERM: end the workers now rather than wait for their bakes
