@@ -166,6 +166,28 @@ def test_devices_warm_bakes_each_fields_default_job(capsys):
     assert main(["devices", "--device", "0"]) == 2  # the list opens none
 
 
+def test_a_failing_warm_names_its_field(monkeypatch):
+    """A worker's failure comes back naming the field, as voxbake's own error where it was one
+    (the CLI's one line), else as a RuntimeError that pickles whatever the original was."""
+    from voxbake.errors import KernelBuildError
+    from voxbake.job import run
+    from voxbake.job.run import _warm_one, warm_jobs
+
+    def failing(raised):
+        def bake(job):
+            raise raised
+        return bake
+
+    job = warm_jobs(["marble"])[0]
+    for raised, kind, text in [(KernelBuildError("the build failed"), KernelBuildError,
+                                "warming marble: the build failed"),
+                               (ValueError("odd"), RuntimeError, "warming marble: ValueError: odd")]:
+        monkeypatch.setattr(run, "bake_arrays", failing(raised))
+        with pytest.raises(kind) as err:
+            _warm_one(job)
+        assert str(err.value) == text
+
+
 def test_warming_several_fields_fills_the_drivers_cache(tmp_path, monkeypatch):
     """Several jobs bake in worker processes: their programs and kernels land in the driver's
     cache (PoCL's, here a fresh folder), where a user's later bakes find them."""

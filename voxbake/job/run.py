@@ -484,6 +484,8 @@ def _warm_one(job: Job) -> None:
         bake_arrays(job)
     except VoxbakeError as err:  # which field failed, in the one line the CLI prints
         raise type(err)(f"warming {job.field.name}: {err}") from None
+    except Exception as err:  # a driver's or Python's own: named too, and always picklable
+        raise RuntimeError(f"warming {job.field.name}: {type(err).__name__}: {err}") from None
 
 
 def warm_up(device: str | None = None, fields=None) -> float:
