@@ -103,9 +103,8 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     column: 1.68x for value noise, 1.56x for periodic Perlin; 512 x 512 x 8: 1.32x and 1.08x)."""
     rows = -(-nz // width)
     if rows < group:
-        padded_y = -(-ny // group) * group
-        if 8 * padded_y <= 9 * ny:
-            return (rows, padded_y, nx), (1, group, 1)
+        if 8 * -(-ny // group) * group <= 9 * ny:
+            return padded_launch((rows, ny, nx), (1, group, 1))
         g = 1 << (rows - 1).bit_length()
         return (g, ny, nx), (g, 1, 1)
     # full groups, gz items along z by gy along y (gz gy = group): the most along z that pads at
@@ -116,7 +115,7 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
         return -(-rows // shape[0]) * shape[0] * -(-ny // shape[1]) * shape[1]
     shapes = [(group >> k, 1 << k) for k in range(group.bit_length()) if (1 << k) <= ny]
     gz, gy = next((s for s in shapes if 8 * items(s) <= 9 * rows * ny), min(shapes, key=items))
-    return (-(-rows // gz) * gz, -(-ny // gy) * gy, nx), (gz, gy, 1)
+    return padded_launch((rows, ny, nx), (gz, gy, 1))
 
 
 def padded_launch(items: tuple[int, ...], group: tuple[int, ...]) -> tuple[tuple, tuple]:
@@ -140,8 +139,7 @@ def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int)
     z by the rest along y (z and y padded to whole groups; padding items store nothing). One
     group shape for every block, as for rows (a shape is compiled once per kernel)."""
     gz = min(RUN_GROUP_Z, group)
-    gy = max(1, group // gz)
-    return (-(-nz // (width * run_rows * gz)) * gz, -(-ny // gy) * gy, nx), (gz, gy, 1)
+    return padded_launch((-(-nz // (width * run_rows)), ny, nx), (gz, max(1, group // gz), 1))
 
 
 def store(runtime: Runtime, record: dict) -> None:
