@@ -78,6 +78,33 @@ def test_signal_while_baking(tmp_path, sig):
     assert _check_outcome(proc, out, sig, stderr) == "stopped"
 
 
+def test_signals_ignored_at_start_stay_ignored(tmp_path):
+    """A bake started with SIGHUP and SIGINT ignored (`nohup`, a shell's background job) keeps
+    them ignored: a hangup and a Ctrl-C to it while it writes leave it running to a complete
+    file and exit 0. (Sent once its temporary exists: a signal during a driver's compile still
+    ends that build, through LLVM's own handlers, which remove the file being compiled.)"""
+    out = tmp_path / "o.vdb"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+    def ignore():
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    proc = subprocess.Popen([sys.executable, "-m", "voxbake", "bake", "perlin", "--fractal", "fbm", "--octaves",
+                             "3", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "192", "--streamed", "-q",
+                             "-o", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT,
+                            preexec_fn=ignore)
+    while proc.poll() is None and not _temporaries(tmp_path):
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGHUP)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0 and stderr == "", stderr
+    grids, size = read_vdb_descriptors(out)
+    assert grids[-1].end_pos == size and _temporaries(tmp_path) == []
+
+
 @pytest.mark.parametrize("sig", SIGNALS, ids=lambda s: s.name)
 def test_signal_during_the_write(tmp_path, sig):
     """Signal as soon as the temporary appears; retried when the write won the race. The job

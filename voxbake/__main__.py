@@ -17,7 +17,8 @@ def _stop_while_starting(signum, frame):
 
 def run() -> None:
     for s in _STARTUP_SIGNALS:
-        signal.signal(s, _stop_while_starting)
+        if signal.getsignal(s) != signal.SIG_IGN:  # one ignored at start stays so (nohup, `&`)
+            signal.signal(s, _stop_while_starting)
     from voxbake.cli.main import main
 
     sys.exit(main())  # after a signal, main has silenced destructors' complaints (_quiet_destructors)

@@ -76,13 +76,17 @@ def _raise_terminated(signum, frame):
 
 @contextlib.contextmanager
 def _signals_raise():
-    """SIGTERM and SIGHUP raise Terminated while a command runs (main thread only; the previous
-    handlers come back afterwards, so tests calling main() keep theirs)."""
+    """SIGTERM and SIGHUP raise Terminated while a command runs, SIGINT KeyboardInterrupt (main
+    thread only; the previous handlers come back afterwards, so tests calling main() keep
+    theirs). A signal ignored when the command starts stays ignored, as Python leaves an
+    inherited ignored SIGINT: `nohup` ignores SIGHUP for a bake meant to outlive its terminal,
+    and a shell ignores SIGINT for its background jobs."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, _raise_terminated) for s in HANDLED_SIGNALS}
-    previous[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)  # KeyboardInterrupt
+    wanted = {**{s: _raise_terminated for s in HANDLED_SIGNALS}, signal.SIGINT: signal.default_int_handler}
+    previous = {s: signal.signal(s, handler) for s, handler in wanted.items()
+                if signal.getsignal(s) != signal.SIG_IGN}
     try:
         yield
     finally:
