@@ -279,7 +279,7 @@ def frame_bricks(p: Plan, spec) -> BrickSet:
         bricks = bricks_above(spec, grid, job.domain.cutoff, job.domain.margin or 0.0, runtime=p.runtime)
     else:  # textures clamp and threshold: an exact density pass
         bricks = bricks_above_exact(spec, grid, job.domain.cutoff, runtime=p.runtime)
-    floats = sum(c for _, c in field_channels(spec, job.outputs.gradient, job.outputs.channels))
+    floats = sum(c for _, c in job_channels(job))  # a field's channels do not move with its time
     check_host_fits(tree_bytes(bricks.voxel_count, floats), f"a sparse bake of {bricks.count:,} bricks",
                     "use a larger voxel size (or --res), or a higher cutoff")
     return bricks
