@@ -296,6 +296,30 @@ def test_bench_peers_needs_its_extra_or_runs_interleaved(capsys):
         assert row["rounds"] == 3 and len(row["rates"]) == 3 and row["fresh_ratio"] > 0
 
 
+def test_bench_texture_share_sets_each_texture_beside_perlin_of_its_octaves(capsys):
+    import json
+
+    assert main(["bench", "--texture-share", "--texture", "wood", "marble", "stucco", "--sizes", "16",
+                 "--rounds", "2", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["results"]
+    assert [(r["texture"], r["octaves"]) for r in rows] == [("wood", 1), ("marble", 6), ("stucco", 1)]
+    box = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=16)
+    for r in rows:
+        baked = bench.bake_block(TextureSpec.create(r["texture"]), box).values
+        assert (r["min"], r["max"]) == (float(baked.min()), float(baked.max()))  # the texture itself was timed
+        assert r["share"] == pytest.approx(r["texture_samples_per_s"] / r["perlin_samples_per_s"])
+        assert r["rounds"] == 2 and "density" in r["channels"]
+    # every channel is baked: stucco's displacement as well as its colour
+    assert rows[2]["channels"] == ["density", "Cd", "pattern", "displacement"] and rows[2]["floats_per_voxel"] == 8
+    assert rows[0]["perlin_samples_per_s"] == rows[2]["perlin_samples_per_s"]  # one Perlin per octave count
+    assert rows[0]["perlin_samples_per_s"] != rows[1]["perlin_samples_per_s"]
+    for argv, says in ((["--noise", "perlin"], "--noise does not apply"), (["--octaves", "3"], "--octaves"),
+                       (["--texture"], "at least one texture"), (["--peers"], "separate benchmarks"),
+                       (["--gradient"], "not to --texture-share")):
+        assert main(["bench", "--texture-share", *argv]) == 2
+        assert says in capsys.readouterr().err
+
+
 def test_bench_refuses_options_that_do_not_apply(capsys):
     for argv, says in ((["--peers", "--end-to-end"], "separate benchmarks"), (["--tune", "--sparse"], "separate benchmarks"),
                        (["--peers", "--write"], "--write"), (["--sparse", "--warp", "0.5"], "--warp applies to the noise table"),

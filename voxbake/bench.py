@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from voxbake.bake.dense import bake_block, bake_dense
+from voxbake.bake.dense import bake_block, bake_dense, field_channels
 from voxbake.domain.grid import Grid
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.registry import BASES, FRACTALS
@@ -115,28 +115,84 @@ def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
     return results
 
 
+def channel_arrays(spec, grid: Grid) -> dict[str, np.ndarray]:
+    """One array for every channel `spec` bakes on `grid` (by name, [x, y, z] or [x, y, z, 3]),
+    to bake into again and again: a fresh array's page faults are not the kernel's."""
+    return {name: np.empty(grid.dims + ((3,) if comps == 3 else ()), np.float32)
+            for name, comps in field_channels(spec)}
+
+
+def texture_octaves(spec) -> float:
+    """The octaves of a texture's noise sum (1 for the textures of one noise term)."""
+    return spec.noise.octaves if spec.texture.uses_sum else 1
+
+
 def run_textures(names, sizes=(128, 256), repeats: int = 3, runtime: Runtime | None = None,
                  progress=None) -> list[BenchResult]:
-    """Every texture (registry defaults) on the unit box: scalar, colour and any vector field."""
-    from voxbake.bake.dense import bake_texture
+    """Every texture (registry defaults) on the box [-1, 1]^3, every channel (scalar, colour,
+    pattern and any vector field) into arrays reused by every repeat."""
     from voxbake.fields.textures import TextureSpec
 
     runtime = runtime or get_runtime()
     results = []
     for size in sizes:
         grid = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=size)
-        values = np.empty(grid.dims, np.float32)
-        colour = np.empty(grid.dims + (3,), np.float32)
         for name in names:
             spec = TextureSpec.create(name)
-            bake_texture(spec, grid, runtime=runtime, out=values, out_colour=colour)
-            runs = [bake_texture(spec, grid, runtime=runtime, out=values, out_colour=colour) for _ in range(repeats)]
-            results.append(BenchResult(f"texture {name}", "voxbake", size, spec.noise.octaves if spec.texture.uses_sum
-                                       else 1, grid.voxel_count, min(r.kernel_seconds for r in runs),
-                                       min(r.total_seconds for r in runs), float(values.min()), float(values.max())))
+            arrays = channel_arrays(spec, grid)
+            bake_block(spec, grid, runtime=runtime, out=arrays)
+            runs = [bake_block(spec, grid, runtime=runtime, out=arrays) for _ in range(repeats)]
+            values = arrays["density"]
+            results.append(BenchResult(f"texture {name}", "voxbake", size, texture_octaves(spec), grid.voxel_count,
+                                       min(r.kernel_seconds for r in runs), min(r.total_seconds for r in runs),
+                                       float(values.min()), float(values.max())))
             if progress:
                 progress(results[-1])
     return results
+
+
+def compare_textures(names, sizes=(128,), rounds: int = 7, runtime: Runtime | None = None,
+                     progress=None) -> list[dict]:
+    """Each texture beside a Perlin fBm of its octave count (one octave: the plain noise), as
+    the speed work's goal 2 measures them: the texture with its registry defaults on the box
+    [-1, 1]^3, every channel; Perlin at BENCH_FREQUENCY cells across the unit box, as the noise
+    table; every array reused. One round bakes every case once (the order reversed every other
+    round); rates are the medians of the rounds' kernel times, in samples per second, and
+    `share` the texture's rate over its Perlin's. A row per texture and size, in the order
+    given."""
+    from voxbake.fields.textures import TextureSpec
+
+    runtime = runtime or get_runtime()
+    rows = []
+    for size in sizes:
+        box = Grid.from_bounds((-1, -1, -1), (1, 1, 1), resolution=size)
+        unit = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+        textures = {name: TextureSpec.create(name) for name in names}
+        perlins = {o: NoiseSpec(fractal="none" if o == 1 else "fbm", octaves=o, frequency=BENCH_FREQUENCY)
+                   for o in sorted({texture_octaves(t) for t in textures.values()})}
+        cases = [(("perlin", o), s, unit) for o, s in perlins.items()] + \
+                [(("texture", n), s, box) for n, s in textures.items()]
+        arrays = {key: channel_arrays(spec, grid) for key, spec, grid in cases}
+        for key, spec, grid in cases:  # warm-up: the build and first launch
+            bake_block(spec, grid, runtime=runtime, out=arrays[key])
+        kernel = {key: [] for key, _, _ in cases}
+        for r in range(rounds):
+            for key, spec, grid in (cases if r % 2 == 0 else cases[::-1]):
+                kernel[key].append(bake_block(spec, grid, runtime=runtime, out=arrays[key]).kernel_seconds)
+        rate = {key: box.voxel_count / float(np.median(times)) for key, times in kernel.items()}
+        for name, spec in textures.items():
+            density = arrays[("texture", name)]["density"]
+            octaves = texture_octaves(spec)
+            rows.append({"texture": name, "size": size, "octaves": octaves, "rounds": rounds,
+                         "channels": list(arrays[("texture", name)]),
+                         "floats_per_voxel": sum(a.size for a in arrays[("texture", name)].values()) // box.voxel_count,
+                         "texture_samples_per_s": rate[("texture", name)],
+                         "perlin_samples_per_s": rate[("perlin", octaves)],
+                         "share": rate[("texture", name)] / rate[("perlin", octaves)],
+                         "min": float(density.min()), "max": float(density.max()), "load": load_average()})
+            if progress:
+                progress(rows[-1])
+    return rows
 
 
 # --- side by side with the peers, interleaved ------------------------------------------------

@@ -16,6 +16,7 @@ EXAMPLE = """examples:
   voxbake bench --end-to-end --sizes 512             # 6-octave fBm to .vdb: bake, tree build, write; frames
   voxbake bench --sizes 128 --noise perlin --warp 0.5 --gradient --texture   # warped and gradient twins
   voxbake bench --tune                               # measure this device's launch shape once, keep it
+  voxbake bench --texture-share --texture wood stucco  # each texture's share of a Perlin fBm of its octaves
   voxbake bench --json > bench.json"""
 
 
@@ -38,7 +39,12 @@ def add_parser(sub) -> None:
     p.add_argument("--peers", action="store_true",
                    help="instead: Perlin and its fBm beside pyfastnoisesimd (all threads) in this process, "
                         "interleaved rounds, medians (needs the bench extra: pip install -e '.[bench]')")
-    p.add_argument("--rounds", type=int, default=7, help="interleaved rounds of --peers (median reported)")
+    p.add_argument("--texture-share", action="store_true",
+                   help="instead: each texture (--texture; default all) beside a Perlin fBm of its octave "
+                        "count, every channel, interleaved rounds, medians: the texture's share of Perlin's "
+                        "rate; --sizes default 128")
+    p.add_argument("--rounds", type=int, default=7,
+                   help="interleaved rounds of --peers and --texture-share (median reported)")
     p.add_argument("--end-to-end", action="store_true",
                    help="instead: a dense 6-octave fBm to .vdb stage by stage (bake, tree build, write; "
                         "float32 and half), and a frame sequence against frames x max(bake, write); "
@@ -160,11 +166,39 @@ def run_tune(args) -> int:
     return 0
 
 
+def run_texture_share(args, runtime) -> int:
+    sizes = tuple(args.sizes) if args.sizes != [128, 256] else (128,)
+    textures = list(TEXTURES) if args.texture is None else args.texture
+    if not textures:
+        args.usage_error("--texture-share needs at least one texture (--texture NAME ...), or none for all")
+    show = None if args.json or args.quiet else (lambda r: print(_share_row(r), flush=True))
+    if show:
+        print(_header())
+        print(f"device: {runtime.label}; textures (every channel, registry defaults) beside Perlin at "
+              f"{bench.BENCH_FREQUENCY:g} cells across, median of {args.rounds} interleaved rounds, M samples/s")
+    rows = bench.compare_textures(textures, sizes, args.rounds, runtime, show)
+    if args.json:
+        print(json.dumps({"cpu": bench.cpu_model(), "device": runtime.label, "results": rows}, indent=2))
+    elif args.quiet:
+        for r in rows:
+            print(_share_row(r))
+    return 0
+
+
+def _share_row(r: dict) -> str:
+    perlin = "Perlin" if r["octaves"] == 1 else f"Perlin fBm {r['octaves']:g}"
+    return (f"{r['size']:4}^3 {r['texture']:13} {r['texture_samples_per_s'] / 1e6:7.1f}  {perlin:14} "
+            f"{r['perlin_samples_per_s'] / 1e6:7.1f}  share {r['share']:6.1%}  "
+            f"{r['floats_per_voxel']} floats a voxel  ({r['load']})")
+
+
 def run(args) -> int:
-    if sum((args.sparse, args.peers, args.end_to_end, args.tune)) > 1:
-        args.usage_error("--sparse, --peers, --end-to-end and --tune are separate benchmarks: give one")
+    if sum((args.sparse, args.peers, args.end_to_end, args.tune, args.texture_share)) > 1:
+        args.usage_error("--sparse, --peers, --end-to-end, --tune and --texture-share are separate benchmarks: "
+                         "give one")
     other = next((name for given, name in ((args.tune, "--tune"), (args.sparse, "--sparse"), (args.peers, "--peers"),
-                                           (args.end_to_end, "--end-to-end")) if given), None)
+                                           (args.end_to_end, "--end-to-end"),
+                                           (args.texture_share, "--texture-share")) if given), None)
     if other:
         for given, name in ((args.write, "--write"), (args.warp, "--warp"), (args.gradient, "--gradient")):
             if given:
@@ -175,6 +209,15 @@ def run(args) -> int:
         return run_sparse(args)
     if args.rounds < 1:
         args.usage_error("--rounds must be >= 1")
+    if args.texture_share:
+        for given, name in ((args.noise, "--noise"), (args.fractal is not None, "--fractal"),
+                            (args.octaves != [1, 8], "--octaves"), (args.repeats != 3, "--repeats")):
+            if given:
+                args.usage_error(f"{name} does not apply to --texture-share (each texture's Perlin has the "
+                                 "texture's octaves; --rounds sets the rounds)")
+        if any(s < 16 for s in args.sizes):
+            args.usage_error("sizes must be >= 16")
+        return run_texture_share(args, get_runtime(args.device))
     if args.peers or args.end_to_end:
         if any(s < 16 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
             args.usage_error("sizes must be >= 16, octaves in 1..32")
