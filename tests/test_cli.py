@@ -313,7 +313,7 @@ def test_bench_texture_share_sets_each_texture_beside_perlin_of_its_octaves(caps
     assert rows[2]["channels"] == ["density", "Cd", "pattern", "displacement"] and rows[2]["floats_per_voxel"] == 8
     assert rows[0]["perlin_samples_per_s"] == rows[2]["perlin_samples_per_s"]  # one Perlin per octave count
     assert rows[0]["perlin_samples_per_s"] != rows[1]["perlin_samples_per_s"]
-    for argv, says in ((["--noise", "perlin"], "--noise does not apply"), (["--octaves", "3"], "--octaves"),
+    for argv, says in ((["--noise", "perlin"], "--noise applies to the noise table, not to --texture-share"), (["--octaves", "3"], "--octaves"),
                        (["--texture"], "at least one texture"), (["--peers"], "separate benchmarks"),
                        (["--gradient"], "not to --texture-share")):
         assert main(["bench", "--texture-share", *argv]) == 2
@@ -324,9 +324,27 @@ def test_bench_refuses_options_that_do_not_apply(capsys):
     for argv, says in ((["--peers", "--end-to-end"], "separate benchmarks"), (["--tune", "--sparse"], "separate benchmarks"),
                        (["--peers", "--write"], "--write"), (["--sparse", "--warp", "0.5"], "--warp applies to the noise table"),
                        (["--tune", "--gradient"], "not to --tune"), (["--warp", "-1"], "--warp -1"),
-                       (["--rounds", "0"], "--rounds")):
+                       (["--peers", "--rounds", "0"], "--rounds must be >= 1"),
+                       # options a benchmark would ignore: refused, each by name
+                       (["--rounds", "3"], "--rounds applies to --peers and --texture-share, not to the noise table"),
+                       (["--tune", "--sizes", "64"], "--sizes applies to"), (["--sparse", "--octaves", "2"], "not to --sparse"),
+                       (["--peers", "--noise", "value_linear"], "--noise applies to the noise table, not to --peers"),
+                       (["--end-to-end", "--repeats", "2"], "not to --end-to-end")):
         assert main(["bench", *argv]) == 2
         assert says in capsys.readouterr().err
+
+
+def test_bench_sizes_given_are_the_sizes_measured(monkeypatch):
+    """Sizes given on the command line are measured even where they equal the noise table's
+    default (128 256): the other benchmarks once took such a list for "not given"; and each
+    takes its own default where none is given."""
+    seen = []
+    monkeypatch.setattr(bench, "compare_textures", lambda names, sizes, *a, **k: seen.append(sizes) or [])
+    monkeypatch.setattr(bench, "run_sparse", lambda sizes, **k: seen.append(sizes) or [])
+    for argv in (["--texture-share", "--sizes", "128", "256"], ["--sparse", "--sizes", "128", "256"],
+                 ["--texture-share"], ["--sparse"]):
+        assert main(["bench", *argv, "--json"]) == 0
+    assert seen == [(128, 256), (128, 256), (128,), (256, 512, 1024)]
 
 
 def test_bench_sparse_follows_active_voxels(capsys):

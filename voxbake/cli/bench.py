@@ -23,19 +23,21 @@ EXAMPLE = """examples:
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help="measure samples/s of the noises, fractals and textures", epilog=EXAMPLE,
                        description=bench.__doc__.strip().splitlines()[0])
-    p.add_argument("--sizes", nargs="+", type=int, default=[128, 256], metavar="N", help="grid sizes (N^3)")
-    p.add_argument("--octaves", nargs="+", type=float, default=[1, 8], metavar="K",
-                   help="octave counts (1: the plain noise; more: fBm)")
+    p.add_argument("--sizes", nargs="+", type=int, metavar="N",
+                   help="grid sizes (N^3; default 128 256, or the benchmark's own)")
+    p.add_argument("--octaves", nargs="+", type=float, metavar="K",
+                   help="octave counts (1: the plain noise; more: fBm; default 1 8; --end-to-end takes the last, "
+                        "default 6)")
     p.add_argument("--noise", nargs="+", choices=list(BASES), help="bases to measure (default all)")
     p.add_argument("--fractal", nargs="*", choices=[f for f in FRACTALS if f not in ("none", "fbm")],
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
     p.add_argument("--texture", nargs="*", choices=list(TEXTURES),
                    help="textures to measure (default all; give the option alone for none)")
-    p.add_argument("--warp", type=float, default=0.0, metavar="A",
+    p.add_argument("--warp", type=float, metavar="A",
                    help="also measure each noise case domain-warped by amplitude A (beside its unwarped twin)")
     p.add_argument("--gradient", action="store_true",
                    help="also measure each noise case baked with its analytic gradient")
-    p.add_argument("--repeats", type=int, default=3, help="timed repeats per case (best reported)")
+    p.add_argument("--repeats", type=int, help="timed repeats per case (best reported; default 3)")
     p.add_argument("--peers", action="store_true",
                    help="instead: Perlin and its fBm beside pyfastnoisesimd (all threads) in this process, "
                         "interleaved rounds, medians (needs the bench extra: pip install -e '.[bench]')")
@@ -43,8 +45,8 @@ def add_parser(sub) -> None:
                    help="instead: each texture (--texture; default all) beside a Perlin fBm of its octave "
                         "count, every channel, interleaved rounds, medians: the texture's share of Perlin's "
                         "rate; --sizes default 128")
-    p.add_argument("--rounds", type=int, default=7,
-                   help="interleaved rounds of --peers and --texture-share (median reported)")
+    p.add_argument("--rounds", type=int,
+                   help="interleaved rounds of --peers and --texture-share (median reported; default 7)")
     p.add_argument("--end-to-end", action="store_true",
                    help="instead: a dense 6-octave fBm to .vdb stage by stage (bake, tree build, write; "
                         "float32 and half), and a frame sequence against frames x max(bake, write); "
@@ -77,7 +79,7 @@ def _sparse_row(r: dict) -> str:
 
 
 def run_sparse(args) -> int:
-    sizes = tuple(args.sizes) if args.sizes != [128, 256] else (256, 512, 1024)
+    sizes = tuple(args.sizes)
     runtime = get_runtime(args.device)  # a bad --device fails here, once, not in every subprocess
     if min(sizes) < 16:
         args.usage_error(f"--sizes {min(sizes)}: the sparse benchmark needs at least 16 voxels across")
@@ -127,8 +129,7 @@ def _beside(f: dict) -> str:
 
 
 def run_end_to_end(args, runtime) -> int:
-    sizes = tuple(args.sizes) if args.sizes != [128, 256] else (512,)
-    octaves = args.octaves[-1] if args.octaves != [1, 8] else 6
+    sizes, octaves = tuple(args.sizes), args.octaves[-1]
     rows, frames = [], []
     if not (args.json or args.quiet):
         print(_header())
@@ -167,7 +168,7 @@ def run_tune(args) -> int:
 
 
 def run_texture_share(args, runtime) -> int:
-    sizes = tuple(args.sizes) if args.sizes != [128, 256] else (128,)
+    sizes = tuple(args.sizes)
     textures = list(TEXTURES) if args.texture is None else args.texture
     if not textures:
         args.usage_error("--texture-share needs at least one texture (--texture NAME ...), or none for all")
@@ -192,17 +193,45 @@ def _share_row(r: dict) -> str:
             f"{r['floats_per_voxel']} floats a voxel  ({r['load']})")
 
 
+# The options each benchmark takes (beside --device, --json, --quiet and --debug; None: the
+# noise table), and its sizes where none are given: any other option given is refused.
+APPLIES = {
+    None: ("--sizes", "--octaves", "--noise", "--fractal", "--texture", "--warp", "--gradient", "--repeats",
+           "--write"),
+    "--peers": ("--sizes", "--octaves", "--rounds"),
+    "--end-to-end": ("--sizes", "--octaves"),
+    "--sparse": ("--sizes",),
+    "--tune": (),
+    "--texture-share": ("--sizes", "--texture", "--rounds"),
+}
+DEFAULT_SIZES = {None: [128, 256], "--peers": [128, 256], "--end-to-end": [512], "--sparse": [256, 512, 1024],
+                 "--texture-share": [128]}
+
+
+def _given(args) -> list[str]:
+    return [name for name, value in (
+        ("--sizes", args.sizes), ("--octaves", args.octaves), ("--noise", args.noise), ("--fractal", args.fractal),
+        ("--texture", args.texture), ("--warp", args.warp), ("--gradient", args.gradient or None),
+        ("--repeats", args.repeats), ("--rounds", args.rounds), ("--write", args.write or None)) if value is not None]
+
+
 def run(args) -> int:
-    if sum((args.sparse, args.peers, args.end_to_end, args.tune, args.texture_share)) > 1:
-        args.usage_error("--sparse, --peers, --end-to-end, --tune and --texture-share are separate benchmarks: "
-                         "give one")
-    other = next((name for given, name in ((args.tune, "--tune"), (args.sparse, "--sparse"), (args.peers, "--peers"),
-                                           (args.end_to_end, "--end-to-end"),
-                                           (args.texture_share, "--texture-share")) if given), None)
-    if other:
-        for given, name in ((args.write, "--write"), (args.warp, "--warp"), (args.gradient, "--gradient")):
-            if given:
-                args.usage_error(f"{name} applies to the noise table, not to {other}")
+    modes = [name for given, name in ((args.tune, "--tune"), (args.sparse, "--sparse"), (args.peers, "--peers"),
+                                      (args.end_to_end, "--end-to-end"), (args.texture_share, "--texture-share"))
+             if given]
+    if len(modes) > 1:
+        args.usage_error(f"{' and '.join(modes)}: --sparse, --peers, --end-to-end, --tune and --texture-share are "
+                         "separate benchmarks: give one")
+    mode = modes[0] if modes else None
+    for name in _given(args):
+        if name not in APPLIES[mode]:
+            takers = [m or "the noise table" for m, names in APPLIES.items() if name in names]
+            args.usage_error(f"{name} applies to {' and '.join(takers)}, not to {mode or 'the noise table'}")
+    args.sizes = args.sizes or DEFAULT_SIZES.get(mode, [])
+    args.octaves = args.octaves or ([6] if mode == "--end-to-end" else [1, 8])
+    args.repeats = 3 if args.repeats is None else args.repeats
+    args.rounds = 7 if args.rounds is None else args.rounds
+    args.warp = 0.0 if args.warp is None else args.warp
     if args.tune:
         return run_tune(args)
     if args.sparse:
@@ -210,11 +239,6 @@ def run(args) -> int:
     if args.rounds < 1:
         args.usage_error("--rounds must be >= 1")
     if args.texture_share:
-        for given, name in ((args.noise, "--noise"), (args.fractal is not None, "--fractal"),
-                            (args.octaves != [1, 8], "--octaves"), (args.repeats != 3, "--repeats")):
-            if given:
-                args.usage_error(f"{name} does not apply to --texture-share (each texture's Perlin has the "
-                                 "texture's octaves; --rounds sets the rounds)")
         if any(s < 16 for s in args.sizes):
             args.usage_error("sizes must be >= 16")
         return run_texture_share(args, get_runtime(args.device))
