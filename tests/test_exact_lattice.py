@@ -18,9 +18,9 @@ sys.path.insert(0, str(Path(__file__).parent))
 import noise_reference as ref  # noqa: E402
 from conftest import BASIS_SUM_PAIRS, NOISES  # noqa: E402
 from kernel_twins import voxel_kernel  # noqa: E402
-from voxbake import Grid, NoiseSpec, bake_dense, evaluate_points  # noqa: E402
+from voxbake import Grid, NoiseSpec, TextureSpec, bake_dense, evaluate_points  # noqa: E402
 from voxbake.bake.bricks import BrickSet, all_bricks  # noqa: E402
-from voxbake.bake.dense import RUN_ROWS, takes_runs  # noqa: E402
+from voxbake.bake.dense import RUN_ROWS, bake_texture, takes_runs  # noqa: E402
 from voxbake.bake.sparse import bake_sparse, bake_streamed, brick_runs  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "seeded.npz"
@@ -200,3 +200,78 @@ if __name__ == "__main__":
         np.savez(sys.argv[2], **golden())
     else:
         print(__doc__)
+
+
+def _z_table(spec, grid):
+    """The lattice buffer a grid bake of `spec` reads, read back: its entries and, per entry,
+    the table of z rows (blocks x 6 fields x 16 lanes: iz, fz, quintic fade and derivative,
+    Hermite fade and derivative), or None where it has none."""
+    import pyopencl as cl
+
+    from voxbake.fields.noise import LATTICE_DTYPE, LATTICE_ENTRIES, Z_ROW_FLOATS
+    from voxbake.opencl.kernels import field_kernels
+    from voxbake.opencl.runtime import get_runtime
+
+    runtime = get_runtime()
+    k = field_kernels(spec, runtime)
+    buf = k.lattice(grid.origin, grid.voxel_size, grid.dims[2])
+    host = np.empty(buf.size, np.uint8)
+    cl.enqueue_copy(runtime.queue, host, buf).wait()
+    entries = host[:LATTICE_ENTRIES * LATTICE_DTYPE.itemsize].view(LATTICE_DTYPE)
+    tables = {}
+    for e, (offset, blocks) in enumerate(entries["z_table"][:, :2]):
+        if offset > 0:
+            start = e * LATTICE_DTYPE.itemsize + 4 * int(offset)
+            tables[e] = host[start:start + 4 * blocks * Z_ROW_FLOATS].view(np.float32).reshape(blocks, 6, 16)
+    return entries, tables
+
+
+def test_z_row_tables_hold_each_rows_cells_fractions_and_fades():
+    """Grid kernels read a row's z cells, fractions and fades off a table made once per lattice
+    (vb_fill_z_rows), 8 voxels a block, 16 lanes: for every octave the sum evaluates (and the
+    warp's entry), the cells and fractions are the fixed-point lattice coordinates' (the host's
+    own arithmetic on the table's base and step), the fades Perlin's quintic and Hermite's
+    cubic of the fraction (within 2 ulps of float64; their derivatives within 1e-5, a misplaced
+    field or lane is off by 0.1 or more); the entries past the sum have
+    none. A bake reading the tables equals one making every row's z parts itself, bit for bit:
+    noise, sums, gradient, warp, period and a texture."""
+    grid = Grid.from_bounds((0.3, -0.2, -1.61), (0.5, 0.1, 1.3), voxel_size=0.01)  # 20 x 30 x 291
+    spec = NoiseSpec(fractal="fbm", octaves=3.5, frequency=(3.0, 5.0, 17.0), phase=(0.1, 0.2, 250.35),
+                     warp_amplitude=0.3)
+    entries, tables = _z_table(spec, grid)
+    assert sorted(tables) == [0, 1, 2, 3, 34]  # 4 octaves (3.5) and the warp's
+    blocks = -(-grid.dims[2] // 8)
+    for e, t in tables.items():
+        assert t.shape[0] == blocks
+        z = 8 * np.arange(blocks)[:, None] + np.arange(16)[None, :]
+        coord = (int(entries["base"][e, 2]) + z.astype(object) * int(entries["step"][e, 2])) % (1 << 64)
+        hi = np.vectorize(lambda c: c >> 32, otypes=[np.int64])(coord)
+        assert np.array_equal(t[:, 0].view(np.int32), (hi >> 24).astype(np.int32))
+        fz = ((hi & 0xFFFFFF).astype(np.float64) * 2.0 ** -24).astype(np.float32)
+        assert np.array_equal(t[:, 1], fz)
+        f = fz.astype(np.float64)
+        want = [f ** 3 * (f * (f * 6 - 15) + 10), 30 * f * f * (f * (f - 2) + 1), f * f * (3 - 2 * f), 6 * f * (1 - f)]
+        for field, w in zip(range(2, 6), want):  # the derivatives' float32 forms cancel near 1: 3e-6
+            assert np.abs(t[:, field] - w).max() <= (2 * 2.0 ** -23 if field % 2 == 0 else 1e-5), field
+    assert (entries["z_table"][4:34, 0] == 0).all()
+
+    import voxbake.fields.noise as noise_module
+    import voxbake.opencl.kernels as kernels_module
+
+    texture = TextureSpec.create("stucco")
+    cases = [(spec, False), (spec.replace(warp_amplitude=0.0), True), (NoiseSpec(noise="perlin_classic", octaves=2,
+             fractal="fbm", frequency=9.0), False), (NoiseSpec(fractal="fbm", octaves=3, period=(3, 2, 5)), False),
+             (NoiseSpec(noise="value_cubic", frequency=20.0), True)]
+    with_tables = [bake_dense(s, grid, gradient=g).channels for s, g in cases] + [bake_texture(texture, grid).channels]
+    saved = noise_module.Z_TABLES_MAX_BYTES, dict(kernels_module._KERNELS)
+    try:
+        noise_module.Z_TABLES_MAX_BYTES = 0  # no tables: each row makes its z parts
+        kernels_module._KERNELS.clear()
+        assert not _z_table(spec, grid)[1]
+        without = [bake_dense(s, grid, gradient=g).channels for s, g in cases] + [bake_texture(texture, grid).channels]
+    finally:
+        noise_module.Z_TABLES_MAX_BYTES = saved[0]
+        kernels_module._KERNELS.clear()
+        kernels_module._KERNELS.update(saved[1])
+    for a, b in zip(with_tables, without):
+        assert a.keys() == b.keys() and all(a[n].tobytes() == b[n].tobytes() for n in a)

@@ -302,7 +302,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     place = (np.array([*grid.origin, 0.0], dtype=np.float32), np.float32(grid.voxel_size),
              np.array([*index_min, 0], dtype=np.int32), np.array([nx, ny, nz, 0], dtype=np.int32))
     # noises locate voxels through the grid's exact lattice table; index_min places the region in it
-    noise_args = () if spec.kind == "texture" else (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
+    noise_args = () if spec.kind == "texture" else (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size, grid.dims[2]))
     bufs = {name: _host_buffer(ctx, a) for name, a in arrays.items()}
     events = []
     group = row_group or device_row_group(runtime)
@@ -310,7 +310,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     if spec.kind == "texture":
         flag, flag_buf = nonfinite_flag(ctx)
         (texels, route, vector_route), vec = texture_route(k, bufs, flag_buf), spec.texture.vector
-        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
+        lattice = k.lattice(grid.origin, grid.voxel_size, grid.dims[2]) if route != "lanes" else None
         rows = row_launch(nx, ny, nz, width, group)
         if route == "columns_vector":  # the term once per column, then every row shaded from it
             columns = cl.Buffer(ctx, cl.mem_flags.READ_WRITE, nx * ny * 16)

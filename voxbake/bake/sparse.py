@@ -89,7 +89,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
     per_voxel = (BRICK, BRICK, BRICK * n)  # with groups of one brick layer: one compiled group size
     if spec.kind == "texture":
         (texels, route, vector_route), vec = texture_route(k, bufs, nonfinite), spec.texture.vector
-        lattice = k.lattice(grid.origin, grid.voxel_size) if route != "lanes" else None
+        lattice = k.lattice(grid.origin, grid.voxel_size, grid.dims[2]) if route != "lanes" else None
         rows = ((BRICK, BRICK, n), ROW_GROUP)
         runs = run_kernel(k, k.lattice_noise if route == "rows" else None, "vb_bake_texture_brick_runs", BRICK)
         vector_runs = run_kernel(k, k.lattice_noise if route == "rows_vector" else None,
@@ -113,7 +113,7 @@ def _launch_bricks(spec, k, queue, bufs, obuf, chunk: np.ndarray, grid: Grid, gr
             events.append(k.program.kernel("vb_bake_texture_vector_bricks")(
                 queue, per_voxel, PER_VOXEL_GROUP, bufs[vec], obuf, k.params, k.tables, k.tex, *place))
         return events
-    noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size))
+    noise = (k.params, k.tables, k.lattice(grid.origin, grid.voxel_size, grid.dims[2]))
     outputs = (bufs["density"], bufs["gradient"]) if gradient else (bufs["density"],)
     runs = run_kernel(k, spec, "vb_bake_brick_runs_d" if gradient else "vb_bake_brick_runs", BRICK)
     if runs:

@@ -37,9 +37,16 @@ LATTICE_FIX_BITS_PERIODIC = 44  # with one: period << 44 must stay below 2^63
 MAX_OCTAVE_PERIOD = 1 << 19
 LATTICE_DTYPE = np.dtype([
     ("base", "<u8", 4), ("step", "<u8", 4), ("modulus", "<u8", 4), ("step_pow2", "<u8", (INDEX_BITS, 4)),
-    ("period", "<i4", 4), ("lane_lo", "<u4", 16), ("lane_hi", "<u4", 16),
+    ("period", "<i4", 4), ("lane_lo", "<u4", 16), ("lane_hi", "<u4", 16), ("z_table", "<i4", 4),
 ])
-assert LATTICE_DTYPE.itemsize == 912
+assert LATTICE_DTYPE.itemsize == 928
+# The grid kernels' tables of z rows (vb_zrow_at in kernels/vb_row.h), after the lattice entries
+# in one buffer: per entry that has one, an entry of Z_ROW_FLOATS float32 per 8 voxels along z
+# (a row's cells, fractions and z fades, 16 lanes each), which vb_fill_z_rows makes on the
+# device (the fades must be the kernels' own operations to keep rows bit for bit). Past
+# Z_TABLES_MAX_BYTES the rows make their z parts themselves.
+Z_ROW_FLOATS = 96
+Z_TABLES_MAX_BYTES = 8 << 20
 ROW_LANES = 16  # the widest row (VB_W) whose lane offsets the table holds
 # Float points (evaluate_points, warped bakes' moved points, textures) are located in float32: from 2^23
 # a float32 lattice coordinate is a whole number, with no fraction left (and past 2^31 its cell
@@ -202,6 +209,28 @@ class NoiseSpec:
                     table["step_pow2"][k, :, a] = [(step << b) % mod_fx for b in range(INDEX_BITS)]
                     table["period"][k, a] = m
         return table
+
+    def z_row_entries(self) -> list[int]:
+        """The lattice entries whose z rows the grid kernels read: each octave the sum
+        evaluates, and the warp's."""
+        return list(range(len(self.octave_scales()))) + ([WARP_LATTICE] if self.warp_amplitude > 0.0 else [])
+
+    def lattice_buffer(self, origin, voxel_size: float, nz: int) -> tuple[np.ndarray, int]:
+        """The lattice table (lattice_table) followed by room for the tables of z rows of a grid
+        nz voxels deep (z_row_entries; their z_table fields point there, as offsets in floats
+        from each entry), as bytes, and the blocks of 8 voxels each table holds (0: none, where
+        nz is 0 or the tables would pass Z_TABLES_MAX_BYTES)."""
+        table = self.lattice_table(origin, voxel_size)
+        entries, blocks = self.z_row_entries(), -(-int(nz) // 8)
+        entry_bytes = blocks * Z_ROW_FLOATS * 4
+        if blocks <= 0 or len(entries) * entry_bytes > Z_TABLES_MAX_BYTES:
+            return table.view(np.uint8), 0
+        start = -(-table.nbytes // 64) * 64
+        for i, k in enumerate(entries):
+            table["z_table"][k] = ((start + i * entry_bytes - k * LATTICE_DTYPE.itemsize) // 4, blocks, 0, 0)
+        out = np.zeros(start + len(entries) * entry_bytes, np.uint8)
+        out[:table.nbytes] = table.view(np.uint8)
+        return out, blocks
 
     def _noise_space_reach(self, max_abs_coordinate: float) -> float:
         """The largest |frequency p + phase| (lattice units) of points within +-max_abs_coordinate."""

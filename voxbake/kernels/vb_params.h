@@ -47,4 +47,6 @@ typedef struct {
     int4 period;                           // the octave's period in cells (periodic builds)
     uint lane_lo[16], lane_hi[16];         // (l step[2]) mod the repeat, low and high 32 bits:
                                            // lane l of a row along z (vb_row.h)
+    int4 z_table;                          // this octave's table of z rows (vb_zrow_at): its
+                                           // offset in floats from here (0: none) and its blocks
 } vb_octave_lattice;

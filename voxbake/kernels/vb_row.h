@@ -139,6 +139,8 @@ VB_INLINE vb_fw vb_fade_hermite_w(vb_fw t) {
     vb_fw s = m * m * (3.0f - 2.0f * m);
     return select(1.0f - s, s, t < 0.5f);
 }
+VB_INLINE vb_fw vb_fade_quintic_d_w(vb_fw t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
+VB_INLINE vb_fw vb_fade_hermite_d_w(vb_fw t) { return 6.0f * t * (1.0f - t); }
 VB_INLINE vb_fw vb_lerp_w(vb_fw t, vb_fw a, vb_fw b) { return fma(t, b - a, a); }  // as vb_lerp
 
 // Lane-wise table reads. Built as one vector literal of per-lane loads, which LLVM turns into
@@ -209,6 +211,7 @@ VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) {
 typedef struct {
     float fx, fy;
     vb_fw fz;
+    vb_fw wq, dwq, wh, dwh;  // the z fades of fz and their derivatives: quintic (2002), Hermite (1985)
     int ix, iy, x0, x1, y0, y1;
     vb_iw iz, z0;
     int z_first, shared;
@@ -236,6 +239,59 @@ VB_INLINE void vb_row_z(__global const vb_octave_lattice* L, int z, vb_iw* cell,
 #endif
 }
 
+// A row's z parts in one octave: its lanes' cells and fractions (vb_row_z) and the z fades
+// of the fractions with their derivatives. They depend on the octave and the row's first voxel
+// z alone, not on its x and y, so the grid kernels read them from a table of the grid's z rows
+// made once per lattice (vb_fill_z_rows: the same operations) instead of making them again for
+// every row of every column: they were about half of a row's work in a window of Perlin's
+// planes. An entry per 8 voxels along z, each field 16 lanes wide (rows of 8 and of 16 lanes
+// read the same table): VB_ZROW_FLOATS floats.
+typedef struct {
+    vb_iw iz;
+    vb_fw fz, wq, dwq, wh, dwh;
+} vb_zrow;
+#define VB_ZROW_FLOATS 96
+VB_INLINE vb_zrow vb_zrow_make(__global const vb_octave_lattice* L, int z) {
+    vb_zrow r;
+    vb_row_z(L, z, &r.iz, &r.fz);
+    r.wq = vb_fade_quintic_w(r.fz); r.dwq = vb_fade_quintic_d_w(r.fz);
+    r.wh = vb_fade_hermite_w(r.fz); r.dwh = vb_fade_hermite_d_w(r.fz);
+    return r;
+}
+// The z parts of the row from voxel z (>= 0, in the grid) in octave L: read off L's table where
+// it holds them (a row from a multiple of 8 inside its blocks), else made. Each field is its own
+// load, so a kernel reads only the fields it uses.
+VB_INLINE vb_zrow vb_zrow_at(__global const vb_octave_lattice* L, int z) {
+    int4 t = L->z_table;
+    if (t.x > 0 && (z & 7) == 0 && (z >> 3) < t.y) {
+        __global const float* e = (__global const float*)L + t.x + (size_t)(z >> 3) * VB_ZROW_FLOATS;
+        vb_zrow r;
+        r.iz = vb_as_iw(VB_CAT(vload, VB_W)(0, e));
+        r.fz = VB_CAT(vload, VB_W)(0, e + 16);
+        r.wq = VB_CAT(vload, VB_W)(0, e + 32);
+        r.dwq = VB_CAT(vload, VB_W)(0, e + 48);
+        r.wh = VB_CAT(vload, VB_W)(0, e + 64);
+        r.dwh = VB_CAT(vload, VB_W)(0, e + 80);
+        return r;
+    }
+    return vb_zrow_make(L, z);
+}
+
+// The cell's z parts from a row's (the x and y parts kept: the rows of a run share them).
+VB_INLINE void vb_row_cell_set_z(vb_row_cell* c, vb_zrow r, int4 period) {
+    c->iz = r.iz; c->fz = r.fz;
+    c->wq = r.wq; c->dwq = r.dwq; c->wh = r.wh; c->dwh = r.dwh;
+    c->z0 = vb_wrap_w(c->iz, period.z);
+#ifdef VB_PERIODIC
+    c->z_first = 0; c->shared = 0;  // z wraps at the period inside a row: no run of consecutive cells
+    c->dz = (vb_iw)(0);
+#else
+    c->z_first = c->z0.s0;
+    c->dz = (c->z0 - c->z_first) & 255;
+    c->shared = VB_SHARE_CELLS && all(c->dz < VB_W);
+#endif
+}
+
 VB_INLINE vb_row_cell vb_row_locate(vb_row p, __global const vb_octave_lattice* L, int4 period) {
     vb_row_cell c;
     ulong x = vb_lattice_coord(L, 0, p.x), y = vb_lattice_coord(L, 1, p.y);
@@ -243,18 +299,9 @@ VB_INLINE vb_row_cell vb_row_locate(vb_row p, __global const vb_octave_lattice* 
     c.iy = vb_fix_cell(y);
     c.fx = vb_fix_fraction(x);
     c.fy = vb_fix_fraction(y);
-    vb_row_z(L, p.z, &c.iz, &c.fz);
     c.x0 = vb_wrap(c.ix, period.x); c.x1 = vb_wrap(c.ix + 1, period.x);
     c.y0 = vb_wrap(c.iy, period.y); c.y1 = vb_wrap(c.iy + 1, period.y);
-    c.z0 = vb_wrap_w(c.iz, period.z);
-#ifdef VB_PERIODIC
-    c.z_first = 0; c.shared = 0;  // z wraps at the period inside a row: no run of consecutive cells
-    c.dz = (vb_iw)(0);
-#else
-    c.z_first = c.z0.s0;
-    c.dz = (c.z0 - c.z_first) & 255;
-    c.shared = VB_SHARE_CELLS && all(c.dz < VB_W);
-#endif
+    vb_row_cell_set_z(&c, vb_zrow_at(L, p.z), period);
     return c;
 }
 
@@ -379,6 +426,10 @@ VB_INLINE vb_fw vb_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw 
 VB_INLINE vb_fw vb_improved_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz) {
     return vb_planes_value_w(a0, b0, a1, b1, fz, vb_fade_quintic_w(fz));
 }
+// The same with the fade of fz given (a row cell's wq).
+VB_INLINE vb_fw vb_improved_planes_value_faded_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz, vb_fw w) {
+    return vb_planes_value_w(a0, b0, a1, b1, fz, w);
+}
 // vb_plane_blend lane-wise.
 VB_INLINE void vb_plane_blend_w(const vb_fw xy[4], const vb_fw zc[4], vb_fw u, vb_fw v, vb_fw* a, vb_fw* b) {
     *a = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
@@ -418,7 +469,7 @@ VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h
     vb_fw a0, b0, a1, b1;
     vb_improved_row_plane(c, h, &a0, &b0);
     vb_improved_row_plane(c, h + 4, &a1, &b1);
-    return vb_improved_planes_value_w(a0, b0, a1, b1, c->fz);
+    return vb_improved_planes_value_faded_w(a0, b0, a1, b1, c->fz, c->wq);
 }
 
 // A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the
@@ -438,9 +489,7 @@ VB_INLINE vb_fw vb_window_value_w(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz, vb_fw w)
     return vb_planes_value_w(vb_permute_float(a, dz), vb_permute_float(b, dz), vb_permute_float(a, up),
                              vb_permute_float(b, up), fz, w);
 }
-VB_INLINE vb_fw vb_improved_window_value(vb_fw a, vb_fw b, vb_iw dz, vb_fw fz) {
-    return vb_window_value_w(a, b, dz, fz, vb_fade_quintic_w(fz));
-}
+
 // Rows whose lanes fall in at most VB_W - 1 consecutive cells (VB_SHARE_CELLS rules) take their
 // planes from one window: a plane's blend once per row instead of once per lane and plane.
 VB_INLINE int vb_improved_row_windowed(const vb_row_cell* c) {
@@ -455,7 +504,7 @@ VB_INLINE vb_fw vb_perlin_improved_row_windowed(const vb_row_cell* c, vb_tables_
     vb_row_columns(T, c, base);
     vb_fw a, b;
     vb_improved_window(c, base, c->z_first, T, &a, &b);
-    return vb_improved_window_value(a, b, c->dz, c->fz);
+    return vb_window_value_w(a, b, c->dz, c->fz, c->wq);
 }
 
 VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
@@ -540,7 +589,7 @@ VB_INLINE void vb_classic_window(const vb_row_cell* c, const int base[4], int fi
 // As vb_perlin_classic_c: from one window where the row's lanes share cells, else each lane's
 // corners.
 VB_INLINE vb_fw vb_perlin_classic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw w = vb_fade_hermite_w(c.fz);
+    vb_fw w = c.wh;
     if (vb_improved_row_windowed(&c)) {
         int base[4];
         vb_row_columns(T, &c, base);
@@ -634,9 +683,6 @@ VB_INLINE vb_row_dual vb_rd_min1(vb_row_dual a) {  // as vb_dual_min1
     return vb_rd_select(a, vb_rd_const(1.0f), a.v > 1.0f);
 }
 
-VB_INLINE vb_fw vb_fade_quintic_d_w(vb_fw t) { return 30.0f * t * t * (t * (t - 2.0f) + 1.0f); }
-VB_INLINE vb_fw vb_fade_hermite_d_w(vb_fw t) { return 6.0f * t * (1.0f - t); }
-
 // (T, dT/du, dT/dv, dT/dw), as vb_trilerp_d, lane-wise.
 VB_INLINE vb_row_dual vb_trilerp_d_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
     vb_fw e00 = vb_lerp_w(u, c[0], c[1]), e10 = vb_lerp_w(u, c[2], c[3]);
@@ -720,7 +766,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
             vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, dz ? upper : lower);
         }
     }
-    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_quintic_w(c.fz), vb_fade_quintic_d_w(c.fz));
+    return vb_improved_planes_d_w(lower, upper, c.fz, c.wq, c.dwq);
 }
 
 // As vb_perlin_classic_d_c (windows as vb_perlin_improved_row_d).
@@ -744,7 +790,7 @@ VB_INLINE vb_row_dual vb_perlin_classic_row_d(vb_row_cell c, vb_tables_ptr T, in
         vb_classic_row_terms(&c, gx + 4, gy + 4, gz + 4, xy, zc);
         vb_improved_plane_d_w(xy, zc, gx + 4, gy + 4, u, v, du, dv, upper);
     }
-    return vb_improved_planes_d_w(lower, upper, c.fz, vb_fade_hermite_w(c.fz), vb_fade_hermite_d_w(c.fz));
+    return vb_improved_planes_d_w(lower, upper, c.fz, c.wh, c.dwh);
 }
 
 VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {

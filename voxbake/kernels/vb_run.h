@@ -79,25 +79,23 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
         vb_fw a = (vb_fw)(0.0f), b = a;
         int window = -1;  // the window's first plane; none yet. It serves cells window .. + VB_W - 2
         for (int r = 0; r < rows; ++r) {
-            vb_iw iz = c.iz;
-            vb_fw fz = c.fz;
-            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
-            if (VB_RUN_LEAVES_WINDOW(iz, window, VB_W - 1)) {
-                window = iz.s0;
+            vb_zrow zr = {c.iz, c.fz, c.wq, c.dwq, c.wh, c.dwh};
+            if (r > 0) zr = vb_zrow_at(L, z[r]);
+            if (VB_RUN_LEAVES_WINDOW(zr.iz, window, VB_W - 1)) {
+                window = zr.iz.s0;
                 if (classic)
                     vb_classic_window(&c, base, window, T, &a, &b);
                 else
                     vb_improved_window(&c, base, window, T, &a, &b);
             }
-            n[r] = vb_window_value_w(a, b, (iz - window) & 255, fz,
-                                     classic ? vb_fade_hermite_w(fz) : vb_fade_quintic_w(fz));
+            n[r] = vb_window_value_w(a, b, (zr.iz - window) & 255, zr.fz, classic ? zr.wh : zr.wq);
         }
         return;
     }
 #endif
-    for (int r = 0; r < rows; ++r) {
-        vb_row p = {xy.x, xy.y, z[r], 0};
-        vb_row_cell rc = vb_row_locate(p, L, period);
+    for (int r = 0; r < rows; ++r) {  // the run's rows share their x and y parts
+        vb_row_cell rc = c;
+        if (r > 0) vb_row_cell_set_z(&rc, vb_zrow_at(L, z[r]), period);
         n[r] = classic ? vb_perlin_classic_row(rc, T, period) : vb_perlin_improved_row(rc, T, period);
     }
 }
@@ -127,7 +125,10 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
         for (int r = 0; r < rows; ++r) {
             vb_iw iz = c.iz;
             vb_fw fz = c.fz;
-            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
+            if (r > 0) {
+                vb_zrow zr = vb_zrow_at(L, z[r]);
+                iz = zr.iz; fz = zr.fz;
+            }
             if (VB_RUN_LEAVES_WINDOW(iz, window, VB_W)) {
                 window = iz.s0;
                 vb_row_cell w = c;
@@ -155,9 +156,9 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
         return;
     }
 #endif
-    for (int r = 0; r < rows; ++r) {
-        vb_row p = {xy.x, xy.y, z[r], 0};
-        vb_row_cell rc = vb_row_locate(p, L, period);
+    for (int r = 0; r < rows; ++r) {  // the run's rows share their x and y parts
+        vb_row_cell rc = c;
+        if (r > 0) vb_row_cell_set_z(&rc, vb_zrow_at(L, z[r]), period);
         if (want_gradient)
             n[r] = vb_value_cubic_row_d(rc, T, period);
         else
@@ -199,11 +200,10 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
         vb_fw window[6];
         int start = -1;  // the window's first plane; none yet
         for (int r = 0; r < rows; ++r) {
-            vb_iw iz = c.iz;
-            vb_fw fz = c.fz;
-            if (r > 0) vb_row_z(L, z[r], &iz, &fz);
-            if (VB_RUN_LEAVES_WINDOW(iz, start, VB_W - 1)) {
-                start = iz.s0;
+            vb_zrow zr = {c.iz, c.fz, c.wq, c.dwq, c.wh, c.dwh};
+            if (r > 0) zr = vb_zrow_at(L, z[r]);
+            if (VB_RUN_LEAVES_WINDOW(zr.iz, start, VB_W - 1)) {
+                start = zr.iz.s0;
                 vb_iw h[4];
                 vb_fw xyt[4], zc[4], gx[4], gy[4];
                 #pragma unroll
@@ -214,15 +214,16 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
                 vb_improved_plane_d_w(xyt, zc, gx, gy, u, v, du, dv, window);
             }
             vb_fw lower[6], upper[6];
-            vb_window_planes_d(window, (iz - start) & 255, lower, upper);
-            n[r] = vb_improved_planes_d_w(lower, upper, fz, vb_fade_quintic_w(fz), vb_fade_quintic_d_w(fz));
+            vb_window_planes_d(window, (zr.iz - start) & 255, lower, upper);
+            n[r] = vb_improved_planes_d_w(lower, upper, zr.fz, zr.wq, zr.dwq);
         }
         return;
     }
 #endif
-    for (int r = 0; r < rows; ++r) {
-        vb_row p = {xy.x, xy.y, z[r], 0};
-        n[r] = vb_perlin_improved_row_d(vb_row_locate(p, L, period), T, period);
+    for (int r = 0; r < rows; ++r) {  // the run's rows share their x and y parts
+        vb_row_cell rc = c;
+        if (r > 0) vb_row_cell_set_z(&rc, vb_zrow_at(L, z[r]), period);
+        n[r] = vb_perlin_improved_row_d(rc, T, period);
     }
 }
 VB_INLINE void vb_value_cubic_run_octave_d(int2 xy, int rows, const int z[VB_RUN_ROWS],

@@ -9,12 +9,14 @@ import numpy as np
 import pyopencl as cl
 
 from voxbake.fields import tables
+from voxbake.fields.noise import LATTICE_ENTRIES
 from voxbake.opencl.programs import Program, get_program
 from voxbake.opencl.runtime import Runtime
-from voxbake.opencl.tuning import row_width as device_row_width
+from voxbake.opencl.tuning import padded_launch, row_width as device_row_width
 
 _KERNELS: dict = {}
 _KERNELS_KEPT = 32
+Z_FILL_GROUP = (16, 1)  # vb_fill_z_rows: blocks by lattice entries, one shape
 
 # vb_bake.cl is built as two programs (VB_KERNELS): the brick rows at VB_W = 8, and everything
 # else at the device's row width. Sparse bakes thus share the per-voxel, gradient and point
@@ -99,16 +101,22 @@ class FieldKernels:
         vector = None if not tex.vector else "points"
         return ("rows" if self.lattice_noise is not None else "lanes"), vector
 
-    def lattice(self, origin, voxel_size: float) -> cl.Buffer:
+    def lattice(self, origin, voxel_size: float, nz: int = 0) -> cl.Buffer:
         """The uploaded exact lattice table (NoiseSpec.lattice_table) of a grid for the noise's
-        grid kernels, kept for the last few grids (a streamed bake asks for the same one for every
-        slab, a frame sequence for every frame)."""
-        key = (tuple(float(o) for o in origin), float(voxel_size))
+        grid kernels, with the tables of z rows of a grid `nz` voxels deep (NoiseSpec.
+        lattice_buffer; 0: none) made on the device; kept for the last few grids (a streamed
+        bake asks for the same one for every slab, a frame sequence for every frame)."""
+        key = (tuple(float(o) for o in origin), float(voxel_size), int(nz))
         if key not in self._lattices:
             if len(self._lattices) >= 4:
                 self._lattices.pop(next(iter(self._lattices)))
-            self._lattices[key] = cl.Buffer(self.runtime.context, cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR,
-                                            hostbuf=self.lattice_noise.lattice_table(origin, voxel_size))
+            host, blocks = self.lattice_noise.lattice_buffer(origin, voxel_size, nz)
+            buf = cl.Buffer(self.runtime.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=host)
+            if blocks:  # in order before any kernel that reads them
+                self.program.kernel("vb_fill_z_rows")(
+                    self.runtime.queue, *padded_launch((blocks, LATTICE_ENTRIES), Z_FILL_GROUP), buf,
+                    np.int32(LATTICE_ENTRIES))
+            self._lattices[key] = buf
         return self._lattices[key]
 
 
