@@ -323,7 +323,7 @@ def test_bench_texture_share_sets_each_texture_beside_perlin_of_its_octaves(caps
 def test_bench_refuses_options_that_do_not_apply(capsys):
     for argv, says in ((["--peers", "--end-to-end"], "separate benchmarks"), (["--tune", "--sparse"], "separate benchmarks"),
                        (["--peers", "--write"], "--write"), (["--sparse", "--warp", "0.5"], "--warp applies to the noise table"),
-                       (["--tune", "--gradient"], "not to --tune"), (["--warp", "-1"], "--warp -1"),
+                       (["--tune", "--gradient"], "not to --tune"), (["--warp", "-1"], "--warp -1"), (["--warp", "0"], "--warp 0"), (["--warp", "nan"], "--warp nan"),
                        (["--peers", "--rounds", "0"], "--rounds must be >= 1"),
                        # options a benchmark would ignore: refused, each by name
                        (["--rounds", "3"], "--rounds applies to --peers and --texture-share, not to the noise table"),

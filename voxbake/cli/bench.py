@@ -223,7 +223,8 @@ def run(args) -> int:
         args.usage_error(f"{' and '.join(modes)}: --sparse, --peers, --end-to-end, --tune and --texture-share are "
                          "separate benchmarks: give one")
     mode = modes[0] if modes else None
-    for name in _given(args):
+    given = _given(args)
+    for name in given:
         if name not in APPLIES[mode]:
             takers = [m or "the noise table" for m, names in APPLIES.items() if name in names]
             args.usage_error(f"{name} applies to {' and '.join(takers)}, not to {mode or 'the noise table'}")
@@ -249,8 +250,8 @@ def run(args) -> int:
         return run_peers(args, runtime) if args.peers else run_end_to_end(args, runtime)
     if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
         args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
-    if not 0.0 <= args.warp <= 1e3:
-        args.usage_error(f"--warp {args.warp:g}: the warp amplitude must be in [0, 1000]")
+    if "--warp" in given and not 0.0 < args.warp <= 1e3:  # 0 would measure no warped twin
+        args.usage_error(f"--warp {args.warp:g}: the warp amplitude of the warped twins must be in (0, 1000]")
     runtime = get_runtime(args.device)
     fractals = args.fractal if args.fractal is not None else None
     cases = bench.default_cases(tuple(args.octaves), args.noise, fractals, args.warp)
