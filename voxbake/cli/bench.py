@@ -102,19 +102,26 @@ def _header() -> str:
     return f"cpu: {bench.cpu_model()}; {bench.load_average()}"
 
 
-def run_peers(args, runtime) -> int:
-    show = None if args.json or args.quiet else (lambda r: print(_peer_row(r), flush=True))
+def _interleaved(args, runtime, what: str, row, measure) -> int:
+    """Print an interleaved comparison: its header and each row as `measure(progress)` makes
+    it, or (--quiet) the rows alone, or (--json) all of them with the CPU and device."""
+    show = None if args.json or args.quiet else (lambda r: print(row(r), flush=True))
     if show:
         print(_header())
-        print(f"device: {runtime.label}; Perlin at {bench.BENCH_FREQUENCY:g} cells across, "
-              f"median of {args.rounds} interleaved rounds, M samples/s")
-    rows = bench.compare_peers(tuple(args.sizes), tuple(int(o) for o in args.octaves), args.rounds, runtime, show)
+        print(f"device: {runtime.label}; {what}, median of {args.rounds} interleaved rounds, M samples/s")
+    rows = measure(show)
     if args.json:
         print(json.dumps({"cpu": bench.cpu_model(), "device": runtime.label, "results": rows}, indent=2))
     elif args.quiet:
         for r in rows:
-            print(_peer_row(r))
+            print(row(r))
     return 0
+
+
+def run_peers(args, runtime) -> int:
+    return _interleaved(args, runtime, f"Perlin at {bench.BENCH_FREQUENCY:g} cells across", _peer_row,
+                        lambda show: bench.compare_peers(tuple(args.sizes), tuple(int(o) for o in args.octaves),
+                                                         args.rounds, runtime, show))
 
 
 def _peer_row(r: dict) -> str:
@@ -172,18 +179,9 @@ def run_texture_share(args, runtime) -> int:
     textures = list(TEXTURES) if args.texture is None else args.texture
     if not textures:
         args.usage_error("--texture-share needs at least one texture (--texture NAME ...), or none for all")
-    show = None if args.json or args.quiet else (lambda r: print(_share_row(r), flush=True))
-    if show:
-        print(_header())
-        print(f"device: {runtime.label}; textures (every channel, registry defaults) beside Perlin at "
-              f"{bench.BENCH_FREQUENCY:g} cells across, median of {args.rounds} interleaved rounds, M samples/s")
-    rows = bench.compare_textures(textures, sizes, args.rounds, runtime, show)
-    if args.json:
-        print(json.dumps({"cpu": bench.cpu_model(), "device": runtime.label, "results": rows}, indent=2))
-    elif args.quiet:
-        for r in rows:
-            print(_share_row(r))
-    return 0
+    return _interleaved(args, runtime, "textures (every channel, registry defaults) beside Perlin at "
+                        f"{bench.BENCH_FREQUENCY:g} cells across", _share_row,
+                        lambda show: bench.compare_textures(textures, sizes, args.rounds, runtime, show))
 
 
 def _share_row(r: dict) -> str:
