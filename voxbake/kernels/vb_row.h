@@ -258,12 +258,12 @@ VB_INLINE vb_zrow vb_zrow_make(__global const vb_octave_lattice* L, int z) {
     r.wh = vb_fade_hermite_w(r.fz); r.dwh = vb_fade_hermite_d_w(r.fz);
     return r;
 }
-// The z parts of the row from voxel z (>= 0, in the grid) in octave L: read off L's table where
+// The z parts of the row from voxel z (in the grid) in octave L: read off L's table where
 // it holds them (a row from a multiple of 8 inside its blocks), else made. Each field is its own
 // load, so a kernel reads only the fields it uses.
 VB_INLINE vb_zrow vb_zrow_at(__global const vb_octave_lattice* L, int z) {
     int4 t = L->z_table;
-    if (t.x > 0 && (z & 7) == 0 && (z >> 3) < t.y) {
+    if (t.x > 0 && z >= 0 && (z & 7) == 0 && (z >> 3) < t.y) {
         __global const float* e = (__global const float*)L + t.x + (size_t)(z >> 3) * VB_ZROW_FLOATS;
         vb_zrow r;
         r.iz = vb_as_iw(VB_CAT(vload, VB_W)(0, e));
