@@ -116,7 +116,7 @@ def test_deform_stage_holds_the_animation_with_rest(tmp_path):
 
 def test_deform_cli_usd(tmp_path, capsys):
     out = tmp_path / "s" / "scene.usda"
-    assert main(["deform", "torus", "--texture", "marble", "--frames", "3", "--res", "24", "--no-render",
+    assert main(["deform", "torus", "--texture", "marble", "--frames", "3", "--res", "24",
                  "-o", str(out), "-q"]) == 0
     printed = capsys.readouterr().out.split()
     assert str(out) in printed and str(out.with_name("scene_texture.vdb")) in printed

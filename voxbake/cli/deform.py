@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from voxbake.scene.deform import DEFORMERS
 from voxbake.domain.mesh import BUILT_IN_MESHES, load_mesh
@@ -26,19 +27,19 @@ def add_parser(sub) -> None:
     p.add_argument("mesh", help="rest-pose mesh (OBJ, PLY, STL, VTK), or a built-in one: "
                                 + ", ".join(BUILT_IN_MESHES))
     p.add_argument("--texture", required=True, choices=list(TEXTURES), help="the solid texture")
-    p.add_argument("--deformer", choices=list(DEFORMERS), default="twist", help="built-in deformer")
+    p.add_argument("--deformer", choices=list(DEFORMERS), help="built-in deformer (default twist)")
     p.add_argument("--amount", type=_number, help="deformer strength (voxbake deform --help lists ranges)")
-    p.add_argument("--frames", type=int, default=24, help="frames of the built-in deformer")
+    p.add_argument("--frames", type=int, help="frames of the built-in deformer (default 24)")
     p.add_argument("--sequence", nargs="+", metavar="MESH", help="frames as meshes of the rest pose's topology")
     p.add_argument("--res", type=int, default=128, help="voxels across the mesh's longest side")
     p.add_argument("--band", type=_number, help="band half-width (world units; default 3 voxels)")
     p.add_argument("--inside", action="store_true", help="bake the inside of the rest surface too, not only the band")
-    p.add_argument("--no-render", action="store_true", help="skip the pictures")
+    p.add_argument("--no-render", action="store_true", help="skip the pictures (of an output folder)")
     p.add_argument("-o", "--output", required=True, action="append", metavar="DIR_OR_USD",
                    help="an output folder (texture.vdb, per-frame PLY and VTP meshes, pictures), or a "
                         ".usda/.usdc/.usd stage (the animated mesh with primvars:rest and the texture "
                         "volume, its VDB beside it as STEM_texture.vdb); give one of each at most")
-    p.add_argument("--fps", type=_number, default=24.0, help="frames per second of the USD stage (default 24)")
+    p.add_argument("--fps", type=_number, help="frames per second of the USD stage, in (0, 10000] (default 24)")
     p.add_argument("--json", action="store_true", help="print the swim table as JSON")
     add_field_options(p)  # the same texture and noise options as bake
     p.set_defaults(run=run)
@@ -52,20 +53,43 @@ def run(args) -> int:
 
     from voxbake.files.usd import USD_SUFFIXES
 
+    if args.mesh == "":
+        args.usage_error("MESH: give a mesh file or a built-in mesh, not an empty string")
+    if "" in args.output:
+        args.usage_error("-o: give an output folder or a .usda/.usdc/.usd stage, not an empty string")
+    if args.sequence is not None:
+        if "" in args.sequence:
+            args.usage_error("--sequence: give mesh files, not an empty string")
+        given = [o for o, v in (("--deformer", args.deformer), ("--frames", args.frames), ("--amount", args.amount))
+                 if v is not None]
+        if given:
+            args.usage_error(f"{', '.join(given)}: the poses come from the --sequence meshes; "
+                             f"{'it does' if len(given) == 1 else 'they do'} not apply to --sequence")
+    elif args.frames is not None and args.frames < 2:
+        args.usage_error(f"--frames {args.frames}: must be at least 2")
+    if args.res < 1:
+        args.usage_error(f"--res {args.res}: must be an integer >= 1")
+    if args.band is not None and not (math.isfinite(args.band) and args.band > 0):
+        args.usage_error(f"--band {args.band:g}: must be a positive number (world units)")
     usd = [Path(o) for o in args.output if Path(o).suffix.lower() in USD_SUFFIXES]
     folders = [Path(o) for o in args.output if Path(o).suffix.lower() not in USD_SUFFIXES]
     if len(usd) > 1 or len(folders) > 1:
         args.usage_error("-o: give one output folder and/or one USD stage")
     folder = folders[0] if folders else None
     stage = usd[0] if usd else None
+    if folder is not None and folder.suffix:
+        args.usage_error(f"-o {folder}: a folder, or a .usda/.usdc/.usd stage")
+    if args.fps is not None:  # only the stage has a frame rate: the folder's frames are numbered
+        if stage is None:
+            args.usage_error("--fps applies to a USD stage output (-o NAME.usda, .usdc or .usd) only")
+        if not (math.isfinite(args.fps) and 0 < args.fps <= 1e4):
+            args.usage_error(f"--fps {args.fps:g}: must be a number in (0, 10000]")
+    if args.no_render and folder is None:
+        args.usage_error("--no-render applies to an output folder only: a USD stage alone gets no pictures")
     if folder is not None:
-        if folder.suffix:
-            args.usage_error(f"-o {folder}: a folder, or a .usda/.usdc/.usd stage")
         check_output_path(folder / "texture.vdb", (".vdb",))  # writable, before any work
     if stage is not None:
         check_output_path(stage, USD_SUFFIXES)
-        if not (args.fps > 0):
-            args.usage_error(f"--fps {args.fps}: must be positive")
     runtime = get_runtime(args.device)  # the one device of every stage
     rest = load_mesh(args.mesh)
     sequence = read_sequence(args.sequence, rest) if args.sequence else None
@@ -74,7 +98,8 @@ def run(args) -> int:
     spec = TextureSpec.create(args.texture, **params)
     result = animate(rest, spec, folder, deformer=args.deformer, frames=args.frames, amount=args.amount,
                      sequence=sequence, resolution=args.res, band=args.band, inside=args.inside,
-                     render=not args.no_render, runtime=runtime, usd=stage, fps=args.fps)
+                     render=not args.no_render, runtime=runtime, usd=stage,
+                     fps=24.0 if args.fps is None else args.fps)
     if args.json:
         print(json.dumps({"interpolation_error": result.interpolation_error,
                           "frames": [vars(s) for s in result.swim]}, indent=2))

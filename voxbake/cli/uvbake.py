@@ -67,7 +67,7 @@ def _solid(args, runtime):
 
     noise = collect_params(args, NOISE_PARAMS)
     texture = collect_params(args, texture_only_params())
-    if args.volume:
+    if args.volume is not None:
         given = [f"--{n.replace('_', '-')}" for n in {**noise, **texture}] + (["--colormap"] if args.colormap else [])
         if given:
             args.usage_error(f"{', '.join(given)}: noise, texture and colormap options do not apply to --volume")
@@ -82,7 +82,8 @@ def _solid(args, runtime):
                              f"to the noise {args.texture}")
         if "noise" in noise:
             args.usage_error(f"--noise: the noise is {args.texture} already")
-        return NoiseSolid(NoiseSpec.from_params({"noise": args.texture, **noise}), args.colormap or "gray", runtime)
+        return NoiseSolid(NoiseSpec.from_params({"noise": args.texture, **noise}),
+                          "gray" if args.colormap is None else args.colormap, runtime)
     args.usage_error(f"--texture {args.texture!r} is neither a texture ({', '.join(TEXTURES)}) "
                      f"nor a noise ({', '.join(BASES)})")
 
@@ -91,18 +92,27 @@ def run(args) -> int:
     from voxbake.opencl.runtime import get_runtime
     from voxbake.scene.uvbake import bake_uv, check_map_size, check_outputs, require_uvs, write_uv_map
 
+    for option, value, wanted in (("MESH", args.mesh, "a mesh file or a built-in mesh"),
+                                  ("--volume", args.volume, "a .vdb file"), ("--rest", args.rest, "a mesh file"),
+                                  ("--normal-map", args.normal_map, "a .png or .exr file"),
+                                  ("--grid", args.grid, "a grid name"), ("--colormap", args.colormap, "a colormap name"),
+                                  ("-o", "" if "" in args.output else None, "a .png or .exr file")):
+        if value == "":  # an empty string is not "not given"
+            args.usage_error(f"{option}: give {wanted}, not an empty string")
+    if args.volume is not None and args.device is not None:
+        args.usage_error("--device does not apply to --volume: a VDB is sampled on the CPU, no OpenCL device is opened")
     if len(args.size) > 2:
         args.usage_error(f"--size takes N or W H, got {len(args.size)} numbers")
-    if args.height_scale is not None and not args.normal_map:
+    if args.height_scale is not None and args.normal_map is None:
         args.usage_error("--height-scale applies to --normal-map only")
     check_outputs(args.output, args.normal_map)  # before any work
     size = check_map_size(args.size[0] if len(args.size) == 1 else tuple(args.size), bool(args.normal_map))
     start = time.perf_counter()
-    runtime = None if args.volume else get_runtime(args.device)
+    runtime = None if args.volume is not None else get_runtime(args.device)
     solid = _solid(args, runtime)
     mesh = _mesh(args.mesh)
     rest = None
-    if args.rest:
+    if args.rest is not None:
         rest_mesh = _mesh(args.rest)
         if rest_mesh.points.shape != mesh.points.shape or rest_mesh.triangles.shape != mesh.triangles.shape \
                 or (rest_mesh.triangles != mesh.triangles).any():
@@ -114,7 +124,7 @@ def run(args) -> int:
 
             mesh = dataclasses.replace(mesh, uv=rest_mesh.uv)
         rest = rest_mesh.points
-    require_uvs(mesh, args.mesh if not args.rest else f"{args.mesh} (and its rest pose {args.rest})")
+    require_uvs(mesh, args.mesh if args.rest is None else f"{args.mesh} (and its rest pose {args.rest})")
     uvmap = bake_uv(mesh, solid, size, padding=args.padding, normal_map=bool(args.normal_map),
                     height_scale=0.05 if args.height_scale is None else args.height_scale, rest_points=rest)
     written = write_uv_map(uvmap, args.output, args.normal_map)

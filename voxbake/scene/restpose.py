@@ -17,6 +17,7 @@ at its points P (grows with the deformation).
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ from voxbake.files.atomic import atomic_output
 from voxbake.files.meshes import save_polydata
 from voxbake.files.verify import image_verifier, mesh_verifier
 from voxbake.bake.bricks import BRICK, BrickSet, bricks_inside, bricks_near_surface
-from voxbake.scene.deform import deform
+from voxbake.scene.deform import DEFORMERS, deform
 from voxbake.errors import ParameterError
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import MeshError, TriangleMesh
@@ -117,20 +118,40 @@ class Animation:
     stage: Path | None = None  # the USD stage, when one was asked for
 
 
-def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str = "twist", frames: int = 24,
+def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | None = None, frames: int | None = None,
             amount: float | None = None, sequence: list[TriangleMesh] | None = None, resolution: int = 128,
             band: float | None = None, inside: bool = False, render: bool = True, runtime=None,
             usd=None, fps: float = 24.0) -> Animation:
     """The whole rest-pose pipeline: sparse bake in a band around the rest surface (with
-    `inside`, of the bricks inside it and that band), frames deformed by `deformer` (or the
-    meshes of `sequence`), meshes with rest/Pref, swim metrics, pictures, into `folder`; with
-    `usd` (a .usda/.usdc/.usd path) also one USD stage of the animation (frame f at time code
-    f + 1, `fps` per second), its texture VDB beside it as <stem>_texture.vdb when there is no
-    folder. `folder` may be None when `usd` is given (no per-frame meshes, no pictures)."""
-    if sequence is None and frames < 2:
-        raise ParameterError(f"frames = {frames} must be at least 2")
+    `inside`, of the bricks inside it and that band), `frames` frames (default 24) deformed by
+    `deformer` (default twist, at its default `amount` unless given), or the meshes of
+    `sequence` (then deformer, frames and amount do not apply), meshes with rest/Pref, swim
+    metrics, pictures, into `folder`; with `usd` (a .usda/.usdc/.usd path) also one USD stage
+    of the animation (frame f at time code f + 1, `fps` per second, in (0, 10000]), its texture
+    VDB beside it as <stem>_texture.vdb when there is no folder. `folder` may be None when
+    `usd` is given (no per-frame meshes, no pictures). Every parameter is checked before any work."""
+    if sequence is not None:
+        given = [n for n, v in (("deformer", deformer), ("frames", frames), ("amount", amount)) if v is not None]
+        if given:
+            raise ParameterError(f"{', '.join(given)}: the poses come from the sequence; "
+                                 f"{'it does' if len(given) == 1 else 'they do'} not apply")
+    else:
+        deformer = "twist" if deformer is None else deformer
+        frames = 24 if frames is None else frames
+        if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
+            raise ParameterError(f"frames = {frames!r} must be an integer >= 2")
+        if deformer not in DEFORMERS:
+            raise ParameterError(f"deformer = {deformer!r} is unknown; one of {', '.join(DEFORMERS)}")
+        if amount is not None:  # before the bake, not at the first frame
+            DEFORMERS[deformer].amount.check(amount)
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 1:
+        raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1")
+    if band is not None and not (isinstance(band, (int, float, np.number)) and math.isfinite(band) and band > 0):
+        raise ParameterError(f"band = {band!r} must be a positive number (world units)")
     if folder is None and usd is None:
         raise ParameterError("nothing to write: give an output folder or a USD stage")
+    if usd is not None and not (isinstance(fps, (int, float, np.number)) and math.isfinite(fps) and 0 < fps <= 1e4):
+        raise ParameterError(f"fps = {fps!r} must be a number in (0, 10000]")
     folder = Path(folder) if folder is not None else None
     usd = Path(usd) if usd is not None else None
     lo, hi = rest.bounds

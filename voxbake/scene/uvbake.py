@@ -96,6 +96,9 @@ class NoiseSolid:
     runtime: Runtime | None = None
     scalar_name: str = "density"
 
+    def __post_init__(self):
+        get_colormap(self.colormap)  # an unknown (or empty) name is refused here, before any work
+
     def evaluate(self, points):
         values = evaluate_points(points, self.spec, runtime=self.runtime)
         return values, colormap_evaluate(get_colormap(self.colormap), 0.5 + 0.5 * values)
