@@ -42,13 +42,25 @@ class GridReport:
     metadata: dict
     values: np.ndarray | None = None
 
+    @property
+    def has_statistics(self) -> bool:
+        """False for a grid without active (finite) voxels: min, max and mean are then NaN."""
+        return self.active_voxels > 0 and all(math.isfinite(v) for v in (self.min, self.max, self.mean))
+
     def to_dict(self) -> dict:
+        """The report as JSON-ready values: min, max and mean of no voxels are null (with the
+        reason under "statistics"), never NaN, which is not JSON."""
         d = dataclasses.asdict(self)
         d.pop("values")
+        if not self.has_statistics:
+            d.update(min=None, max=None, mean=None,
+                     statistics="no active voxels" if self.active_voxels == 0 else "no finite values")
         return d
 
 
 def _stats(values: np.ndarray):
+    """min, max, mean, histogram and bin edges of the finite values (vector lengths for vectors);
+    NaN statistics and empty histograms when there are none (see GridReport.to_dict)."""
     finite = values[np.isfinite(values)] if values.ndim == 3 else \
         np.linalg.norm(values[np.isfinite(values).all(axis=-1)], axis=-1)
     if finite.size == 0:

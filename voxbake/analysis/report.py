@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +29,8 @@ class Analysis:
     slope_ci95: tuple
     fit_range: tuple
     level: float
-    dimension: float     # box-counting dimension of the isosurface (or of the set above the level)
-    dimension_stderr: float
+    dimension: float | None  # box-counting dimension of the isosurface (or of the set above the level); None in 1D
+    dimension_stderr: float | None
     box_sizes: list
     box_counts: list
 
@@ -55,13 +54,18 @@ def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = N
     level = float(finite.mean()) if level is None else float(level)
     if level_set not in ("isosurface", "threshold"):
         raise ParameterError(f"level_set = {level_set!r}: use isosurface or threshold")
-    the_set = level_crossings(v, level) if level_set == "isosurface" else v > level
-    boxes = box_count(the_set) if v.ndim >= 2 and the_set.any() else None
+    boxes = None  # a 1D field has no box-counting dimension here: None, not NaN
+    if v.ndim >= 2:
+        the_set = level_crossings(v, level) if level_set == "isosurface" else v > level
+        if not the_set.any():
+            raise ParameterError(f"level = {level:g}: the {level_set} set is empty (the field's values span "
+                                 f"[{finite.min():.6g}, {finite.max():.6g}]), so it has no box-counting dimension")
+        boxes = box_count(the_set)
     return Analysis(v.shape, voxel_size, float(finite.mean()), float(finite.var()), float(finite.min()),
                     float(finite.max()), counts.tolist(), edges.tolist(), freq.tolist(), power.tolist(),
                     fit.slope, fit.stderr, (fit.slope - 1.96 * fit.stderr, fit.slope + 1.96 * fit.stderr),
-                    tuple(fit_range), level, boxes.dimension if boxes else math.nan,
-                    boxes.stderr if boxes else math.nan, list(boxes.sizes) if boxes else [],
+                    tuple(fit_range), level, boxes.dimension if boxes else None,
+                    boxes.stderr if boxes else None, list(boxes.sizes) if boxes else [],
                     list(boxes.counts) if boxes else [])
 
 

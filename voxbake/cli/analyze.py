@@ -8,7 +8,11 @@ import math
 import numpy as np
 
 from voxbake.analysis.report import analyze, compare_noises, plot
+from voxbake.errors import ParameterError
 from voxbake.cli.options import _number, add_field_options, field_sections
+
+DEFAULT_RES = 128  # voxels across the unit box of a baked field
+MIN_SAMPLES = 32  # per axis: 3 box sizes (1, 2, 4 up to 1/8 of a side) and 3 spectrum points to fit
 
 EXAMPLE = """examples:
   voxbake analyze out/fbm.vdb --plot out/fbm_analysis.png
@@ -23,7 +27,7 @@ def add_parser(sub) -> None:
                                    "interval, value histogram, and the box-counting dimension of an isosurface.")
     p.add_argument("what", metavar="FILE_OR_NAME", help=".vdb/.exr file, or a texture or noise to bake")
     p.add_argument("--grid", help="grid of the file (default: the first scalar grid)")
-    p.add_argument("--res", type=int, default=128, help="voxels across the unit box when baking")
+    p.add_argument("--res", type=int, help=f"voxels across the unit box when baking (default {DEFAULT_RES})")
     add_field_options(p)
     p.add_argument("--level", type=_number, help="isosurface level for the dimension (default: the mean)")
     p.add_argument("--set", choices=["isosurface", "threshold"], default="isosurface",
@@ -45,10 +49,13 @@ def _field(args):
     from voxbake.job.run import bake_arrays
 
     if args.what in TEXTURES or args.what in BASES:
+        if args.grid is not None:
+            args.usage_error(f"--grid is for a file's grids; the baked {args.what} is one field (its density)")
         sections = field_sections(args, args.what)
         if "noise" in sections and "fractal" not in sections["noise"]:
             sections["noise"].update(fractal="fbm", **({} if "frequency" in sections["noise"] else {"frequency": 4.0}))
-        sections["grid"] = {"bounds_min": [0, 0, 0], "bounds_max": [1, 1, 1], "resolution": args.res}
+        sections["grid"] = {"bounds_min": [0, 0, 0], "bounds_max": [1, 1, 1],
+                            "resolution": DEFAULT_RES if args.res is None else args.res}
         if args.device is not None:
             sections["device"] = {"name": args.device}
         job = job_from_dict(merge({}, sections))
@@ -59,6 +66,8 @@ def _field(args):
     typed = field_sections(args, None)
     if typed.get("noise") or args.device is not None:
         args.usage_error("noise, texture and --device options apply when a field is baked, not to a file")
+    if args.res is not None:
+        args.usage_error(f"--res is for a field baked on the fly; the grid of {args.what} has its own resolution")
     reports = [r for r in inspect_file(Path(args.what)) if r.values is not None and r.values.ndim == 3]
     chosen = [r for r in reports if args.grid in (None, r.name)]
     if not chosen:
@@ -86,12 +95,51 @@ def _stored_beta(path) -> float | None:
         else None
 
 
+def _check_plots(args) -> None:
+    """--plot and --compare, before any work: a .png path we can write."""
+    from voxbake.files.atomic import check_output_path
+
+    for option in ("plot", "compare"):
+        path = getattr(args, option)
+        if path is None:
+            continue
+        if not path.strip():
+            args.usage_error(f"--{option}: the path is empty; give a .png file")
+        check_output_path(path, (".png",))
+
+
+def _check_level_set(args, values) -> None:
+    """Refuse a level whose isosurface (or threshold set) is empty: its dimension is not a number."""
+    finite = values[np.isfinite(values)]
+    lo, hi = float(finite.min()), float(finite.max())
+    level = float(finite.mean()) if args.level is None else args.level
+    if args.set == "isosurface":
+        empty = not lo <= level < hi  # a crossing needs samples above the level and samples at or below it
+        what = "no sample lies on each side of it, so the isosurface is empty"
+    else:
+        empty = not level < hi
+        what = "no sample exceeds it, so the threshold set is empty"
+    if not empty:
+        return
+    if args.level is None:
+        raise ParameterError(f"the field is constant ({lo:.6g} everywhere): its {args.set} at the mean is "
+                             "empty, and it has no box-counting dimension")
+    args.usage_error(f"--level {args.level:g}: {what} (the field's values span [{lo:.6g}, {hi:.6g}]); "
+                     "give a level inside that range")
+
+
 def run(args) -> int:
-    values, voxel_size, stored_beta = _field(args)
-    if min(values.shape) < 16:
-        args.usage_error(f"the field {values.shape} is too small to analyse (16 samples per axis at least)")
     if args.level is not None and not math.isfinite(args.level):
         args.usage_error(f"--level {args.level}: the level must be a finite number")
+    if args.colormap is not None:
+        args.usage_error("--colormap does not apply to analyze: it analyses the field's values (its density), "
+                         "not its colours")
+    _check_plots(args)
+    values, voxel_size, stored_beta = _field(args)
+    if min(values.shape) < MIN_SAMPLES:
+        args.usage_error(f"the field {values.shape} is too small to analyse ({MIN_SAMPLES} samples per axis "
+                         "at least)")
+    _check_level_set(args, values)
     a = analyze(values, voxel_size, level=args.level, level_set=args.set)
     fitted_beta = -a.slope - 2.0  # a 3D fBm of exponent beta has power 1/f^(beta + 2)
     if args.json:
@@ -107,8 +155,8 @@ def run(args) -> int:
         print(f"fitted beta {fitted_beta:.3f} = -slope - 2{stored}")
         print(f"box-counting dimension of the level-{a.level:.4g} {args.set}: {a.dimension:.3f} "
               f"± {1.96 * a.dimension_stderr:.3f}")
-    if args.plot:
+    if args.plot is not None:
         print(plot(a, args.plot, title=str(args.what)))
-    if args.compare:
+    if args.compare is not None:
         print(compare_noises(args.compare))
     return 0

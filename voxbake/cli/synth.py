@@ -153,11 +153,21 @@ def _report(args, path, runtime, measures: dict) -> int:
     return 0
 
 
+def _check_seed(args) -> None:
+    """The seed, before any work, in the range synth solid's settings take (numpy's generators
+    refuse a negative one with a bare ValueError)."""
+    from voxbake.errors import ParameterError
+
+    if args.seed < 0:
+        raise ParameterError(f"seed = {args.seed!r} must be an integer >= 0")
+
+
 def _run_pixel(args) -> int:
     from voxbake.opencl.runtime import get_runtime
     from voxbake.synth.images import check_image_output, read_image, write_image
     from voxbake.synth.pixel import grow
 
+    _check_seed(args)
     out = check_image_output(args.output)
     exemplar = read_image(args.exemplar)
     runtime = get_runtime(args.device)
@@ -172,6 +182,7 @@ def _run_quilt(args) -> int:
     from voxbake.synth.images import check_image_output, read_image, write_image
     from voxbake.synth.quilt import default_overlap, quilt, seam_error
 
+    _check_seed(args)
     out = check_image_output(args.output)
     exemplar = read_image(args.exemplar)
     runtime = get_runtime(args.device)
@@ -190,8 +201,9 @@ def _run_quilt(args) -> int:
 def _run_transfer(args) -> int:
     from voxbake.opencl.runtime import get_runtime
     from voxbake.synth.images import check_image_output, read_image, write_image
-    from voxbake.synth.transfer import correlation, correspondence, transfer
+    from voxbake.synth.transfer import correlation_measures, correspondence, transfer
 
+    _check_seed(args)
     out = check_image_output(args.output)
     source, target = read_image(args.source), read_image(args.target)
     runtime = get_runtime(args.device)
@@ -199,7 +211,10 @@ def _run_transfer(args) -> int:
                  tolerance=args.tolerance, seed=args.seed, runtime=runtime, quiet=args.quiet or args.json)
     path = write_image(out, r.image)
     measures = r.measures()
-    measures["correlation"] = correlation(correspondence(read_image(path), args.blur), correspondence(target, args.blur))
+    # the correlation of what was written (8-bit for PNG); null with a reason for a constant image
+    measures.pop("correlation_reason", None)
+    measures.update(correlation_measures(correspondence(read_image(path), args.blur),
+                                         correspondence(target, args.blur)))
     return _report(args, path, runtime, {"size": list(r.image.shape[1::-1]), **measures})
 
 

@@ -70,6 +70,13 @@ def run(args) -> int:
     paths = [check_output_path(o, (".vdb", ".exr", *USD_SUFFIXES)) for o in args.output]
     if any(p.suffix.lower() in USD_SUFFIXES for p in paths) and not any(p.suffix.lower() == ".vdb" for p in paths):
         args.usage_error("a USD stage references the solid's VDB file: add a .vdb output (-o stone.vdb)")
+    for option, value in [("EXEMPLAR", args.exemplar)] + [(f"--{a}", getattr(args, f"exemplar_{a}")) for a in "xyz"]:
+        if value is not None and not value.strip():
+            args.usage_error(f"{option}: the path is empty; give an image file")
+    given = [a for a in "xyz" if getattr(args, f"exemplar_{a}") is not None]
+    if args.exemplar is not None and len(given) == 3:
+        args.usage_error(f"EXEMPLAR {args.exemplar} would be unused: --x, --y and --z give every axis; "
+                         "drop it or one of them")
     names = [getattr(args, f"exemplar_{a}") or args.exemplar for a in "xyz"]
     if any(n is None for n in names):
         missing = ", ".join(f"--{a}" for a, n in zip("xyz", names) if n is None)

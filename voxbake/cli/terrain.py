@@ -41,7 +41,9 @@ def run(args) -> int:
     paths = [check_output_path(o, (".ply", ".obj", ".vtp", ".exr")) for o in args.output]
     if args.up is not None and not any(p.suffix.lower() == ".obj" for p in paths):
         args.usage_error("--up is for OBJ outputs; PLY and VTP are written Z-up")
-    if args.normal_map:
+    if args.normal_map is not None:
+        if not args.normal_map.strip():
+            args.usage_error("--normal-map: the path is empty; give an .exr file")
         check_output_path(args.normal_map, (".exr",))
     params = collect_params(args, NOISE_PARAMS)
     if args.generator == "fbm":
@@ -66,7 +68,7 @@ def run(args) -> int:
                                  params.get("amplitude", 1.0))
     written = [write_heightfield_exr(terrain, p) if p.suffix.lower() == ".exr"
                else write_terrain(terrain, p, up=args.up if p.suffix.lower() == ".obj" else None) for p in paths]
-    if args.normal_map:
+    if args.normal_map is not None:
         written.append(write_heightfield_exr(terrain, args.normal_map, normal_map=True))
     for p in written:
         print(p)

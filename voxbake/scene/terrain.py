@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.files.atomic import atomic_output, check_output_path
-from voxbake.errors import ParameterError
+from voxbake.errors import OutputError, ParameterError
 from voxbake.bake.points import evaluate_points
 from voxbake.fields.noise import NoiseSpec
+from voxbake.fields.registry import NOISE_PARAMS
 
 
 @dataclasses.dataclass
@@ -61,6 +62,10 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
         raise ParameterError(f"levels = {levels} must be in 1..13 (grid of 2^levels + 1)")
     if not 0.0 < roughness <= 1.0:
         raise ParameterError(f"roughness H = {roughness} must be in (0, 1]")
+    # the ranges of the noise's own seed and amplitude, which fbm terrain checks through its spec
+    limits = {p.name: p for p in NOISE_PARAMS if p.name in ("seed", "amplitude")}
+    seed = limits["seed"].check(seed)
+    amplitude = limits["amplitude"].check(amplitude)
     rng = np.random.default_rng(seed)
     n = 2 ** levels + 1
     h = np.zeros((n, n))
@@ -163,6 +168,12 @@ def write_heightfield_exr(terrain: Terrain, path, normal_map: bool = False) -> P
     from voxbake.files.verify import exr_verifier
 
     path = check_output_path(path, (".exr",))
+    # as the mesh writers' read-back refuses them: NaN or inf heights are no heightfield
+    values = terrain.normal if normal_map else terrain.height
+    if not np.isfinite(values).all():
+        bad = int(np.count_nonzero(~np.isfinite(values)))
+        raise OutputError(f"{path}: {bad:,} {'normal components' if normal_map else 'heights'} are not finite "
+                          "numbers (NaN or inf); nothing was written")
     img = np.swapaxes(terrain.normal if normal_map else terrain.height, 0, 1)[::-1]
     header = {"compression": OpenEXR.ZIP_COMPRESSION, "voxbake:worldSize": np.array(terrain.size, np.float32),
               "voxbake:heightRange": np.array([terrain.height.min(), terrain.height.max()], np.float32),

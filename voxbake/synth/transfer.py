@@ -40,9 +40,30 @@ def correspondence(image: np.ndarray, blur: float) -> np.ndarray:
     return ndimage.gaussian_filter(y, blur, mode="reflect") if blur > 0 else y
 
 
-def correlation(a: np.ndarray, b: np.ndarray) -> float:
-    """Pearson correlation of two maps of the same shape."""
+def _constant(a: np.ndarray) -> bool:
+    """Whether a map has no variation: its spread within rounding of its values (a blurred
+    constant image is not exactly constant)."""
+    a = np.ravel(np.asarray(a, np.float64))
+    return a.size == 0 or float(np.ptp(a)) <= 1e-9 * max(1.0, float(np.abs(a).max()))
+
+
+def correlation(a: np.ndarray, b: np.ndarray) -> float | None:
+    """Pearson correlation of two maps of the same shape; None where it is undefined: a
+    constant map has no variation to correlate (see correlation_measures for the reason)."""
+    if _constant(a) or _constant(b):
+        return None
     return float(np.corrcoef(np.ravel(a), np.ravel(b))[0, 1])
+
+
+def correlation_measures(output_map: np.ndarray, target_map: np.ndarray) -> dict:
+    """{"correlation": r} of the output's and the target's correspondence maps; r None (JSON
+    null) with "correlation_reason" naming the constant image where it is undefined."""
+    r = correlation(output_map, target_map)
+    if r is not None:
+        return {"correlation": r}
+    constant = [name for name, m in (("the output", output_map), ("the target", target_map)) if _constant(m)]
+    return {"correlation": None,
+            "correlation_reason": f"undefined (a constant image: {' and '.join(constant)})"}
 
 
 def schedule(block: int, passes: int) -> list[tuple[int, float]]:
@@ -61,15 +82,18 @@ class TransferResult:
     """image (target rows, columns, source channels); correlation of its correspondence map
     with the target's; passes [(block, overlap, alpha)]."""
     image: np.ndarray
-    correlation: float
+    correlation: float | None  # None where undefined: the output or the target is constant
     passes: list
     seconds: float
     searches: int
     search_seconds: float
 
+    correlation_reason: str | None = None
+
     def measures(self) -> dict:
+        undefined = {} if self.correlation is not None else {"correlation_reason": self.correlation_reason}
         return {"seconds": round(self.seconds, 4), "search_seconds": round(self.search_seconds, 4),
-                "searches": self.searches, "correlation": self.correlation,
+                "searches": self.searches, "correlation": self.correlation, **undefined,
                 "passes": [{"block": b, "overlap": o, "alpha": round(a, 4)} for b, o, a in self.passes]}
 
 
@@ -137,5 +161,6 @@ def transfer(source, target, *, block: int = DEFAULT_BLOCK, overlap: int | None 
         previous, searches, search_seconds = image, searches + n, search_seconds + search.seconds
     progress.close()
     seconds = time.perf_counter() - start
-    r = correlation(correspondence(previous, blur), correspondence(tgt, blur))
-    return TransferResult(previous, r, plan, seconds, searches, search_seconds)
+    r = correlation_measures(correspondence(previous, blur), correspondence(tgt, blur))
+    return TransferResult(previous, r["correlation"], plan, seconds, searches, search_seconds,
+                          r.get("correlation_reason"))
