@@ -51,7 +51,8 @@ def add_parser(sub) -> None:
     p.add_argument("--exr-layout", choices=["slices", "atlas"], help="EXR: one part per z slice "
                    "(default) or a 2D atlas of slices")
     p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
-    p.add_argument("--save-job", metavar="TOML", help="also write the job as a preset (it bakes the same files)")
+    p.add_argument("--save-job", metavar="TOML", help="also write the job as a preset (it bakes the same "
+                   "files); with --dry-run, the job is saved and nothing baked")
     p.add_argument("--dry-run", action="store_true", help="check the job and print it as TOML; bake nothing")
     modes = p.add_argument_group("sparse, streamed and shaped bakes")
     modes.add_argument("--streamed", action="store_true", default=None,
@@ -75,7 +76,8 @@ def add_parser(sub) -> None:
     timing.add_argument("--time", type=_number, metavar="T", help="bake at time T (seconds)")
     timing.add_argument("--frames", metavar="RANGE", help="bake frames FIRST-LAST (or FIRST-LASTxSTEP); frame F "
                         "is at time (F - 1) / fps")
-    timing.add_argument("--fps", type=_number, help="frames per second (default 24)")
+    timing.add_argument("--fps", type=_number, help="frames per second of --frames (default 24), and of a USD "
+                        "stage's time codes (with --time too)")
     timing.add_argument("--time-axis", choices=["x", "y", "z"], help="fields without a time parameter "
                         "animate by moving their phase along this axis (default z)")
     timing.add_argument("--time-speed", type=_number, metavar="S",
@@ -100,8 +102,16 @@ def _names(text: str) -> list[str] | str:
     return [n.strip() for n in text.split(",")] if text.strip() else []
 
 
-def _sections(args) -> dict:
-    """What the user typed, as job sections (see voxbake.job.model)."""
+def _sections(args, base: dict | None = None) -> dict:
+    """What the user typed, as job sections (see voxbake.job.model), over the preset `base`
+    (its sections, or None): --band and --displace are the shape's where the command line or
+    the preset has a shape."""
+    for option, value in (("--save-job", args.save_job), ("--device", args.device)):
+        if value is not None and not value.strip():
+            args.usage_error(f"{option} {value!r} is empty: give "
+                             + ("a path for the job's preset (.toml), or leave --save-job out" if option == "--save-job"
+                                else "a device index or part of its name ('voxbake devices' lists them), or leave "
+                                     "--device out for the default"))
     out: dict = {}
     grid = {}
     if args.bounds:
@@ -122,10 +132,11 @@ def _sections(args) -> dict:
         shape["mesh"] = args.shape
     if args.displace:
         shape["displace"] = True
+    shaped = args.shape is not None or ("shape" in (base or {}) and args.sparse is None)
     if args.band is not None:
-        (shape if shape else sparse)["band"] = args.band
-    if shape and not args.shape:
-        args.usage_error("--displace goes with --shape MESH")
+        (shape if shaped else sparse)["band"] = args.band
+    if args.displace and not shaped:
+        args.usage_error("--displace goes with --shape MESH (or a preset's [shape])")
     timing = {k: v for k, v in (("time", args.time), ("frames", args.frames), ("fps", args.fps),
                                 ("axis", args.time_axis), ("speed", args.time_speed)) if v is not None}
     for name, section in (("grid", grid), ("output", output), ("sparse", sparse), ("shape", shape),
@@ -143,11 +154,10 @@ def job_from_args(args):
     from voxbake.job.model import job_from_dict
     from voxbake.job.presets import load_job, merge, read_preset
 
-    sections = _sections(args)
     if args.what.endswith(".toml") or Path(args.what).is_file():
         base = read_preset(args.what)
-        return load_job(args.what, {**sections, **field_sections(args, None, base)})
-    return job_from_dict(merge({}, {**sections, **field_sections(args, args.what)}))
+        return load_job(args.what, {**_sections(args, base), **field_sections(args, None, base)})
+    return job_from_dict(merge({}, {**_sections(args), **field_sections(args, args.what)}))
 
 
 def _chatty(args) -> bool:
@@ -170,6 +180,7 @@ def _cluster(args) -> dict | None:
 
 
 def run(args) -> int:
+    from voxbake.files.atomic import check_output_path
     from voxbake.job.presets import job_toml, save_job
     from voxbake.job.run import check_outputs, run as run_job
 
@@ -179,11 +190,19 @@ def run(args) -> int:
     if args.dry_run and (args.workers is not None or args.scheduler is not None):
         args.usage_error("--dry-run bakes nothing: --workers and --scheduler do not apply")
     cluster = None if args.dry_run else _cluster(args)
-    if args.dry_run:
-        check_outputs(job)
+    # every output checked (its folder written to and cleaned) before any file is written:
+    # the job's TOML, the first output, or a cluster started
+    check_outputs(job)
+    if args.save_job is not None:
+        check_output_path(args.save_job, (".toml",))
+    if args.dry_run:  # the job, and saved where asked: a dry run that keeps its job bakes it later
+        if args.save_job is not None:
+            save_job(job, args.save_job)
         print(job_toml(job), end="")
+        if args.save_job is not None:  # a TOML comment: the output stays the job's TOML
+            print(f"# job saved as {args.save_job}")
         return 0
-    if args.save_job:
+    if args.save_job is not None:
         save_job(job, args.save_job)
     chatty = _chatty(args)
 
@@ -203,13 +222,12 @@ def run(args) -> int:
     else:
         from voxbake.job.distributed import cluster_client, run_distributed
 
-        check_outputs(job)  # before a cluster starts
         with cluster_client(**cluster) as client:
             result = run_distributed(job, client, quiet=args.quiet, on_frame=report)
         if chatty:
             print(result.summary())
     for path in result.stages:  # USD stages: one for the whole job, after its frames
         print(path)
-    if args.save_job:
+    if args.save_job is not None:
         print(args.save_job)
     return 0

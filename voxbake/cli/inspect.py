@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from voxbake.analysis.inspect import InspectError, inspect_file
 from voxbake.files.pictures import STYLES, render
@@ -21,13 +22,16 @@ def add_parser(sub) -> None:
                        description="Grids, value types, classes, transform, bounding box, active "
                                    "voxels, min/max/mean and a histogram; optionally a picture.")
     p.add_argument("file", help=".vdb or .exr file")
-    p.add_argument("--grid", help="the grid to render (default: a non-negative fog density, else the level "
-                                  "set, else density, else the first)")
+    p.add_argument("--grid", help="with --render or --show: the grid to draw (default: a non-negative fog "
+                                  "density, else the level set, else density, else the first; the report "
+                                  "covers every grid)")
     p.add_argument("--render", metavar="PNG", help="draw the grid off screen into this PNG")
     p.add_argument("--style", choices=STYLES,
-                   help="volume rendering, an isosurface, or three orthogonal slices (default: the "
-                        "isosurface for a level set, volume rendering otherwise)")
-    p.add_argument("--level", type=_number, help="isosurface level (default: 0 for a level set, else the mean)")
+                   help="with --render or --show: volume rendering, an isosurface, or three orthogonal "
+                        "slices (default: the isosurface for a level set, slices for a colour or vector grid, "
+                        "which has no other, volume rendering otherwise)")
+    p.add_argument("--level", type=_number, help="with --style iso (or a level set's default): the isosurface "
+                                                 "level (default: 0 for a level set, else the mean)")
     p.add_argument("--show", action="store_true", help="open an interactive window (needs a display)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=run)
@@ -48,9 +52,50 @@ def default_grid(reports):
     return reports[0]
 
 
+def _picture(args, reports):
+    """(grid report, style, level) of the picture asked for; usage errors for a grid not in
+    the file, a style the grid cannot be drawn in, and a level where the style has no
+    isosurface. An explicit --style is drawn as given, never swapped."""
+    chosen = [r for r in reports if r.name == args.grid] if args.grid is not None else [default_grid(reports)]
+    if not chosen:
+        args.usage_error(f"--grid {args.grid!r}: no grid of that name; grids: {', '.join(r.name for r in reports)}")
+    r = chosen[0]
+    if r.active_voxels == 0:
+        raise InspectError(f"{args.file}: grid {r.name!r} is empty (no active voxels): nothing to draw")
+    level_set = r.grid_class == "level set"
+    vector = r.value_type.startswith("vec")
+    if vector and args.style not in (None, "slices"):
+        args.usage_error(f"--style {args.style}: grid {r.name!r} is a {r.value_type} grid (colours or vectors); "
+                         "its picture is --style slices (volume rendering and isosurfaces draw scalar grids)")
+    style = args.style or ("slices" if vector else "iso" if level_set else "volume")
+    if args.level is not None and style != "iso":
+        if vector:
+            args.usage_error(f"--level {args.level:g} is an isosurface's level: grid {r.name!r} is a {r.value_type} "
+                             "grid, drawn as --style slices only (no isosurface)")
+        chose = "" if args.style is not None else f" (the default for grid {r.name!r})"
+        args.usage_error(f"--level {args.level:g} is an isosurface's level: --style {style}{chose} draws no "
+                         "isosurface; give --style iso")
+    level = None
+    if style == "iso":
+        level = args.level if args.level is not None else (0.0 if level_set else r.mean)
+    return r, style, level
+
+
 def run(args) -> int:
+    if args.render is not None and not args.render.strip():
+        args.usage_error(f"--render {args.render!r}: give a PNG path; an empty one is not 'no picture'")
+    picture = args.render is not None or args.show
+    if not picture:  # the report covers every grid: these options are the picture's
+        for option, value in (("--grid", args.grid), ("--style", args.style), ("--level", args.level)):
+            if value is not None:
+                args.usage_error(f"{option} is for the picture: give --render PNG or --show with it "
+                                 "(the report covers every grid)")
+    if Path(args.file).is_dir():
+        raise InspectError(f"{args.file}: is a folder, not a file; inspect reads a .vdb or .exr file")
     reports = inspect_file(args.file)
-    if args.quiet and (args.render or args.show) and not args.json:
+    if picture:  # checked before the report is printed
+        shown, style, level = _picture(args, reports)
+    if args.quiet and picture and not args.json:
         pass  # the picture is the result: only its path is printed
     elif args.quiet and not args.json:
         for r in reports:  # results only: one line per grid
@@ -74,19 +119,9 @@ def run(args) -> int:
                 print(f"  {lo:+11.4g} {count:>11,} {_bar(count, most)}")
             for k, v in sorted(r.metadata.items()):
                 print(f"  {k}: {v}")
-    if args.render or args.show:
-        chosen = [r for r in reports if r.name == args.grid] if args.grid is not None else [default_grid(reports)]
-        if not chosen:
-            args.usage_error(f"no grid named {args.grid!r}; grids: {', '.join(r.name for r in reports)}")
-        r = chosen[0]
-        if r.active_voxels == 0:
-            raise InspectError(f"{args.file}: grid {r.name!r} is empty (no active voxels): nothing to draw")
-        level_set = r.grid_class == "level set"
-        style = args.style or ("iso" if level_set else "volume")
-        level = args.level if args.level is not None else (0.0 if level_set else None)
-        if style == "iso" and level is None:
-            level = r.mean
+    if picture:
         what = f"iso {level:.4g}" if style == "iso" else style
+        r = shown
         out = render(r.values, r.voxel_size, [o + lo * v for o, lo, v in zip(r.origin, r.bbox_min, r.voxel_size)],
                      args.render, style=style, level=level, show=args.show, name=r.name,
                      clim=(r.min, r.max) if r.value_type == "float" else None, axes=True,

@@ -32,9 +32,31 @@ def _name_max(folder: Path) -> int:
         return NAME_MAX
 
 
+def _probe_folder(folder: Path) -> str | None:
+    """Why a file cannot be made in `folder` (the system's reason), or None: make a uniquely
+    named hidden empty file there and remove it. os.access asks the permission bits only, and
+    says yes to root for /proc, a read-only mount or a full inode table."""
+    for _ in range(100):
+        probe = folder / f".voxbake-probe.{secrets.token_hex(6)}"
+        try:
+            fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except FileExistsError:
+            continue
+        except OSError as err:
+            return err.strerror or type(err).__name__
+        try:
+            os.close(fd)
+        finally:
+            with contextlib.suppress(OSError):
+                os.unlink(probe)
+        return None
+    return "cannot make a file there"
+
+
 def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
     """Refuse, before any work, a path of another format, a name too long for the file system
-    or a folder we cannot write."""
+    or a folder we cannot write: a probe file is made and removed in the nearest existing
+    folder (missing folders are made by atomic_output, not here)."""
     path = Path(path)
     if path.suffix.lower() not in suffixes:
         raise OutputError(f"{path}: unknown output format {path.suffix or '(none)'!r}; "
@@ -50,10 +72,13 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
         if len(os.fsencode(part)) > limit:
             raise OutputError(f"{path}: the name {part[:24]!r}... is {len(os.fsencode(part))} bytes long; "
                               f"the file system allows {limit}")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise OutputError(f"{path}: folder {folder} is not writable")
     if path.is_dir():
         raise OutputError(f"{path}: is a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: folder {folder} is not writable")
+    reason = _probe_folder(folder)
+    if reason is not None:
+        raise OutputError(f"{path}: folder {folder} is not writable ({reason})")
     return path
 
 

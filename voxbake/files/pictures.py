@@ -32,22 +32,31 @@ def image_data(values: np.ndarray, voxel_size, origin, name: str = "values"):
     return img
 
 
-def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "volume",
+def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str | None = None,
            level: float | None = None, cmap: str = "magma", window=(800, 600), show: bool = False,
            title: str | None = None, name: str | None = None, clim=None, axes: bool = False):
     """Draw a volume: "volume" rendering, an "iso"surface at `level` (default: the mean) or
-    three orthogonal "slices". Colour volumes ([x, y, z, 3] in [0, 1]) are drawn as colours.
+    three orthogonal "slices"; `style` None draws "slices" for a colour volume and "volume"
+    otherwise. Colour volumes ([x, y, z, 3] in [0, 1]) are drawn as colours, in slices only
+    (an explicit "volume" or "iso" for one is refused, never swapped).
     `name` titles the colour bar, `clim` (low, high) is its range in every style (default: the
     values' range), `axes` labels the bounds in world units. Writes a PNG at `path`
     (atomically) and/or opens a window with `show`."""
+    colour = values.ndim == 4
+    if style is None:
+        style = "slices" if colour else "volume"
     if style not in STYLES:
         raise ParameterError(f"style = {style!r}: use one of {', '.join(STYLES)}")
+    if colour and style != "slices":  # volume rendering needs an opacity channel, an isosurface a scalar
+        raise ParameterError(f"style = {style!r} draws scalar volumes; a colour (or vector) volume is drawn "
+                             "as style = 'slices'")
+    if level is not None and style != "iso":
+        raise ParameterError(f"level = {level:g} is an isosurface's level; style = {style!r} draws none")
     if path is not None:
         path = check_output_path(path, (".png",))
     if show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise OutputError("--show needs a display (DISPLAY or WAYLAND_DISPLAY is not set); use --render PNG")
     pv = pyvista_offscreen()
-    colour = values.ndim == 4
     img = image_data(values, voxel_size, origin)
     finite = values[np.isfinite(values)]
     if clim is None and not colour and finite.size:
@@ -58,8 +67,6 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str = "v
     if colour:
         rgb = (np.clip(img.point_data["values"], 0, 1) * 255).astype(np.uint8)
         img.point_data["rgb"] = rgb
-        if style == "volume":
-            style = "slices"  # colour volume rendering needs an opacity channel: show slices
     if style == "volume":
         plotter.add_volume(img, scalars="values", cmap=cmap, show_scalar_bar=True, clim=clim, scalar_bar_args=bar)
     elif style == "iso":

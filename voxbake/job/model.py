@@ -187,7 +187,9 @@ def job_to_dict(job: Job) -> dict:
                         if v is not None}
     t = job.timing
     if t.animated:
-        out["time"] = {"fps": t.fps, **_phase_motion(t.axis, t.speed)}
+        # fps applies to a frame range, and to a USD stage's rate (job_from_dict refuses it elsewhere)
+        rated = t.frames is not None or any(str(f).lower().endswith(USD_OUTPUTS) for f in job.outputs.files)
+        out["time"] = {**({"fps": t.fps} if rated else {}), **_phase_motion(t.axis, t.speed)}
         if t.time is not None:
             out["time"]["time"] = t.time
         if t.frames is not None:
@@ -250,8 +252,15 @@ _TYPES = {
     ("output", "exr_layout"): ('"slices" or "atlas"', lambda v: v in EXR_LAYOUTS),
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
-    ("device", "name"): ("a device index or name", lambda v: isinstance(v, (str, int)) and not isinstance(v, bool)),
+    ("device", "name"): ("a device index or name (voxbake devices lists them)",
+                         lambda v: (isinstance(v, str) and v.strip() != "")
+                         or (isinstance(v, int) and not isinstance(v, bool))),
 }
+
+
+def _said(value) -> str:
+    """A value as the command line says it: a list comma-separated."""
+    return ",".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
 
 
 def _fail(source, section: str, message) -> JobError:
@@ -318,10 +327,12 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         raise _fail(source, "grid", "give resolution or voxel_size, not both")
     if sparse and shape:
         raise _fail(source, "shape", "a shape bake is sparse already: give [shape] or [sparse], not both")
-    if sparse and output.get("streamed"):
-        raise _fail(source, "sparse", "sparse bakes are streamed already; give one of sparse and streamed")
-    if shape and output.get("streamed"):
-        raise _fail(source, "shape", "a shape bake is sparse already; it cannot be streamed")
+    # Whether an option applies is decided by its key being there (typed or in the preset), never
+    # by its value differing from the default: an explicit default is refused where it does not apply.
+    if sparse and "streamed" in output:
+        raise _fail(source, "sparse", "sparse bakes are streamed already; give one of sparse and streamed (--streamed)")
+    if shape and "streamed" in output:
+        raise _fail(source, "shape", "a shape bake is sparse already; it cannot be streamed (--streamed)")
     mask = sparse.get("mask")
     for key, masks in (("mesh", ("band", "inside")), ("cutoff", ("above",)), ("margin", ("above",)),
                        ("band", ("band",))):
@@ -336,8 +347,8 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         raise _fail(source, "sparse", "mask above needs a cutoff")
     if shape and "mesh" not in shape:
         raise _fail(source, "shape", "needs a mesh (a file, or torus, cylinder, sphere)")
-    if shape.get("displace") and field.kind != "noise":
-        raise _fail(source, "shape", f"only noises displace a shape ({field.name} is a texture)")
+    if "displace" in shape and field.kind != "noise":
+        raise _fail(source, "shape", f"only noises displace a shape ({field.name} is a texture; --displace)")
     if "time" in tsec and "frames" in tsec:
         raise _fail(source, "time", "give one time or a frame range, not both")
     frames = None
@@ -348,33 +359,40 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         raise _fail(source, "time", "needs time = SECONDS or frames = \"FIRST-LAST\"")
+    files = [str(f) for f in output.get("files", ())]
+    if "fps" in tsec and "frames" not in tsec and not any(f.lower().endswith(USD_OUTPUTS) for f in files):
+        raise _fail(source, "time", "fps (--fps) is the rate of a frame range (--frames) or of a USD stage; "
+                    "one time (--time) bakes no frames and there is no .usda/.usdc/.usd output")
     if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
         raise _fail(source, "time", f"axis and speed move the phase of fields without a time of their own; "
                     f"{field.name}'s time drives it (its own speed parameter sets how fast)")
     if field.kind == "texture" and "margin" in sparse:
         raise _fail(source, "sparse", "margin widens a noise's gradient bound; a texture's bricks come from an "
                     f"exact density pass ({field.name} is a texture)")
-    files = [str(f) for f in output.get("files", ())]
-    if output.get("exr_layout", "slices") != "slices" and not any(f.lower().endswith(".exr") for f in files):
-        raise _fail(source, "output", "exr_layout applies to .exr outputs, and there is none")
+    if "exr_layout" in output and not any(f.lower().endswith(".exr") for f in files):
+        raise _fail(source, "output", "exr_layout applies to .exr outputs, and there is none "
+                    "(--exr-layout without an -o FILE.exr)")
     if field.kind == "texture":
-        if output.get("gradient"):
-            raise _fail(source, "output", f"gradient is for noises; {field.name} is a texture")
-        if output.get("grid_name", "density") != "density":
-            raise _fail(source, "output", "grid_name is for noises; a texture writes density, Cd and its vector")
+        if "gradient" in output:
+            raise _fail(source, "output", f"gradient is for noises; {field.name} is a texture (--gradient)")
+        if "grid_name" in output:
+            raise _fail(source, "output", f"grid_name (--grid-name) is for noises; a texture writes density, Cd "
+                        f"and its vector ({field.name} is a texture)")
     channels = None  # every channel; "all" says so (and undoes a preset's list)
-    if output.get("channels", "all") != "all":
+    if "channels" in output:
         if field.kind == "noise":
             raise _fail(source, "output", "channels picks a texture's grids; a noise writes its density, and its "
-                        "gradient with gradient = true (--gradient)")
+                        f"gradient with gradient = true (--gradient): --channels {_said(output['channels'])} "
+                        "does not apply")
+    if output.get("channels", "all") != "all":
         from voxbake.bake.dense import check_channels
 
         try:
             channels = check_channels(field, output["channels"])
         except ParameterError as err:
             raise _fail(source, "output", err) from None
-    if output.get("gradient") and shape:
-        raise _fail(source, "output", "the gradient grid is not baked by shape bakes")
+    if "gradient" in output and shape:
+        raise _fail(source, "output", "the gradient grid is not baked by shape bakes (--gradient)")
     domain = Domain(
         bounds_min=tuple(float(v) for v in grid["bounds_min"]) if "bounds_min" in grid else None,
         bounds_max=tuple(float(v) for v in grid["bounds_max"]) if "bounds_max" in grid else None,
@@ -442,15 +460,18 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
              voxel_size: float | None = None, streamed: bool = False, mask: str | None = None,
              mesh: str | None = None, band: float | None = None, cutoff: float | None = None,
              margin: float | None = None, shape: str | None = None, displace: bool = False,
-             time: float | None = None, frames=None, fps: float = 24.0, axis: str = "z", speed: float = 1.0,
-             grid_name: str = "density", gradient: bool = False, exr_layout: str = "slices", half: bool = False,
-             channels=None, device: str | None = None) -> Job:
+             time: float | None = None, frames=None, fps: float | None = None, axis: str | None = None,
+             speed: float | None = None, grid_name: str | None = None, gradient: bool = False,
+             exr_layout: str | None = None, half: bool = False, channels=None, device: str | None = None) -> Job:
     """A Job from keywords (the Python API's way to say what the CLI and presets say): `field`
     a NoiseSpec or TextureSpec; the domain from `grid` (a Grid: its bounds and voxel size) or
     `bounds` ((x0, y0, z0), (x1, y1, z1)) with `resolution` or `voxel_size`, or from the mesh;
     `mask` "band" | "inside" | "above" for sparse bakes; `shape` a mesh to trim to; `channels`
     a texture's channels to bake and write (density among them; default all). Checked exactly
-    as a preset is."""
+    as a preset is: a keyword given (not None; the flags streamed, displace, gradient and half
+    when true) is a key of the job, refused where it does not apply whatever its value (fps 24
+    with one time, grid_name "density" for a texture); fps defaults to 24, axis to "z", speed
+    to 1, grid_name to "density" and exr_layout to "slices"."""
     section, fdict = _field_to_dict(field)
     if section == "texture" and (time is not None or frames is not None):
         fdict.pop("time", None)  # the job's time or frames set a texture's own time
@@ -464,16 +485,21 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
         g.update({k: v for k, v in (("resolution", resolution), ("voxel_size", voxel_size)) if v is not None})
     if g:
         data["grid"] = g
-    if mask is not None:
-        data["sparse"] = {k: v for k, v in (("mask", mask), ("mesh", mesh), ("band", band), ("cutoff", cutoff),
-                                            ("margin", margin)) if v is not None}
-    if shape is not None:
-        data["shape"] = {k: v for k, v in (("mesh", shape), ("band", band), ("displace", displace)) if v is not None}
-    if time is not None or frames is not None:
-        data["time"] = {k: v for k, v in (("time", time), ("frames", None if frames is None else str(frames)),
-                                          ("fps", fps)) if v is not None} | _phase_motion(axis, speed)
-    data["output"] = {"files": [str(f) for f in files], "grid_name": grid_name, "gradient": gradient,
-                      "exr_layout": exr_layout, "half": half, "streamed": streamed}
+    # a mask's keys without a mask go to [sparse] too, for the check to refuse (never dropped)
+    sparse = {k: v for k, v in (("mask", mask), ("mesh", mesh), ("band", None if shape is not None else band),
+                                ("cutoff", cutoff), ("margin", margin)) if v is not None}
+    if sparse:
+        data["sparse"] = sparse
+    if shape is not None or displace:
+        data["shape"] = {k: v for k, v in (("mesh", shape), ("band", band), ("displace", displace or None))
+                         if v is not None}
+    timing = {k: v for k, v in (("time", time), ("frames", None if frames is None else str(frames)), ("fps", fps),
+                                ("axis", axis), ("speed", speed)) if v is not None}
+    if timing:
+        data["time"] = timing
+    data["output"] = {"files": [str(f) for f in files]} | {
+        k: v for k, v in (("grid_name", grid_name), ("gradient", gradient or None), ("exr_layout", exr_layout),
+                          ("half", half or None), ("streamed", streamed or None)) if v is not None}
     if channels is not None:  # any iterable of names as a list; anything else as given, for the check to name
         data["output"]["channels"] = channels if isinstance(channels, str) else _as_list(channels)
     if device is not None:

@@ -92,9 +92,14 @@ def list_devices() -> list[DeviceInfo]:
 
 
 def _choose(spec: str | None) -> tuple[cl.Platform, cl.Device, int]:
+    if spec is not None and spec.strip() == "":  # never the default: that is no device named at all
+        env = os.environ.get(DEVICE_ENV) == spec
+        raise DeviceError(f"{'$' + DEVICE_ENV if env else '--device'} {spec!r} is empty: give a device index or "
+                          f"part of its name ('voxbake devices' lists them), or "
+                          f"{'unset $' + DEVICE_ENV if env else 'leave --device out'} for the default")
     devices = _devices()
     indexed = list(enumerate(devices))
-    if spec is None or spec.strip() == "":
+    if spec is None:
         pocl_cpu = [(i, (p, d)) for i, (p, d) in indexed
                     if "portable computing language" in p.name.lower() and _kind(d) == "CPU"]
         i, (p, d) = (pocl_cpu or indexed)[0]  # platforms are sorted highest version first
