@@ -161,6 +161,11 @@ def test_inspect_json_of_an_empty_grid_is_valid_json(tmp_path, capsys):
     assert report["active_voxels"] == 0
     assert report["min"] is None and report["max"] is None and report["mean"] is None
     assert report["statistics"] == "no active voxels" and report["histogram"] == []
+    assert main(["inspect", str(w1), "-q"]) == 0  # the results-only line says so too, never nan
+    line = capsys.readouterr().out.strip()
+    assert "nan" not in line and line.endswith("active 0 no statistics (no active voxels)")
+    assert main(["analyze", str(tmp_path)]) == 1  # a folder is a folder, for every reader of files
+    assert "is a folder, not a file" in capsys.readouterr().err
 
 
 # 3. synth transfer: the correlation of a constant image is undefined

@@ -184,6 +184,8 @@ def inspect_exr(path) -> list[GridReport]:
 def inspect_file(path) -> list[GridReport]:
     """Reports on every grid of a .vdb file, or on the volume of a voxbake .exr file."""
     path = Path(path)
+    if path.is_dir():
+        raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")
     if not path.is_file():
         raise InspectError(f"{path}: no such file")
     suffix = path.suffix.lower()

@@ -100,7 +100,8 @@ def run(args) -> int:
     elif args.quiet and not args.json:
         for r in reports:  # results only: one line per grid
             print(f"{r.name} {r.value_type} {r.grid_class.replace(' ', '_')} active {r.active_voxels} "
-                  f"min {r.min:.6g} max {r.max:.6g} mean {r.mean:.6g}")
+                  + (f"min {r.min:.6g} max {r.max:.6g} mean {r.mean:.6g}" if r.has_statistics
+                     else "no statistics (no active voxels)" if r.active_voxels == 0 else "no finite values"))
     elif args.json:
         print(json.dumps([r.to_dict() for r in reports], indent=2))
     else:

@@ -10,11 +10,11 @@
     resolution = 128            # or voxel_size = 0.02 (default: resolution 128)
     [output]
     files = ["out/perlin.vdb", "out/perlin.exr"]   # frame placeholders: fire_####.vdb, fire_$F4.vdb
-    grid_name = "density"   # noises: the scalar grid's name
-    gradient = false        # noises: also write the analytic gradient as a Vec3 grid "gradient"
-    exr_layout = "slices"   # or "atlas"
+    grid_name = "density"   # noises only: the scalar grid's name
+    gradient = false        # noises only: also write the analytic gradient as a Vec3 grid "gradient"
+    exr_layout = "slices"   # with an .exr output only: or "atlas"
     half = false            # 16-bit floats in the files
-    streamed = false        # bake in slabs straight into the VDB tree
+    streamed = false        # dense bakes only: bake in slabs straight into the VDB tree
     [sparse]                # only bricks near or inside a mesh, or where the value can pass a cutoff
     mask = "band"           # "band", "inside" or "above"
     mesh = "donut.obj"      # band and inside; a file relative to the preset, or torus, cylinder, sphere
@@ -24,7 +24,7 @@
     [shape]                 # trim the field to a closed mesh, written with its level set "surface"
     mesh = "torus"
     band = 0.15             # level-set half-width, world units (default max(3 voxels, 0.1 + 2 voxels))
-    displace = false        # noises: move the surface by the noise
+    displace = false        # noises only: move the surface by the noise
     [time]
     frames = "1-48"         # or time = 0.5 (seconds)
     fps = 24.0
@@ -36,7 +36,9 @@
 A texture preset has a [texture] section instead of [noise]: name, colormap (a name or
 [[position, r, g, b], ...]), bands (with control points), and the texture's parameters and
 noise controls. Every key is checked: an unknown key, a wrong type or a value out of range is
-refused with the file, the key and what is allowed.
+refused with the file, the key and what is allowed, and so is a key where it does not apply,
+whatever its value (grid_name in a texture preset, exr_layout without an .exr output, fps
+with one time and no USD stage).
 """
 
 from __future__ import annotations
