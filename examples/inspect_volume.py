@@ -29,7 +29,9 @@ def main(argv=None):
     for report in inspect_file(path):
         print(f"{report.name}: {report.active_voxels:,} active, range [{report.min:.4g}, {report.max:.4g}], "
               f"mean {report.mean:.4g}")
-        for style in ("volume", "iso", "slices"):
+        # a scalar grid three ways; a colour or vector grid (Cd, gradient) as slices, the one
+        # style that draws its three components
+        for style in ("volume", "iso", "slices") if report.values.ndim == 3 else ("slices",):
             written.append(render(report.values, report.voxel_size, report.origin,
                                   args.out / f"{path.stem}_{report.name}_{style}.png", style=style,
                                   title=f"{report.name}: {style}"))

@@ -22,6 +22,7 @@ from voxbake import Grid, NoiseSpec, TextureSpec, bake_dense, evaluate_points  #
 from voxbake.bake.bricks import BrickSet, all_bricks  # noqa: E402
 from voxbake.bake.dense import RUN_ROWS, bake_texture, takes_runs  # noqa: E402
 from voxbake.bake.sparse import bake_sparse, bake_streamed, brick_runs  # noqa: E402
+from voxbake.opencl.runtime import get_runtime  # noqa: E402
 
 GOLDEN = Path(__file__).parent / "golden" / "seeded.npz"
 GOLDEN_GRID = Grid.from_bounds((-1.25, 0.5, 3.0), (0.75, 1.5, 3.5), resolution=10)  # 10 x 5 x 3
@@ -239,7 +240,13 @@ def test_z_row_tables_hold_each_rows_cells_fractions_and_fades():
     spec = NoiseSpec(fractal="fbm", octaves=3.5, frequency=(3.0, 5.0, 17.0), phase=(0.1, 0.2, 250.35),
                      warp_amplitude=0.3)
     entries, tables = _z_table(spec, grid)
-    assert sorted(tables) == [0, 1, 2, 3, 34]  # 4 octaves (3.5) and the warp's
+    assert sorted(tables) == [34]  # the warp's: the warped sum is taken at float points
+    unwarped, more = _z_table(spec.replace(warp_amplitude=0.0), grid)
+    assert sorted(more) == [0, 1, 2, 3]  # 4 octaves (3.5)
+    assert (unwarped["z_table"][4:, 0] == 0).all()
+    tables.update(more)
+    entries = entries.copy()
+    entries[:4] = unwarped[:4]
     blocks = -(-grid.dims[2] // 8)
     for e, t in tables.items():
         assert t.shape[0] == blocks
@@ -253,7 +260,6 @@ def test_z_row_tables_hold_each_rows_cells_fractions_and_fades():
         want = [f ** 3 * (f * (f * 6 - 15) + 10), 30 * f * f * (f * (f - 2) + 1), f * f * (3 - 2 * f), 6 * f * (1 - f)]
         for field, w in zip(range(2, 6), want):  # the derivatives' float32 forms cancel near 1: 3e-6
             assert np.abs(t[:, field] - w).max() <= (2 * 2.0 ** -23 if field % 2 == 0 else 1e-5), field
-    assert (entries["z_table"][4:34, 0] == 0).all()
 
     import voxbake.fields.noise as noise_module
     import voxbake.opencl.kernels as kernels_module
@@ -275,3 +281,25 @@ def test_z_row_tables_hold_each_rows_cells_fractions_and_fades():
         kernels_module._KERNELS.update(saved[1])
     for a, b in zip(with_tables, without):
         assert a.keys() == b.keys() and all(a[n].tobytes() == b[n].tobytes() for n in a)
+
+
+def test_sixteen_lane_rows_read_the_z_row_tables_bit_for_bit(monkeypatch):
+    """Rows of 16 lanes (AVX-512 devices build them; here through OpenCL's shuffle) read the
+    same tables as rows of 8 (an entry per 8 voxels holds 16 lanes): a table filled by the
+    16-lane program serves its dense rows and the 8-wide brick rows, which equal the per-voxel
+    kernel bit for bit, value and gradient, with 61 voxels along z (rows from odd multiples of
+    8 read an entry's lanes 8 to 15 as well)."""
+    import voxbake.bake.dense as dense
+    import voxbake.bake.points as points
+    import voxbake.opencl.kernels as kernels
+
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
+    grid = Grid.from_bounds((0.3, -0.2, -0.4), (0.5, 0.0, 0.21), voxel_size=0.01)  # 20 x 20 x 61
+    spec = NoiseSpec(fractal="fbm", octaves=3.5, frequency=(3.0, 5.0, 40.0), phase=(0.1, 0.2, 250.35), seed=3)
+    assert _z_table(spec, grid)[1] and kernels.field_kernels(spec, get_runtime()).program.row_width == 16
+    values, gradient = voxel_kernel(spec, grid, gradient=True)
+    assert bake_dense(spec, grid).values.tobytes() == values.tobytes()
+    rows = bake_dense(spec, grid, gradient=True)
+    assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
+    assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=9).tree, grid).tobytes() == values.tobytes()

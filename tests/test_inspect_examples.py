@@ -142,6 +142,20 @@ def _load(name):
     return module
 
 
+def test_inspect_volume_draws_a_file_with_colour_and_vector_grids(tmp_path):
+    """inspect_volume.py on a texture's file: its scalar grids three ways, its colour grid as
+    slices (volume and iso draw scalars only and are refused for it)."""
+    from voxbake import TextureSpec, make_job, run as run_job
+
+    (path,) = run_job(make_job(TextureSpec.create("marble"), [tmp_path / "m.vdb"], resolution=16)).paths
+    written = _load("inspect_volume").main([str(path), "--out", str(tmp_path)])
+    names = sorted(Path(p).name for p in written)
+    assert "m_Cd_slices.png" in names and not any(n.startswith("m_Cd_") and "slices" not in n for n in names)
+    assert {"m_density_volume.png", "m_density_iso.png", "m_density_slices.png"} <= set(names)
+    assert all(Path(p).stat().st_size > 0 for p in written)
+
+
+
 @pytest.mark.parametrize("name,args", [("noise_donut", ["--res", "48"]), ("periodic_cloud", ["--res", "24"]),
                                        ("inspect_volume", ["--res", "24"]), ("gallery", ["--res", "16"]),
                                        ("marble_donut", ["--res", "40"]),

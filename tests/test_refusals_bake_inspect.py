@@ -89,6 +89,22 @@ def test_fps_without_frames_is_refused(tmp_path, capsys, what):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_typed_fps_at_its_default_is_refused_too(tmp_path, capsys):
+    refused(capsys, ["bake", "perlin", *RES, "-o", tmp_path / "e.vdb", "--time", "1", "--fps", "24"], 2, "--fps 24")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_job_saved_by_the_release_before_still_loads(tmp_path, capsys):
+    """The release before saved fps = 24 (its default) with every time; such a job still
+    bakes, and the same preset with another rate is refused."""
+    saved = tmp_path / "old.toml"
+    saved.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[time]\nfps = 24.0\ntime = 0.5\n'
+                     f'[output]\nfiles = ["{tmp_path / "old.vdb"}"]\n')
+    assert main(["bake", str(saved), "-q"]) == 0 and (tmp_path / "old.vdb").is_file()
+    saved.write_text(saved.read_text().replace("fps = 24.0", "fps = 30.0"))
+    refused(capsys, ["bake", saved], 1, "fps")
+
+
 def test_fps_with_one_time_still_sets_a_usd_stage_rate(tmp_path, capsys):
     assert main(["bake", "perlin", *RES, "--time", "1", "--fps", "30", "-o", str(tmp_path / "e.vdb"),
                  "-o", str(tmp_path / "e.usda"), "-q"]) == 0
@@ -139,6 +155,14 @@ def test_an_empty_device_name_in_a_preset_is_refused(tmp_path, capsys):
     preset.write_text(f'[noise]\nnoise = "perlin"\n[output]\nfiles = ["{tmp_path / "d.vdb"}"]\n[device]\nname = ""\n')
     refused(capsys, ["bake", preset, *RES], 1, "[device]", "name")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
+
+
+def test_an_empty_device_variable_means_unset(tmp_path, capsys, monkeypatch):
+    """An exported but empty $VOXBAKE_DEVICE is the default device, as an empty variable is by
+    custom (Docker and CI set them so); only an empty --device is refused."""
+    monkeypatch.setenv("VOXBAKE_DEVICE", "")
+    assert main(["bake", "perlin", *map(str, RES), "-o", str(tmp_path / "e.vdb"), "-q"]) == 0
+    assert (tmp_path / "e.vdb").is_file()
 
 
 def test_the_device_choice_refuses_an_empty_name():

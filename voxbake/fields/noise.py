@@ -212,8 +212,9 @@ class NoiseSpec:
 
     def z_row_entries(self) -> list[int]:
         """The lattice entries whose z rows the grid kernels read: each octave the sum
-        evaluates, and the warp's."""
-        return list(range(len(self.octave_scales()))) + ([WARP_LATTICE] if self.warp_amplitude > 0.0 else [])
+        evaluates, or for a warped noise the warp's alone (its sum is taken at the moved float
+        points, off the lattice)."""
+        return [WARP_LATTICE] if self.warp_amplitude > 0.0 else list(range(len(self.octave_scales())))
 
     def lattice_buffer(self, origin, voxel_size: float, nz: int) -> tuple[np.ndarray, int]:
         """The lattice table (lattice_table) followed by room for the tables of z rows of a grid

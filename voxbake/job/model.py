@@ -41,6 +41,7 @@ EXR_LAYOUTS = ("slices", "atlas")
 AXES = ("x", "y", "z")
 OUTPUT_SUFFIXES = (".vdb", ".exr", ".usda", ".usdc", ".usd")
 USD_OUTPUTS = (".usda", ".usdc", ".usd")  # one stage for the whole job, referencing its VDB files
+DEFAULT_FPS = 24.0
 
 
 class JobError(VoxbakeError, ValueError):
@@ -94,7 +95,7 @@ class Timing:
 
     time: float | None = None
     frames: FrameRange | None = None
-    fps: float = 24.0
+    fps: float = DEFAULT_FPS
     axis: str = "z"
     speed: float = 1.0
 
@@ -360,7 +361,11 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     if tsec and not ("time" in tsec or "frames" in tsec):
         raise _fail(source, "time", "needs time = SECONDS or frames = \"FIRST-LAST\"")
     files = [str(f) for f in output.get("files", ())]
-    if "fps" in tsec and "frames" not in tsec and not any(f.lower().endswith(USD_OUTPUTS) for f in files):
+    # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
+    # saved before this release wrote fps = 24 (the default) with every time, so that value is
+    # still read; a typed --fps is refused there by the CLI whatever its value.
+    if "fps" in tsec and "frames" not in tsec and not any(f.lower().endswith(USD_OUTPUTS) for f in files) \
+            and tsec["fps"] != DEFAULT_FPS:
         raise _fail(source, "time", "fps (--fps) is the rate of a frame range (--frames) or of a USD stage; "
                     "one time (--time) bakes no frames and there is no .usda/.usdc/.usd output")
     if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
@@ -403,7 +408,7 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         margin=float(sparse["margin"]) if "margin" in sparse else None,
         shape=shape.get("mesh"), displace=bool(shape.get("displace", False)))
     timing = Timing(time=float(tsec["time"]) if "time" in tsec else None, frames=frames,
-                    fps=float(tsec.get("fps", 24.0)), axis=tsec.get("axis", "z"), speed=float(tsec.get("speed", 1.0)))
+                    fps=float(tsec.get("fps", DEFAULT_FPS)), axis=tsec.get("axis", "z"), speed=float(tsec.get("speed", 1.0)))
     outputs = Outputs(files=tuple(output.get("files", ())), grid_name=output.get("grid_name", "density"),
                       gradient=bool(output.get("gradient", False)), exr_layout=output.get("exr_layout", "slices"),
                       half=bool(output.get("half", False)), channels=channels)

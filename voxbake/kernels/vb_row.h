@@ -426,10 +426,6 @@ VB_INLINE vb_fw vb_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw 
 VB_INLINE vb_fw vb_improved_planes_value_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz) {
     return vb_planes_value_w(a0, b0, a1, b1, fz, vb_fade_quintic_w(fz));
 }
-// The same with the fade of fz given (a row cell's wq).
-VB_INLINE vb_fw vb_improved_planes_value_faded_w(vb_fw a0, vb_fw b0, vb_fw a1, vb_fw b1, vb_fw fz, vb_fw w) {
-    return vb_planes_value_w(a0, b0, a1, b1, fz, w);
-}
 // vb_plane_blend lane-wise.
 VB_INLINE void vb_plane_blend_w(const vb_fw xy[4], const vb_fw zc[4], vb_fw u, vb_fw v, vb_fw* a, vb_fw* b) {
     *a = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
@@ -469,7 +465,7 @@ VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h
     vb_fw a0, b0, a1, b1;
     vb_improved_row_plane(c, h, &a0, &b0);
     vb_improved_row_plane(c, h + 4, &a1, &b1);
-    return vb_improved_planes_value_faded_w(a0, b0, a1, b1, c->fz, c->wq);
+    return vb_planes_value_w(a0, b0, a1, b1, c->fz, c->wq);
 }
 
 // A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the

@@ -4,7 +4,7 @@
 #include "vb_row.h"
 
 // Work-item (b, k): block b (voxels 8 b .. 8 b + 15 along z, 16 lanes) of lattice entry k's
-// table, where the entry has one (z_table: voxbake.fields.noise.NoiseSpec.lattice_table); its
+// table, where the entry has one (z_table: voxbake.fields.noise.NoiseSpec.lattice_buffer); its
 // fields as vb_zrow_make makes them for the rows from 8 b (and from 8 b + 8 where rows are 8
 // wide), field f in floats 16 f .. 16 f + 15 of the entry.
 __kernel void vb_fill_z_rows(__global vb_octave_lattice* lattice, int entries) {

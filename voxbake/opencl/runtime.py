@@ -93,10 +93,8 @@ def list_devices() -> list[DeviceInfo]:
 
 def _choose(spec: str | None) -> tuple[cl.Platform, cl.Device, int]:
     if spec is not None and spec.strip() == "":  # never the default: that is no device named at all
-        env = os.environ.get(DEVICE_ENV) == spec
-        raise DeviceError(f"{'$' + DEVICE_ENV if env else '--device'} {spec!r} is empty: give a device index or "
-                          f"part of its name ('voxbake devices' lists them), or "
-                          f"{'unset $' + DEVICE_ENV if env else 'leave --device out'} for the default")
+        raise DeviceError(f"device {spec!r} is empty: give a device index or part of its name ('voxbake "
+                          "devices' lists them), or no device for the default")
     devices = _devices()
     indexed = list(enumerate(devices))
     if spec is None:
@@ -180,7 +178,9 @@ _runtimes: dict[int, Runtime] = {}
 def get_runtime(device: str | int | None = None) -> Runtime:
     """The shared runtime for a device spec (index, name substring, or None for the default,
     which reads VOXBAKE_DEVICE first). Raises DeviceError with one clear line."""
-    spec = os.environ.get(DEVICE_ENV) if device is None else str(device)
+    # an exported but empty $VOXBAKE_DEVICE means unset, as an empty variable does by custom;
+    # an empty device given here (--device "") names no device and is refused by _choose
+    spec = (os.environ.get(DEVICE_ENV) or None) if device is None else str(device)
     platform, dev, index = _choose(spec)
     if index not in _runtimes:
         _runtimes[index] = Runtime(platform, dev, index)

@@ -64,7 +64,7 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
         raise ParameterError(f"roughness H = {roughness} must be in (0, 1]")
     # the ranges of the noise's own seed and amplitude, which fbm terrain checks through its spec
     limits = {p.name: p for p in NOISE_PARAMS if p.name in ("seed", "amplitude")}
-    seed = limits["seed"].check(seed)
+    seed = limits["seed"].check(int(seed) if isinstance(seed, np.integer) else seed)  # numpy's ints too
     amplitude = limits["amplitude"].check(amplitude)
     rng = np.random.default_rng(seed)
     n = 2 ** levels + 1
