@@ -372,3 +372,13 @@ def test_every_shipped_preset_bakes(tmp_path, preset, capsys):
     assert main(args) == 0
     assert capsys.readouterr().out.split() == outs
     assert all(Path(o).stat().st_size > 0 for o in outs)
+
+
+def test_a_usage_error_points_to_its_commands_help(capsys):
+    """A usage error found by a command (not by argparse) prints that command's usage, in one
+    line, not the top level's ("usage: voxbake [-h] [--version] COMMAND ..." said nothing of
+    the option at fault), then the error."""
+    assert main(["bench", "--warp", "0"]) == 2
+    usage, error = capsys.readouterr().err.strip().splitlines()
+    assert usage == "usage: voxbake bench ... (run 'voxbake bench --help' for its options)"
+    assert error.startswith("voxbake bench: error: --warp 0")

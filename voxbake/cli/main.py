@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     parents=[common], formatter_class=argparse.RawDescriptionHelpFormatter, **kw))
     for module in (analyze, bake, bench, deform, devices, inspect, listing, synth, terrain, uvbake):
         module.add_parser(sub)
+    for command, command_parser in sub.choices.items():  # a usage error prints its command's usage
+        command_parser.set_defaults(command_parser=command_parser)
     return parser
 
 
@@ -130,7 +132,9 @@ def main(argv: list[str] | None = None) -> int:
             sys.stdout.flush()  # a full or closed stdout fails here, inside our handlers
         return code
     except UsageError as err:
-        parser.print_usage(sys.stderr)
+        # the command's usage in one line (its full usage runs to a dozen): a pointer to --help
+        sub = getattr(args, "command_parser", None)
+        _say(f"usage: {sub.prog} ... (run '{sub.prog} --help' for its options)" if sub else parser.format_usage().strip())
         _say(f"{command}: error: {err}")
         return 2
     except VoxbakeError as err:
