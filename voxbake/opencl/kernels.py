@@ -113,7 +113,8 @@ class FieldKernels:
             host, blocks = self.lattice_noise.lattice_buffer(origin, voxel_size, nz)
             buf = cl.Buffer(self.runtime.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=host)
             if blocks:  # in order before any kernel that reads them
-                self.program.kernel("vb_fill_z_rows")(
+                defines = {"VB_W": "8", **({"VB_PERIODIC": None} if self.lattice_noise.period is not None else {})}
+                get_program(self.runtime, "vb_zrows.cl", defines).kernel("vb_fill_z_rows")(
                     self.runtime.queue, *padded_launch((blocks, LATTICE_ENTRIES), Z_FILL_GROUP), buf,
                     np.int32(LATTICE_ENTRIES))
             self._lattices[key] = buf
