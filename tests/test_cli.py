@@ -195,9 +195,7 @@ def test_warming_several_fields_fills_the_drivers_cache(tmp_path, monkeypatch):
 
     monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path))
     warm_up(fields=["value_linear"])  # plain and summed: two jobs, two processes
-    # the two fields' programs and the one that fills their lattices' z-row tables (vb_zrows.cl)
-    assert len(list(tmp_path.rglob("program.bc"))) == 3
-    assert any(p.parent.parent.name == "vb_fill_z_rows" for p in tmp_path.rglob("*.so"))
+    assert len(list(tmp_path.rglob("program.bc"))) == 2
     kernels = {p.parent.parent.name for p in tmp_path.rglob("*.so")}
     assert "vb_bake_dense_rows" in kernels or "vb_bake_dense_runs" in kernels
 

@@ -28,7 +28,6 @@ from voxbake.files.exr import write_exr
 from voxbake.files.vdb import VolumeGrid, conventional_class, write_vdb
 from voxbake.job.frames import check_patterns, frame_path, has_placeholder
 from voxbake.job.model import OUTPUT_SUFFIXES, USD_OUTPUTS, Job, JobError, band_width, job_to_dict, resolve_grid
-from voxbake.opencl.kernels import z_rows_program
 from voxbake.opencl.memory import check_dense_fits, check_host_fits, tree_bytes
 from voxbake.opencl.runtime import Runtime, get_runtime
 from voxbake.progress import Progress
@@ -507,9 +506,7 @@ def warm_up(device: str | None = None, fields=None) -> float:
     import os
 
     start = time.perf_counter()
-    # built here once (every default job's lattice fills its z rows with it), so that the
-    # workers find it in the driver's cache instead of each building it at its first bake
-    z_rows_program(get_runtime(device), periodic=False)
+    get_runtime(device)
     jobs = warm_jobs(fields, device)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     workers = max(1, min(len(jobs), cores, WARM_WORKERS))

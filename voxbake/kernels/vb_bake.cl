@@ -19,6 +19,7 @@
 #include "vb_fractal.h"
 
 #include "vb_grid.h"
+#include "vb_zrows.h"
 
 // F (and with _d its gradient) at grid voxel ijk through the exact lattice table; in warped
 // builds the warp is read off the table and the sum taken at the moved float point (the voxel's

@@ -14,6 +14,7 @@
 #include "vb_fractal.h"
 #include "vb_grid.h"
 #include "vb_textures.h"
+#include "vb_zrows.h"
 
 #ifdef VB_TEXTURE_HEAT
 #define VB_HEAT_ARGS , __global float* out_temperature, __global float* out_flame

@@ -113,17 +113,11 @@ class FieldKernels:
             host, blocks = self.lattice_noise.lattice_buffer(origin, voxel_size, nz)
             buf = cl.Buffer(self.runtime.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR, hostbuf=host)
             if blocks:  # in order before any kernel that reads them
-                z_rows_program(self.runtime, self.lattice_noise.period is not None).kernel("vb_fill_z_rows")(
+                self.program.kernel("vb_fill_z_rows")(
                     self.runtime.queue, *padded_launch((blocks, LATTICE_ENTRIES), Z_FILL_GROUP), buf,
                     np.int32(LATTICE_ENTRIES))
             self._lattices[key] = buf
         return self._lattices[key]
-
-
-def z_rows_program(runtime: Runtime, periodic: bool) -> Program:
-    """The program of vb_fill_z_rows (vb_zrows.cl): one build at 8 lanes for every field's
-    lattices, another for periodic ones (their coordinates' fixed point differs)."""
-    return get_program(runtime, "vb_zrows.cl", {"VB_W": "8", **({"VB_PERIODIC": None} if periodic else {})})
 
 
 def field_kernels(spec, runtime: Runtime, row_width: int | None = None) -> FieldKernels:

@@ -1,8 +1,6 @@
-// vb_zrows.cl: the kernel that fills a lattice buffer's tables of z rows (vb_zrow_at, vb_row.h).
-// A program of its own, built with -DVB_W=8 (and -DVB_PERIODIC for periodic lattices) alone:
-// the tables depend on no basis, sum or warp, so every field's lattice shares its two builds
-// rather than each field's program compiling the kernel again; vb_zrow_make's operations are
-// the rows' own, so the tables hold the bits the rows would make, at any row width.
+// vb_zrows.h: the kernel that fills a lattice buffer's tables of z rows (vb_zrow_at, vb_row.h),
+// in every program whose grid kernels read them.
+#pragma once
 #include "vb_row.h"
 
 // Work-item (b, k): block b (voxels 8 b .. 8 b + 15 along z, 16 lanes) of lattice entry k's
