@@ -182,16 +182,14 @@ def _cluster(args) -> dict | None:
 def run(args) -> int:
     from voxbake.files.atomic import check_output_path
     from voxbake.job.presets import job_toml, save_job
-    from voxbake.job.model import USD_OUTPUTS
+    from voxbake.job.model import FPS_WITHOUT_FRAMES, fps_applies
     from voxbake.job.run import check_outputs, run as run_job
 
     job = job_from_args(args)
     if not job.outputs.files:
         args.usage_error("no output: give -o FILE (or [output] files in the preset)")
-    if args.fps is not None and job.timing.frames is None and \
-            not any(str(f).lower().endswith(USD_OUTPUTS) for f in job.outputs.files):
-        args.usage_error(f"--fps {args.fps:g} is the rate of a frame range (--frames) or of a USD stage; "
-                         "one time (--time) bakes no frames and there is no .usda/.usdc/.usd output")
+    if args.fps is not None and not fps_applies(job.timing.frames, job.outputs.files):
+        args.usage_error(f"--fps {args.fps:g} {FPS_WITHOUT_FRAMES}")
     if args.dry_run and (args.workers is not None or args.scheduler is not None):
         args.usage_error("--dry-run bakes nothing: --workers and --scheduler do not apply")
     cluster = None if args.dry_run else _cluster(args)

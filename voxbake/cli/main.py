@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
                                     parents=[common], formatter_class=argparse.RawDescriptionHelpFormatter, **kw))
     for module in (analyze, bake, bench, deform, devices, inspect, listing, synth, terrain, uvbake):
         module.add_parser(sub)
-    for command, command_parser in sub.choices.items():  # a usage error prints its command's usage
+    for command_parser in sub.choices.values():  # a usage error prints its command's usage
         command_parser.set_defaults(command_parser=command_parser)
     return parser
 

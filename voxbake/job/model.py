@@ -44,6 +44,15 @@ USD_OUTPUTS = (".usda", ".usdc", ".usd")  # one stage for the whole job, referen
 DEFAULT_FPS = 24.0
 
 
+FPS_WITHOUT_FRAMES = ("is the rate of a frame range (--frames) or of a USD stage; one time (--time) bakes no "
+                      "frames and there is no .usda/.usdc/.usd output")
+
+
+def fps_applies(frames, files) -> bool:
+    """Whether a frame rate does anything: with a frame range, or for a USD stage's time codes."""
+    return frames is not None or any(str(f).lower().endswith(USD_OUTPUTS) for f in files)
+
+
 class JobError(VoxbakeError, ValueError):
     """A job (or preset) with a bad, missing or conflicting setting; names the section and key."""
 
@@ -189,8 +198,8 @@ def job_to_dict(job: Job) -> dict:
     t = job.timing
     if t.animated:
         # fps applies to a frame range, and to a USD stage's rate (job_from_dict refuses it elsewhere)
-        rated = t.frames is not None or any(str(f).lower().endswith(USD_OUTPUTS) for f in job.outputs.files)
-        out["time"] = {**({"fps": t.fps} if rated else {}), **_phase_motion(t.axis, t.speed)}
+        out["time"] = {**({"fps": t.fps} if fps_applies(t.frames, job.outputs.files) else {}),
+                       **_phase_motion(t.axis, t.speed)}
         if t.time is not None:
             out["time"]["time"] = t.time
         if t.frames is not None:
@@ -364,10 +373,8 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
     # saved before this release wrote fps = 24 (the default) with every time, so that value is
     # still read; a typed --fps is refused there by the CLI whatever its value.
-    if "fps" in tsec and "frames" not in tsec and not any(f.lower().endswith(USD_OUTPUTS) for f in files) \
-            and tsec["fps"] != DEFAULT_FPS:
-        raise _fail(source, "time", "fps (--fps) is the rate of a frame range (--frames) or of a USD stage; "
-                    "one time (--time) bakes no frames and there is no .usda/.usdc/.usd output")
+    if "fps" in tsec and not fps_applies(tsec.get("frames"), files) and tsec["fps"] != DEFAULT_FPS:
+        raise _fail(source, "time", f"fps (--fps) {FPS_WITHOUT_FRAMES}")
     if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
         raise _fail(source, "time", f"axis and speed move the phase of fields without a time of their own; "
                     f"{field.name}'s time drives it (its own speed parameter sets how fast)")
