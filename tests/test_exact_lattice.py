@@ -303,3 +303,18 @@ def test_sixteen_lane_rows_read_the_z_row_tables_bit_for_bit(monkeypatch):
     rows = bake_dense(spec, grid, gradient=True)
     assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=9).tree, grid).tobytes() == values.tobytes()
+
+
+def test_blocks_whose_rows_start_off_the_tables_make_their_z_parts_alike():
+    """A block of a grid whose rows start at z = 3 (not a multiple of 8: its rows make their z
+    parts) and one from z = 16 (its rows read the tables) equal the whole grid's bake there,
+    bit for bit, in 8-lane rows and runs, value and gradient."""
+    from voxbake.bake.dense import bake_block
+
+    grid = Grid.from_bounds((0.3, -0.2, -0.4), (0.45, 0.0, 0.21), voxel_size=0.01)  # 15 x 20 x 61
+    spec = NoiseSpec(fractal="fbm", octaves=3, frequency=(3.0, 5.0, 20.0), phase=(0.1, 0.2, 0.35), seed=8)
+    whole = bake_block(spec, grid, gradient=True).channels
+    for z0, nz in ((3, 45), (16, 37)):
+        part = bake_block(spec, grid, gradient=True, region=((2, 1, z0), (9, 17, nz))).channels
+        for name in ("density", "gradient"):
+            assert part[name].tobytes() == np.ascontiguousarray(whole[name][2:11, 1:18, z0:z0 + nz]).tobytes(), name
