@@ -176,9 +176,25 @@ def _host_buffer(ctx: cl.Context, array: np.ndarray) -> cl.Buffer:
 def _check_out(out: np.ndarray | None, shape: tuple, name: str) -> np.ndarray:
     if out is None:
         return np.empty(shape, dtype=np.float32)
-    if out.shape != shape or out.dtype != np.float32 or not out.flags.c_contiguous:
-        raise ParameterError(f"{name} must be a C-contiguous float32 array of shape {shape}, "
-                             f"got {out.dtype} {out.shape}")
+    if not isinstance(out, np.ndarray) or out.shape != shape or out.dtype != np.float32 \
+            or not out.flags.c_contiguous or not out.flags.writeable:
+        got = f"{out.dtype} {out.shape}{'' if out.flags.writeable else ' read-only'}" \
+            if isinstance(out, np.ndarray) else type(out).__name__
+        raise ParameterError(f"{name} must be a writable C-contiguous float32 array of shape {shape}, got {got}")
+    return out
+
+
+def _check_outs(out, channels) -> dict:
+    """`out` (arrays by channel name, or None) for a bake of `channels`: an array for a channel
+    the bake does not make would be left as it is, so it is refused."""
+    if out is None:
+        return {}
+    if not isinstance(out, dict):
+        raise ParameterError(f"out must be a dict of arrays by channel name, got {type(out).__name__}")
+    unused = [name for name in out if name not in dict(channels)]
+    if unused:
+        raise ParameterError(f"out[{unused[0]!r}]: this bake makes no such channel (it makes "
+                             f"{', '.join(name for name, _ in channels)})")
     return out
 
 
@@ -292,7 +308,12 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     channels = field_channels(spec, gradient, channels)
     gradient = gradient and "gradient" in dict(channels)
     check_dense_fits(runtime, nx * ny * nz, sum(c for _, c in channels), "grid")
-    out = out or {}
+    out = _check_outs(out, channels)
+    most = runtime.device.max_work_group_size
+    if row_group is not None and (isinstance(row_group, bool) or not isinstance(row_group, (int, np.integer))
+                                  or not 1 <= row_group <= most):
+        raise ParameterError(f"row_group = {row_group!r} must be an integer work-group size in 1..{most} "
+                             "(the device's largest)")
     arrays = {name: _check_out(out.get(name), (nx, ny, nz) + ((3,) if comps == 3 else ()), f"out[{name!r}]")
               for name, comps in channels}
     k = field_kernels(spec, runtime)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,16 @@ class VolumeGrid:
     metadata: dict[str, Any] = dataclasses.field(default_factory=dict)
     tree: object = None
     max_abs: float | None = None  # the largest |value| of `tree`, where known (voxbake.bake.trees)
+    finite: bool = False  # `values` known finite (a bake checked them): write_vdb need not look again
+
+
+def _json_finite(value) -> bool:
+    """Whether every number in a JSON-like value is finite."""
+    if isinstance(value, dict):
+        return all(_json_finite(v) for v in value.values())
+    if isinstance(value, (list, tuple)):
+        return all(_json_finite(v) for v in value)
+    return not isinstance(value, float) or math.isfinite(value)
 
 
 def _max_abs(v: VolumeGrid) -> float:
@@ -111,6 +122,12 @@ def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None =
     names = [g.name for g in grids]
     if len(set(names)) != len(names):
         raise ParameterError(f"grid names must be unique, got {names}")
+    for g in grids:  # OpenVDB stores NaN and inf as they are (a NaN voxel even drops out of the active set)
+        if g.tree is None and not g.finite and not np.isfinite(np.asarray(g.values)).all():
+            bad = int(np.count_nonzero(~np.isfinite(np.asarray(g.values))))
+            raise ParameterError(f"grid {g.name!r}: {bad:,} values are not finite (NaN or inf); nothing was written")
+    if parameters and not _json_finite(parameters):
+        raise ParameterError("parameters: a value is not a finite number (NaN or inf), which JSON cannot hold")
     if half:
         for g in grids:
             check_half_range(f"grid {g.name!r}", _max_abs(g))

@@ -319,7 +319,9 @@ def bake_frame(p: Plan, frame: int | None, t: float, *, quiet: bool = True,
         if out is not None:
             out.update(baked.channels)
         meta = frame_metadata(p, frame, t)
-        grids = [VolumeGrid(name, values, grid, metadata=dict(meta)) for name, values in baked.channels.items()]
+        # the bake refused any value that is not finite (check_finite): no second pass here
+        grids = [VolumeGrid(name, values, grid, metadata=dict(meta), finite=True)
+                 for name, values in baked.channels.items()]
         _name_and_class(job, grids)
         return BakedFrame(frame, t, mode, grids, baked.min, baked.max, grid.voxel_count, baked.kernel_seconds,
                           time.perf_counter() - start)

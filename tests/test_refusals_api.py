@@ -1,0 +1,60 @@
+"""The Python API refuses what it would ignore or store wrong, with voxbake's own error naming
+it (a probe found these accepted, or failing inside numpy or pyopencl): arrays to bake into that
+the bake would not fill or cannot write, a work-group size the device cannot launch, and
+values OpenVDB would store as they are (NaN and inf voxels, a NaN in the file's parameters)."""
+
+import numpy as np
+import pytest
+
+from voxbake import NoiseSpec, TextureSpec
+from voxbake.bake.dense import bake_block, bake_dense
+from voxbake.domain.grid import Grid
+from voxbake.errors import ParameterError
+from voxbake.files.vdb import VolumeGrid, write_vdb
+
+GRID = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=8)
+
+
+def test_arrays_a_bake_would_not_fill_or_cannot_write_are_refused():
+    read_only = np.full(GRID.dims, 7.0, np.float32)
+    read_only.flags.writeable = False
+    gradient = np.full(GRID.dims + (3,), 7.0, np.float32)
+    colour = np.full(GRID.dims + (3,), 7.0, np.float32)
+    cases = [(lambda: bake_dense(NoiseSpec(), GRID, out=read_only), "read-only"),
+             (lambda: bake_dense(NoiseSpec(), GRID, out_gradient=gradient), "out['gradient']: this bake makes no"),
+             (lambda: bake_block(TextureSpec.create("wood"), GRID, out={"nope": read_only}), "out['nope']"),
+             (lambda: bake_block(TextureSpec.create("wood"), GRID, channels=["density"], out={"Cd": colour}),
+              "out['Cd']: this bake makes no such channel (it makes density)"),
+             (lambda: bake_block(NoiseSpec(), GRID, out=np.zeros(0, np.float32)), "out must be a dict"),
+             (lambda: bake_dense(NoiseSpec(), GRID, out=[[0.0]]), "got list")]
+    for call, says in cases:
+        with pytest.raises(ParameterError) as err:
+            call()
+        assert says in str(err.value)
+    # nothing was written into the arrays refused
+    assert (gradient == 7.0).all() and (colour == 7.0).all() and (read_only == 7.0).all()
+    # the arrays a bake does make are filled, the same values as fresh ones
+    out = {"density": np.empty(GRID.dims, np.float32), "gradient": np.empty(GRID.dims + (3,), np.float32)}
+    baked = bake_block(NoiseSpec(), GRID, gradient=True, out=out)
+    assert baked.channels["density"] is out["density"]
+    assert out["gradient"].tobytes() == bake_dense(NoiseSpec(), GRID, gradient=True).gradient.tobytes()
+
+
+@pytest.mark.parametrize("group", [0, -1, 0.5, True, 10**6])
+def test_a_work_group_size_the_device_cannot_launch_is_refused(group):
+    with pytest.raises(ParameterError, match="row_group"):
+        bake_block(NoiseSpec(), GRID, row_group=group)
+
+
+def test_write_vdb_refuses_values_it_would_store_as_they_are(tmp_path):
+    values = np.random.default_rng(1).random(GRID.dims).astype(np.float32)
+    for bad in (np.nan, np.inf):
+        broken = values.copy()
+        broken[0, 0, 0] = bad
+        with pytest.raises(ParameterError, match="1 values are not finite"):
+            write_vdb(tmp_path / "n.vdb", [VolumeGrid("density", broken, GRID)])
+    with pytest.raises(ParameterError, match="parameters"):
+        write_vdb(tmp_path / "p.vdb", [VolumeGrid("density", values, GRID)], parameters={"x": [1.0, float("nan")]})
+    assert list(tmp_path.iterdir()) == []
+    written = write_vdb(tmp_path / "ok.vdb", [VolumeGrid("density", values, GRID)], parameters={"x": 1.5})
+    assert written.is_file()
