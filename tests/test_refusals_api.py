@@ -58,3 +58,30 @@ def test_write_vdb_refuses_values_it_would_store_as_they_are(tmp_path):
     assert list(tmp_path.iterdir()) == []
     written = write_vdb(tmp_path / "ok.vdb", [VolumeGrid("density", values, GRID)], parameters={"x": 1.5})
     assert written.is_file()
+
+
+def test_numbers_past_float64_and_numpy_scalars_get_the_parameters_own_messages():
+    huge = 10 ** 400
+    for make, says in ((lambda: NoiseSpec(seed=huge), "seed"), (lambda: NoiseSpec(octaves=huge, fractal="fbm"), "octaves"),
+                       (lambda: NoiseSpec(frequency=huge), "frequency"),
+                       (lambda: Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=huge), "resolution"),
+                       (lambda: TextureSpec.create(["wood"]), "texture")):
+        with pytest.raises(ParameterError, match=says):
+            make()
+    # numpy's scalars are numbers like Python's
+    spec = NoiseSpec(fractal="fbm", octaves=np.float32(3), frequency=np.array([1, 2, 3], np.float32), seed=np.int64(5))
+    assert (spec.octaves, spec.frequency, spec.seed) == (3.0, (1.0, 2.0, 3.0), 5)
+
+
+def test_a_grid_whose_voxels_reach_past_the_coordinate_limit_is_refused():
+    """The bounds lie inside +-1e15 but a voxel of 1e20 puts the grid's far corner (and its first
+    centre, 5e19) past it, where float64 keeps no fraction: it baked 0.0 where the point is 0.16."""
+    with pytest.raises(ParameterError, match="past"):
+        Grid.from_bounds((0.3, 0.3, 0.3), (1, 1, 1), voxel_size=1e20)
+
+
+def test_huge_frame_ranges_are_counted_exactly():
+    from voxbake.job.frames import parse_frames
+
+    with pytest.raises(ParameterError, match="at most"):
+        parse_frames(f"1-{10 ** 40}")

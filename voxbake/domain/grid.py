@@ -61,8 +61,9 @@ class Grid:
         if (resolution is None) == (voxel_size is None):
             raise ParameterError("give exactly one of resolution and voxel size")
         if resolution is not None:
-            if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 1:
-                raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1")
+            if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or not \
+                    1 <= resolution <= MAX_DIM:
+                raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1 and at most {MAX_DIM}")
             voxel_size = max(extent) / int(resolution)
         else:
             if isinstance(voxel_size, bool) or not isinstance(voxel_size, (int, float)) or not (
@@ -85,6 +86,12 @@ class Grid:
         dims = tuple(max(1, math.ceil(e / voxel_size - 1e-9)) for e in extent)
         if max(dims) > MAX_DIM:
             raise ParameterError(f"grid of {dims} voxels exceeds {MAX_DIM} along an axis")
+        # whole voxels may end past bounds_max: the grid's own far corner must stay in range too
+        # (a voxel of 1e20 put the first voxel's centre at 5e19, whose fraction float64 lost)
+        far = tuple(l + n * voxel_size for l, n in zip(lo, dims))
+        if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in far):
+            raise ParameterError(f"voxel size = {voxel_size:g}: the grid's voxels reach {far}, past "
+                                 f"+-{MAX_COORDINATE:g} (float64 keeps no useful fraction beyond); use smaller voxels")
         return cls(lo, voxel_size, dims)
 
     @property

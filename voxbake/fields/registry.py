@@ -9,6 +9,8 @@ import dataclasses
 import math
 from typing import Any
 
+import numpy as np
+
 from voxbake.errors import ParameterError
 
 
@@ -45,12 +47,17 @@ class Param:
         return self._scalar(value, self.kind)
 
     def _scalar(self, value: Any, kind: str):
+        if isinstance(value, np.generic) and not isinstance(value, np.bool_):
+            value = value.item()  # numpy's scalars as Python's
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (
-                kind == "int" and not float(value).is_integer()):
+                kind == "int" and isinstance(value, float) and not value.is_integer()):
             raise ParameterError(f"{self.name} = {value!r} must be {'an integer' if kind == 'int' else 'a number'}"
                                  f" in {self.range_text()}")
-        v = int(value) if kind == "int" else float(value)
-        if not math.isfinite(v):
+        try:  # an int past float64's range is out of any range here, not an OverflowError
+            v = int(value) if kind == "int" else float(value)
+        except OverflowError:
+            raise ParameterError(f"{self.name} = {value!r} is outside {self.range_text()}") from None
+        if isinstance(v, float) and not math.isfinite(v):
             raise ParameterError(f"{self.name} = {value!r} must be finite, in {self.range_text()}")
         too_low = v <= self.low if self.low_open else v < self.low
         if too_low or v > self.high:

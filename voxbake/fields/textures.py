@@ -155,7 +155,7 @@ class TextureSpec:
 
     @classmethod
     def create(cls, name: str, colormap=None, **params) -> "TextureSpec":
-        if name not in TEXTURES:
+        if not isinstance(name, str) or name not in TEXTURES:
             raise ParameterError(f"texture = {name!r} is unknown; one of {', '.join(TEXTURES)}")
         tex = TEXTURES[name]
         known = {p.name: p for p in tex.all_params}

@@ -54,8 +54,9 @@ def parse_frames(text) -> FrameRange:
     if step < 1:
         raise ParameterError(f"frames = {text!r}: the step must be at least 1")
     frames = FrameRange(first, last, step)
-    if len(frames) > MAX_FRAMES:
-        raise ParameterError(f"frames = {text!r} is {len(frames):,} frames; at most {MAX_FRAMES:,}")
+    count = (last - first) // step + 1  # exact for any size (len() of a huge range overflows)
+    if count > MAX_FRAMES:
+        raise ParameterError(f"frames = {text!r} is {count:,} frames; at most {MAX_FRAMES:,}")
     return frames
 
 
