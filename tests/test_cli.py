@@ -382,3 +382,10 @@ def test_a_usage_error_points_to_its_commands_help(capsys):
     usage, error = capsys.readouterr().err.strip().splitlines()
     assert usage == "usage: voxbake bench ... (run 'voxbake bench --help' for its options)"
     assert error.startswith("voxbake bench: error: --warp 0")
+
+
+def test_workers_and_octaves_out_of_range_are_usage_errors(capsys):
+    assert main(["bake", "perlin", "--res", "8", "--workers", "100000", "-o", "w.vdb"]) == 2
+    assert "--workers 100000: give 1 to 256" in capsys.readouterr().err
+    assert main(["bench", "--sizes", "8", "--octaves", "nan"]) == 2  # NaN passed the range test
+    assert "octaves in 1..32" in capsys.readouterr().err

@@ -85,3 +85,34 @@ def test_huge_frame_ranges_are_counted_exactly():
 
     with pytest.raises(ParameterError, match="at most"):
         parse_frames(f"1-{10 ** 40}")
+
+
+def test_coordinates_and_regions_of_the_wrong_kind_are_refused():
+    from voxbake import make_job
+
+    for call, says in ((lambda: Grid.from_bounds("000", "111", resolution=8), "three numbers"),
+                       (lambda: Grid.from_bounds((0, 0, 0), (True, 1, 1), resolution=8), "three numbers"),
+                       (lambda: NoiseSpec(frequency={3.0, 1.0, 2.0}), "one number or three"),
+                       (lambda: bake_block(NoiseSpec(), GRID, region=((0.5, 0, 0), (2.9, 2, 2))), "integers"),
+                       (lambda: bake_block(NoiseSpec(), GRID, region=("000", "222")), "integers")):
+        with pytest.raises(ParameterError, match=says):
+            call()
+    # make_job: a grid's bounds and voxel size are the grid's; one path is one file
+    from voxbake.job.model import JobError
+
+    with pytest.raises(JobError, match="resolution: the grid gives"):
+        make_job(NoiseSpec(), ["o.vdb"], grid=GRID, resolution=64)
+    with pytest.raises(JobError, match="fps = 24 is the rate of a frame range"):
+        make_job(NoiseSpec(), ["o.vdb"], grid=GRID, time=1.0, fps=24)
+    assert make_job(NoiseSpec(), "out/a.vdb", grid=GRID).outputs.files == ("out/a.vdb",)
+
+
+def test_every_frames_field_is_checked_before_the_first_frame_is_written(tmp_path):
+    """Fire's time at its third frame (2e6 s at 1e-6 fps) is out of range: the job is refused
+    before frame 1 is written, not after frames 1 and 2."""
+    from voxbake import make_job, run
+    from voxbake.job.model import JobError
+
+    with pytest.raises(JobError, match="frame 3"):
+        run(make_job(TextureSpec.create("fire"), [tmp_path / "f_####.vdb"], frames="1-3", fps=1e-6, resolution=8))
+    assert list(tmp_path.iterdir()) == []

@@ -201,7 +201,17 @@ def _check_outs(out, channels) -> dict:
 def _check_region(grid: Grid, region) -> tuple[tuple[int, int, int], tuple[int, int, int]]:
     if region is None:
         return (0, 0, 0), tuple(grid.dims)
-    index_min, dims = (tuple(int(v) for v in r) for r in region)
+    def integers(r) -> tuple:
+        if isinstance(r, (str, bytes)) or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+                                                  for v in r):
+            raise TypeError
+        return tuple(int(v) for v in r)
+
+    try:
+        index_min, dims = (integers(r) for r in region)
+    except (TypeError, ValueError):
+        raise ParameterError(f"region {region!r} must be (index_min, dims): two triples of voxel indices "
+                             "(integers, x y z)") from None
     if len(index_min) != 3 or len(dims) != 3 or min(dims) < 1 or min(index_min) < 0 or any(
             i + d > n for i, d, n in zip(index_min, dims, grid.dims)):
         raise ParameterError(f"region {region!r} is not a block of the grid's {grid.dims} voxels")

@@ -166,12 +166,16 @@ def _chatty(args) -> bool:
     return not args.quiet and sys.stdout.isatty()
 
 
+MAX_WORKERS = 256  # local worker processes: each holds a device context and a frame's arrays
+
+
 def _cluster(args) -> dict | None:
     """Where to bake: None for this process, else cluster_client's keywords. Dask is imported
     only when asked (an option, or DASK_SCHEDULER_ADDRESS)."""
     if args.workers is not None:
-        if args.workers < 1:
-            args.usage_error(f"--workers {args.workers}: give 1 or more worker processes")
+        if not 1 <= args.workers <= MAX_WORKERS:
+            args.usage_error(f"--workers {args.workers}: give 1 to {MAX_WORKERS} worker processes on this machine "
+                             "(--scheduler ADDRESS for a cluster)")
         return {"workers": args.workers}
     scheduler = args.scheduler if args.scheduler is not None else os.environ.get("DASK_SCHEDULER_ADDRESS") or None
     if scheduler is not None and not scheduler.strip():

@@ -242,11 +242,11 @@ def run(args) -> int:
             args.usage_error("sizes must be >= 16")
         return run_texture_share(args, get_runtime(args.device))
     if args.peers or args.end_to_end:
-        if any(s < 16 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
+        if any(s < 16 for s in args.sizes) or any(not 1 <= o <= 32 for o in args.octaves):  # NaN too
             args.usage_error("sizes must be >= 16, octaves in 1..32")
         runtime = get_runtime(args.device)
         return run_peers(args, runtime) if args.peers else run_end_to_end(args, runtime)
-    if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(o < 1 or o > 32 for o in args.octaves):
+    if args.repeats < 1 or any(s < 1 for s in args.sizes) or any(not 1 <= o <= 32 for o in args.octaves):
         args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
     if "--warp" in given and not 0.0 < args.warp <= 1e3:  # 0 would measure no warped twin
         args.usage_error(f"--warp {args.warp:g}: the warp amplitude of the warped twins must be in (0, 1000]")

@@ -29,6 +29,11 @@ _MIN_VOXEL_ULPS = float(1 << 20)
 
 
 def _triple(name: str, value) -> tuple[float, float, float]:
+    # a sequence of numbers: a string's characters, a set's or a dict's keys are no coordinates
+    if isinstance(value, (str, bytes, set, frozenset, dict)) or \
+            any(isinstance(v, (bool, np.bool_, str, bytes)) for v in (value if isinstance(value, (list, tuple,
+                                                                                          np.ndarray)) else ())):
+        raise ParameterError(f"{name} = {value!r} must be three numbers (x, y, z)")
     try:
         items = tuple(float(v) for v in value)
     except (TypeError, ValueError):

@@ -70,10 +70,10 @@ def _fmt(x) -> str:
 
 
 def _as_triple(param: Param, value: Any) -> tuple:
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
         return (value, value, value)
-    try:
-        items = tuple(value)
+    try:  # an ordered sequence: a set's or dict's order is none, a string's characters no numbers
+        items = () if isinstance(value, (str, bytes, set, frozenset, dict)) else tuple(value)
     except TypeError:
         items = ()
     if len(items) != 3:

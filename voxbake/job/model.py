@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from typing import Any
 
 from voxbake.domain.grid import Grid
@@ -489,7 +490,13 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
         fdict.pop("time", None)  # the job's time or frames set a texture's own time
     data: dict[str, Any] = {section: fdict}
     g: dict[str, Any] = {}
+    if isinstance(files, (str, os.PathLike)):  # one path, not its characters
+        files = [files]
     if grid is not None:
+        given = [k for k, v in (("bounds", bounds), ("resolution", resolution), ("voxel_size", voxel_size))
+                 if v is not None]
+        if given:
+            raise JobError(f"{', '.join(given)}: the grid gives the bounds and the voxel size already")
         g = {"bounds_min": list(grid.bounds_min), "bounds_max": list(grid.bounds_max), "voxel_size": grid.voxel_size}
     elif bounds is not None:
         g = {"bounds_min": list(bounds[0]), "bounds_max": list(bounds[1])}
@@ -505,6 +512,8 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
     if shape is not None or displace:
         data["shape"] = {k: v for k, v in (("mesh", shape), ("band", band), ("displace", displace or None))
                          if v is not None}
+    if fps is not None and not fps_applies(frames, files):  # given: refused whatever its value
+        raise JobError(f"fps = {fps!r} {FPS_WITHOUT_FRAMES}")
     timing = {k: v for k, v in (("time", time), ("frames", None if frames is None else str(frames)), ("fps", fps),
                                 ("axis", axis), ("speed", speed)) if v is not None}
     if timing:

@@ -112,6 +112,12 @@ def check_outputs(job: Job) -> None:
         if frames is None and has_placeholder(f):
             raise JobError(f"{f}: a frame placeholder needs a frame range (--frames FIRST-LAST)")
         check_output_path(frame_path(f, frames.first if frames else None), OUTPUT_SUFFIXES)
+    if frames is not None:  # every frame's field, before the first is written (fire's time at the last frame)
+        for frame, t in job.timing.times():
+            try:
+                job.field_at(t)
+            except ParameterError as err:
+                raise JobError(f"frame {frame} (time {t:g} s): {err}") from None
 
 
 def is_usd(f) -> bool:
