@@ -116,3 +116,14 @@ def test_every_frames_field_is_checked_before_the_first_frame_is_written(tmp_pat
     with pytest.raises(JobError, match="frame 3"):
         run(make_job(TextureSpec.create("fire"), [tmp_path / "f_####.vdb"], frames="1-3", fps=1e-6, resolution=8))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_calls_given_other_objects_than_specs_grids_and_jobs_say_so():
+    from voxbake import evaluate_points, run
+
+    for call, says in ((lambda: bake_block("perlin", GRID), "got str and Grid"),
+                       (lambda: bake_block(NoiseSpec(), (8, 8, 8)), "got NoiseSpec and tuple"),
+                       (lambda: run("job"), "run takes a Job"),
+                       (lambda: evaluate_points([[0.1, 0.2, 0.3]], TextureSpec.create("wood")), "evaluate_texture")):
+        with pytest.raises(ParameterError, match=says):
+            call()

@@ -313,6 +313,9 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     the work-items per work-group of the row kernel (default: the device's,
     voxbake.opencl.tuning); it changes the speed, never a value."""
     start = time.perf_counter()
+    if getattr(spec, "kind", None) not in ("noise", "texture") or not isinstance(grid, Grid):
+        raise ParameterError(f"bake_block takes a NoiseSpec or TextureSpec and a Grid, got "
+                             f"{type(spec).__name__} and {type(grid).__name__}")
     runtime = runtime or get_runtime()
     index_min, (nx, ny, nz) = _check_region(grid, region)
     channels = field_channels(spec, gradient, channels)

@@ -114,6 +114,9 @@ def evaluate_points(points, spec: NoiseSpec | None = None, *, gradient: bool = F
                     runtime: Runtime | None = None, **params):
     """A noise at world points (N, 3): float32 values (N,), and with ``gradient=True`` also the
     analytic gradient (N, 3) in world units. Parameters come from `spec` or keyword arguments."""
+    if spec is not None and not isinstance(spec, NoiseSpec):
+        raise ParameterError(f"evaluate_points takes a NoiseSpec, got {type(spec).__name__} (a texture's points: "
+                             "evaluate_texture or evaluate_field)")
     spec = spec.replace(**params) if spec is not None else NoiseSpec.from_params(params)
     out = evaluate_field(points, spec, gradient=gradient, runtime=runtime)
     return (out["density"], out["gradient"]) if gradient else out["density"]

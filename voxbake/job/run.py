@@ -393,6 +393,8 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
     written, so memory holds two frames at most). `on_frame(FrameResult)` is called as each
     frame's files land."""
     start = time.perf_counter()
+    if not isinstance(job, Job):
+        raise ParameterError(f"run takes a Job (make_job, or voxbake.job.presets.load_job), got {type(job).__name__}")
     check_outputs(job)
     p = plan(job, runtime)
     times = job.timing.times()
