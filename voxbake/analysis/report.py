@@ -38,6 +38,16 @@ class Analysis:
         return dataclasses.asdict(self)
 
 
+class EmptyLevelSet(ParameterError):
+    """The isosurface (or threshold set) at `level` holds no sample: the field's values span
+    [low, high] without crossing it, and the set has no box-counting dimension."""
+
+    def __init__(self, level: float, level_set: str, low: float, high: float):
+        self.level, self.level_set, self.low, self.high = level, level_set, low, high
+        super().__init__(f"level = {level:g}: the {level_set} set is empty (the field's values span "
+                         f"[{low:.6g}, {high:.6g}]), so it has no box-counting dimension")
+
+
 def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = None,
             fit_range: tuple | None = None, bins: int = 32, level_set: str = "isosurface") -> Analysis:
     """Analyse a 1D-3D field: inactive (NaN) samples are set to the mean first. The spectral
@@ -58,8 +68,7 @@ def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = N
     if v.ndim >= 2:
         the_set = level_crossings(v, level) if level_set == "isosurface" else v > level
         if not the_set.any():
-            raise ParameterError(f"level = {level:g}: the {level_set} set is empty (the field's values span "
-                                 f"[{finite.min():.6g}, {finite.max():.6g}]), so it has no box-counting dimension")
+            raise EmptyLevelSet(level, level_set, float(finite.min()), float(finite.max()))
         boxes = box_count(the_set)
     return Analysis(v.shape, voxel_size, float(finite.mean()), float(finite.var()), float(finite.min()),
                     float(finite.max()), counts.tolist(), edges.tolist(), freq.tolist(), power.tolist(),

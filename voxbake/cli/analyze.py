@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from voxbake.analysis.report import analyze, compare_noises, plot
+from voxbake.analysis.report import EmptyLevelSet, analyze, compare_noises, plot
 from voxbake.errors import ParameterError
 from voxbake.cli.options import _number, add_field_options, field_sections
 
@@ -108,23 +108,15 @@ def _check_plots(args) -> None:
         check_output_path(path, (".png",))
 
 
-def _check_level_set(args, values) -> None:
-    """Refuse a level whose isosurface (or threshold set) is empty: its dimension is not a number."""
-    finite = values[np.isfinite(values)]
-    lo, hi = float(finite.min()), float(finite.max())
-    level = float(finite.mean()) if args.level is None else args.level
-    if args.set == "isosurface":
-        empty = not lo <= level < hi  # a crossing needs samples above the level and samples at or below it
-        what = "no sample lies on each side of it, so the isosurface is empty"
-    else:
-        empty = not level < hi
-        what = "no sample exceeds it, so the threshold set is empty"
-    if not empty:
-        return
+def _empty_level_set(args, err) -> None:
+    """The analysis found the level set empty: a usage error naming --level where one was given
+    (the default level, the mean, leaves only a constant field's set empty)."""
     if args.level is None:
-        raise ParameterError(f"the field is constant ({lo:.6g} everywhere): its {args.set} at the mean is "
-                             "empty, and it has no box-counting dimension")
-    args.usage_error(f"--level {args.level:g}: {what} (the field's values span [{lo:.6g}, {hi:.6g}]); "
+        raise ParameterError(f"the field is constant ({err.low:.6g} everywhere): its {args.set} at the mean is "
+                             "empty, and it has no box-counting dimension") from None
+    what = ("no sample lies on each side of it, so the isosurface is empty" if args.set == "isosurface"
+            else "no sample exceeds it, so the threshold set is empty")
+    args.usage_error(f"--level {args.level:g}: {what} (the field's values span [{err.low:.6g}, {err.high:.6g}]); "
                      "give a level inside that range")
 
 
@@ -139,8 +131,10 @@ def run(args) -> int:
     if min(values.shape) < MIN_SAMPLES:
         args.usage_error(f"the field {values.shape} is too small to analyse ({MIN_SAMPLES} samples per axis "
                          "at least)")
-    _check_level_set(args, values)
-    a = analyze(values, voxel_size, level=args.level, level_set=args.set)
+    try:
+        a = analyze(values, voxel_size, level=args.level, level_set=args.set)
+    except EmptyLevelSet as err:
+        _empty_level_set(args, err)
     fitted_beta = -a.slope - 2.0  # a 3D fBm of exponent beta has power 1/f^(beta + 2)
     if args.json:
         summary = {k: v for k, v in a.to_dict().items() if k not in ("frequency", "power")}
