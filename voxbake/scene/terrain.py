@@ -13,7 +13,7 @@ from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.errors import OutputError, ParameterError
 from voxbake.bake.points import evaluate_points
 from voxbake.fields.noise import NoiseSpec
-from voxbake.fields.registry import NOISE_PARAMS
+from voxbake.fields.registry import NOISE_PARAMS_BY_NAME
 
 
 @dataclasses.dataclass
@@ -63,9 +63,8 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
     if not 0.0 < roughness <= 1.0:
         raise ParameterError(f"roughness H = {roughness} must be in (0, 1]")
     # the ranges of the noise's own seed and amplitude, which fbm terrain checks through its spec
-    limits = {p.name: p for p in NOISE_PARAMS if p.name in ("seed", "amplitude")}
-    seed = limits["seed"].check(int(seed) if isinstance(seed, np.integer) else seed)  # numpy's ints too
-    amplitude = limits["amplitude"].check(amplitude)
+    seed = NOISE_PARAMS_BY_NAME["seed"].check(seed)
+    amplitude = NOISE_PARAMS_BY_NAME["amplitude"].check(amplitude)
     rng = np.random.default_rng(seed)
     n = 2 ** levels + 1
     h = np.zeros((n, n))
