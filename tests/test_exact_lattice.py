@@ -95,6 +95,52 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=5).tree, grid).tobytes() == voxels.tobytes()
 
 
+def test_gradient_codes_name_each_hashs_terms():
+    """Perlin 2002's rows look up a corner's x-y term, z coefficient and x and y components by
+    gradient code (tables.GRAD_CODES: bits 0-2 the x-y term among 8, bits 3-4 the z component),
+    not by hash: each code's entries are grad()'s for every hash of that code (Perlin's
+    reference), and pair_grad packs the codes of p[i] and p[i+1] as pair_hash the hashes."""
+    from voxbake.fields.tables import GRAD_CODES, device_tables
+    rng = np.random.default_rng(3)
+    x, y, z = rng.uniform(-1, 1, (3, 64))
+    xy_terms = [x + y, -x + y, x - y, -x - y, x, -x, y, -y]  # vb_improved_xy_table's order
+    z_terms, x_parts, y_parts = [0, 1, -1], [1, -1, 1, -1, 1, -1, 0, 0], [1, 1, -1, -1, 0, 0, 1, -1]
+    for h in range(16):
+        code = int(GRAD_CODES[h])
+        assert code < 32
+        want = ref._grad(np.full(64, h), x, y, z)
+        assert np.allclose(xy_terms[code & 7] + z_terms[code >> 3] * z, want, rtol=0, atol=1e-15)
+        assert np.allclose(x_parts[code & 7] * x + y_parts[code & 7] * y + z_terms[code >> 3] * z, want, atol=1e-15)
+    t = device_tables(7)
+    codes = GRAD_CODES[t["perm"] & 15]
+    n = len(t["pair_grad"])
+    assert (t["pair_grad"] & 255).tolist() == codes[np.arange(n) & 511].tolist()
+    assert (t["pair_grad"] >> 8).tolist() == codes[(np.arange(n) + 1) & 511].tolist()
+    assert t["perm_grad"].tolist() == codes.tolist()
+
+
+@pytest.mark.parametrize("period", [None, (8, 8, 8)])
+@pytest.mark.parametrize("phase", [(0.5, 0.5, 0.5), (0.5, 0.3, 0.5), (0.2, 0.5, 0.35)])
+def test_perlin_rows_on_lattice_planes_keep_the_voxel_kernels_zeros(phase, period):
+    """Voxels on lattice planes (fractions exactly 0, where a corner's x-y term is +-0 + 0): the
+    rows' terms by gradient code give the voxel kernel's values (from the hashes) bit for bit,
+    on value and gradient rows, in windows and per lane, periodic or not; on every lattice point
+    the noise is 0."""
+    grid = Grid.from_bounds((0.0, 0.0, 0.0), (2.0, 1.0, 4.0), voxel_size=0.25)  # 8 x 4 x 16
+    for frequency in ((4.0, 4.0, 4.0), (4.0, 4.0, 12.0)):  # cells wider and narrower than a voxel along z
+        spec = NoiseSpec(fractal="fbm", octaves=2, frequency=frequency, phase=phase, period=period, seed=5)
+        rows = bake_dense(spec, grid)
+        value, gradient = voxel_kernel(spec, grid, gradient=True)
+        assert rows.values.tobytes() == voxel_kernel(spec, grid).tobytes()
+        with_gradient = bake_dense(spec, grid, gradient=True)
+        assert with_gradient.values.tobytes() == value.tobytes()
+        assert with_gradient.gradient.tobytes() == gradient.tobytes()
+        if phase == (0.5, 0.5, 0.5):
+            assert not rows.values.any() and np.abs(gradient).max() > 0.5
+        else:
+            assert np.abs(rows.values).max() > 0.05
+
+
 @pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n != "value_linear"]
                          + [("value_cubic", "hybrid_multifractal")])
 @pytest.mark.parametrize("cells_per_voxel", [0.05, 0.5, 0.51, 0.857, 0.86])

@@ -33,13 +33,24 @@ PERLIN_PERMUTATION = (
 PAIR_HASHES = 528
 PERM_RUN = 544
 
+# Perlin 2002's 16 gradients (hash & 15) as 5-bit codes for the row kernels (vb_row.h): bits
+# 0-2 name the gradient's x-y term among the 8 distinct ones (x+y, -x+y, x-y, -x-y, x, -x, y,
+# -y: 12 = 0 and 14 = 1 repeat edges, and the 4 gradients of each axis pair share a term), bits
+# 3-4 its z component (0, +1, -1), so a row looks each up in a table of 8 (one register permute)
+# instead of 16. pair_grad[i] packs the codes of p[i] and p[i+1] as pair_hash packs the hashes;
+# perm_grad[i] is p[i]'s code (periodic rows, whose z1 is not z0 + 1).
+GRAD_XY_INDEX = np.array([0, 1, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7, 0, 7, 1, 7], dtype=np.int32)
+GRAD_Z_INDEX = np.array([0, 0, 0, 0, 1, 1, 2, 2, 1, 1, 2, 2, 0, 1, 0, 2], dtype=np.int32)
+GRAD_CODES = GRAD_XY_INDEX | (GRAD_Z_INDEX << 3)
+
 # xy_columns: a lane's four (x, y) columns in one read (vb_lanes_columns): entry x*256 + y
 # packs p[p[x + dx] + y + dy] into byte dy*2 + dx.
 TABLES_DTYPE = np.dtype([
     ("grad_pair", "<f4", (512, 8)), ("value4", "<f4", (512, 4)), ("grad", "<f4", (256, 4)),
-    ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES), ("quad_hash", "<u4", 512), ("value", "<f4", 256),
+    ("perm", "<i4", 512), ("pair_hash", "<i4", PAIR_HASHES),
+    ("pair_grad", "<i4", PAIR_HASHES), ("perm_grad", "<i4", 512), ("quad_hash", "<u4", 512), ("value", "<f4", 256),
     ("value_perm", "<f4", PERM_RUN), ("grad_perm", "<f4", (3, PERM_RUN)), ("xy_columns", "<i4", 256 * 256)])
-assert TABLES_DTYPE.itemsize == 35904 + 4 * 4 * PERM_RUN + 4 * 256 * 256
+assert TABLES_DTYPE.itemsize == 35904 + 4 * (PAIR_HASHES + 512) + 4 * 4 * PERM_RUN + 4 * 256 * 256
 SEED_MAX = 2**32 - 1
 
 _MASK64 = (1 << 64) - 1
@@ -114,6 +125,9 @@ def device_tables(seed: int) -> np.ndarray:
     tables["grad"][:, :3] = grad
     tables["value"] = value
     tables["pair_hash"] = cyclic[:PAIR_HASHES] | (cyclic[1:PAIR_HASHES + 1] << 8)
+    codes = GRAD_CODES[cyclic & 15]
+    tables["pair_grad"] = codes[:PAIR_HASHES] | (codes[1:PAIR_HASHES + 1] << 8)
+    tables["perm_grad"] = codes[:512]
     tables["quad_hash"] = _pack_bytes([cyclic[k:k + 512] for k in range(4)])
     tables["value_perm"] = value[cyclic[:PERM_RUN]]
     tables["grad_perm"] = grad[cyclic[:PERM_RUN]].T

@@ -7,16 +7,17 @@
 
 // Perlin 2002 grad(): g.(x, y, z) with g one of the 12 cube edge vectors (4 of them repeated to
 // make 16), chosen by hash & 15; split along z: g.(x, y, z) = xy + zc z, with xy its x and y
-// terms (the absent one a +0, whose sign the sum settles) and zc in {0, +-1}. The x and y
+// terms (the absent one a +0, never negated, so the 16 hashes make 8 distinct terms: the rows
+// look them up by gradient code, tables.py GRAD_CODES) and zc in {0, +-1}. The x and y
 // components (vb_grad_sx, vb_grad_sy: +-1 or +0, as the vector forms' selects give them) are
 // tables for the gradient.
 __constant float vb_grad_sx[16] = {1, -1, 1, -1, 1, -1, 1, -1, 0, 0, 0, 0, 1, 0, -1, 0};
 __constant float vb_grad_sy[16] = {1, 1, -1, -1, 0, 0, 0, 0, 1, -1, 1, -1, 1, -1, 1, -1};
 VB_INLINE float vb_improved_grad_xy(int hash, float x, float y) {
     int h = hash & 15;
-    float u = h < 8 ? x : y;
-    float v = h < 4 ? y : (h == 12 || h == 14 ? x : 0.0f);
-    return ((h & 1) == 0 ? u : -u) + ((h & 2) == 0 ? v : -v);
+    float u = h < 8 ? x : y, v = h < 4 ? y : x;
+    float sv = (h & 2) == 0 ? v : -v;
+    return ((h & 1) == 0 ? u : -u) + (h < 4 || h == 12 || h == 14 ? sv : 0.0f);
 }
 VB_INLINE float vb_improved_grad_z(int hash) {
     int h = hash & 15;

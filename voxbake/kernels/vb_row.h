@@ -182,17 +182,14 @@ VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return shuffle(table,
 VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
 #endif
 
-// A 16-entry table looked up lane-wise by index (bits above 4 ignored): one register permute of
-// 16 (AVX-512 vpermps), or two of 8 and a select on bit 3 (AVX2), OpenCL's shuffle elsewhere.
-// Rows look up their x-y terms of Perlin's 16 gradients this way (vb_improved_xy_table). On
-// AVX-512 such lookups of the corners' whole dot products (the scheme before the split along z)
-// made perlin 737 -> 1139, 8-octave fBm 94 -> 141 M samples/s at 256^3; AMD Zen 2 rows gain 1-7%.
+// An 8-entry table looked up lane-wise by index (only bits 0-2 count): one register permute
+// (vpermps on AVX2; on 16 lanes the table twice, so bit 3 picks the same entry). Rows look up
+// their corners' gradient terms by gradient code this way (vb_improved_row_corner); the 16-entry
+// lookups by hash before them cost two permutes and a blend each on AVX2.
 #if VB_W == 16
-VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) { return vb_permute_float(table, index); }
+VB_INLINE vb_fw vb_lookup8(float8 table, vb_iw index) { return vb_permute_float((float16)(table, table), index); }
 #else
-VB_INLINE vb_fw vb_lookup16(float16 table, vb_iw index) {
-    return select(vb_permute_float(table.lo, index), vb_permute_float(table.hi, index), index << 28);
-}
+VB_INLINE vb_fw vb_lookup8(float8 table, vb_iw index) { return vb_permute_float(table, index); }
 #endif
 
 // The lattice cell of a row: shared x and y parts, per-lane z. Where the row's lanes fall in
@@ -336,12 +333,13 @@ VB_INLINE vb_fw vb_row_shared_float(__global const float* t, int i, const vb_row
     return vb_permute_float(VB_CAT(vload, VB_W)(0, t + i + c->z_first), c->dz);
 }
 
-// Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them. Without a
-// period z1 = z0 + 1 (the table repeats), so one pair_hash read gives both z corners.
+#ifdef VB_PERIODIC
+// Hashes of the 8 corners, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes computes them: periodic
+// rows of the bases that read the hashes' tables (Perlin 1985, trilinear value noise), whose
+// unperiodic rows read their corners' values by column instead.
 VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
     int base[4];
     vb_row_columns(T, c, base);
-#ifdef VB_PERIODIC
     __global const int* p = T->perm;
     vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
     #pragma unroll
@@ -349,18 +347,35 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
         h[k] = vb_gather_int(p + base[k], c->z0);
         h[k + 4] = vb_gather_int(p + base[k], z1);
     }
+}
+#endif
+
+// Perlin 2002's gradient codes (tables.py GRAD_CODES) of the 8 corners, h[(dz*2 + dy)*2 + dx],
+// of the hashes vb_corner_hashes computes. Without a period z1 = z0 + 1 (the table repeats),
+// so one pair_grad read gives both z corners; the lower corner's entry keeps the upper's code
+// in its bits 8-12, which vb_improved_row_corner's lookups never read.
+VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
+    int base[4];
+    vb_row_columns(T, c, base);
+#ifdef VB_PERIODIC
+    vb_iw z1 = vb_wrap_w(c->iz + 1, period.z);
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        h[k] = vb_gather_int(T->perm_grad + base[k], c->z0);
+        h[k + 4] = vb_gather_int(T->perm_grad + base[k], z1);
+    }
 #else
     vb_iw pair[4];
     if (c->shared) {  // one choice for the four reads
         #pragma unroll
-        for (int k = 0; k < 4; ++k) pair[k] = vb_row_shared_int(T->pair_hash, base[k], c);
+        for (int k = 0; k < 4; ++k) pair[k] = vb_row_shared_int(T->pair_grad, base[k], c);
     } else {
         #pragma unroll
-        for (int k = 0; k < 4; ++k) pair[k] = vb_gather_int(T->pair_hash + base[k], c->z0);
+        for (int k = 0; k < 4; ++k) pair[k] = vb_gather_int(T->pair_grad + base[k], c->z0);
     }
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
-        h[k] = pair[k] & 255;
+        h[k] = pair[k];
         h[k + 4] = pair[k] >> 8;
     }
 #endif
@@ -375,9 +390,9 @@ VB_INLINE vb_fw vb_trilerp_w(const vb_fw c[8], vb_fw u, vb_fw v, vb_fw w) {
 // vb_improved_grad_xy and vb_improved_grad_z lane-wise, negation a flip of the sign bit.
 VB_INLINE vb_fw vb_improved_grad_xy_w(vb_iw hash, vb_fw x, vb_fw y) {
     vb_iw h = hash & 15;
-    vb_fw u = select(y, x, h < 8);
-    vb_fw v = select(select((vb_fw)(0.0f), x, (h & 13) == 12), y, h < 4);
-    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
+    vb_fw u = select(y, x, h < 8), v = select(x, y, h < 4);
+    vb_fw sv = vb_as_fw(vb_as_iw(v) ^ ((h & 2) << 30));
+    return vb_as_fw(vb_as_iw(u) ^ ((h & 1) << 31)) + select((vb_fw)(0.0f), sv, (h < 4) | ((h & 13) == 12));
 }
 VB_INLINE vb_fw vb_improved_grad_z_w(vb_iw hash) {
     vb_iw h = hash & 15;
@@ -398,15 +413,11 @@ VB_INLINE vb_fw vb_improved_grad_parts_w(vb_iw hash, vb_fw x, vb_fw y, vb_fw* zc
     vb_improved_grad_xy_components_w(hash, gx, gy);
     return vb_improved_grad_xy_w(hash, x, y);
 }
-// The x-y terms of the 16 hashes at a row's x and y, a table for vb_lookup16: vb_improved_grad_xy_w
-// on the hashes 0 .. 15, so a lookup gives its value bit for bit (the selects' masks are
-// constants: blends and sign flips by constants).
-VB_INLINE float16 vb_improved_xy_table(float x, float y) {
-    int16 h = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    float16 X = (float16)(x), Y = (float16)(y);
-    float16 u = select(Y, X, h < 8);
-    float16 v = select(select((float16)(0.0f), X, (h & 13) == 12), Y, h < 4);
-    return as_float16(as_int16(u) ^ (h << 31)) + as_float16(as_int16(v) ^ ((h & 2) << 30));
+// The 8 distinct x-y terms of Perlin's gradients at a row's x and y, by gradient code (tables.py
+// GRAD_CODES): x+y, -x+y, x-y, -x-y, x+0, -x+0, y+0, -y+0, each the sum vb_improved_grad_xy_w
+// makes for the hashes of that code, so a lookup gives its value bit for bit.
+VB_INLINE float8 vb_improved_xy_table(float x, float y) {
+    return (float8)(x, -x, x, -x, x, -x, y, -y) + (float8)(y, y, -y, -y, 0.0f, 0.0f, 0.0f, 0.0f);
 }
 // vb_improved_plane lane-wise: a plane's blended x-y terms *a and z coefficients *b from its 4
 // corner hashes, x0 = fx, x1 = fx - 1, y0 = fy, y1 = fy - 1 and the fades u, v.
@@ -438,21 +449,29 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     vb_improved_plane_w(h + 4, fx, x1, fy, y1, u, v, &a1, &b1);
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
-// vb_improved_grad_z of the 16 hashes (+0 or +-1, as vb_improved_grad_z_w gives them): a lookup
-// instead of its selects, fBm 8 1.03x (AMD Zen 2).
-#define VB_GRAD_Z16 ((float16)(0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1))
-// A row's corner k (k = dy*2 + dx) terms at hashes h: *xy, *zc and (with gx) the x and y
-// components *gx, *gy, for the row's x and y. The x-y terms are one lookup in the row's table
-// of the 16 hashes' terms (vb_improved_xy_table), the z coefficients one in VB_GRAD_Z16, the x
-// and y components selects on the hash's bits.
-VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw h, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
+// The z coefficient (code >> 3: 0, +1, -1) and the x and y components (code & 7, as
+// vb_improved_grad_xy_components_w gives them: +-1 or +0) by gradient code.
+#define VB_GRAD_Z8 ((float8)(0, 1, -1, 0, 0, 0, 0, 0))
+#define VB_GRAD_X8 ((float8)(1, -1, 1, -1, 1, -1, 0, 0))
+#define VB_GRAD_Y8 ((float8)(1, 1, -1, -1, 0, 0, 1, -1))
+// A row's corner k (k = dy*2 + dx) terms at gradient codes `code` (a pair_grad entry reads as
+// its lower code: only bits 0-4 count): *xy, *zc and (with gx) the x and y components *gx, *gy,
+// for the row's x and y, each one register lookup of 8 (vb_improved_xy_table: a table a
+// corner and row). Against the 16-entry lookups by hash before (two permutes and a blend each
+// on AVX2, and selects for gx and gy) Perlin's fBm 8 ran 1.28-1.35x at 128^3, one octave
+// 1.10-1.17x (AMD Zen 2), the same bits.
+VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw code, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
-    *xy = vb_lookup16(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), h);
-    *zc = vb_lookup16(VB_GRAD_Z16, h);
-    if (gx) vb_improved_grad_xy_components_w(h, gx, gy);
+    *xy = vb_lookup8(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), code);
+    *zc = vb_lookup8(VB_GRAD_Z8, code >> 3);
+    if (gx) {
+        *gx = vb_lookup8(VB_GRAD_X8, code);
+        *gy = vb_lookup8(VB_GRAD_Y8, code);
+    }
 }
-// A row's plane blends (a, b) as vb_improved_plane from the plane's 4 corner hashes h (a vector
-// of them: a lane's, or in a window a plane's per lane), the x-y terms from the row's tables.
+// A row's plane blends (a, b) as vb_improved_plane from the gradient codes h of the plane's 4
+// corners (a vector of them: a lane's, or in a window a plane's per lane), the x-y terms from
+// the row's tables.
 VB_INLINE void vb_improved_row_plane(const vb_row_cell* c, const vb_iw h[4], vb_fw* a, vb_fw* b) {
     vb_fw u = (vb_fw)(vb_fade_quintic(c->fx)), v = (vb_fw)(vb_fade_quintic(c->fy)), xy[4], zc[4];
     #pragma unroll
@@ -460,7 +479,7 @@ VB_INLINE void vb_improved_row_plane(const vb_row_cell* c, const vb_iw h[4], vb_
     *a = vb_lerp_w(v, vb_lerp_w(u, xy[0], xy[1]), vb_lerp_w(u, xy[2], xy[3]));
     *b = vb_lerp_w(v, vb_lerp_w(u, zc[0], zc[1]), vb_lerp_w(u, zc[2], zc[3]));
 }
-// vb_perlin_improved_value on a row from its corner hashes.
+// vb_perlin_improved_value on a row from its corners' gradient codes.
 VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h[8]) {
     vb_fw a0, b0, a1, b1;
     vb_improved_row_plane(c, h, &a0, &b0);
@@ -469,14 +488,14 @@ VB_INLINE vb_fw vb_perlin_improved_row_value(const vb_row_cell* c, const vb_iw h
 }
 
 // A window of planes: lane j holds the blends (a, b) of the lattice plane `first` + j along the
-// row's column, from one load of each column's hashes (p[column + first + j], the pair
-// table's low byte; grad() reads only the low 4 bits). A voxel in cell first + dz reads its two
+// row's column, from one load of each column's gradient codes (pair_grad[column + first + j],
+// read as its lower code). A voxel in cell first + dz reads its two
 // planes' blends at dz and dz + 1 by register permutes.
 VB_INLINE void vb_improved_window(const vb_row_cell* c, const int base[4], int first, vb_tables_ptr T, vb_fw* a,
                                   vb_fw* b) {
     vb_iw h[4];
     #pragma unroll
-    for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + first);
+    for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_grad + base[k] + first);
     vb_improved_row_plane(c, h, a, b);
 }
 // A voxel's value from a window of planes (a, b; its cell dz from the window's first, w its z fade).
@@ -506,7 +525,7 @@ VB_INLINE vb_fw vb_perlin_improved_row_windowed(const vb_row_cell* c, vb_tables_
 VB_INLINE vb_fw vb_perlin_improved_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
     if (vb_improved_row_windowed(&c)) return vb_perlin_improved_row_windowed(&c, T);
     vb_iw h[8];
-    vb_row_corner_hashes(T, &c, period, h);
+    vb_row_corner_codes(T, &c, period, h);
     return vb_perlin_improved_row_value(&c, h);
 }
 
@@ -745,7 +764,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
         vb_row_columns(T, &c, base);
         vb_iw h[4];
         #pragma unroll
-        for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + c.z_first);
+        for (int k = 0; k < 4; ++k) h[k] = VB_CAT(vload, VB_W)(0, T->pair_grad + base[k] + c.z_first);
         vb_fw window[6], xy[4], zc[4], gx[4], gy[4];
         #pragma unroll
         for (int k = 0; k < 4; ++k) vb_improved_row_corner(&c, h[k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
@@ -753,7 +772,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
         vb_window_planes_d(window, c.dz, lower, upper);
     } else {
         vb_iw h[8];
-        vb_row_corner_hashes(T, &c, period, h);
+        vb_row_corner_codes(T, &c, period, h);
         #pragma unroll
         for (int dz = 0; dz < 2; ++dz) {
             vb_fw xy[4], zc[4], gx[4], gy[4];

@@ -12,7 +12,7 @@
 // cells). Up to 6/7 of a cell per voxel rather than 1/2 (a row's lanes within 7 cells, not 4):
 // spotted 1.08x, bumpy 1.05x, a Perlin fBm 4 whose last octave falls between 1.03x (Zen 2). Windows are
 // the rule where shared cells are (VB_SHARE_CELLS: AVX2 without AVX-512); rows elsewhere. Only
-// without a period: cells then repeat every 256, and the tables a window reads (pair_hash,
+// without a period: cells then repeat every 256, and the tables a window reads (pair_grad,
 // grad_perm for Perlin 1985, value_perm for tricubic) run on past 256, so its loads need no wrap.
 #pragma once
 #include "vb_row.h"
@@ -208,7 +208,7 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
                 vb_fw xyt[4], zc[4], gx[4], gy[4];
                 #pragma unroll
                 for (int k = 0; k < 4; ++k) {
-                    h[k] = VB_CAT(vload, VB_W)(0, T->pair_hash + base[k] + start);
+                    h[k] = VB_CAT(vload, VB_W)(0, T->pair_grad + base[k] + start);
                     vb_improved_row_corner(&c, h[k], k, &xyt[k], &zc[k], &gx[k], &gy[k]);
                 }
                 vb_improved_plane_d_w(xyt, zc, gx, gy, u, v, du, dv, window);
