@@ -143,7 +143,7 @@ def test_perlin_rows_on_lattice_planes_keep_the_voxel_kernels_zeros(phase, perio
 
 @pytest.mark.parametrize("noise, fractal", [(n, f) for n, f in BASIS_SUM_PAIRS if n != "value_linear"]
                          + [("value_cubic", "hybrid_multifractal")])
-@pytest.mark.parametrize("cells_per_voxel", [0.05, 0.5, 0.51, 0.857, 0.86])
+@pytest.mark.parametrize("cells_per_voxel", [0.05, 0.5, 0.51, 0.857, 0.86, 16.03125])
 def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     """Perlin noise (2002, 1985), tricubic value noise and their sums bake on runs of 8 rows (vb_run.h)
     where rows share cells: each lattice plane's blend (tricubic: the 4 slices of 8 cells) once
@@ -152,7 +152,9 @@ def test_runs_of_rows_equal_voxels(noise, fractal, cells_per_voxel):
     that cross the tables' repeat (z cells from 250 on), in a run cut short by the block's end
     (291 voxels along z), at the windows' limits and just past them (half a cell per voxel for
     tricubic, 6/7 for Perlin's planes), in
-    the finer octaves (rows), for every sum (hybrid's masks too); and so do the bricks of a
+    the finer octaves (rows; past 8/7 of a cell per voxel Perlin's read lane by lane, also where
+    the lanes' cells wrap the tables' 256 into 8: octave 4 at 256.5 cells a voxel), for every
+    sum (hybrid's masks too); and so do the bricks of a
     column on runs (vb_bake_brick_runs, the gradients too), gaps between them included."""
     grid = Grid.from_bounds((0.37, -0.2, -1.61), (0.45, -0.15, 1.3), voxel_size=0.01)  # 8 x 5 x 291
     spec = NoiseSpec(noise=noise, fractal=fractal, octaves=4.5, frequency=(3.0, 5.0, cells_per_voxel / 0.01),

@@ -753,6 +753,19 @@ VB_INLINE void vb_window_planes_d(const vb_fw window[6], vb_iw dz, vb_fw lower[6
     }
 }
 
+// A row's two planes' blends and derivatives (lower: dz = 0, upper: dz = 1) from its corners'
+// gradient codes h, u and v the x and y fades, du and dv their derivatives.
+VB_INLINE void vb_improved_row_planes_d(const vb_row_cell* c, const vb_iw h[8], vb_fw u, vb_fw v, vb_fw du, vb_fw dv,
+                                        vb_fw lower[6], vb_fw upper[6]) {
+    #pragma unroll
+    for (int dz = 0; dz < 2; ++dz) {
+        vb_fw xy[4], zc[4], gx[4], gy[4];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) vb_improved_row_corner(c, h[dz * 4 + k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
+        vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, dz ? upper : lower);
+    }
+}
+
 // As vb_perlin_improved_d_c: the two planes' blends and derivatives, from one window where the
 // row's lanes share cells (vb_improved_row_windowed), else from each lane's corner hashes.
 VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
@@ -773,13 +786,7 @@ VB_INLINE vb_row_dual vb_perlin_improved_row_d(vb_row_cell c, vb_tables_ptr T, i
     } else {
         vb_iw h[8];
         vb_row_corner_codes(T, &c, period, h);
-        #pragma unroll
-        for (int dz = 0; dz < 2; ++dz) {
-            vb_fw xy[4], zc[4], gx[4], gy[4];
-            #pragma unroll
-            for (int k = 0; k < 4; ++k) vb_improved_row_corner(&c, h[dz * 4 + k], k, &xy[k], &zc[k], &gx[k], &gy[k]);
-            vb_improved_plane_d_w(xy, zc, gx, gy, u, v, du, dv, dz ? upper : lower);
-        }
+        vb_improved_row_planes_d(&c, h, u, v, du, dv, lower, upper);
     }
     return vb_improved_planes_d_w(lower, upper, c.fz, c.wq, c.dwq);
 }

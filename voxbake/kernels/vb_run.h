@@ -63,6 +63,12 @@ VB_INLINE size_t vb_brick_run_at(int2 run, int r) {
 #define VB_RUN_LEAVES_WINDOW(iz, start, cells) \
     ((start) < 0 || (((iz).s0 - (start)) & 255) >= (cells) || (((iz).s7 - (start)) & 255) >= (cells))
 
+// More than 8/7 of a cell per voxel along z: a row's 8 lanes span more than 8 cells and read
+// lane by lane (only a wrap of the tables' 256 cells could bring them within 8, and lane by
+// lane reads the same entries), so runs give their rows the z parts without testing for shared
+// cells, and the columns once (Perlin's fBm 8 1.03-1.08x at 128^3 and 256^3, Zen 2).
+#define VB_ROWS_APART_STEP ((((ulong)8) << VB_FIX_BITS) / 7)
+
 // One octave (lattice entry L) on the run's first `rows` rows, row r from voxel (xy, z[r]) (z
 // ascending), of Perlin 2002 or (`classic`) Perlin 1985: the same split into planes, their own
 // windows and fades.
@@ -89,6 +95,31 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
                     vb_improved_window(&c, base, window, T, &a, &b);
             }
             n[r] = vb_window_value_w(a, b, (zr.iz - window) & 255, zr.fz, classic ? zr.wh : zr.wq);
+        }
+        return;
+    }
+#endif
+#ifndef VB_PERIODIC
+    if (!classic && L->step[2] > VB_ROWS_APART_STEP) {
+        // the rows' lanes read their corners' codes lane by lane from the run's columns, with
+        // none of vb_row_cell_set_z's tests for shared cells and windows (written out here:
+        // through helper functions it ran 0.98-1.0x)
+        int base[4];
+        vb_row_columns(T, &c, base);
+        for (int r = 0; r < rows; ++r) {
+            vb_row_cell rc = c;
+            if (r > 0) {
+                vb_zrow zr = vb_zrow_at(L, z[r]);
+                rc.iz = zr.iz; rc.fz = zr.fz; rc.wq = zr.wq; rc.z0 = zr.iz & 255;
+            }
+            vb_iw h[8];
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) {
+                vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
+                h[k] = pair;
+                h[k + 4] = pair >> 8;
+            }
+            n[r] = vb_perlin_improved_row_value(&rc, h);
         }
         return;
     }
@@ -216,6 +247,32 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
             vb_fw lower[6], upper[6];
             vb_window_planes_d(window, (zr.iz - start) & 255, lower, upper);
             n[r] = vb_improved_planes_d_w(lower, upper, zr.fz, zr.wq, zr.dwq);
+        }
+        return;
+    }
+#endif
+#ifndef VB_PERIODIC
+    if (L->step[2] > VB_ROWS_APART_STEP) {  // lane by lane, as vb_plane_run_octave
+        vb_fw u = (vb_fw)(vb_fade_quintic(c.fx)), v = (vb_fw)(vb_fade_quintic(c.fy));
+        vb_fw du = (vb_fw)(vb_fade_quintic_d(c.fx)), dv = (vb_fw)(vb_fade_quintic_d(c.fy));
+        int base[4];
+        vb_row_columns(T, &c, base);
+        for (int r = 0; r < rows; ++r) {
+            vb_row_cell rc = c;
+            if (r > 0) {
+                vb_zrow zr = vb_zrow_at(L, z[r]);
+                rc.iz = zr.iz; rc.fz = zr.fz; rc.wq = zr.wq; rc.dwq = zr.dwq; rc.z0 = zr.iz & 255;
+            }
+            vb_iw h[8];
+            #pragma unroll
+            for (int k = 0; k < 4; ++k) {
+                vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
+                h[k] = pair;
+                h[k + 4] = pair >> 8;
+            }
+            vb_fw lower[6], upper[6];
+            vb_improved_row_planes_d(&rc, h, u, v, du, dv, lower, upper);
+            n[r] = vb_improved_planes_d_w(lower, upper, rc.fz, rc.wq, rc.dwq);
         }
         return;
     }
