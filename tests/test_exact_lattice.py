@@ -96,27 +96,30 @@ def test_rows_over_shared_and_separate_cells_equal_voxels(noise, cells_per_voxel
 
 
 def test_gradient_codes_name_each_hashs_terms():
-    """Perlin 2002's rows look up a corner's x-y term, z coefficient and x and y components by
-    gradient code (tables.GRAD_CODES: bits 0-2 the x-y term among 8, bits 3-4 the z component),
-    not by hash: each code's entries are grad()'s for every hash of that code (Perlin's
-    reference), and pair_grad packs the codes of p[i] and p[i+1] as pair_hash the hashes."""
+    """Perlin 2002's rows take a corner's gradient terms from its gradient code
+    (tables.GRAD_CODES, 16 bits), not its hash: bits 0-2 index its x-y term and x and y
+    components among 8, bits 7-15 are its z component's float32 bits 23-31. Each code's terms
+    are grad()'s for every hash of that code (Perlin's reference), and pair_grad packs the
+    codes of p[i] and p[i+1] (bits 16-31) as pair_hash the hashes."""
     from voxbake.fields.tables import GRAD_CODES, device_tables
     rng = np.random.default_rng(3)
     x, y, z = rng.uniform(-1, 1, (3, 64))
     xy_terms = [x + y, -x + y, x - y, -x - y, x, -x, y, -y]  # vb_improved_xy_table's order
-    z_terms, x_parts, y_parts = [0, 1, -1], [1, -1, 1, -1, 1, -1, 0, 0], [1, 1, -1, -1, 0, 0, 1, -1]
+    x_parts, y_parts = [1, -1, 1, -1, 1, -1, 0, 0], [1, 1, -1, -1, 0, 0, 1, -1]  # VB_GRAD_X8, VB_GRAD_Y8
     for h in range(16):
         code = int(GRAD_CODES[h])
-        assert code < 32
+        assert code < 1 << 16 and code & 0x78 == 0
+        z_part = float(np.array([(code << 16) & 0xFF800000], np.uint32).view(np.float32)[0])  # as the kernels
         want = ref._grad(np.full(64, h), x, y, z)
-        assert np.allclose(xy_terms[code & 7] + z_terms[code >> 3] * z, want, rtol=0, atol=1e-15)
-        assert np.allclose(x_parts[code & 7] * x + y_parts[code & 7] * y + z_terms[code >> 3] * z, want, atol=1e-15)
+        assert z_part in (0.0, 1.0, -1.0)
+        assert np.allclose(xy_terms[code & 7] + z_part * z, want, rtol=0, atol=1e-15)
+        assert np.allclose(x_parts[code & 7] * x + y_parts[code & 7] * y + z_part * z, want, rtol=0, atol=1e-15)
     t = device_tables(7)
     codes = GRAD_CODES[t["perm"] & 15]
-    n = len(t["pair_grad"])
-    assert (t["pair_grad"] & 255).tolist() == codes[np.arange(n) & 511].tolist()
-    assert (t["pair_grad"] >> 8).tolist() == codes[(np.arange(n) + 1) & 511].tolist()
-    assert t["perm_grad"].tolist() == codes.tolist()
+    pairs = t["pair_grad"].view(np.uint32)
+    i = np.arange(len(pairs))
+    assert ((pairs & 0xFFFF) == codes[i & 511]).all() and ((pairs >> 16) == codes[(i + 1) & 511]).all()
+    assert (t["perm_grad"] == codes).all()
 
 
 @pytest.mark.parametrize("period", [None, (8, 8, 8)])

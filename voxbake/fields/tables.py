@@ -33,15 +33,16 @@ PERLIN_PERMUTATION = (
 PAIR_HASHES = 528
 PERM_RUN = 544
 
-# Perlin 2002's 16 gradients (hash & 15) as 5-bit codes for the row kernels (vb_row.h): bits
+# Perlin 2002's 16 gradients (hash & 15) as 16-bit codes for the row kernels (vb_row.h): bits
 # 0-2 name the gradient's x-y term among the 8 distinct ones (x+y, -x+y, x-y, -x-y, x, -x, y,
-# -y: 12 = 0 and 14 = 1 repeat edges, and the 4 gradients of each axis pair share a term), bits
-# 3-4 its z component (0, +1, -1), so a row looks each up in a table of 8 (one register permute)
-# instead of 16. pair_grad[i] packs the codes of p[i] and p[i+1] as pair_hash packs the hashes;
-# perm_grad[i] is p[i]'s code (periodic rows, whose z1 is not z0 + 1).
-GRAD_XY_INDEX = np.array([0, 1, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7, 0, 7, 1, 7], dtype=np.int32)
-GRAD_Z_INDEX = np.array([0, 0, 0, 0, 1, 1, 2, 2, 1, 1, 2, 2, 0, 1, 0, 2], dtype=np.int32)
-GRAD_CODES = GRAD_XY_INDEX | (GRAD_Z_INDEX << 3)
+# -y: 12 = 0 and 14 = 1 repeat edges, and the 4 gradients of each axis pair share a term), which
+# a row looks up in a table of 8 (one register permute) instead of 16; bits 7-15 are bits 23-31
+# of the float32 z component (0, 1.0 or -1.0: its sign and exponent), which a row takes with a
+# shift and a mask, no lookup. pair_grad[i] packs the codes of p[i] and p[i+1] (bits 16-31) as
+# pair_hash packs the hashes; perm_grad[i] is p[i]'s code (periodic rows, whose z1 is not z0 + 1).
+GRAD_XY_INDEX = np.array([0, 1, 2, 3, 4, 5, 4, 5, 6, 7, 6, 7, 0, 7, 1, 7], dtype=np.uint32)
+GRAD_Z = np.array([0, 0, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 0, 1, 0, -1], dtype=np.float32)
+GRAD_CODES = GRAD_XY_INDEX | ((GRAD_Z.view(np.uint32) >> 23) << 7)
 
 # xy_columns: a lane's four (x, y) columns in one read (vb_lanes_columns): entry x*256 + y
 # packs p[p[x + dx] + y + dy] into byte dy*2 + dx.
@@ -126,8 +127,8 @@ def device_tables(seed: int) -> np.ndarray:
     tables["value"] = value
     tables["pair_hash"] = cyclic[:PAIR_HASHES] | (cyclic[1:PAIR_HASHES + 1] << 8)
     codes = GRAD_CODES[cyclic & 15]
-    tables["pair_grad"] = codes[:PAIR_HASHES] | (codes[1:PAIR_HASHES + 1] << 8)
-    tables["perm_grad"] = codes[:512]
+    tables["pair_grad"] = (codes[:PAIR_HASHES] | (codes[1:PAIR_HASHES + 1] << np.uint32(16))).view(np.int32)
+    tables["perm_grad"] = codes[:512].view(np.int32)
     tables["quad_hash"] = _pack_bytes([cyclic[k:k + 512] for k in range(4)])
     tables["value_perm"] = value[cyclic[:PERM_RUN]]
     tables["grad_perm"] = grad[cyclic[:PERM_RUN]].T

@@ -13,7 +13,7 @@ typedef struct {
     float4 grad[256];       // unit 3-vectors for classic (1985) gradient noise; w unused
     int perm[512];          // p[i]: the permutation of 0..255, doubled
     int pair_hash[528];     // p[i] | p[i+1] << 8
-    int pair_grad[528];     // the gradient codes of p[i] and p[i+1] (tables.py GRAD_CODES): c | c' << 8
+    int pair_grad[528];     // the gradient codes of p[i] and p[i+1] (tables.py GRAD_CODES): c | c' << 16
     int perm_grad[512];     // p[i]'s gradient code
     int quad_hash[512];     // p[i] | p[i+1] << 8 | p[i+2] << 16 | p[i+3] << 24 (the cubic's 4 cells)
     float value[256];       // lattice values in [-1, 1] for value noise

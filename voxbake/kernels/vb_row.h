@@ -353,7 +353,7 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 // Perlin 2002's gradient codes (tables.py GRAD_CODES) of the 8 corners, h[(dz*2 + dy)*2 + dx],
 // of the hashes vb_corner_hashes computes. Without a period z1 = z0 + 1 (the table repeats),
 // so one pair_grad read gives both z corners; the lower corner's entry keeps the upper's code
-// in its bits 8-12, which vb_improved_row_corner's lookups never read.
+// in its bits 16-31, which vb_improved_row_corner never reads.
 VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
     int base[4];
     vb_row_columns(T, c, base);
@@ -376,7 +376,7 @@ VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 p
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
         h[k] = pair[k];
-        h[k + 4] = pair[k] >> 8;
+        h[k + 4] = pair[k] >> 16;
     }
 #endif
 }
@@ -449,21 +449,24 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
     vb_improved_plane_w(h + 4, fx, x1, fy, y1, u, v, &a1, &b1);
     return vb_improved_planes_value_w(a0, b0, a1, b1, fz);
 }
-// The z coefficient (code >> 3: 0, +1, -1) and the x and y components (code & 7, as
-// vb_improved_grad_xy_components_w gives them: +-1 or +0) by gradient code.
-#define VB_GRAD_Z8 ((float8)(0, 1, -1, 0, 0, 0, 0, 0))
+// The x and y components by gradient code (its bits 0-2), as vb_improved_grad_xy_components_w
+// gives them: +-1 or +0.
 #define VB_GRAD_X8 ((float8)(1, -1, 1, -1, 1, -1, 0, 0))
 #define VB_GRAD_Y8 ((float8)(1, 1, -1, -1, 0, 0, 1, -1))
 // A row's corner k (k = dy*2 + dx) terms at gradient codes `code` (a pair_grad entry reads as
-// its lower code: only bits 0-4 count): *xy, *zc and (with gx) the x and y components *gx, *gy,
-// for the row's x and y, each one register lookup of 8 (vb_improved_xy_table: a table a
-// corner and row). Against the 16-entry lookups by hash before (two permutes and a blend each
-// on AVX2, and selects for gx and gy) Perlin's fBm 8 ran 1.28-1.35x at 128^3, one octave
-// 1.10-1.17x (AMD Zen 2), the same bits.
+// its lower code: only bits 0-15 count): *xy, *zc and (with gx) the x and y components *gx,
+// *gy, for the row's x and y. The x-y term and the components are one register lookup of 8
+// each (vb_improved_xy_table: a table a corner and row), the z coefficient the float the
+// code's bits 7-15 hold (sign and exponent), a shift and a mask: the lookups are register
+// shuffles, and the shuffle units are what a row's lanes wait on (with the per-lane reads'
+// inserts). Against the 16-entry lookups by hash before (two permutes and a blend each on
+// AVX2, the z coefficient a lookup too, selects for gx and gy) Perlin's fBm 8 ran 1.28-1.35x
+// at 128^3 with a lookup of 8 for the z coefficient, and its bits gave 1.10x more (the
+// gradient's fBm 8 1.06x); one octave 1.10-1.17x (AMD Zen 2); the same bits.
 VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw code, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
     *xy = vb_lookup8(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), code);
-    *zc = vb_lookup8(VB_GRAD_Z8, code >> 3);
+    *zc = vb_as_fw((code << 16) & (int)0xFF800000);
     if (gx) {
         *gx = vb_lookup8(VB_GRAD_X8, code);
         *gy = vb_lookup8(VB_GRAD_Y8, code);

@@ -117,7 +117,7 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
             for (int k = 0; k < 4; ++k) {
                 vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
                 h[k] = pair;
-                h[k + 4] = pair >> 8;
+                h[k + 4] = pair >> 16;
             }
             n[r] = vb_perlin_improved_row_value(&rc, h);
         }
@@ -268,7 +268,7 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
             for (int k = 0; k < 4; ++k) {
                 vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
                 h[k] = pair;
-                h[k + 4] = pair >> 8;
+                h[k + 4] = pair >> 16;
             }
             vb_fw lower[6], upper[6];
             vb_improved_row_planes_d(&rc, h, u, v, du, dv, lower, upper);
