@@ -59,21 +59,35 @@ VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw ba
 #endif
 }
 
-// The 8 corner hashes, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes.
+// The 8 corner hashes, h[(dz*2 + dy)*2 + dx], as vb_corner_hashes. Without a period each
+// lane's 4 pair reads are addressed in scalar registers from the lane's xy_columns word as it
+// is read: built into a vector first (vb_lanes_columns), the words' columns were taken out of
+// it again lane by lane for the reads' addresses, shuffles that the lanes' reads wait on with
+// their inserts (a warped fBm 8 1.13-1.15x, planet 1.05x, Zen 2).
 VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb_iw h[8]) {
+#ifdef VB_PERIODIC
     vb_iw base[4];
     vb_lanes_columns(T, c, base);
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
-#ifdef VB_PERIODIC
         h[k] = vb_gather_int(T->perm, base[k] + c->z0);
         h[k + 4] = vb_gather_int(T->perm, base[k] + c->z1);
-#else
-        vb_iw pair = vb_gather_int(T->pair_hash, base[k] + c->z0);
-        h[k] = pair & 255;
-        h[k + 4] = pair >> 8;
-#endif
     }
+#else
+    vb_iw xy = (c->x0 << 8) | c->y0, pair[4];
+    #pragma unroll
+    for (int l = 0; l < VB_W; ++l) {
+        uint q = (uint)T->xy_columns[xy[l]];
+        __global const int* t = T->pair_hash + c->z0[l];
+        pair[0][l] = t[q & 255u]; pair[1][l] = t[(q >> 8) & 255u];
+        pair[2][l] = t[(q >> 16) & 255u]; pair[3][l] = t[q >> 24];
+    }
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        h[k] = pair[k] & 255;
+        h[k + 4] = pair[k] >> 8;
+    }
+#endif
 }
 
 #ifdef VB_POINTS_OWN_ORDER
@@ -215,6 +229,7 @@ VB_INLINE vb_row_dual vb_perlin_classic_lanes_d(vb_pw p, vb_tables_ptr T, int4 p
 // then vb_value_linear and _d.
 VB_INLINE vb_lane_cell vb_value_linear_lanes_corners(vb_pw p, vb_tables_ptr T, int4 period, vb_fw v[8]) {
     vb_lane_cell c = vb_lanes_locate(p, period);
+#ifdef VB_PERIODIC
     vb_iw base[4];
     vb_lanes_columns(T, &c, base);
     #pragma unroll
@@ -222,6 +237,22 @@ VB_INLINE vb_lane_cell vb_value_linear_lanes_corners(vb_pw p, vb_tables_ptr T, i
         v[k] = vb_gather_float(T->value_perm, base[k] + c.z0);
         v[k + 4] = vb_gather_float(T->value_perm, base[k] + c.z1);
     }
+#else
+    // each lane's reads addressed in scalar registers, as vb_lanes_corner_hashes (value_perm
+    // runs on past 256: z0 + 1 reads what z1 = (z0 + 1) & 255 would; warped trilinear sums
+    // 1.06-1.10x; Perlin 1985's 24 reads a lane ran 0.90-0.94x so)
+    vb_iw xy = (c.x0 << 8) | c.y0;
+    #pragma unroll
+    for (int l = 0; l < VB_W; ++l) {
+        uint q = (uint)T->xy_columns[xy[l]];
+        #pragma unroll
+        for (int k = 0; k < 4; ++k) {
+            __global const float* t = T->value_perm + ((q >> (8 * k)) & 255u) + c.z0[l];
+            v[k][l] = t[0];
+            v[k + 4][l] = t[1];
+        }
+    }
+#endif
     return c;
 }
 VB_INLINE vb_fw vb_value_linear_lanes(vb_pw p, vb_tables_ptr T, int4 period) {
