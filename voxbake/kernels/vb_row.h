@@ -553,6 +553,51 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
         gz[k] = vb_row_read(T->grad_perm[2], i, c, shared);
     }
 }
+#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__)
+// Perlin 1985's corner gradients of 8 lanes from grad_pair: lane l's one 32-byte read l[l] =
+// (G[p[i]], 0, G[p[i+1]], 0) holds a column's both z corners, and the 8 reads are transposed to
+// components in registers (an 8 x 8 transpose of its 6 used rows: unpacks, shuffles within
+// 128-bit halves, a cross of the halves), *lower = (gx, gy, gz) of the lower corner, *upper the
+// upper's. 32 reads and 80 shuffles a row instead of 192 reads and their inserts (Perlin 1985's
+// fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass an empty asm statement: without it
+// LLVM merged the stages into per-element broadcasts and blends that ran no faster.
+#define VB_KEEP(v) __asm__("" : "+x"(v))
+#define VB_UNPCKL(a, b) __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13)
+#define VB_UNPCKH(a, b) __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15)
+#define VB_CLASSIC_PAIRS 1
+VB_INLINE void vb_classic_pairs_transpose(const float8 l[8], vb_fw lower[3], vb_fw upper[3]) {
+    float8 a0 = VB_UNPCKL(l[0], l[1]), a1 = VB_UNPCKH(l[0], l[1]), a2 = VB_UNPCKL(l[2], l[3]), a3 = VB_UNPCKH(l[2], l[3]);
+    float8 a4 = VB_UNPCKL(l[4], l[5]), a5 = VB_UNPCKH(l[4], l[5]), a6 = VB_UNPCKL(l[6], l[7]), a7 = VB_UNPCKH(l[6], l[7]);
+    VB_KEEP(a0); VB_KEEP(a1); VB_KEEP(a2); VB_KEEP(a3); VB_KEEP(a4); VB_KEEP(a5); VB_KEEP(a6); VB_KEEP(a7);
+    float8 b[3] = {__builtin_ia32_shufps256(a0, a2, 0x44), __builtin_ia32_shufps256(a0, a2, 0xEE),
+                   __builtin_ia32_shufps256(a1, a3, 0x44)};
+    float8 d[3] = {__builtin_ia32_shufps256(a4, a6, 0x44), __builtin_ia32_shufps256(a4, a6, 0xEE),
+                   __builtin_ia32_shufps256(a5, a7, 0x44)};
+    #pragma unroll
+    for (int i = 0; i < 3; ++i) {
+        VB_KEEP(b[i]); VB_KEEP(d[i]);
+        lower[i] = __builtin_ia32_vperm2f128_ps256(b[i], d[i], 0x20);
+        upper[i] = __builtin_ia32_vperm2f128_ps256(b[i], d[i], 0x31);
+    }
+}
+// A row's 8 corners' gradients by component, read per lane from grad_pair (as vb_classic_row_read
+// per lane).
+VB_INLINE void vb_classic_row_read_pairs(vb_tables_ptr T, const vb_row_cell* c, vb_fw gx[8], vb_fw gy[8],
+                                         vb_fw gz[8]) {
+    int base[4];
+    vb_row_columns(T, c, base);
+    vb_iw z = c->z0;
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        __global const float8* t = T->grad_pair + base[k];
+        float8 l[8] = {t[z.s0], t[z.s1], t[z.s2], t[z.s3], t[z.s4], t[z.s5], t[z.s6], t[z.s7]};
+        vb_fw lower[3], upper[3];
+        vb_classic_pairs_transpose(l, lower, upper);
+        gx[k] = lower[0]; gy[k] = lower[1]; gz[k] = lower[2];
+        gx[k + 4] = upper[0]; gy[k + 4] = upper[1]; gz[k + 4] = upper[2];
+    }
+}
+#endif
 // The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx: without a period
 // from grad_perm, shared or per lane (per lane: 1.33x the hashes' two levels of per-lane
 // reads), with one through the hashes.
@@ -563,7 +608,11 @@ VB_INLINE void vb_perlin_classic_row_gradients(const vb_row_cell* cell, vb_table
     if (c.shared)
         vb_classic_row_read(T, &c, 1, gx, gy, gz);
     else
+#ifdef VB_CLASSIC_PAIRS
+        vb_classic_row_read_pairs(T, &c, gx, gy, gz);
+#else
         vb_classic_row_read(T, &c, 0, gx, gy, gz);
+#endif
 #else
     vb_iw h[8];
     vb_row_corner_hashes(T, &c, period, h);
