@@ -346,16 +346,16 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
             for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value_perm, column + zs[k]);
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
-                face[k] += wy[b] * v[k];
-                if (want_gradient) face_dy[k] += dwy[b] * v[k];
+                face[k] = fma(wy[b], v[k], face[k]);
+                if (want_gradient) face_dy[k] = fma(dwy[b], v[k], face_dy[k]);
             }
         }
         #pragma unroll
         for (int k = 0; k < 4; ++k) {
-            s[k] += wx[a] * face[k];
+            s[k] = fma(wx[a], face[k], s[k]);
             if (want_gradient) {
-                sx[k] += dwx[a] * face[k];
-                sy[k] += wx[a] * face_dy[k];
+                sx[k] = fma(dwx[a], face[k], sx[k]);
+                sy[k] = fma(wx[a], face_dy[k], sy[k]);
             }
         }
     }

@@ -942,16 +942,16 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
             vb_cubic_row_z_values(T, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
-                face[k] += wyb[b] * v[k];
-                if (want_gradient) face_dy[k] += dwyb[b] * v[k];
+                face[k] = fma((vb_fw)(wyb[b]), v[k], face[k]);
+                if (want_gradient) face_dy[k] = fma((vb_fw)(dwyb[b]), v[k], face_dy[k]);
             }
         }
         #pragma unroll
         for (int k = 0; k < 4; ++k) {
-            s[k] += wxa[a] * face[k];
+            s[k] = fma((vb_fw)(wxa[a]), face[k], s[k]);
             if (want_gradient) {
-                sx[k] += dwxa[a] * face[k];
-                sy[k] += wxa[a] * face_dy[k];
+                sx[k] = fma((vb_fw)(dwxa[a]), face[k], sx[k]);
+                sy[k] = fma((vb_fw)(wxa[a]), face_dy[k], sy[k]);
             }
         }
     }
@@ -1021,8 +1021,8 @@ VB_INLINE void vb_pairs_add_column(float8 face[VB_PAIRS], float8 face_dy[VB_PAIR
                                    const float8 w[VB_PAIRS], const float8 dw[VB_PAIRS], bool want_gradient) {
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) {
-        face[m] += w[m] * v[m];
-        if (want_gradient) face_dy[m] += dw[m] * v[m];
+        face[m] = fma(w[m], v[m], face[m]);
+        if (want_gradient) face_dy[m] = fma(dw[m], v[m], face_dy[m]);
     }
 }
 // An x slice into the sums: s += w face (sx += dw face, sy += w face_dy); then the planes to
@@ -1032,10 +1032,10 @@ VB_INLINE void vb_pairs_add_slice(float8 s[VB_PAIRS], float8 sx[VB_PAIRS], float
                                   const float8 w[VB_PAIRS], const float8 dw[VB_PAIRS], bool want_gradient) {
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) {
-        s[m] += w[m] * face[m];
+        s[m] = fma(w[m], face[m], s[m]);
         if (want_gradient) {
-            sx[m] += dw[m] * face[m];
-            sy[m] += w[m] * face_dy[m];
+            sx[m] = fma(dw[m], face[m], sx[m]);
+            sy[m] = fma(w[m], face_dy[m], sy[m]);
         }
     }
 }

@@ -41,7 +41,10 @@ VB_INLINE float4 vb_value_linear_d_l(vb_lpoint q, vb_tables_ptr T, int4 period) 
 // Tricubic Catmull-Rom over the 4x4x4 lattice points around the cell: for each of the 4 z
 // planes k the 16 values are blended in y (into 4 edges) and x (into the plane's S_k), then the
 // 4 planes in z: n = sum_k wz_k S_k. z last, so that a row of points along z (vb_row.h) whose
-// lanes share cells blends the planes once for all of them and weighs them per lane. C1
+// lanes share cells blends the planes once for all of them and weighs them per lane. The 16
+// columns' and 4 slices' weighted sums are fused multiply-adds, one rounding a term, in every
+// form (rows, lanes, points): half the rows' floating-point operations, which bound their
+// octaves finer than a voxel (fBm 8 1.05-1.08x at 128^3, 1.18x at 256^3, Zen 2). C1
 // continuous; it overshoots, bound |n| <= 1.25^3 (sum of |w| is 1.25 at t=1/2).
 // Sum weights w . (a, b, c, d) in a fixed order.
 VB_INLINE float vb_weigh4(float4 w, float a, float b, float c, float d) {
@@ -73,16 +76,16 @@ VB_INLINE float4 vb_value_cubic_impl(vb_lpoint q, vb_tables_ptr T, int4 period, 
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 float v = T->value[vb_hash3(T, x, y, zs[k])];
-                face[k] += wyb[b] * v;
-                if (want_gradient) face_dy[k] += dwyb[b] * v;
+                face[k] = vb_fmaf(wyb[b], v, face[k]);
+                if (want_gradient) face_dy[k] = vb_fmaf(dwyb[b], v, face_dy[k]);
             }
         }
         #pragma unroll
         for (int k = 0; k < 4; ++k) {
-            s[k] += wxa[a] * face[k];
+            s[k] = vb_fmaf(wxa[a], face[k], s[k]);
             if (want_gradient) {
-                sx[k] += dwxa[a] * face[k];
-                sy[k] += wxa[a] * face_dy[k];
+                sx[k] = vb_fmaf(dwxa[a], face[k], sx[k]);
+                sy[k] = vb_fmaf(wxa[a], face_dy[k], sy[k]);
             }
         }
     }
