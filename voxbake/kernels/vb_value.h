@@ -43,8 +43,8 @@ VB_INLINE float4 vb_value_linear_d_l(vb_lpoint q, vb_tables_ptr T, int4 period) 
 // 4 planes in z: n = sum_k wz_k S_k. z last, so that a row of points along z (vb_row.h) whose
 // lanes share cells blends the planes once for all of them and weighs them per lane. The 16
 // columns' and 4 slices' weighted sums are fused multiply-adds, one rounding a term, in every
-// form (rows, lanes, points): half the rows' floating-point operations, which bound their
-// octaves finer than a voxel (fBm 8 1.05-1.08x at 128^3, 1.18x at 256^3, Zen 2). C1
+// form (rows, lanes, points): half the rows' floating-point operations (fBm 8 1.05-1.08x at
+// 128^3, 1.18x at 256^3, Zen 2). C1
 // continuous; it overshoots, bound |n| <= 1.25^3 (sum of |w| is 1.25 at t=1/2).
 // Sum weights w . (a, b, c, d) in a fixed order.
 VB_INLINE float vb_weigh4(float4 w, float a, float b, float c, float d) {
