@@ -313,10 +313,33 @@ def test_bench_texture_share_sets_each_texture_beside_perlin_of_its_octaves(caps
     assert rows[2]["channels"] == ["density", "Cd", "pattern", "displacement"] and rows[2]["floats_per_voxel"] == 8
     assert rows[0]["perlin_samples_per_s"] == rows[2]["perlin_samples_per_s"]  # one Perlin per octave count
     assert rows[0]["perlin_samples_per_s"] != rows[1]["perlin_samples_per_s"]
-    for argv, says in ((["--noise", "perlin"], "--noise applies to the noise table, not to --texture-share"), (["--octaves", "3"], "--octaves"),
+    for argv, says in ((["--noise", "perlin"], "--noise applies to the noise table and --noise-share, not to --texture-share"), (["--octaves", "3"], "--octaves"),
                        (["--texture"], "at least one texture"), (["--peers"], "separate benchmarks"),
                        (["--gradient"], "not to --texture-share")):
         assert main(["bench", "--texture-share", *argv]) == 2
+        assert says in capsys.readouterr().err
+
+
+def test_bench_noise_share_sets_each_basis_beside_perlin_its_gradient_and_its_warp(capsys):
+    import json
+
+    assert main(["bench", "--noise-share", "--noise", "value_linear", "perlin", "--octaves", "1", "2",
+                 "--sizes", "16", "--rounds", "2", "--warp", "0.25", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["results"]
+    assert [(r["noise"], r["octaves"]) for r in rows] == [("value_linear", 1), ("perlin", 1), ("value_linear", 2),
+                                                          ("perlin", 2)]
+    for r in rows:
+        assert r["rounds"] == 2 and r["warp"] == 0.25 and r["size"] == 16
+        assert r["share"] == pytest.approx(r["samples_per_s"] / r["perlin_samples_per_s"])
+        assert r["gradient_share"] == pytest.approx(r["gradient_samples_per_s"] / r["samples_per_s"])
+        assert r["warped_share"] == pytest.approx(r["warped_samples_per_s"] / r["samples_per_s"])
+    # Perlin is its own reference, measured once per octave count for every basis beside it
+    assert rows[1]["share"] == 1.0 and rows[1]["samples_per_s"] == rows[0]["perlin_samples_per_s"]
+    assert rows[3]["samples_per_s"] == rows[2]["perlin_samples_per_s"] != rows[1]["samples_per_s"]
+    for argv, says in ((["--texture", "wood"], "--texture applies to the noise table and --texture-share, not to "
+                        "--noise-share"), (["--gradient"], "not to --noise-share"), (["--warp", "0"], "--warp 0"),
+                       (["--octaves", "0.5"], "octaves in 1..32"), (["--texture-share"], "separate benchmarks")):
+        assert main(["bench", "--noise-share", *argv]) == 2
         assert says in capsys.readouterr().err
 
 
@@ -326,9 +349,9 @@ def test_bench_refuses_options_that_do_not_apply(capsys):
                        (["--tune", "--gradient"], "not to --tune"), (["--warp", "-1"], "--warp -1"), (["--warp", "0"], "--warp 0"), (["--warp", "nan"], "--warp nan"),
                        (["--peers", "--rounds", "0"], "--rounds must be >= 1"),
                        # options a benchmark would ignore: refused, each by name
-                       (["--rounds", "3"], "--rounds applies to --peers and --texture-share, not to the noise table"),
+                       (["--rounds", "3"], "--rounds applies to --peers and --texture-share and --noise-share, not to the noise table"),
                        (["--tune", "--sizes", "64"], "--sizes applies to"), (["--sparse", "--octaves", "2"], "not to --sparse"),
-                       (["--peers", "--noise", "value_linear"], "--noise applies to the noise table, not to --peers"),
+                       (["--peers", "--noise", "value_linear"], "--noise applies to the noise table and --noise-share, not to --peers"),
                        (["--end-to-end", "--repeats", "2"], "not to --end-to-end")):
         assert main(["bench", *argv]) == 2
         assert says in capsys.readouterr().err

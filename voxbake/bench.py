@@ -195,6 +195,54 @@ def compare_textures(names, sizes=(128,), rounds: int = 7, runtime: Runtime | No
     return rows
 
 
+def compare_noises(noises=BASES, octaves=(1, 8), sizes=(128,), rounds: int = 7, warp: float = 0.5,
+                   runtime: Runtime | None = None, progress=None) -> list[dict]:
+    """Each basis beside Perlin noise at the same octave count (one octave: the plain noise,
+    more: fBm), and each with its analytic gradient and domain-warped by `warp`, as the speed
+    work's goal 2 measures them: the noise table's grid (the unit box, BENCH_FREQUENCY cells
+    across), one value array and one gradient array per size, reused. One round bakes every
+    case once (the order reversed every other round); rates are the medians of the rounds'
+    kernel times, in samples per second. A row per basis, octave count and size: `share` the
+    basis's rate over Perlin's, `gradient_share` its gradient bake's over its value bake's,
+    `warped_share` its warped bake's over its unwarped one's."""
+    runtime = runtime or get_runtime()
+    rows = []
+    for size in sizes:
+        grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+        out = np.empty(grid.dims, np.float32)
+        out_gradient = np.empty(grid.dims + (3,), np.float32)
+        for o in octaves:
+            plain = {n: NoiseSpec(noise=n, fractal="none" if o == 1 else "fbm", octaves=o, frequency=BENCH_FREQUENCY)
+                     for n in dict.fromkeys(("perlin", *noises))}
+            cases = [((n, "value"), s, False) for n, s in plain.items()] + \
+                    [((n, "gradient"), s, True) for n, s in plain.items() if n in noises] + \
+                    [((n, "warped"), s.replace(warp_amplitude=warp), False) for n, s in plain.items() if n in noises]
+
+            def bake(spec, gradient):
+                extra = {"out_gradient": out_gradient} if gradient else {}
+                return bake_dense(spec, grid, runtime=runtime, gradient=gradient, out=out, **extra).kernel_seconds
+
+            for _, spec, gradient in cases:  # warm-up: the build and first launch
+                bake(spec, gradient)
+            kernel = {key: [] for key, _, _ in cases}
+            for r in range(rounds):
+                for key, spec, gradient in (cases if r % 2 == 0 else cases[::-1]):
+                    kernel[key].append(bake(spec, gradient))
+            rate = {key: grid.voxel_count / float(np.median(times)) for key, times in kernel.items()}
+            for n in noises:
+                value = rate[(n, "value")]
+                rows.append({"noise": n, "size": size, "octaves": o, "rounds": rounds, "warp": warp,
+                             "samples_per_s": value, "perlin_samples_per_s": rate[("perlin", "value")],
+                             "gradient_samples_per_s": rate[(n, "gradient")],
+                             "warped_samples_per_s": rate[(n, "warped")],
+                             "share": value / rate[("perlin", "value")],
+                             "gradient_share": rate[(n, "gradient")] / value,
+                             "warped_share": rate[(n, "warped")] / value, "load": load_average()})
+                if progress:
+                    progress(rows[-1])
+    return rows
+
+
 # --- side by side with the peers, interleaved ------------------------------------------------
 
 def cpu_model() -> str:

@@ -17,6 +17,7 @@ EXAMPLE = """examples:
   voxbake bench --sizes 128 --noise perlin --warp 0.5 --gradient --texture   # warped and gradient twins
   voxbake bench --tune                               # measure this device's launch shape once, keep it
   voxbake bench --texture-share --texture wood stucco  # each texture's share of a Perlin fBm of its octaves
+  voxbake bench --noise-share --sizes 128 256        # each basis's share of Perlin's rate, its gradient's, its warp's
   voxbake bench --json > bench.json"""
 
 
@@ -45,8 +46,14 @@ def add_parser(sub) -> None:
                    help="instead: each texture (--texture; default all) beside a Perlin fBm of its octave "
                         "count, every channel, interleaved rounds, medians: the texture's share of Perlin's "
                         "rate; --sizes default 128")
+    p.add_argument("--noise-share", action="store_true",
+                   help="instead: each basis (--noise; default all) beside Perlin noise at equal octaves "
+                        "(--octaves), with its gradient and warped by --warp (default 0.5), interleaved "
+                        "rounds, medians: its share of Perlin's rate, its gradient's of its value's, its "
+                        "warp's of its unwarped rate; --sizes default 128")
     p.add_argument("--rounds", type=int,
-                   help="interleaved rounds of --peers and --texture-share (median reported; default 7)")
+                   help="interleaved rounds of --peers, --texture-share and --noise-share (median reported; "
+                        "default 7)")
     p.add_argument("--end-to-end", action="store_true",
                    help="instead: a dense 6-octave fBm to .vdb stage by stage (bake, tree build, write; "
                         "float32 and half), and a frame sequence against frames x max(bake, write); "
@@ -184,6 +191,21 @@ def run_texture_share(args, runtime) -> int:
                         lambda show: bench.compare_textures(textures, sizes, args.rounds, runtime, show))
 
 
+def run_noise_share(args, runtime) -> int:
+    noises = list(BASES) if args.noise is None else args.noise
+    return _interleaved(args, runtime, f"each basis beside Perlin at {bench.BENCH_FREQUENCY:g} cells across, "
+                        f"its gradient and its warp by {args.warp:g}", _noise_share_row,
+                        lambda show: bench.compare_noises(noises, tuple(args.octaves), tuple(args.sizes),
+                                                          args.rounds, args.warp, runtime, show))
+
+
+def _noise_share_row(r: dict) -> str:
+    return (f"{r['size']:4}^3 {r['noise']:15} {r['octaves']:2g} oct {r['samples_per_s'] / 1e6:7.1f}  "
+            f"Perlin {r['perlin_samples_per_s'] / 1e6:7.1f}  share {r['share']:6.1%}  gradient "
+            f"{r['gradient_samples_per_s'] / 1e6:6.1f} ({r['gradient_share']:5.1%})  warped "
+            f"{r['warped_samples_per_s'] / 1e6:6.1f} ({r['warped_share']:5.1%})  ({r['load']})")
+
+
 def _share_row(r: dict) -> str:
     perlin = "Perlin" if r["octaves"] == 1 else f"Perlin fBm {r['octaves']:g}"
     return (f"{r['size']:4}^3 {r['texture']:13} {r['texture_samples_per_s'] / 1e6:7.1f}  {perlin:14} "
@@ -201,9 +223,10 @@ APPLIES = {
     "--sparse": ("--sizes",),
     "--tune": (),
     "--texture-share": ("--sizes", "--texture", "--rounds"),
+    "--noise-share": ("--sizes", "--octaves", "--noise", "--warp", "--rounds"),
 }
 DEFAULT_SIZES = {None: [128, 256], "--peers": [128, 256], "--end-to-end": [512], "--sparse": [256, 512, 1024],
-                 "--texture-share": [128]}
+                 "--texture-share": [128], "--noise-share": [128]}
 
 
 def _given(args) -> list[str]:
@@ -215,11 +238,12 @@ def _given(args) -> list[str]:
 
 def run(args) -> int:
     modes = [name for given, name in ((args.tune, "--tune"), (args.sparse, "--sparse"), (args.peers, "--peers"),
-                                      (args.end_to_end, "--end-to-end"), (args.texture_share, "--texture-share"))
+                                      (args.end_to_end, "--end-to-end"), (args.texture_share, "--texture-share"),
+                                      (args.noise_share, "--noise-share"))
              if given]
     if len(modes) > 1:
-        args.usage_error(f"{' and '.join(modes)}: --sparse, --peers, --end-to-end, --tune and --texture-share are "
-                         "separate benchmarks: give one")
+        args.usage_error(f"{' and '.join(modes)}: --sparse, --peers, --end-to-end, --tune, --texture-share and "
+                         "--noise-share are separate benchmarks: give one")
     mode = modes[0] if modes else None
     given = _given(args)
     for name in given:
@@ -230,7 +254,7 @@ def run(args) -> int:
     args.octaves = args.octaves or ([6] if mode == "--end-to-end" else [1, 8])
     args.repeats = 3 if args.repeats is None else args.repeats
     args.rounds = 7 if args.rounds is None else args.rounds
-    args.warp = 0.0 if args.warp is None else args.warp
+    args.warp = (0.5 if mode == "--noise-share" else 0.0) if args.warp is None else args.warp
     if args.tune:
         return run_tune(args)
     if args.sparse:
@@ -241,6 +265,12 @@ def run(args) -> int:
         if any(s < 16 for s in args.sizes):
             args.usage_error("sizes must be >= 16")
         return run_texture_share(args, get_runtime(args.device))
+    if args.noise_share:
+        if any(s < 16 for s in args.sizes) or any(not 1 <= o <= 32 for o in args.octaves):  # NaN too
+            args.usage_error("sizes must be >= 16, octaves in 1..32")
+        if not 0.0 < args.warp <= 1e3:
+            args.usage_error(f"--warp {args.warp:g}: the warp amplitude of the warped twins must be in (0, 1000]")
+        return run_noise_share(args, get_runtime(args.device))
     if args.peers or args.end_to_end:
         if any(s < 16 for s in args.sizes) or any(not 1 <= o <= 32 for o in args.octaves):  # NaN too
             args.usage_error("sizes must be >= 16, octaves in 1..32")
