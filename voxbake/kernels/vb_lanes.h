@@ -186,15 +186,7 @@ VB_INLINE vb_lane_cell vb_perlin_classic_lanes_gradients(vb_pw p, vb_tables_ptr 
     vb_iw base[4];
     vb_lanes_columns(T, &c, base);
     #pragma unroll
-    for (int k = 0; k < 4; ++k) {
-        vb_iw i = base[k] + c.z0;
-        __global const float8* t = T->grad_pair;
-        float8 l[8] = {t[i.s0], t[i.s1], t[i.s2], t[i.s3], t[i.s4], t[i.s5], t[i.s6], t[i.s7]};
-        vb_fw lower[3], upper[3];
-        vb_classic_pairs_transpose(l, lower, upper);
-        gx[k] = lower[0]; gy[k] = lower[1]; gz[k] = lower[2];
-        gx[k + 4] = upper[0]; gy[k + 4] = upper[1]; gz[k + 4] = upper[2];
-    }
+    for (int k = 0; k < 4; ++k) vb_classic_pairs_column(T->grad_pair, base[k] + c.z0, k, gx, gy, gz);
 #else
     vb_iw base[4];
     vb_lanes_columns(T, &c, base);

@@ -354,6 +354,18 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 // of the hashes vb_corner_hashes computes. Without a period z1 = z0 + 1 (the table repeats),
 // so one pair_grad read gives both z corners; the lower corner's entry keeps the upper's code
 // in its bits 16-31, which vb_improved_row_corner never reads.
+#ifndef VB_PERIODIC
+// The same read lane by lane at the lanes' z cells z0 from the row's columns `base` (rows whose
+// lanes lie apart, vb_run.h).
+VB_INLINE void vb_row_codes_apart(vb_tables_ptr T, const int base[4], vb_iw z0, vb_iw h[8]) {
+    #pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        vb_iw pair = vb_gather_int(T->pair_grad + base[k], z0);
+        h[k] = pair;
+        h[k + 4] = pair >> 16;
+    }
+}
+#endif
 VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
     int base[4];
     vb_row_columns(T, c, base);
@@ -580,22 +592,23 @@ VB_INLINE void vb_classic_pairs_transpose(const float8 l[8], vb_fw lower[3], vb_
         upper[i] = __builtin_ia32_vperm2f128_ps256(b[i], d[i], 0x31);
     }
 }
+// Corners k (lower) and k + 4 (upper) of 8 lanes by component, lane l's pair read at t[i[l]].
+VB_INLINE void vb_classic_pairs_column(__global const float8* t, vb_iw i, int k, vb_fw gx[8], vb_fw gy[8],
+                                       vb_fw gz[8]) {
+    float8 l[8] = {t[i.s0], t[i.s1], t[i.s2], t[i.s3], t[i.s4], t[i.s5], t[i.s6], t[i.s7]};
+    vb_fw lower[3], upper[3];
+    vb_classic_pairs_transpose(l, lower, upper);
+    gx[k] = lower[0]; gy[k] = lower[1]; gz[k] = lower[2];
+    gx[k + 4] = upper[0]; gy[k + 4] = upper[1]; gz[k + 4] = upper[2];
+}
 // A row's 8 corners' gradients by component, read per lane from grad_pair (as vb_classic_row_read
 // per lane).
 VB_INLINE void vb_classic_row_read_pairs(vb_tables_ptr T, const vb_row_cell* c, vb_fw gx[8], vb_fw gy[8],
                                          vb_fw gz[8]) {
     int base[4];
     vb_row_columns(T, c, base);
-    vb_iw z = c->z0;
     #pragma unroll
-    for (int k = 0; k < 4; ++k) {
-        __global const float8* t = T->grad_pair + base[k];
-        float8 l[8] = {t[z.s0], t[z.s1], t[z.s2], t[z.s3], t[z.s4], t[z.s5], t[z.s6], t[z.s7]};
-        vb_fw lower[3], upper[3];
-        vb_classic_pairs_transpose(l, lower, upper);
-        gx[k] = lower[0]; gy[k] = lower[1]; gz[k] = lower[2];
-        gx[k + 4] = upper[0]; gy[k + 4] = upper[1]; gz[k + 4] = upper[2];
-    }
+    for (int k = 0; k < 4; ++k) vb_classic_pairs_column(T->grad_pair + base[k], c->z0, k, gx, gy, gz);
 }
 #endif
 // The gradients G[h] of a row's 8 corners by component, k = (dz*2 + dy)*2 + dx: without a period

@@ -102,8 +102,7 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
 #ifndef VB_PERIODIC
     if (!classic && L->step[2] > VB_ROWS_APART_STEP) {
         // the rows' lanes read their corners' codes lane by lane from the run's columns, with
-        // none of vb_row_cell_set_z's tests for shared cells and windows (written out here:
-        // through helper functions it ran 0.98-1.0x)
+        // none of vb_row_cell_set_z's tests for shared cells and windows
         int base[4];
         vb_row_columns(T, &c, base);
         for (int r = 0; r < rows; ++r) {
@@ -112,7 +111,7 @@ VB_INLINE void vb_plane_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS], 
                 vb_zrow zr = vb_zrow_at(L, z[r]);
                 rc.iz = zr.iz; rc.fz = zr.fz; rc.wq = zr.wq; rc.z0 = zr.iz & 255;
             }
-            vb_iw h[8];
+            vb_iw h[8];  // vb_row_codes_apart written out: through it this loop ran 0.96x (twice)
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
@@ -264,12 +263,7 @@ VB_INLINE void vb_perlin_improved_run_octave_d(int2 xy, int rows, const int z[VB
                 rc.iz = zr.iz; rc.fz = zr.fz; rc.wq = zr.wq; rc.dwq = zr.dwq; rc.z0 = zr.iz & 255;
             }
             vb_iw h[8];
-            #pragma unroll
-            for (int k = 0; k < 4; ++k) {
-                vb_iw pair = vb_gather_int(T->pair_grad + base[k], rc.z0);
-                h[k] = pair;
-                h[k + 4] = pair >> 16;
-            }
+            vb_row_codes_apart(T, base, rc.z0, h);
             vb_fw lower[6], upper[6];
             vb_improved_row_planes_d(&rc, h, u, v, du, dv, lower, upper);
             n[r] = vb_improved_planes_d_w(lower, upper, rc.fz, rc.wq, rc.dwq);
