@@ -323,11 +323,12 @@ def test_bench_texture_share_sets_each_texture_beside_perlin_of_its_octaves(caps
 def test_bench_noise_share_sets_each_basis_beside_perlin_its_gradient_and_its_warp(capsys):
     import json
 
-    assert main(["bench", "--noise-share", "--noise", "value_linear", "perlin", "--octaves", "1", "2",
-                 "--sizes", "16", "--rounds", "2", "--warp", "0.25", "--json"]) == 0
+    # two fBm octave counts: one program per basis and kind of bake (a cold suite compiles less)
+    assert main(["bench", "--noise-share", "--noise", "value_linear", "perlin", "value_linear", "--octaves", "2",
+                 "3", "--sizes", "16", "--rounds", "2", "--warp", "0.25", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["results"]
-    assert [(r["noise"], r["octaves"]) for r in rows] == [("value_linear", 1), ("perlin", 1), ("value_linear", 2),
-                                                          ("perlin", 2)]
+    assert [(r["noise"], r["octaves"]) for r in rows] == [("value_linear", 2), ("perlin", 2), ("value_linear", 3),
+                                                          ("perlin", 3)]  # a basis named twice: one row
     for r in rows:
         assert r["rounds"] == 2 and r["warp"] == 0.25 and r["size"] == 16
         assert r["share"] == pytest.approx(r["samples_per_s"] / r["perlin_samples_per_s"])

@@ -358,6 +358,27 @@ def test_sixteen_lane_rows_read_the_z_row_tables_bit_for_bit(monkeypatch):
     assert _tree(bake_sparse(spec, all_bricks(grid), batch_bricks=9).tree, grid).tobytes() == values.tobytes()
 
 
+def test_sixteen_lane_perlin_rows_look_up_the_gradient_codes_bit_for_bit(monkeypatch):
+    """Perlin 2002's 16-lane rows look their corners' gradient codes up in tables of 8 twice
+    over (16 entries: the codes' bit 3 picks the same term) and take the pair's upper code with
+    an arithmetic shift (negative where its z component is -1): value and gradient rows, in
+    windows, shared cells and lane by lane (0.4 to 3.2 cells a voxel along z), equal the
+    per-voxel kernel bit for bit."""
+    import voxbake.bake.dense as dense
+    import voxbake.bake.points as points
+    import voxbake.opencl.kernels as kernels
+
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
+    grid = Grid.from_bounds((0.3, -0.2, -0.4), (0.4, -0.1, 0.21), voxel_size=0.01)  # 10 x 10 x 61
+    spec = NoiseSpec(fractal="fbm", octaves=4, frequency=(3.0, 5.0, 40.0), phase=(0.1, 0.2, 250.35), seed=3)
+    assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
+    values, gradient = voxel_kernel(spec, grid, gradient=True)
+    rows = bake_dense(spec, grid, gradient=True)
+    assert bake_dense(spec, grid).values.tobytes() == values.tobytes()
+    assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
+
+
 def test_blocks_whose_rows_start_off_the_tables_make_their_z_parts_alike():
     """A block of a grid whose rows start at z = 3 (not a multiple of 8: its rows make their z
     parts) and one from z = 16 (its rows read the tables) equal the whole grid's bake there,

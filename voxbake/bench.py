@@ -229,7 +229,7 @@ def compare_noises(noises=BASES, octaves=(1, 8), sizes=(128,), rounds: int = 7, 
                 for key, spec, gradient in (cases if r % 2 == 0 else cases[::-1]):
                     kernel[key].append(bake(spec, gradient))
             rate = {key: grid.voxel_count / float(np.median(times)) for key, times in kernel.items()}
-            for n in noises:
+            for n in dict.fromkeys(noises):
                 value = rate[(n, "value")]
                 rows.append({"noise": n, "size": size, "octaves": o, "rounds": rounds, "warp": warp,
                              "samples_per_s": value, "perlin_samples_per_s": rate[("perlin", "value")],

@@ -35,7 +35,8 @@ def add_parser(sub) -> None:
     p.add_argument("--texture", nargs="*", choices=list(TEXTURES),
                    help="textures to measure (default all; give the option alone for none)")
     p.add_argument("--warp", type=float, metavar="A",
-                   help="also measure each noise case domain-warped by amplitude A (beside its unwarped twin)")
+                   help="also measure each noise case domain-warped by amplitude A (beside its unwarped twin; "
+                        "--noise-share: default 0.5)")
     p.add_argument("--gradient", action="store_true",
                    help="also measure each noise case baked with its analytic gradient")
     p.add_argument("--repeats", type=int, help="timed repeats per case (best reported; default 3)")

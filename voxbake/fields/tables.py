@@ -35,7 +35,7 @@ PERM_RUN = 544
 
 # Perlin 2002's 16 gradients (hash & 15) as 16-bit codes for the row kernels (vb_row.h): bits
 # 0-2 name the gradient's x-y term among the 8 distinct ones (x+y, -x+y, x-y, -x-y, x, -x, y,
-# -y: 12 = 0 and 14 = 1 repeat edges, and the 4 gradients of each axis pair share a term), which
+# -y: 12 and 14 repeat 0 and 1, and the gradients without y share +-x, those without x +-y), which
 # a row looks up in a table of 8 (one register permute) instead of 16; bits 7-15 are bits 23-31
 # of the float32 z component (0, 1.0 or -1.0: its sign and exponent), which a row takes with a
 # shift and a mask, no lookup. pair_grad[i] packs the codes of p[i] and p[i+1] (bits 16-31) as

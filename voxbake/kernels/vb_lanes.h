@@ -63,7 +63,7 @@ VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw ba
 // lane's 4 pair reads are addressed in scalar registers from the lane's xy_columns word as it
 // is read: built into a vector first (vb_lanes_columns), the words' columns were taken out of
 // it again lane by lane for the reads' addresses, shuffles that the lanes' reads wait on with
-// their inserts (a warped fBm 8 1.13-1.15x, planet 1.05x, Zen 2).
+// their inserts (a warped fBm 8 1.07-1.15x, planet 1.05-1.10x, Zen 2).
 VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb_iw h[8]) {
 #ifdef VB_PERIODIC
     vb_iw base[4];

@@ -350,13 +350,9 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 }
 #endif
 
-// Perlin 2002's gradient codes (tables.py GRAD_CODES) of the 8 corners, h[(dz*2 + dy)*2 + dx],
-// of the hashes vb_corner_hashes computes. Without a period z1 = z0 + 1 (the table repeats),
-// so one pair_grad read gives both z corners; the lower corner's entry keeps the upper's code
-// in its bits 16-31, which vb_improved_row_corner never reads.
 #ifndef VB_PERIODIC
-// The same read lane by lane at the lanes' z cells z0 from the row's columns `base` (rows whose
-// lanes lie apart, vb_run.h).
+// vb_row_corner_codes read lane by lane at the lanes' z cells z0 from the row's columns `base`
+// (rows whose lanes lie apart, vb_run.h).
 VB_INLINE void vb_row_codes_apart(vb_tables_ptr T, const int base[4], vb_iw z0, vb_iw h[8]) {
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
@@ -366,6 +362,10 @@ VB_INLINE void vb_row_codes_apart(vb_tables_ptr T, const int base[4], vb_iw z0, 
     }
 }
 #endif
+// Perlin 2002's gradient codes (tables.py GRAD_CODES) of the 8 corners, h[(dz*2 + dy)*2 + dx],
+// of the hashes vb_corner_hashes computes. Without a period z1 = z0 + 1 (the table repeats),
+// so one pair_grad read gives both z corners; the lower corner's entry keeps the upper's code
+// in its bits 16-31, which vb_improved_row_corner never reads.
 VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 period, vb_iw h[8]) {
     int base[4];
     vb_row_columns(T, c, base);
@@ -473,12 +473,12 @@ VB_INLINE vb_fw vb_perlin_improved_value_w(const vb_iw h[8], vb_fw fx, vb_fw fy,
 // shuffles, and the shuffle units are what a row's lanes wait on (with the per-lane reads'
 // inserts). Against the 16-entry lookups by hash before (two permutes and a blend each on
 // AVX2, the z coefficient a lookup too, selects for gx and gy) Perlin's fBm 8 ran 1.28-1.35x
-// at 128^3 with a lookup of 8 for the z coefficient, and its bits gave 1.10x more (the
+// at 128^3 with a lookup of 8 for the z coefficient, and its bits gave 1.10-1.13x more (the
 // gradient's fBm 8 1.06x); one octave 1.10-1.17x (AMD Zen 2); the same bits.
 VB_INLINE void vb_improved_row_corner(const vb_row_cell* c, vb_iw code, int k, vb_fw* xy, vb_fw* zc, vb_fw* gx,
                                       vb_fw* gy) {
     *xy = vb_lookup8(vb_improved_xy_table(c->fx - (float)(k & 1), c->fy - (float)(k >> 1)), code);
-    *zc = vb_as_fw((code << 16) & (int)0xFF800000);
+    *zc = vb_as_fw(vb_as_iw(vb_as_uw(code) << 16u) & (int)0xFF800000);
     if (gx) {
         *gx = vb_lookup8(VB_GRAD_X8, code);
         *gy = vb_lookup8(VB_GRAD_Y8, code);
@@ -565,14 +565,15 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
         gz[k] = vb_row_read(T->grad_perm[2], i, c, shared);
     }
 }
-#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__)
+#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__) && !defined(__AVX512F__)
 // Perlin 1985's corner gradients of 8 lanes from grad_pair: lane l's one 32-byte read l[l] =
 // (G[p[i]], 0, G[p[i+1]], 0) holds a column's both z corners, and the 8 reads are transposed to
 // components in registers (an 8 x 8 transpose of its 6 used rows: unpacks, shuffles within
 // 128-bit halves, a cross of the halves), *lower = (gx, gy, gz) of the lower corner, *upper the
 // upper's. 32 reads and 80 shuffles a row instead of 192 reads and their inserts (Perlin 1985's
 // fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass an empty asm statement: without it
-// LLVM merged the stages into per-element broadcasts and blends that ran no faster.
+// LLVM merged the stages into per-element broadcasts and blends that ran no faster. AVX2
+// without AVX-512, as measured: AVX-512 builds (not measured) keep the per-lane reads.
 #define VB_KEEP(v) __asm__("" : "+x"(v))
 #define VB_UNPCKL(a, b) __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13)
 #define VB_UNPCKH(a, b) __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15)
