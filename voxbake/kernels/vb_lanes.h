@@ -12,6 +12,15 @@
 #include "vb_perlin.h"  // VB_POINTS_OWN_ORDER
 #include "vb_row.h"
 
+// f(l) for each lane's component name l (0 .. 7, or 0 .. f on 16 lanes): per-lane code written
+// with OpenCL C's component names (vector subscripts are a clang extension).
+#if VB_W == 16
+#define VB_EACH_LANE(m) \
+    m(0); m(1); m(2); m(3); m(4); m(5); m(6); m(7); m(8); m(9); m(a); m(b); m(c); m(d); m(e); m(f)
+#else
+#define VB_EACH_LANE(m) m(0); m(1); m(2); m(3); m(4); m(5); m(6); m(7)
+#endif
+
 // VB_W points, by coordinate.
 typedef struct {
     vb_fw x, y, z;
@@ -63,7 +72,7 @@ VB_INLINE void vb_lanes_columns(vb_tables_ptr T, const vb_lane_cell* c, vb_iw ba
 // lane's 4 pair reads are addressed in scalar registers from the lane's xy_columns word as it
 // is read: built into a vector first (vb_lanes_columns), the words' columns were taken out of
 // it again lane by lane for the reads' addresses, shuffles that the lanes' reads wait on with
-// their inserts (a warped fBm 8 1.07-1.15x, planet 1.05-1.10x, Zen 2).
+// their inserts (a warped fBm 8 1.13-1.14x, planet 1.12-1.14x, Zen 2).
 VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb_iw h[8]) {
 #ifdef VB_PERIODIC
     vb_iw base[4];
@@ -74,14 +83,16 @@ VB_INLINE void vb_lanes_corner_hashes(vb_tables_ptr T, const vb_lane_cell* c, vb
         h[k + 4] = vb_gather_int(T->perm, base[k] + c->z1);
     }
 #else
-    vb_iw xy = (c->x0 << 8) | c->y0, pair[4];
-    #pragma unroll
-    for (int l = 0; l < VB_W; ++l) {
-        uint q = (uint)T->xy_columns[xy[l]];
-        __global const int* t = T->pair_hash + c->z0[l];
-        pair[0][l] = t[q & 255u]; pair[1][l] = t[(q >> 8) & 255u];
-        pair[2][l] = t[(q >> 16) & 255u]; pair[3][l] = t[q >> 24];
-    }
+    vb_iw xy = (c->x0 << 8) | c->y0, z0 = c->z0, pair[4];
+#define VB_LANE_PAIRS(l)                                                                       \
+    do {                                                                                      \
+        uint q = (uint)T->xy_columns[xy.s##l];                                                \
+        __global const int* t = T->pair_hash + z0.s##l;                                       \
+        pair[0].s##l = t[q & 255u]; pair[1].s##l = t[(q >> 8) & 255u];                        \
+        pair[2].s##l = t[(q >> 16) & 255u]; pair[3].s##l = t[q >> 24];                        \
+    } while (0)
+    VB_EACH_LANE(VB_LANE_PAIRS);
+#undef VB_LANE_PAIRS
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
         h[k] = pair[k] & 255;
@@ -246,18 +257,19 @@ VB_INLINE vb_lane_cell vb_value_linear_lanes_corners(vb_pw p, vb_tables_ptr T, i
 #else
     // each lane's reads addressed in scalar registers, as vb_lanes_corner_hashes (value_perm
     // runs on past 256: z0 + 1 reads what z1 = (z0 + 1) & 255 would; warped trilinear sums
-    // 1.06-1.10x; Perlin 1985's 24 reads a lane ran 0.90-0.94x so)
-    vb_iw xy = (c.x0 << 8) | c.y0;
-    #pragma unroll
-    for (int l = 0; l < VB_W; ++l) {
-        uint q = (uint)T->xy_columns[xy[l]];
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) {
-            __global const float* t = T->value_perm + ((q >> (8 * k)) & 255u) + c.z0[l];
-            v[k][l] = t[0];
-            v[k + 4][l] = t[1];
-        }
-    }
+    // 1.18-1.23x; Perlin 1985's 24 reads a lane ran 0.90-0.94x so)
+    vb_iw xy = (c.x0 << 8) | c.y0, z0 = c.z0;
+#define VB_LANE_CORNERS(l)                                                                     \
+    do {                                                                                      \
+        uint q = (uint)T->xy_columns[xy.s##l];                                                \
+        __global const float* t = T->value_perm + z0.s##l;                                    \
+        v[0].s##l = t[q & 255u]; v[4].s##l = t[(q & 255u) + 1];                               \
+        v[1].s##l = t[(q >> 8) & 255u]; v[5].s##l = t[((q >> 8) & 255u) + 1];                 \
+        v[2].s##l = t[(q >> 16) & 255u]; v[6].s##l = t[((q >> 16) & 255u) + 1];               \
+        v[3].s##l = t[q >> 24]; v[7].s##l = t[(q >> 24) + 1];                                 \
+    } while (0)
+    VB_EACH_LANE(VB_LANE_CORNERS);
+#undef VB_LANE_CORNERS
 #endif
     return c;
 }
