@@ -315,7 +315,18 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     vb_iw x_hashes = vb_gather_int(T->quad_hash, vb_wrap_w(ix - 1, period.x)), y_first = vb_wrap_w(iy - 1, period.y);
     #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
     for (int a = 0; a < 4; ++a) {
-        vb_iw columns = vb_gather_int(T->quad_hash, ((x_hashes >> (8 * a)) & 255) + y_first);
+        // each lane's column hashes read and its 4 columns' value4 indices made in scalar
+        // registers, as vb_lanes_corner_hashes
+        vb_iw at[4];
+#define VB_LANE_COLUMNS(l)                                                                     \
+    do {                                                                                      \
+        uint q = (uint)T->quad_hash[((x_hashes.s##l >> (8 * a)) & 255) + y_first.s##l];       \
+        int zf = z_first.s##l;                                                                \
+        at[0].s##l = (int)(q & 255u) + zf; at[1].s##l = (int)((q >> 8) & 255u) + zf;          \
+        at[2].s##l = (int)((q >> 16) & 255u) + zf; at[3].s##l = (int)(q >> 24) + zf;          \
+    } while (0)
+        VB_EACH_LANE(VB_LANE_COLUMNS);
+#undef VB_LANE_COLUMNS
         float8 face[VB_PAIRS], face_dy[VB_PAIRS], wxp[VB_PAIRS], dwxp[VB_PAIRS];
         vb_spread_pairs(wx[a], wxp);
         if (want_gradient) vb_spread_pairs(dwx[a], dwxp);
@@ -323,9 +334,8 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
         for (int m = 0; m < VB_PAIRS; ++m) face[m] = face_dy[m] = (float8)(0.0f);
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
-            vb_iw at = ((columns >> (8 * b)) & 255) + z_first;
             float8 v[VB_PAIRS], wyp[VB_PAIRS], dwyp[VB_PAIRS];
-            VB_PAIRWISE4(v, T->value4, at);
+            VB_PAIRWISE4(v, T->value4, at[b]);
             vb_spread_pairs(wy[b], wyp);
             if (want_gradient) vb_spread_pairs(dwy[b], dwyp);
             vb_pairs_add_column(face, face_dy, v, wyp, dwyp, want_gradient);
