@@ -193,11 +193,21 @@ VB_INLINE vb_lane_cell vb_perlin_classic_lanes_gradients(vb_pw p, vb_tables_ptr 
         gz[k] = VB_LANEWISE(vb_fw, T->grad, h[k], .z);
     }
 #elif defined(VB_CLASSIC_PAIRS)
-    // one grad_pair read a lane and column, transposed (vb_classic_pairs_transpose)
-    vb_iw base[4];
-    vb_lanes_columns(T, &c, base);
+    // one grad_pair read a lane and column, addressed in scalar registers from the lane's
+    // xy_columns word (as vb_lanes_corner_hashes), transposed (vb_classic_pairs_transpose)
+    vb_iw xy = (c.x0 << 8) | c.y0, z0 = c.z0;
+    float8 l[4][8];
+#define VB_LANE_GRADIENTS(n)                                                                   \
+    do {                                                                                      \
+        uint q = (uint)T->xy_columns[xy.s##n];                                                \
+        __global const float8* t = T->grad_pair + z0.s##n;                                    \
+        l[0][0x##n] = t[q & 255u]; l[1][0x##n] = t[(q >> 8) & 255u];                          \
+        l[2][0x##n] = t[(q >> 16) & 255u]; l[3][0x##n] = t[q >> 24];                          \
+    } while (0)
+    VB_EACH_LANE(VB_LANE_GRADIENTS);
+#undef VB_LANE_GRADIENTS
     #pragma unroll
-    for (int k = 0; k < 4; ++k) vb_classic_pairs_column(T->grad_pair, base[k] + c.z0, k, gx, gy, gz);
+    for (int k = 0; k < 4; ++k) vb_classic_pairs_corners(l[k], k, gx, gy, gz);
 #else
     vb_iw base[4];
     vb_lanes_columns(T, &c, base);

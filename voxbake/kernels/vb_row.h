@@ -593,14 +593,18 @@ VB_INLINE void vb_classic_pairs_transpose(const float8 l[8], vb_fw lower[3], vb_
         upper[i] = __builtin_ia32_vperm2f128_ps256(b[i], d[i], 0x31);
     }
 }
-// Corners k (lower) and k + 4 (upper) of 8 lanes by component, lane l's pair read at t[i[l]].
-VB_INLINE void vb_classic_pairs_column(__global const float8* t, vb_iw i, int k, vb_fw gx[8], vb_fw gy[8],
-                                       vb_fw gz[8]) {
-    float8 l[8] = {t[i.s0], t[i.s1], t[i.s2], t[i.s3], t[i.s4], t[i.s5], t[i.s6], t[i.s7]};
+// Corners k (lower) and k + 4 (upper) of 8 lanes by component from the lanes' pair reads l.
+VB_INLINE void vb_classic_pairs_corners(const float8 l[8], int k, vb_fw gx[8], vb_fw gy[8], vb_fw gz[8]) {
     vb_fw lower[3], upper[3];
     vb_classic_pairs_transpose(l, lower, upper);
     gx[k] = lower[0]; gy[k] = lower[1]; gz[k] = lower[2];
     gx[k + 4] = upper[0]; gy[k + 4] = upper[1]; gz[k + 4] = upper[2];
+}
+// The same, lane l's pair read at t[i[l]].
+VB_INLINE void vb_classic_pairs_column(__global const float8* t, vb_iw i, int k, vb_fw gx[8], vb_fw gy[8],
+                                       vb_fw gz[8]) {
+    float8 l[8] = {t[i.s0], t[i.s1], t[i.s2], t[i.s3], t[i.s4], t[i.s5], t[i.s6], t[i.s7]};
+    vb_classic_pairs_corners(l, k, gx, gy, gz);
 }
 // A row's 8 corners' gradients by component, read per lane from grad_pair (as vb_classic_row_read
 // per lane).
