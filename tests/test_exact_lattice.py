@@ -363,7 +363,8 @@ def test_sixteen_lane_perlin_rows_look_up_the_gradient_codes_bit_for_bit(monkeyp
     over (16 entries: the codes' bit 3 picks the same term) and take the pair's upper code with
     an arithmetic shift (negative where its z component is -1): value and gradient rows, in
     windows, shared cells and lane by lane (0.4 to 3.2 cells a voxel along z), equal the
-    per-voxel kernel bit for bit."""
+    per-voxel kernel bit for bit; and its 16-lane point lanes (each lane's pair reads addressed
+    by component name, lanes 8 to f too) equal its one-point value-and-gradient kernel."""
     import voxbake.bake.dense as dense
     import voxbake.bake.points as points
     import voxbake.opencl.kernels as kernels
@@ -377,6 +378,9 @@ def test_sixteen_lane_perlin_rows_look_up_the_gradient_codes_bit_for_bit(monkeyp
     rows = bake_dense(spec, grid, gradient=True)
     assert bake_dense(spec, grid).values.tobytes() == values.tobytes()
     assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
+    pts = np.random.default_rng(8).uniform(-40, 40, (1001, 3)).astype(np.float32)
+    lanes = evaluate_points(pts, spec)
+    assert lanes.tobytes() == evaluate_points(pts, spec, gradient=True)[0].tobytes() and np.abs(lanes).max() > 0.3
 
 
 def test_blocks_whose_rows_start_off_the_tables_make_their_z_parts_alike():

@@ -12,7 +12,7 @@
 #include "vb_perlin.h"  // VB_POINTS_OWN_ORDER
 #include "vb_row.h"
 
-// f(l) for each lane's component name l (0 .. 7, or 0 .. f on 16 lanes): per-lane code written
+// m(l) for each lane's component name l (0 .. 7, or 0 .. f on 16 lanes): per-lane code written
 // with OpenCL C's component names (vector subscripts are a clang extension).
 #if VB_W == 16
 #define VB_EACH_LANE(m) \

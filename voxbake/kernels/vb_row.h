@@ -572,8 +572,9 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
 // 128-bit halves, a cross of the halves), *lower = (gx, gy, gz) of the lower corner, *upper the
 // upper's. 32 reads and 80 shuffles a row instead of 192 reads and their inserts (Perlin 1985's
 // fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass an empty asm statement: without it
-// LLVM merged the stages into per-element broadcasts and blends that ran no faster. AVX2
-// without AVX-512, as measured: AVX-512 builds (not measured) keep the per-lane reads.
+// LLVM merged the stages into per-element broadcasts and blends that ran no faster. Measured on
+// AVX2 without AVX-512 (Zen 2); the builtins need AVX, so AVX-only CPUs (not measured) take it
+// too, and AVX-512 builds (not measured) keep the per-lane reads.
 #define VB_KEEP(v) __asm__("" : "+x"(v))
 #define VB_UNPCKL(a, b) __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13)
 #define VB_UNPCKH(a, b) __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15)
