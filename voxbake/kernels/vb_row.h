@@ -1069,25 +1069,34 @@ VB_INLINE void vb_broadcast_pairs(float w, float8 out[VB_PAIRS]) {
 // on the float4s as read, two lanes to a float8, and its planes go to the lanes' vectors once
 // per octave instead of once per column (transposing 16 float4 reads per octave bound the
 // high octaves). The same operations on the same numbers.
-VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
-                                                 bool want_gradient, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
-    vb_row_cell c = *cell;
-    float wxa[4], wyb[4], dwxa[4], dwyb[4];
-    vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
+// The row's 16 (x, y) columns' hashes p[p[x - 1 + a] + y - 1 + b], [a*4 + b]: the value4 indices
+// of their z values less the lanes' z cells (the same for every row of a run).
+VB_INLINE void vb_value_cubic_row_columns(const vb_row_cell* c, vb_tables_ptr T, int4 period, int columns[16]) {
     __global const int* P = T->perm;
-    vb_iw z_first = vb_wrap_w(c.iz - 1, period.z);
+    #pragma unroll
+    for (int a = 0; a < 4; ++a) {
+        int px = P[vb_wrap(c->ix + a - 1, period.x)];
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) columns[a * 4 + b] = P[px + vb_wrap(c->iy + b - 1, period.y)];
+    }
+}
+// The slices from the row's columns, its x and y weights (vb_cubic_row_weights) and its lanes'
+// first z cells z_first (cell - 1).
+VB_INLINE void vb_value_cubic_slices_by_lane(const int columns[16], const float wxa[4], const float wyb[4],
+                                             const float dwxa[4], const float dwyb[4], vb_iw z_first,
+                                             vb_tables_ptr T, bool want_gradient, vb_fw s[4], vb_fw sx[4],
+                                             vb_fw sy[4]) {
     float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) ps[m] = psx[m] = psy[m] = (float8)(0.0f);
     #pragma unroll 1
     for (int a = 0; a < 4; ++a) {
-        int x = vb_wrap(c.ix + a - 1, period.x);
         float8 face[VB_PAIRS], face_dy[VB_PAIRS];
         #pragma unroll
         for (int m = 0; m < VB_PAIRS; ++m) face[m] = face_dy[m] = (float8)(0.0f);
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
-            __global const float4* t = T->value4 + P[P[x] + vb_wrap(c.iy + b - 1, period.y)];
+            __global const float4* t = T->value4 + columns[a * 4 + b];
             float8 v[VB_PAIRS], w[VB_PAIRS], dw[VB_PAIRS];
             VB_PAIRWISE4(v, t, z_first);
             vb_broadcast_pairs(wyb[b], w);
@@ -1100,6 +1109,15 @@ VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tab
         vb_pairs_add_slice(ps, psx, psy, face, face_dy, w, dw, want_gradient);
     }
     vb_unpair_sums(ps, psx, psy, want_gradient, s, sx, sy);
+}
+VB_INLINE void vb_value_cubic_row_slices_by_lane(const vb_row_cell* cell, vb_tables_ptr T, int4 period,
+                                                 bool want_gradient, vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
+    float wxa[4], wyb[4], dwxa[4], dwyb[4];
+    vb_cubic_row_weights(cell, want_gradient, wxa, wyb, dwxa, dwyb);
+    int columns[16];
+    vb_value_cubic_row_columns(cell, T, period, columns);
+    vb_value_cubic_slices_by_lane(columns, wxa, wyb, dwxa, dwyb, vb_wrap_w(cell->iz - 1, period.z), T, want_gradient,
+                                  s, sx, sy);
 }
 #endif
 

@@ -186,6 +186,34 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
         return;
     }
 #endif
+#ifndef VB_PERIODIC
+    // lane by lane, the run's 16 columns and x and y weights made once for its rows (each row
+    // made them again: fBm 8 1.06-1.17x at 128^3, 1.15-1.29x at 256^3, its gradient 1.05-1.12x)
+    if (L->step[2] > VB_ROWS_APART_STEP) {
+        float wxa[4], wyb[4], dwxa[4], dwyb[4];
+        vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
+        int columns[16];
+        vb_value_cubic_row_columns(&c, T, period, columns);
+        for (int r = 0; r < rows; ++r) {
+            vb_iw iz = c.iz;
+            vb_fw fz = c.fz;
+            if (r > 0) {
+                vb_zrow zr = vb_zrow_at(L, z[r]);
+                iz = zr.iz; fz = zr.fz;
+            }
+            vb_fw s[4], sx[4], sy[4], wz[4];
+            vb_value_cubic_slices_by_lane(columns, wxa, wyb, dwxa, dwyb, (iz - 1) & 255, T, want_gradient, s, sx, sy);
+            vb_catmull_rom_weights_w(fz, wz);
+            n[r].v = vb_weigh4_w(wz, s);
+            if (want_gradient) {
+                vb_fw dwz[4];
+                vb_catmull_rom_weights_d_w(fz, dwz);
+                n[r].x = vb_weigh4_w(wz, sx); n[r].y = vb_weigh4_w(wz, sy); n[r].z = vb_weigh4_w(dwz, s);
+            }
+        }
+        return;
+    }
+#endif
     for (int r = 0; r < rows; ++r) {  // the run's rows share their x and y parts
         vb_row_cell rc = c;
         if (r > 0) vb_row_cell_set_z(&rc, vb_zrow_at(L, z[r]), period);
