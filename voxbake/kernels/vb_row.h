@@ -1156,20 +1156,30 @@ VB_INLINE void vb_catmull_rom_weights_d_w(vb_fw t, vb_fw w[4]) {
     w[3] = (3.0f * t2 - 2.0f * t) * 0.5f;
 }
 
-VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw s[4], sx[4], sy[4], wz[4];
-    vb_value_cubic_row_planes(&c, T, period, false, s, sx, sy);
-    vb_catmull_rom_weights_w(c.fz, wz);
-    return vb_weigh4_w(wz, s);
+// A row's value from its lanes' 4 planes S_k and z fractions fz, and with `want_gradient` its
+// gradient, as vb_value_cubic_impl: (sum wz S, sum wz S_x, sum wz S_y, sum wz' S).
+VB_INLINE vb_row_dual vb_value_cubic_weigh(const vb_fw s[4], const vb_fw sx[4], const vb_fw sy[4], vb_fw fz,
+                                           bool want_gradient) {
+    vb_fw wz[4];
+    vb_catmull_rom_weights_w(fz, wz);
+    vb_row_dual r = {vb_weigh4_w(wz, s), (vb_fw)(0.0f), (vb_fw)(0.0f), (vb_fw)(0.0f)};
+    if (want_gradient) {
+        vb_fw dwz[4];
+        vb_catmull_rom_weights_d_w(fz, dwz);
+        r.x = vb_weigh4_w(wz, sx); r.y = vb_weigh4_w(wz, sy); r.z = vb_weigh4_w(dwz, s);
+    }
+    return r;
 }
 
-// Value and gradient, as vb_value_cubic_impl with want_gradient: (sum wz S, sum wz S_x, sum wz S_y,
-// sum wz' S).
+VB_INLINE vb_fw vb_value_cubic_row(vb_row_cell c, vb_tables_ptr T, int4 period) {
+    vb_fw s[4], sx[4], sy[4];
+    vb_value_cubic_row_planes(&c, T, period, false, s, sx, sy);
+    return vb_value_cubic_weigh(s, sx, sy, c.fz, false).v;
+}
+
+// Value and gradient, as vb_value_cubic_impl with want_gradient.
 VB_INLINE vb_row_dual vb_value_cubic_row_d(vb_row_cell c, vb_tables_ptr T, int4 period) {
-    vb_fw s[4], sx[4], sy[4], wz[4], dwz[4];
+    vb_fw s[4], sx[4], sy[4];
     vb_value_cubic_row_planes(&c, T, period, true, s, sx, sy);
-    vb_catmull_rom_weights_w(c.fz, wz);
-    vb_catmull_rom_weights_d_w(c.fz, dwz);
-    vb_row_dual r = {vb_weigh4_w(wz, s), vb_weigh4_w(wz, sx), vb_weigh4_w(wz, sy), vb_weigh4_w(dwz, s)};
-    return r;
+    return vb_value_cubic_weigh(s, sx, sy, c.fz, true);
 }

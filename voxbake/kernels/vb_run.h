@@ -167,7 +167,7 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
                 vb_value_cubic_row_slices(&w, T, period, want_gradient, s, sx, sy);
             }
             vb_iw dz = (iz - window) & 255;
-            vb_fw ls[4], lx[4], ly[4], wz[4], dwz[4];
+            vb_fw ls[4], lx[4], ly[4];
             #pragma unroll
             for (int k = 0; k < 4; ++k) {
                 ls[k] = vb_permute_float(s[k], dz);
@@ -176,51 +176,29 @@ VB_INLINE void vb_value_cubic_run(int2 xy, int rows, const int z[VB_RUN_ROWS], _
                     ly[k] = vb_permute_float(sy[k], dz);
                 }
             }
-            vb_catmull_rom_weights_w(fz, wz);
-            n[r].v = vb_weigh4_w(wz, ls);
-            if (want_gradient) {
-                vb_catmull_rom_weights_d_w(fz, dwz);
-                n[r].x = vb_weigh4_w(wz, lx); n[r].y = vb_weigh4_w(wz, ly); n[r].z = vb_weigh4_w(dwz, ls);
-            }
+            n[r] = vb_value_cubic_weigh(ls, lx, ly, fz, want_gradient);
         }
         return;
     }
 #endif
-#ifndef VB_PERIODIC
-    // lane by lane, the run's 16 columns and x and y weights made once for its rows (each row
-    // made them again: fBm 8 1.06-1.17x at 128^3, 1.15-1.29x at 256^3, its gradient 1.05-1.12x)
-    if (L->step[2] > VB_ROWS_APART_STEP) {
-        float wxa[4], wyb[4], dwxa[4], dwyb[4];
-        vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
-        int columns[16];
-        vb_value_cubic_row_columns(&c, T, period, columns);
-        for (int r = 0; r < rows; ++r) {
-            vb_iw iz = c.iz;
-            vb_fw fz = c.fz;
-            if (r > 0) {
-                vb_zrow zr = vb_zrow_at(L, z[r]);
-                iz = zr.iz; fz = zr.fz;
-            }
-            vb_fw s[4], sx[4], sy[4], wz[4];
-            vb_value_cubic_slices_by_lane(columns, wxa, wyb, dwxa, dwyb, (iz - 1) & 255, T, want_gradient, s, sx, sy);
-            vb_catmull_rom_weights_w(fz, wz);
-            n[r].v = vb_weigh4_w(wz, s);
-            if (want_gradient) {
-                vb_fw dwz[4];
-                vb_catmull_rom_weights_d_w(fz, dwz);
-                n[r].x = vb_weigh4_w(wz, sx); n[r].y = vb_weigh4_w(wz, sy); n[r].z = vb_weigh4_w(dwz, s);
-            }
-        }
-        return;
-    }
-#endif
-    for (int r = 0; r < rows; ++r) {  // the run's rows share their x and y parts
+    // rows whose lanes share cells blend their slots (vb_value_cubic_row_slices), the others read
+    // lane by lane from the run's 16 columns with its x and y weights, made once for its rows
+    // (each row made them again: fBm 8 1.04-1.05x, its gradient 1.07x; a loop of their own for
+    // the rows apart, without the shared-cell tests, ran no faster and compiled a second copy)
+    float wxa[4], wyb[4], dwxa[4], dwyb[4];
+    int columns[16];
+    vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
+    vb_value_cubic_row_columns(&c, T, period, columns);
+    for (int r = 0; r < rows; ++r) {
         vb_row_cell rc = c;
         if (r > 0) vb_row_cell_set_z(&rc, vb_zrow_at(L, z[r]), period);
-        if (want_gradient)
-            n[r] = vb_value_cubic_row_d(rc, T, period);
+        vb_fw s[4], sx[4], sy[4];
+        if (rc.shared)
+            vb_value_cubic_row_slices(&rc, T, period, want_gradient, s, sx, sy);
         else
-            n[r].v = vb_value_cubic_row(rc, T, period);
+            vb_value_cubic_slices_by_lane(columns, wxa, wyb, dwxa, dwyb, (rc.iz - 1) & 255, T, want_gradient, s,
+                                          sx, sy);
+        n[r] = vb_value_cubic_weigh(s, sx, sy, rc.fz, want_gradient);
     }
 }
 VB_INLINE void vb_value_cubic_run_octave(int2 xy, int rows, const int z[VB_RUN_ROWS],
