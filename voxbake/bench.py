@@ -115,6 +115,19 @@ def run_voxbake(cases: list[NoiseSpec], sizes=(128, 256), repeats: int = 3,
     return results
 
 
+def interleaved_medians(timed: dict, rounds: int) -> dict:
+    """The median of `rounds` timings of each case of `timed` (key -> a function returning the
+    seconds one run took): each run once first (the build, first launches, thread pools), then
+    every case once a round, the order reversed every other round."""
+    for run in timed.values():
+        run()
+    times = {key: [] for key in timed}
+    for r in range(rounds):
+        for key in (list(timed) if r % 2 == 0 else list(timed)[::-1]):
+            times[key].append(timed[key]())
+    return {key: float(np.median(t)) for key, t in times.items()}
+
+
 def channel_arrays(spec, grid: Grid) -> dict[str, np.ndarray]:
     """One array for every channel `spec` bakes on `grid` (by name, [x, y, z] or [x, y, z, 3]),
     to bake into again and again: a fresh array's page faults are not the kernel's."""
@@ -173,13 +186,10 @@ def compare_textures(names, sizes=(128,), rounds: int = 7, runtime: Runtime | No
         cases = [(("perlin", o), s, unit) for o, s in perlins.items()] + \
                 [(("texture", n), s, box) for n, s in textures.items()]
         arrays = {key: channel_arrays(spec, grid) for key, spec, grid in cases}
-        for key, spec, grid in cases:  # warm-up: the build and first launch
-            bake_block(spec, grid, runtime=runtime, out=arrays[key])
-        kernel = {key: [] for key, _, _ in cases}
-        for r in range(rounds):
-            for key, spec, grid in (cases if r % 2 == 0 else cases[::-1]):
-                kernel[key].append(bake_block(spec, grid, runtime=runtime, out=arrays[key]).kernel_seconds)
-        rate = {key: box.voxel_count / float(np.median(times)) for key, times in kernel.items()}
+        timed = {key: (lambda spec=spec, grid=grid, out=arrays[key]:
+                       bake_block(spec, grid, runtime=runtime, out=out).kernel_seconds)
+                 for key, spec, grid in cases}
+        rate = {key: box.voxel_count / t for key, t in interleaved_medians(timed, rounds).items()}
         for name, spec in textures.items():
             density = arrays[("texture", name)]["density"]
             octaves = texture_octaves(spec)
@@ -222,13 +232,8 @@ def compare_noises(noises=BASES, octaves=(1, 8), sizes=(128,), rounds: int = 7, 
                 extra = {"out_gradient": out_gradient} if gradient else {}
                 return bake_dense(spec, grid, runtime=runtime, gradient=gradient, out=out, **extra).kernel_seconds
 
-            for _, spec, gradient in cases:  # warm-up: the build and first launch
-                bake(spec, gradient)
-            kernel = {key: [] for key, _, _ in cases}
-            for r in range(rounds):
-                for key, spec, gradient in (cases if r % 2 == 0 else cases[::-1]):
-                    kernel[key].append(bake(spec, gradient))
-            rate = {key: grid.voxel_count / float(np.median(times)) for key, times in kernel.items()}
+            timed = {key: (lambda spec=spec, gradient=gradient: bake(spec, gradient)) for key, spec, gradient in cases}
+            rate = {key: grid.voxel_count / t for key, t in interleaved_medians(timed, rounds).items()}
             for n in dict.fromkeys(noises):
                 value = rate[(n, "value")]
                 rows.append({"noise": n, "size": size, "octaves": o, "rounds": rounds, "warp": warp,
@@ -274,7 +279,6 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
     of the rounds in M samples/s; ratios compare voxbake with the peer fresh to fresh and
     reused voxbake to the peer. Raises ParameterError when pyfastnoisesimd is not installed."""
     import os
-    import statistics
 
     from voxbake.errors import ParameterError
 
@@ -318,14 +322,7 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
                 return time.perf_counter() - start
 
             cases = {"voxbake fresh": fresh, "voxbake reused": reused, f"pyfastnoisesimd ({workers} threads)": peer}
-            for fn in cases.values():
-                fn()  # warm-up: build, first launch, thread pools
-            times = {name: [] for name in cases}
-            for r in range(rounds):
-                names = list(cases) if r % 2 == 0 else list(cases)[::-1]  # alternate the order
-                for name in names:
-                    times[name].append(cases[name]())
-            rates = {name: grid.voxel_count / statistics.median(t) / 1e6 for name, t in times.items()}
+            rates = {name: grid.voxel_count / t / 1e6 for name, t in interleaved_medians(cases, rounds).items()}
             peer_name = list(cases)[2]
             row = {"size": size, "octaves": o, "rounds": rounds, "rates": rates,
                    "fresh_ratio": rates["voxbake fresh"] / rates[peer_name],
@@ -347,7 +344,6 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     another shape; run_launch groups runs along y). Returns the stored record (rates in M samples/s, the grid, the load
     during the measurement)."""
     import os
-    import statistics
 
     from voxbake.opencl import tuning
 
@@ -364,13 +360,8 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     def once(group: int) -> float:
         return bake_block(spec, grid, runtime=runtime, out=out, row_group=group).kernel_seconds
 
-    for g in tuning.CANDIDATES:  # first launches: each shape is compiled once
-        once(g)
-    times: dict[int, list[float]] = {g: [] for g in tuning.CANDIDATES}
-    for r in range(rounds):
-        for g in (tuning.CANDIDATES if r % 2 == 0 else tuning.CANDIDATES[::-1]):
-            times[g].append(once(g))
-    rates = {g: grid.voxel_count / statistics.median(t) / 1e6 for g, t in times.items()}
+    timed = {g: (lambda g=g: once(g)) for g in tuning.CANDIDATES}  # each shape compiled at its first run
+    rates = {g: grid.voxel_count / t / 1e6 for g, t in interleaved_medians(timed, rounds).items()}
     best = max(rates.values())
     record = {"device": runtime.label, "driver": runtime.device.driver_version, "cpu": cpu_model(),
               "row_width": tuning.row_width(runtime), "grid": list(grid.dims), "rounds": rounds,
