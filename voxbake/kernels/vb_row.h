@@ -352,7 +352,7 @@ VB_INLINE void vb_row_corner_hashes(vb_tables_ptr T, const vb_row_cell* c, int4 
 
 #ifndef VB_PERIODIC
 // vb_row_corner_codes read lane by lane at the lanes' z cells z0 from the row's columns `base`
-// (rows whose lanes lie apart, vb_run.h).
+// (rows whose lanes do not share cells; the runs' rows apart, vb_run.h).
 VB_INLINE void vb_row_codes_apart(vb_tables_ptr T, const int base[4], vb_iw z0, vb_iw h[8]) {
     #pragma unroll
     for (int k = 0; k < 4; ++k) {
@@ -377,18 +377,15 @@ VB_INLINE void vb_row_corner_codes(vb_tables_ptr T, const vb_row_cell* c, int4 p
         h[k + 4] = vb_gather_int(T->perm_grad + base[k], z1);
     }
 #else
-    vb_iw pair[4];
     if (c->shared) {  // one choice for the four reads
         #pragma unroll
-        for (int k = 0; k < 4; ++k) pair[k] = vb_row_shared_int(T->pair_grad, base[k], c);
+        for (int k = 0; k < 4; ++k) {
+            vb_iw pair = vb_row_shared_int(T->pair_grad, base[k], c);
+            h[k] = pair;
+            h[k + 4] = pair >> 16;
+        }
     } else {
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) pair[k] = vb_gather_int(T->pair_grad + base[k], c->z0);
-    }
-    #pragma unroll
-    for (int k = 0; k < 4; ++k) {
-        h[k] = pair[k];
-        h[k + 4] = pair[k] >> 16;
+        vb_row_codes_apart(T, base, c->z0, h);
     }
 #endif
 }
