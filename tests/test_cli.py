@@ -81,22 +81,13 @@ def test_help_has_an_example(command, capsys):
 def test_bad_input_exit_codes_and_no_file(tmp_path, capsys, args, code, message):
     out = tmp_path / "x.vdb"
     base = ["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4", "-o", str(out)]
-    with pytest.raises(SystemExit) if code == 2 else _nothing() as exit_:
-        rc = main(base + args)
-    if code == 2:
-        rc = exit_.value.code
-    assert rc == code
+    assert main(base + args) == code  # argparse's errors too: main returns, it does not exit
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+    if code == 2:  # the command's usage in one line, then the error, as its own usage errors
+        assert err.splitlines()[0] == "usage: voxbake bake ... (run 'voxbake bake --help' for its options)", err
+        assert len(err.splitlines()) == 2, err
     assert list(tmp_path.iterdir()) == []
-
-
-class _nothing:
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 def test_failure_messages_are_one_line(tmp_path, capsys):
@@ -406,6 +397,47 @@ def test_a_usage_error_points_to_its_commands_help(capsys):
     usage, error = capsys.readouterr().err.strip().splitlines()
     assert usage == "usage: voxbake bench ... (run 'voxbake bench --help' for its options)"
     assert error.startswith("voxbake bench: error: --warp 0")
+
+
+def test_an_argparse_error_is_one_line_too(capsys):
+    """argparse's own errors (a missing or unknown argument, a bad value) print the same one-line
+    usage as a command's, not the command's dozen lines of usage, and main returns 2."""
+    assert main(["synth", "solid", "--res", "x", "-o", "s.vdb"]) == 2
+    usage, error = capsys.readouterr().err.strip().splitlines()
+    assert usage == "usage: voxbake synth solid ... (run 'voxbake synth solid --help' for its options)"
+    assert error == "voxbake synth solid: error: argument --res: 'x' is not an integer"
+    assert main([]) == 2
+    usage, error = capsys.readouterr().err.strip().splitlines()
+    assert usage == "usage: voxbake ... (run 'voxbake --help' for its options)"
+    assert error.startswith("voxbake: error: the following arguments are required: COMMAND")
+
+
+@pytest.mark.parametrize("blank", ["", "  "])
+@pytest.mark.parametrize("argv, option", [
+    (["analyze", "{}"], "FILE_OR_NAME"), (["analyze", "perlin", "--plot", "{}"], "--plot"),
+    (["bake", "perlin", "-o", "{}"], "-o/--output"),
+    (["bake", "perlin", "-o", "a.vdb", "--save-job", "{}"], "--save-job"),
+    (["bake", "perlin", "-o", "a.vdb", "--shape", "{}"], "--shape"),
+    (["bake", "perlin", "-o", "a.vdb", "--grid-name", "{}"], "--grid-name"),
+    (["bake", "wood", "-o", "a.vdb", "--colormap", "{}"], "--colormap"),
+    (["bake", "perlin", "-o", "a.vdb", "--scheduler", "{}"], "--scheduler"),
+    (["bake", "perlin", "-o", "a.vdb", "--device", "{}"], "--device"),
+    (["deform", "{}", "--texture", "wood", "-o", "d"], "MESH"),
+    (["deform", "torus", "--texture", "wood", "-o", "{}"], "-o/--output"),
+    (["inspect", "{}"], "FILE"), (["inspect", "a.vdb", "--render", "{}"], "--render"),
+    (["synth", "quilt", "{}", "-o", "q.png"], "exemplar"), (["synth", "solid", "--x", "{}", "-o", "s.vdb"], "--x"),
+    (["terrain", "-o", "t.obj", "--normal-map", "{}"], "--normal-map"),
+    (["uvbake", "torus", "--volume", "{}", "-o", "u.png"], "--volume"),
+    (["uvbake", "torus", "--texture", "wood", "-o", "{}"], "-o/--output"),
+])
+def test_empty_and_blank_paths_and_names_are_refused_by_name(tmp_path, monkeypatch, capsys, argv, option, blank):
+    """An empty or blank path or name is refused as it is parsed, naming its option, before any
+    work: never "not given", nor the current folder (Path("") is "."), nor a blank grid name."""
+    monkeypatch.chdir(tmp_path)
+    assert main([blank if a == "{}" else a for a in argv]) == 2
+    error = capsys.readouterr().err.strip().splitlines()[-1]
+    assert f"argument {option}:" in error and "empty" in error, error
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_workers_and_octaves_out_of_range_are_usage_errors(capsys):

@@ -235,9 +235,7 @@ def test_refusals(tmp_path, client, monkeypatch):
     base = ["bake", "perlin", "--res", "8", "-o", str(tmp_path / "x.vdb")]
     assert main(base + ["--workers", "0"]) == 2
     assert main(base + ["--dry-run", "--workers", "2"]) == 2
-    with pytest.raises(SystemExit) as exit_:
-        main(base + ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"])
-    assert exit_.value.code == 2
+    assert main(base + ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]) == 2
     assert not list(tmp_path.iterdir())
 
 

@@ -493,7 +493,7 @@ def test_defaults_a_user_expects(tmp_path, capsys):
     (["bake", "marble", "--sparse", "above", "--cutoff", "0.5", "--margin", "0.2", "-o", "{}/m.vdb"],
      "margin widens a noise's gradient bound"),
     (["bake", "perlin", "--exr-layout", "atlas", "-o", "{}/p.vdb"], "exr_layout applies to .exr outputs"),
-    (["bake", "bozo", "--colormap", "", "-o", "{}/b.vdb"], "colormap = '' is unknown"),
+    (["bake", "bozo", "--colormap", "", "-o", "{}/b.vdb"], "argument --colormap: '' is empty"),
 ])
 def test_bad_jobs_are_refused_with_nothing_written(tmp_path, capsys, argv, message):
     code = main([a.format(tmp_path) for a in argv])

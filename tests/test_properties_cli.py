@@ -2,7 +2,7 @@
 
 Every generated case either succeeds, with finite values inside the documented bound
 (NoiseSpec.output_bound) in a file that vdb_print reads, or fails with exit 1 (one line on
-stderr) or 2 (argparse's usage, then one error line), and writes no file. Grids are small
+stderr) or 2 (the one-line usage, then one error line), and writes no file. Grids are small
 (<= 16 voxels a side) and the examples few, so the suite stays fast; the noise bases and
 fractals are drawn from a short list so that few kernels are built.
 """
@@ -64,8 +64,9 @@ def _check_outcome(code: int, err: str, out_path, spec_kwargs=None):
     assert not out_path.exists()
     if code == 1:
         assert len(lines) == 1 and lines[0].startswith("voxbake bake: error: "), err
-    else:
-        assert lines[-1].startswith("voxbake bake: error: ") or lines[-1].startswith("voxbake: error: "), err
+    else:  # argparse's errors as the command's own: the one-line usage, then the error
+        assert len(lines) == 2 and lines[0].startswith("usage: voxbake bake ... "), err
+        assert lines[1].startswith("voxbake bake: error: "), err
 
 
 @SETTINGS
@@ -84,10 +85,7 @@ def test_bake_numeric_options(tmp_path_factory, capsys, basis, frequency, octave
         args += ["--octaves", _text(octaves), "--lacunarity", _text(lacunarity)]
     hi = (float(lo) + float(extent)) if not isinstance(lo, str) and not isinstance(extent, str) else extent
     args += ["--bounds", _text(lo), "0", "0", _text(hi), "1", "1"]
-    try:
-        code = main(args)
-    except SystemExit as exit_:  # argparse's usage errors
-        code = exit_.code
+    code = main(args)
     captured = capsys.readouterr()
     event(f"exit {code}")
     spec_kwargs = None
@@ -121,10 +119,7 @@ def test_preset_schema(tmp_path_factory, capsys, noise_key, noise_value, grid_ke
     assume(text is not None)
     preset = folder / "p.toml"
     preset.write_text(text)
-    try:
-        code = main(["bake", str(preset), "-q"])
-    except SystemExit as exit_:
-        code = exit_.code
+    code = main(["bake", str(preset), "-q"])
     captured = capsys.readouterr()
     event(f"exit {code}")
     spec_kwargs = None

@@ -150,6 +150,14 @@ def test_an_empty_device_is_refused(tmp_path, capsys, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_blank_grid_name_in_a_preset_is_refused(tmp_path, capsys):
+    """The job refuses a blank name (a grid Blender would list as "  "), not only the empty one."""
+    preset = tmp_path / "g.toml"
+    preset.write_text(f'[noise]\nnoise = "perlin"\n[output]\nfiles = ["{tmp_path / "g.vdb"}"]\ngrid_name = "  "\n')
+    refused(capsys, ["bake", preset, *RES], 1, "grid_name", "not empty or blank")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.toml"]
+
+
 def test_an_empty_device_name_in_a_preset_is_refused(tmp_path, capsys):
     preset = tmp_path / "d.toml"
     preset.write_text(f'[noise]\nnoise = "perlin"\n[output]\nfiles = ["{tmp_path / "d.vdb"}"]\n[device]\nname = ""\n')

@@ -9,7 +9,7 @@ import numpy as np
 
 from voxbake.analysis.report import EmptyLevelSet, analyze, compare_noises, plot
 from voxbake.errors import ParameterError
-from voxbake.cli.options import _number, add_field_options, field_sections
+from voxbake.cli.options import _number, add_field_options, field_sections, name_text, path_text
 
 DEFAULT_RES = 128  # voxels across the unit box of a baked field
 MIN_SAMPLES = 32  # per axis: 3 box sizes (1, 2, 4 up to 1/8 of a side) and 3 spectrum points to fit
@@ -25,15 +25,17 @@ def add_parser(sub) -> None:
     p = sub.add_parser("analyze", help="spectrum, histogram and fractal dimension of a field", epilog=EXAMPLE,
                        description="Radially averaged power spectrum with its fitted log-log slope and 95% "
                                    "interval, value histogram, and the box-counting dimension of an isosurface.")
-    p.add_argument("what", metavar="FILE_OR_NAME", help=".vdb/.exr file, or a texture or noise to bake")
-    p.add_argument("--grid", help="grid of the file (default: the first scalar grid)")
+    p.add_argument("what", metavar="FILE_OR_NAME", type=path_text("a .vdb or .exr file, or a texture or noise"),
+                   help=".vdb/.exr file, or a texture or noise to bake")
+    p.add_argument("--grid", type=name_text("a grid name"), help="grid of the file (default: the first scalar grid)")
     p.add_argument("--res", type=int, help=f"voxels across the unit box when baking (default {DEFAULT_RES})")
     add_field_options(p)
     p.add_argument("--level", type=_number, help="isosurface level for the dimension (default: the mean)")
     p.add_argument("--set", choices=["isosurface", "threshold"], default="isosurface",
                    help="box-count the isosurface at --level, or the set where the field exceeds it")
-    p.add_argument("--plot", metavar="PNG", help="write the three plots here")
-    p.add_argument("--compare", metavar="PNG", help="write the comparison of every basis noise here")
+    p.add_argument("--plot", metavar="PNG", type=path_text("a .png file"), help="write the three plots here")
+    p.add_argument("--compare", metavar="PNG", type=path_text("a .png file"),
+                   help="write the comparison of every basis noise here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=run)
 
@@ -101,11 +103,8 @@ def _check_plots(args) -> None:
 
     for option in ("plot", "compare"):
         path = getattr(args, option)
-        if path is None:
-            continue
-        if not path.strip():
-            args.usage_error(f"--{option}: the path is empty; give a .png file")
-        check_output_path(path, (".png",))
+        if path is not None:
+            check_output_path(path, (".png",))
 
 
 def _empty_level_set(args, err) -> None:

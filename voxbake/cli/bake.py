@@ -9,7 +9,7 @@ from pathlib import Path
 
 from voxbake.fields.registry import BASES
 from voxbake.fields.textures import TEXTURES
-from voxbake.cli.options import _number, add_field_options, field_sections
+from voxbake.cli.options import _number, add_field_options, field_sections, name_text, path_text
 
 EXAMPLE = """examples:
   voxbake bake marble --veins 3 -o out/marble.vdb -o out/marble.exr     # [-1, 1]^3 at 128^3
@@ -26,6 +26,9 @@ EXAMPLE = """examples:
   voxbake bake perlin --sparse band --mesh torus --res 2048 -o band.vdb --scheduler tcp://head:8786"""
 
 
+MESH_WANTED = "a mesh file or a built-in mesh (torus, cylinder, sphere)"
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("bake", help="bake a texture, noise or preset into volume files", epilog=EXAMPLE,
                        description="Bake a texture, a noise, or a preset file (.toml), on a grid of cubic "
@@ -39,9 +42,11 @@ def add_parser(sub) -> None:
     size.add_argument("--res", type=int, metavar="N", help="voxels along the longest axis (default 128)")
     size.add_argument("--voxel-size", type=_number, metavar="V", help="voxel edge (world units)")
     p.add_argument("-o", "--output", action="append", metavar="FILE",
+                   type=path_text("a .vdb, .exr or .usda file"),
                    help="output file (.vdb or .exr; fire_####.vdb or fire_$F4.vdb for frames; .usda, .usdc or "
                         ".usd: one USD stage referencing the .vdb outputs); repeat for several")
-    p.add_argument("--grid-name", help="noises: name of the scalar grid (default density)")
+    p.add_argument("--grid-name", type=name_text("a grid name"),
+                   help="noises: name of the scalar grid (default density)")
     p.add_argument("--gradient", action="store_true", default=None,
                    help="noises: also write the analytic gradient as a Vec3 grid named gradient")
     p.add_argument("--channels", type=_names, metavar="NAMES",
@@ -51,8 +56,9 @@ def add_parser(sub) -> None:
     p.add_argument("--exr-layout", choices=["slices", "atlas"], help="EXR: one part per z slice "
                    "(default) or a 2D atlas of slices")
     p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
-    p.add_argument("--save-job", metavar="TOML", help="also write the job as a preset (it bakes the same "
-                   "files); with --dry-run, the job is saved and nothing baked")
+    p.add_argument("--save-job", metavar="TOML", type=path_text("a .toml file for the job's preset"),
+                   help="also write the job as a preset (it bakes the same files); with --dry-run, the job is saved "
+                        "and nothing baked")
     p.add_argument("--dry-run", action="store_true", help="check the job and print it as TOML; bake nothing")
     modes = p.add_argument_group("sparse, streamed and shaped bakes")
     modes.add_argument("--streamed", action="store_true", default=None,
@@ -60,16 +66,17 @@ def add_parser(sub) -> None:
     modes.add_argument("--sparse", choices=["band", "inside", "above"],
                        help="bake only 8^3 bricks near a mesh surface, inside it, or where the value "
                             "can pass --cutoff")
-    modes.add_argument("--mesh", metavar="MESH", help="mesh for --sparse band/inside: a file (OBJ, PLY, STL, "
-                       "VTK) or torus, cylinder, sphere")
+    modes.add_argument("--mesh", metavar="MESH", type=path_text(MESH_WANTED),
+                       help="mesh for --sparse band/inside: a file (OBJ, PLY, STL, VTK) or torus, cylinder, sphere")
     modes.add_argument("--band", type=_number, metavar="W",
                        help="band half-width of --sparse band (world units; default 3 voxels) and of the --shape "
                             "level set (default the larger of 3 voxels and 0.1 + 2 voxels, so that Blender's "
                             "default Volume to Mesh threshold of 0.1 finds the surface)")
     modes.add_argument("--cutoff", type=_number, metavar="C", help="value cutoff for --sparse above")
     modes.add_argument("--margin", type=_number, metavar="M", help="safety margin for --sparse above")
-    modes.add_argument("--shape", metavar="MESH", help="trim the field to a closed mesh (a file, or torus, "
-                       "cylinder, sphere) and write its level set as the grid surface")
+    modes.add_argument("--shape", metavar="MESH", type=path_text(MESH_WANTED),
+                       help="trim the field to a closed mesh (a file, or torus, cylinder, sphere) and write its level "
+                            "set as the grid surface")
     modes.add_argument("--displace", action="store_true", default=None,
                        help="with --shape and a noise: move the surface along its normal by the noise")
     timing = p.add_argument_group("time and frames")
@@ -86,7 +93,7 @@ def add_parser(sub) -> None:
     where = dist.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="N",
                        help="bake on a local Dask cluster of N worker processes (frames, or units of one grid)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
+    where.add_argument("--scheduler", metavar="ADDRESS", type=name_text("an address such as tcp://host:8786"),
                        help="bake on the Dask cluster at ADDRESS (tcp://host:8786; default "
                             "$DASK_SCHEDULER_ADDRESS when set); frames are written by the workers into an "
                             "output folder they share with this machine")
@@ -106,12 +113,6 @@ def _sections(args, base: dict | None = None) -> dict:
     """What the user typed, as job sections (see voxbake.job.model), over the preset `base`
     (its sections, or None): --band and --displace are the shape's where the command line or
     the preset has a shape."""
-    for option, value in (("--save-job", args.save_job), ("--device", args.device)):
-        if value is not None and not value.strip():
-            args.usage_error(f"{option} {value!r} is empty: give "
-                             + ("a path for the job's preset (.toml), or leave --save-job out" if option == "--save-job"
-                                else "a device index or part of its name ('voxbake devices' lists them), or leave "
-                                     "--device out for the default"))
     out: dict = {}
     grid = {}
     if args.bounds:
@@ -177,9 +178,9 @@ def _cluster(args) -> dict | None:
             args.usage_error(f"--workers {args.workers}: give 1 to {MAX_WORKERS} worker processes on this machine "
                              "(--scheduler ADDRESS for a cluster)")
         return {"workers": args.workers}
-    scheduler = args.scheduler if args.scheduler is not None else os.environ.get("DASK_SCHEDULER_ADDRESS") or None
-    if scheduler is not None and not scheduler.strip():
-        args.usage_error("--scheduler needs an address such as tcp://host:8786")
+    # a blank --scheduler is refused as it is parsed; a blank variable is unset, as by custom
+    scheduler = args.scheduler if args.scheduler is not None else \
+        (os.environ.get("DASK_SCHEDULER_ADDRESS") or "").strip() or None
     return None if scheduler is None else {"scheduler": scheduler}
 
 

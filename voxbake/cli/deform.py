@@ -10,7 +10,7 @@ from voxbake.domain.mesh import BUILT_IN_MESHES, load_mesh
 from voxbake.opencl.runtime import get_runtime
 from voxbake.scene.restpose import animate, read_sequence
 from voxbake.fields.textures import TEXTURES
-from voxbake.cli.options import _number, add_field_options, field_sections
+from voxbake.cli.options import _number, add_field_options, field_sections, name_text, path_text
 
 EXAMPLE = """examples:
   voxbake deform donut.obj --texture marble --deformer twist --frames 24 -o out/deform
@@ -24,18 +24,21 @@ def add_parser(sub) -> None:
     p = sub.add_parser("deform", help="texture a deforming mesh through its rest pose", epilog=EXAMPLE,
                        description="Bake a texture around the rest pose (sparse), deform the mesh over "
                                    "frames, write each frame with rest/Pref, the swim metric and pictures.")
-    p.add_argument("mesh", help="rest-pose mesh (OBJ, PLY, STL, VTK), or a built-in one: "
+    p.add_argument("mesh", metavar="MESH", type=path_text("a mesh file or a built-in mesh"),
+                   help="rest-pose mesh (OBJ, PLY, STL, VTK), or a built-in one: "
                                 + ", ".join(BUILT_IN_MESHES))
     p.add_argument("--texture", required=True, choices=list(TEXTURES), help="the solid texture")
     p.add_argument("--deformer", choices=list(DEFORMERS), help="built-in deformer (default twist)")
     p.add_argument("--amount", type=_number, help="deformer strength (voxbake deform --help lists ranges)")
     p.add_argument("--frames", type=int, help="frames of the built-in deformer (default 24)")
-    p.add_argument("--sequence", nargs="+", metavar="MESH", help="frames as meshes of the rest pose's topology")
+    p.add_argument("--sequence", nargs="+", metavar="MESH", type=path_text("mesh files"),
+                   help="frames as meshes of the rest pose's topology")
     p.add_argument("--res", type=int, default=128, help="voxels across the mesh's longest side")
     p.add_argument("--band", type=_number, help="band half-width (world units; default 3 voxels)")
     p.add_argument("--inside", action="store_true", help="bake the inside of the rest surface too, not only the band")
     p.add_argument("--no-render", action="store_true", help="skip the pictures (of an output folder)")
     p.add_argument("-o", "--output", required=True, action="append", metavar="DIR_OR_USD",
+                   type=path_text("an output folder or a .usda/.usdc/.usd stage"),
                    help="an output folder (texture.vdb, per-frame PLY and VTP meshes, pictures), or a "
                         ".usda/.usdc/.usd stage (the animated mesh with primvars:rest and the texture "
                         "volume, its VDB beside it as STEM_texture.vdb); give one of each at most")
@@ -53,13 +56,7 @@ def run(args) -> int:
 
     from voxbake.files.usd import USD_SUFFIXES
 
-    if args.mesh == "":
-        args.usage_error("MESH: give a mesh file or a built-in mesh, not an empty string")
-    if "" in args.output:
-        args.usage_error("-o: give an output folder or a .usda/.usdc/.usd stage, not an empty string")
     if args.sequence is not None:
-        if "" in args.sequence:
-            args.usage_error("--sequence: give mesh files, not an empty string")
         given = [o for o, v in (("--deformer", args.deformer), ("--frames", args.frames), ("--amount", args.amount))
                  if v is not None]
         if given:

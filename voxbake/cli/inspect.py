@@ -7,7 +7,7 @@ from pathlib import Path
 
 from voxbake.analysis.inspect import InspectError, inspect_file
 from voxbake.files.pictures import STYLES, render
-from voxbake.cli.options import _number
+from voxbake.cli.options import _number, name_text, path_text
 
 EXAMPLE = """examples:
   voxbake inspect out/perlin.vdb
@@ -21,11 +21,12 @@ def add_parser(sub) -> None:
     p = sub.add_parser("inspect", help="describe and render a .vdb or .exr volume", epilog=EXAMPLE,
                        description="Grids, value types, classes, transform, bounding box, active "
                                    "voxels, min/max/mean and a histogram; optionally a picture.")
-    p.add_argument("file", help=".vdb or .exr file")
-    p.add_argument("--grid", help="with --render or --show: the grid to draw (default: a non-negative fog "
-                                  "density, else the level set, else density, else the first; the report "
-                                  "covers every grid)")
-    p.add_argument("--render", metavar="PNG", help="draw the grid off screen into this PNG")
+    p.add_argument("file", metavar="FILE", type=path_text("a .vdb or .exr file"), help=".vdb or .exr file")
+    p.add_argument("--grid", type=name_text("a grid name"),
+                   help="with --render or --show: the grid to draw (default: a non-negative fog density, else "
+                        "the level set, else density, else the first; the report covers every grid)")
+    p.add_argument("--render", metavar="PNG", type=path_text("a .png file"),
+                   help="draw the grid off screen into this PNG")
     p.add_argument("--style", choices=STYLES,
                    help="with --render or --show: volume rendering, an isosurface, or three orthogonal "
                         "slices (default: the isosurface for a level set, slices for a colour or vector grid, "
@@ -82,8 +83,6 @@ def _picture(args, reports):
 
 
 def run(args) -> int:
-    if args.render is not None and not args.render.strip():
-        args.usage_error(f"--render {args.render!r}: give a PNG path; an empty one is not 'no picture'")
     picture = args.render is not None or args.show
     if not picture:  # the report covers every grid: these options are the picture's
         for option, value in (("--grid", args.grid), ("--style", args.style), ("--level", args.level)):

@@ -1,7 +1,9 @@
 """voxbake's command line: a thin layer over the public API.
 
-``main(argv)`` is callable from tests. Errors print one line on stderr: exit 2 for usage
-errors, 1 for failures, 130 on Ctrl-C, 128 + the signal's number on SIGTERM (143) and SIGHUP
+``main(argv)`` is callable from tests and returns the exit code (only --help and --version
+leave through SystemExit, with 0). Errors print one line on stderr: exit 2 for usage errors
+(argparse's and the commands' own alike, after a one-line pointer to the command's --help),
+1 for failures, 130 on Ctrl-C, 128 + the signal's number on SIGTERM (143) and SIGHUP
 (129); ``--debug`` shows the traceback instead. An error nobody foresaw is still one line: its
 type and message, and a pointer to ``--debug``.
 """
@@ -20,6 +22,7 @@ import threading
 from voxbake.version import __version__
 from voxbake.errors import VoxbakeError
 from voxbake.cli import analyze, bake, bench, deform, devices, inspect, listing, synth, terrain, uvbake
+from voxbake.cli.options import DEVICE_TEXT
 
 # argparse takes "-1e-3" for an option (its negative-number pattern knows no exponent), so
 # `--bounds -1e-3 0 0 1 1 1` failed with "expected 6 arguments"; numbers in any float notation
@@ -30,7 +33,11 @@ HANDLED_SIGNALS = tuple(getattr(signal, n) for n in ("SIGTERM", "SIGHUP") if has
 
 
 class UsageError(Exception):
-    pass
+    """A usage error; `prog` names the parser that found it (None: the command's)."""
+
+    def __init__(self, message: str, prog: str | None = None):
+        super().__init__(message)
+        self.prog = prog
 
 
 NO_DEVICE = {"inspect", "list", "show", "devices"}  # commands that read files or print tables only
@@ -51,6 +58,11 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
+    def error(self, message):
+        # argparse would print this parser's whole usage (a dozen lines) and exit: main prints
+        # the one line a command's own usage errors print, and returns 2
+        raise UsageError(message, self.prog)
+
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
@@ -58,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="run 'voxbake COMMAND --help' for a command's options and an example")
     parser.add_argument("--version", action="version", version=f"voxbake {__version__}")
     common = _Parser(add_help=False)
-    common.add_argument("--device", help="OpenCL device: index from 'voxbake devices' or part of "
+    common.add_argument("--device", type=DEVICE_TEXT, help="OpenCL device: index from 'voxbake devices' or part of "
                                          "its name (default: $VOXBAKE_DEVICE, else PoCL's CPU)")
     common.add_argument("--quiet", "-q", action="store_true", help="print only results")
     common.add_argument("--debug", action="store_true", help="show tracebacks on errors")
@@ -117,7 +129,10 @@ def _is_stdout_error(err: OSError) -> bool:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)  # usage errors exit 2 here
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as err:
+        return _usage_failure(err, err.prog)
     command = f"voxbake {args.command}"
 
     def usage_error(message: str):
@@ -132,11 +147,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.stdout.flush()  # a full or closed stdout fails here, inside our handlers
         return code
     except UsageError as err:
-        # the command's usage in one line (its full usage runs to a dozen): a pointer to --help
-        sub = getattr(args, "command_parser", None)
-        _say(f"usage: {sub.prog} ... (run '{sub.prog} --help' for its options)" if sub else parser.format_usage().strip())
-        _say(f"{command}: error: {err}")
-        return 2
+        return _usage_failure(err, args.command_parser.prog, command)
     except VoxbakeError as err:
         if args.debug:
             raise
@@ -183,6 +194,14 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
         return 1
+
+
+def _usage_failure(err: UsageError, prog: str, command: str | None = None) -> int:
+    """The usage in one line (a command's full usage runs to a dozen): a pointer to its --help,
+    then the error; exit code 2."""
+    _say(f"usage: {prog} ... (run '{prog} --help' for its options)")
+    _say(f"{command or prog}: error: {err}")
+    return 2
 
 
 def _quiet_destructors() -> None:

@@ -21,6 +21,32 @@ def _integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
+def path_text(wanted: str):
+    """An argparse type for a path option or argument: an empty or blank value is refused by
+    name ("argument --plot: the path is empty; give a .png file"), never taken for "not given"
+    or for the current folder (Path("") is ".")."""
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"the path is empty; give {wanted}")
+        return text
+    return parse
+
+
+def name_text(wanted: str):
+    """The same for a name (a grid, a device, an address): empty or blank is refused."""
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{text!r} is empty; give {wanted}")
+        return text
+    return parse
+
+
+IMAGE_PATH = path_text("an image file (PNG, JPEG or EXR)")  # synthesis exemplars, sources, targets
+COLORMAP_TEXT = name_text("a colormap name (voxbake list colormaps)")
+DEVICE_TEXT = name_text("a device index or part of its name ('voxbake devices' lists them), or leave --device "
+                        "out for the default")
+
+
 def add_param_options(parser: argparse.ArgumentParser, params, skip=(),
                       title: str = "noise parameters (from the registry)") -> None:
     """One --option per registry parameter; defaults stay None so presets are only
@@ -67,7 +93,7 @@ def add_field_options(parser: argparse.ArgumentParser) -> None:
     from voxbake.fields.textures import texture_only_params
 
     add_param_options(parser, NOISE_PARAMS, skip=("noise",))
-    parser.add_argument("--colormap", help="texture colormap (voxbake list colormaps)")
+    parser.add_argument("--colormap", type=COLORMAP_TEXT, help="texture colormap (voxbake list colormaps)")
     # a texture's own time parameter is the job's --time (bake has it; the animation of every field)
     add_param_options(parser, texture_only_params(), skip=("time",), title="texture parameters (voxbake show TEXTURE)")
 

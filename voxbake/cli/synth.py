@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from voxbake.cli.options import _integer, _number
+from voxbake.cli.options import DEVICE_TEXT, IMAGE_PATH, _integer, _number, path_text
 
 EXAMPLES = {
     "pixel": """examples:
@@ -39,10 +39,12 @@ run 'voxbake synth METHOD --help' for a method's options"""
 def _common(p: argparse.ArgumentParser, seed: bool) -> None:
     # the top-level options again, so they may follow the method; SUPPRESS keeps a value given
     # before the method from being reset by this parser's defaults
-    p.add_argument("--device", default=argparse.SUPPRESS, help="OpenCL device: index or part of its name")
+    p.add_argument("--device", type=DEVICE_TEXT, default=argparse.SUPPRESS,
+                   help="OpenCL device: index or part of its name")
     p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="print only results")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
-    p.add_argument("-o", "--output", required=True, metavar="IMAGE", help="output image (.png 8-bit or .exr float)")
+    p.add_argument("-o", "--output", required=True, metavar="IMAGE", type=path_text("a .png or .exr file"),
+                   help="output image (.png 8-bit or .exr float)")
     if seed:  # analogies are deterministic without one
         p.add_argument("--seed", type=_integer, default=0, help="random seed (default 0); the same seed gives the same image")
     p.add_argument("--json", action="store_true", help="print the measures as JSON instead of the path")
@@ -61,7 +63,7 @@ def _add_pixel(sub) -> None:
                 "Grow an image pixel by pixel from a seed: each pixel copies the centre of an exemplar "
                 "window whose Gaussian-weighted SSD over the known neighbours is within (1 + epsilon) "
                 "of the best. Slow (one search per pixel): sizes of a few hundred pixels.")
-    p.add_argument("exemplar", help="PNG, JPEG or EXR image, grey or colour")
+    p.add_argument("exemplar", type=IMAGE_PATH, help="PNG, JPEG or EXR image, grey or colour")
     p.add_argument("--size", default="64", help="output N or WIDTHxHEIGHT pixels (default 64)")
     p.add_argument("--window", type=_integer, default=DEFAULT_WINDOW,
                    help=f"neighbourhood side, odd (default {DEFAULT_WINDOW})")
@@ -79,7 +81,7 @@ def _add_quilt(sub) -> None:
                 "and joined along the minimum-error boundary cut. With --json, also reports the seam "
                 "error of the best blocks pasted without the cut and of random blocks (a second "
                 "synthesis).")
-    p.add_argument("exemplar", help="PNG, JPEG or EXR image, grey or colour")
+    p.add_argument("exemplar", type=IMAGE_PATH, help="PNG, JPEG or EXR image, grey or colour")
     p.add_argument("--size", default="256", help="output N or WIDTHxHEIGHT pixels (default 256)")
     p.add_argument("--block", type=_integer, default=32, help="block side, pixels (default 32)")
     p.add_argument("--overlap", type=_integer, default=None, help="overlap, pixels (default block / 6)")
@@ -97,8 +99,8 @@ def _add_transfer(sub) -> None:
                 "* correspondence error (blurred luminance), in passes with the block a third smaller "
                 "each time and alpha from 0.1 to 0.9. Reports the correlation of the output's blurred "
                 "luminance with the target's.")
-    p.add_argument("source", help="the texture: PNG, JPEG or EXR")
-    p.add_argument("target", help="the image to render: PNG, JPEG or EXR")
+    p.add_argument("source", type=IMAGE_PATH, help="the texture: PNG, JPEG or EXR")
+    p.add_argument("target", type=IMAGE_PATH, help="the image to render: PNG, JPEG or EXR")
     p.add_argument("--block", type=_integer, default=DEFAULT_BLOCK, help=f"first pass's block side (default {DEFAULT_BLOCK})")
     p.add_argument("--overlap", type=_integer, default=None, help="first pass's overlap (default block / 6)")
     p.add_argument("--passes", type=_integer, default=DEFAULT_PASSES, help=f"passes (default {DEFAULT_PASSES})")
@@ -115,9 +117,9 @@ def _add_analogy(sub) -> None:
                 "Make B' such that A : A' :: B : B' (Hertzmann et al. 2001): luminance features over "
                 "Gaussian pyramids, exact nearest neighbours on the device against coherence matches, "
                 "B's colour (YIQ chroma) kept. Deterministic: no seed.", seed=False)
-    p.add_argument("a", metavar="A", help="the unfiltered example")
-    p.add_argument("a_prime", metavar="A'", help="the filtered example, A's size")
-    p.add_argument("b", metavar="B", help="the image to filter")
+    p.add_argument("a", metavar="A", type=IMAGE_PATH, help="the unfiltered example")
+    p.add_argument("a_prime", metavar="A'", type=IMAGE_PATH, help="the filtered example, A's size")
+    p.add_argument("b", metavar="B", type=IMAGE_PATH, help="the image to filter")
     p.add_argument("--kappa", type=_number, default=DEFAULT_KAPPA,
                    help=f"coherence weight (default {DEFAULT_KAPPA}: filters such as blurs want under about 1, "
                         "texture-by-numbers 2-25)")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from voxbake.cli.options import _integer, _number
+from voxbake.cli.options import DEVICE_TEXT, IMAGE_PATH, _integer, _number, path_text
 
 EXAMPLE = """examples:
   voxbake synth solid stone.png --res 64 -o out/stone.vdb
@@ -22,13 +22,14 @@ def add_solid_parser(subparsers) -> None:
                     "coarse to fine. Writes Cd (linear RGB) and density (luminance).")
     # the top-level options again, so that they may follow the method (as the other synth
     # methods do); SUPPRESS keeps a value given before the method
-    p.add_argument("--device", default=argparse.SUPPRESS, help="OpenCL device: index or part of its name")
+    p.add_argument("--device", type=DEVICE_TEXT, default=argparse.SUPPRESS,
+                   help="OpenCL device: index or part of its name")
     p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="print only results")
     p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
-    p.add_argument("exemplar", nargs="?", metavar="EXEMPLAR",
+    p.add_argument("exemplar", nargs="?", metavar="EXEMPLAR", type=IMAGE_PATH,
                    help="image for the slices of every axis not given by --x/--y/--z")
     for axis in "xyz":
-        p.add_argument(f"--{axis}", metavar="IMG", dest=f"exemplar_{axis}",
+        p.add_argument(f"--{axis}", metavar="IMG", dest=f"exemplar_{axis}", type=IMAGE_PATH,
                        help=f"image for the slices of normal {axis}")
     p.add_argument("--res", type=_integer, default=64, help="voxels along each axis (default 64)")
     p.add_argument("--levels", type=_integer, default=3, help="resolutions, coarse to fine (default 3)")
@@ -53,6 +54,7 @@ def add_solid_parser(subparsers) -> None:
     p.add_argument("--size", type=_number, default=1.0, help="edge of the cube (world units, default 1)")
     p.add_argument("--json", action="store_true", help="print energies per level and slice statistics as JSON")
     p.add_argument("-o", "--output", action="append", required=True, metavar="FILE",
+                   type=path_text("a .vdb, .exr or .usda file"),
                    help=".vdb (Cd and density grids), .exr (R, G, B and Y z slices) or .usda/.usdc/.usd (a stage "
                         "referencing the .vdb); repeat for several")
     p.set_defaults(run=run)
@@ -70,9 +72,6 @@ def run(args) -> int:
     paths = [check_output_path(o, (".vdb", ".exr", *USD_SUFFIXES)) for o in args.output]
     if any(p.suffix.lower() in USD_SUFFIXES for p in paths) and not any(p.suffix.lower() == ".vdb" for p in paths):
         args.usage_error("a USD stage references the solid's VDB file: add a .vdb output (-o stone.vdb)")
-    for option, value in [("EXEMPLAR", args.exemplar)] + [(f"--{a}", getattr(args, f"exemplar_{a}")) for a in "xyz"]:
-        if value is not None and not value.strip():
-            args.usage_error(f"{option}: the path is empty; give an image file")
     given = [a for a in "xyz" if getattr(args, f"exemplar_{a}") is not None]
     if args.exemplar is not None and len(given) == 3:
         args.usage_error(f"EXEMPLAR {args.exemplar} would be unused: --x, --y and --z give every axis; "

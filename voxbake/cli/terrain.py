@@ -6,7 +6,7 @@ from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.runtime import get_runtime
 from voxbake.fields.registry import NOISE_PARAMS
 from voxbake.scene.terrain import diamond_square, fbm_terrain, write_heightfield_exr, write_terrain
-from voxbake.cli.options import _number, add_param_options, collect_params
+from voxbake.cli.options import _number, add_param_options, collect_params, path_text
 
 EXAMPLE = """examples:
   voxbake terrain --octaves 8 --frequency 0.2 --amplitude 1.5 --size 20 -o out/fbm.obj   # fBm by default, OBJ Y-up
@@ -27,8 +27,10 @@ def add_parser(sub) -> None:
     p.add_argument("--levels", type=int, help="diamond-square grid of 2^levels + 1 points per side (default 8)")
     p.add_argument("--roughness", type=_number, help="diamond-square H in (0, 1]: beta = 2H + 1 (default 0.7)")
     p.add_argument("-o", "--output", action="append", required=True, metavar="FILE",
+                   type=path_text("a .ply, .obj, .vtp or .exr file"),
                    help=".ply, .obj or .vtp mesh with normals, or .exr heightfield; repeat for several")
-    p.add_argument("--normal-map", metavar="EXR", help="also write the normals as an RGB EXR")
+    p.add_argument("--normal-map", metavar="EXR", type=path_text("an .exr file"),
+                   help="also write the normals as an RGB EXR")
     p.add_argument("--up", choices=["y", "z"], help="up axis of OBJ meshes: y (the OBJ convention, default) or "
                    "z (voxbake's Z-up world as is); PLY and VTP are Z-up")
     add_param_options(p, NOISE_PARAMS)
@@ -42,8 +44,6 @@ def run(args) -> int:
     if args.up is not None and not any(p.suffix.lower() == ".obj" for p in paths):
         args.usage_error("--up is for OBJ outputs; PLY and VTP are written Z-up")
     if args.normal_map is not None:
-        if not args.normal_map.strip():
-            args.usage_error("--normal-map: the path is empty; give an .exr file")
         check_output_path(args.normal_map, (".exr",))
     params = collect_params(args, NOISE_PARAMS)
     if args.generator == "fbm":

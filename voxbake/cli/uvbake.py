@@ -5,7 +5,8 @@ from __future__ import annotations
 import sys
 import time
 
-from voxbake.cli.options import _integer, _number, add_param_options, collect_params
+from voxbake.cli.options import (COLORMAP_TEXT, _integer, _number, add_param_options, collect_params, name_text,
+                                 path_text)
 from voxbake.domain.mesh import BUILT_IN_MESHES, MeshError, load_mesh
 from voxbake.fields.registry import BASES, NOISE_PARAMS
 from voxbake.fields.textures import TEXTURES, texture_only_params
@@ -26,27 +27,32 @@ def add_parser(sub) -> None:
                                    "and/or a linear float EXR, and optionally a tangent-space normal map. "
                                    "Texel (row j, column i) is at u = (i + 0.5) / W, v = 1 - (j + 0.5) / H "
                                    "(v up); UVs outside [0, 1] wrap.")
-    p.add_argument("mesh", help="mesh with UVs (OBJ vt, PLY u v, USD primvars:st), or a built-in one: "
-                                + ", ".join(BUILT_IN_MESHES))
+    p.add_argument("mesh", metavar="MESH", type=path_text("a mesh file or a built-in mesh"),
+                   help="mesh with UVs (OBJ vt, PLY u v, USD primvars:st), or a built-in one: "
+                        + ", ".join(BUILT_IN_MESHES))
     solid = p.add_mutually_exclusive_group(required=True)
     solid.add_argument("--texture", metavar="NAME",
                        help=f"a texture ({', '.join(TEXTURES)}) or a noise ({', '.join(BASES)})")
-    solid.add_argument("--volume", metavar="VDB", help="a baked .vdb: trilinear in its grids, through its transform")
-    p.add_argument("--grid", help="--volume: the one grid to read (float: the scalar, Vec3: the colour); "
-                                  "default density and Cd")
+    solid.add_argument("--volume", metavar="VDB", type=path_text("a .vdb file"),
+                       help="a baked .vdb: trilinear in its grids, through its transform")
+    p.add_argument("--grid", type=name_text("a grid name"),
+                   help="--volume: the one grid to read (float: the scalar, Vec3: the colour); default density and Cd")
     p.add_argument("--size", nargs="+", type=_integer, default=[1024], metavar="N",
                    help="map size in texels: N for N x N, or W H (default 1024)")
     p.add_argument("--padding", type=_integer, default=4, metavar="P",
                    help="texels past the UV seams that take the nearest inside texel's value (default 4)")
-    p.add_argument("--normal-map", metavar="FILE", help="also a tangent-space normal map (.png or .exr) from "
-                                                        "the solid's gradient (OpenGL convention, green along +v)")
+    p.add_argument("--normal-map", metavar="FILE", type=path_text("a .png or .exr file"),
+                   help="also a tangent-space normal map (.png or .exr) from the solid's gradient (OpenGL "
+                        "convention, green along +v)")
     p.add_argument("--height-scale", type=_number, metavar="S",
                    help="--normal-map: the height is S * the scalar (world units; default 0.05)")
-    p.add_argument("--rest", metavar="MESH", help="the rest pose of MESH (same topology): its points are where "
-                                                  "the solid is evaluated; MESH's UVs, else the rest pose's")
+    p.add_argument("--rest", metavar="MESH", type=path_text("a mesh file"),
+                   help="the rest pose of MESH (same topology): its points are where the solid is evaluated; "
+                        "MESH's UVs, else the rest pose's")
     p.add_argument("-o", "--output", action="append", required=True, metavar="FILE",
+                   type=path_text("a .png or .exr file"),
                    help=".png (8-bit sRGB colour) or .exr (linear R G B, A coverage, and the scalar); repeatable")
-    p.add_argument("--colormap", help="colormap of a texture or noise (voxbake list colormaps)")
+    p.add_argument("--colormap", type=COLORMAP_TEXT, help="colormap of a texture or noise (voxbake list colormaps)")
     add_param_options(p, NOISE_PARAMS, title="noise parameters (for a noise, or a texture's noise)")
     add_param_options(p, texture_only_params(), title="texture parameters (voxbake show TEXTURE)")
     p.set_defaults(run=run)
@@ -92,13 +98,6 @@ def run(args) -> int:
     from voxbake.opencl.runtime import get_runtime
     from voxbake.scene.uvbake import bake_uv, check_map_size, check_outputs, require_uvs, write_uv_map
 
-    for option, value, wanted in (("MESH", args.mesh, "a mesh file or a built-in mesh"),
-                                  ("--volume", args.volume, "a .vdb file"), ("--rest", args.rest, "a mesh file"),
-                                  ("--normal-map", args.normal_map, "a .png or .exr file"),
-                                  ("--grid", args.grid, "a grid name"), ("--colormap", args.colormap, "a colormap name"),
-                                  ("-o", "" if "" in args.output else None, "a .png or .exr file")):
-        if value == "":  # an empty string is not "not given"
-            args.usage_error(f"{option}: give {wanted}, not an empty string")
     if args.volume is not None and args.device is not None:
         args.usage_error("--device does not apply to --volume: a VDB is sampled on the CPU, no OpenCL device is opened")
     if len(args.size) > 2:

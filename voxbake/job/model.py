@@ -62,6 +62,11 @@ def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+def _is_text(v) -> bool:
+    """A string that is not empty or blank (a path, a grid or device name)."""
+    return isinstance(v, str) and v.strip() != ""
+
+
 @dataclasses.dataclass(frozen=True)
 class Domain:
     """Where the field is baked. Without bounds, the grid covers the mesh's or shape's bounds
@@ -241,11 +246,11 @@ _TYPES = {
     ("grid", "resolution"): ("an integer >= 1", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1),
     ("grid", "voxel_size"): ("a positive number", lambda v: _is_number(v) and v > 0),
     ("sparse", "mask"): ('"band", "inside" or "above"', lambda v: v in MASKS),
-    ("sparse", "mesh"): ("a mesh file path or built-in name", lambda v: isinstance(v, str) and v != ""),
+    ("sparse", "mesh"): ("a mesh file path or built-in name", _is_text),
     ("sparse", "band"): ("a positive number", lambda v: _is_number(v) and v > 0),
     ("sparse", "cutoff"): ("a number", _is_number),
     ("sparse", "margin"): ("a number >= 0", lambda v: _is_number(v) and v >= 0),
-    ("shape", "mesh"): ("a mesh file path or built-in name", lambda v: isinstance(v, str) and v != ""),
+    ("shape", "mesh"): ("a mesh file path or built-in name", _is_text),
     ("shape", "band"): ("a positive number", lambda v: _is_number(v) and v > 0),
     ("shape", "displace"): ("true or false", lambda v: isinstance(v, bool)),
     ("time", "time"): ("a number (seconds)", _is_number),
@@ -255,8 +260,8 @@ _TYPES = {
     ("time", "speed"): ("a number in [-1e6, 1e6] (lattice units per second)",
                         lambda v: _is_number(v) and abs(v) <= 1e6),
     ("output", "files"): ("a list of .vdb, .exr or .usda/.usdc/.usd paths", lambda v: isinstance(v, (list, tuple))
-                          and all(isinstance(f, str) and f for f in v)),
-    ("output", "grid_name"): ("a non-empty string", lambda v: isinstance(v, str) and v != ""),
+                          and all(_is_text(f) for f in v)),
+    ("output", "grid_name"): ("a name that is not empty or blank", _is_text),
     ("output", "gradient"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "channels"): ('a list of channel names, or "all"', lambda v: v == "all" or (
                              isinstance(v, (list, tuple)) and all(isinstance(c, str) for c in v))),
@@ -264,7 +269,7 @@ _TYPES = {
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
     ("device", "name"): ("a device index or name (voxbake devices lists them)",
-                         lambda v: (isinstance(v, str) and v.strip() != "")
+                         lambda v: _is_text(v)
                          or (isinstance(v, int) and not isinstance(v, bool))),
 }
 
