@@ -119,9 +119,11 @@ def test_deform_frames(small_disk):
                     "-o", str(disk / "d"), "-q")
     assert done.returncode == 1 and len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert "No space left on device" in done.stderr
-    leftovers = [p.name for p in (disk / "d").iterdir() if ".part" in p.name]
-    assert leftovers == []
-    for p in (disk / "d").iterdir():  # what is there is complete: it reads back
+    folder = disk / "d"
+    written = list(folder.iterdir()) if folder.exists() else []
+    assert not folder.exists() or written, "a failed write left the folder it made, empty"
+    assert [p.name for p in written if ".part" in p.name] == []
+    for p in written:  # what is there is complete: it reads back
         if p.suffix == ".vdb":
             from voxbake.files.verify import read_vdb_descriptors
 

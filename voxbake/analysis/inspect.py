@@ -96,6 +96,8 @@ def check_vdb_input(path) -> list:
         descriptors, _ = read_vdb_descriptors(path)
     except IncompleteFile as err:
         raise InspectError(f"{path}: not a readable OpenVDB file ({err})") from None
+    except OSError as err:  # no permission, a folder in the way
+        raise InspectError(f"{path}: cannot read ({err.strerror or type(err).__name__})") from None
     if not descriptors:
         raise InspectError(f"{path}: the file holds no grids")
     unsupported = [d for d in descriptors if d.value_type not in SUPPORTED_VALUE_TYPES]

@@ -73,9 +73,13 @@ def _field(args):
     reports = [r for r in inspect_file(Path(args.what)) if r.values is not None and r.values.ndim == 3]
     chosen = [r for r in reports if args.grid in (None, r.name)]
     if not chosen:
-        args.usage_error(f"no scalar grid {args.grid!r} in {args.what}")
-    if chosen[0].active_voxels == 0 or not np.isfinite(chosen[0].values).any():
+        args.usage_error(f"no scalar grid {args.grid!r} in {args.what}" if args.grid is not None else
+                         f"{args.what} has no scalar grid to analyse (a colour or vector grid has no spectrum)")
+    if chosen[0].active_voxels == 0:
         raise InspectError(f"{args.what}: grid {chosen[0].name!r} is empty (no active voxels): nothing to analyse")
+    if not np.isfinite(chosen[0].values).any():
+        raise InspectError(f"{args.what}: grid {chosen[0].name!r} has no finite values "
+                           f"({chosen[0].active_voxels:,} active voxels, all NaN or inf): nothing to analyse")
     return chosen[0].values, chosen[0].voxel_size[0], _stored_beta(Path(args.what))
 
 
@@ -99,12 +103,12 @@ def _stored_beta(path) -> float | None:
 
 def _check_plots(args) -> None:
     """--plot and --compare, before any work: a .png path we can write."""
-    from voxbake.files.atomic import check_output_path
+    from voxbake.files.atomic import check_distinct, check_output_path
 
-    for option in ("plot", "compare"):
-        path = getattr(args, option)
-        if path is not None:
-            check_output_path(path, (".png",))
+    plots = [p for p in (args.plot, args.compare) if p is not None]
+    for path in plots:
+        check_output_path(path, (".png",))
+    check_distinct(plots, [args.what])  # the two plots apart, and neither over the file analysed
 
 
 def _empty_level_set(args, err) -> None:

@@ -57,8 +57,8 @@ def add_parser(sub) -> None:
                    "(default) or a 2D atlas of slices")
     p.add_argument("--half", action="store_true", default=None, help="16-bit floats in the files")
     p.add_argument("--save-job", metavar="TOML", type=path_text("a .toml file for the job's preset"),
-                   help="also write the job as a preset (it bakes the same files); with --dry-run, the job is saved "
-                        "and nothing baked")
+                   help="also write the job as a preset (it bakes the same files), once the bake has succeeded; "
+                        "with --dry-run, the job is checked and saved and nothing baked")
     p.add_argument("--dry-run", action="store_true", help="check the job and print it as TOML; bake nothing")
     modes = p.add_argument_group("sparse, streamed and shaped bakes")
     modes.add_argument("--streamed", action="store_true", default=None,
@@ -149,13 +149,23 @@ def _sections(args, base: dict | None = None) -> dict:
     return out
 
 
+def preset_path(args) -> str | None:
+    """TEXTURE_NOISE_OR_PRESET as a preset's path, or None: a texture or noise name is the field
+    even where a file of that name lies in the folder (./marble or marble.toml is the file);
+    any other existing file, or a name ending in .toml, is a preset."""
+    what = args.what
+    if what.endswith(".toml") or (what not in TEXTURES and what not in BASES and Path(what).is_file()):
+        return what
+    return None
+
+
 def job_from_args(args):
     """The job of the command line: a preset with the typed options on top, or a texture or
     noise with them."""
     from voxbake.job.model import job_from_dict
     from voxbake.job.presets import load_job, merge, read_preset
 
-    if args.what.endswith(".toml") or Path(args.what).is_file():
+    if preset_path(args) is not None:
         base = read_preset(args.what)
         return load_job(args.what, {**_sections(args, base), **field_sections(args, None, base)})
     return job_from_dict(merge({}, {**_sections(args), **field_sections(args, args.what)}))
@@ -185,10 +195,10 @@ def _cluster(args) -> dict | None:
 
 
 def run(args) -> int:
-    from voxbake.files.atomic import check_output_path
+    from voxbake.files.atomic import check_distinct, check_output_path
     from voxbake.job.presets import job_toml, save_job
     from voxbake.job.model import FPS_WITHOUT_FRAMES, fps_applies
-    from voxbake.job.run import check_outputs, run as run_job
+    from voxbake.job.run import check_job, check_outputs, run as run_job
 
     job = job_from_args(args)
     if not job.outputs.files:
@@ -203,15 +213,15 @@ def run(args) -> int:
     check_outputs(job)
     if args.save_job is not None:
         check_output_path(args.save_job, (".toml",))
+        check_distinct([args.save_job], [preset_path(args)])  # the preset the job was read from
     if args.dry_run:  # the job, and saved where asked: a dry run that keeps its job bakes it later
+        check_job(job)  # what it would bake fits, without a device
         if args.save_job is not None:
             save_job(job, args.save_job)
         print(job_toml(job), end="")
         if args.save_job is not None:  # a TOML comment: the output stays the job's TOML
             print(f"# job saved as {args.save_job}")
         return 0
-    if args.save_job is not None:
-        save_job(job, args.save_job)
     chatty = _chatty(args)
 
     def report(r) -> None:
@@ -236,6 +246,7 @@ def run(args) -> int:
             print(result.summary())
     for path in result.stages:  # USD stages: one for the whole job, after its frames
         print(path)
-    if args.save_job is not None:
+    if args.save_job is not None:  # once the bake has worked: a failed one leaves no preset of itself
+        save_job(job, args.save_job)
         print(args.save_job)
     return 0

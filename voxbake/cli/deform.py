@@ -8,7 +8,7 @@ import math
 from voxbake.scene.deform import DEFORMERS
 from voxbake.domain.mesh import BUILT_IN_MESHES, load_mesh
 from voxbake.opencl.runtime import get_runtime
-from voxbake.scene.restpose import animate, read_sequence
+from voxbake.scene.restpose import animate, animation_outputs, read_sequence
 from voxbake.fields.textures import TEXTURES
 from voxbake.cli.options import _number, add_field_options, field_sections, name_text, path_text
 
@@ -51,7 +51,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from pathlib import Path
 
-    from voxbake.files.atomic import check_output_path
+    from voxbake.files.atomic import check_distinct, check_output_path
     from voxbake.fields.textures import TextureSpec
 
     from voxbake.files.usd import USD_SUFFIXES
@@ -87,6 +87,9 @@ def run(args) -> int:
         check_output_path(folder / "texture.vdb", (".vdb",))  # writable, before any work
     if stage is not None:
         check_output_path(stage, USD_SUFFIXES)
+    frame_count = len(args.sequence) if args.sequence else (24 if args.frames is None else args.frames)
+    check_distinct(animation_outputs(folder, stage, frame_count, not args.no_render),
+                   [args.mesh, *(args.sequence or [])])  # a mesh in the folder as frame_0000.ply
     runtime = get_runtime(args.device)  # the one device of every stage
     rest = load_mesh(args.mesh)
     sequence = read_sequence(args.sequence, rest) if args.sequence else None

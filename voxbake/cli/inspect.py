@@ -113,7 +113,8 @@ def run(args) -> int:
             else:
                 print(f"  active voxels {r.active_voxels:,} in {r.bbox_min} -> {r.bbox_max}")
                 print(f"  min {r.min:.6g}  max {r.max:.6g}  mean {r.mean:.6g}"
-                      + ("  (of the vector lengths)" if r.value_type.startswith("vec") else ""))
+                      + ("  (of the vector lengths)" if r.value_type.startswith("vec") else "")
+                      if r.has_statistics else "  no finite values: no statistics")
             most = max(r.histogram) if r.histogram else 0
             for count, lo in zip(r.histogram, r.bin_edges):
                 print(f"  {lo:+11.4g} {count:>11,} {_bar(count, most)}")

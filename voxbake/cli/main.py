@@ -130,10 +130,13 @@ def _is_stdout_error(err: OSError) -> bool:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extras = parser.parse_known_args(argv)
     except UsageError as err:
         return _usage_failure(err, err.prog)
     command = f"voxbake {args.command}"
+    if extras:  # argparse would name the top level; they are the command's
+        return _usage_failure(UsageError(f"unrecognized arguments: {' '.join(extras)}"), args.command_parser.prog,
+                              command)
 
     def usage_error(message: str):
         raise UsageError(message)

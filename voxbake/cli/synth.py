@@ -170,7 +170,7 @@ def _run_pixel(args) -> int:
     from voxbake.synth.pixel import grow
 
     _check_seed(args)
-    out = check_image_output(args.output)
+    out = check_image_output(args.output, [args.exemplar])
     exemplar = read_image(args.exemplar)
     runtime = get_runtime(args.device)
     r = grow(exemplar, args.size, window=args.window, epsilon=args.epsilon, sigma=args.sigma, seed=args.seed,
@@ -185,7 +185,7 @@ def _run_quilt(args) -> int:
     from voxbake.synth.quilt import default_overlap, quilt, seam_error
 
     _check_seed(args)
-    out = check_image_output(args.output)
+    out = check_image_output(args.output, [args.exemplar])
     exemplar = read_image(args.exemplar)
     runtime = get_runtime(args.device)
     r = quilt(exemplar, args.size, block=args.block, overlap=args.overlap, tolerance=args.tolerance,
@@ -206,7 +206,7 @@ def _run_transfer(args) -> int:
     from voxbake.synth.transfer import correlation_measures, correspondence, transfer
 
     _check_seed(args)
-    out = check_image_output(args.output)
+    out = check_image_output(args.output, [args.source, args.target])
     source, target = read_image(args.source), read_image(args.target)
     runtime = get_runtime(args.device)
     r = transfer(source, target, block=args.block, overlap=args.overlap, passes=args.passes, blur=args.blur,
@@ -225,7 +225,7 @@ def _run_analogy(args) -> int:
     from voxbake.synth.analogy import analogy, check_analogy_inputs
     from voxbake.synth.images import check_image_output, read_image, write_image
 
-    out = check_image_output(args.output)
+    out = check_image_output(args.output, [args.a, args.a_prime, args.b])
     a, a_prime, b = read_image(args.a), read_image(args.a_prime), read_image(args.b)
     check_analogy_inputs(a, a_prime, b, args.kappa, args.levels)
     runtime = get_runtime(args.device)

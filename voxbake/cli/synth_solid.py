@@ -61,7 +61,7 @@ def add_solid_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from voxbake.files.atomic import check_output_path
+    from voxbake.files.atomic import check_distinct, check_output_path
     from voxbake.progress import Progress
     from voxbake.opencl.runtime import get_runtime
     from voxbake.synth.exemplar import read_exemplar, resize_exemplar
@@ -70,6 +70,7 @@ def run(args) -> int:
     from voxbake.files.usd import USD_SUFFIXES
 
     paths = [check_output_path(o, (".vdb", ".exr", *USD_SUFFIXES)) for o in args.output]
+    check_distinct(paths, [args.exemplar] + [getattr(args, f"exemplar_{a}") for a in "xyz"])
     if any(p.suffix.lower() in USD_SUFFIXES for p in paths) and not any(p.suffix.lower() == ".vdb" for p in paths):
         args.usage_error("a USD stage references the solid's VDB file: add a .vdb output (-o stone.vdb)")
     given = [a for a in "xyz" if getattr(args, f"exemplar_{a}") is not None]

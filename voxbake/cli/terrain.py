@@ -38,13 +38,14 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from voxbake.files.atomic import check_output_path
+    from voxbake.files.atomic import check_distinct, check_output_path
 
     paths = [check_output_path(o, (".ply", ".obj", ".vtp", ".exr")) for o in args.output]
     if args.up is not None and not any(p.suffix.lower() == ".obj" for p in paths):
         args.usage_error("--up is for OBJ outputs; PLY and VTP are written Z-up")
     if args.normal_map is not None:
         check_output_path(args.normal_map, (".exr",))
+    check_distinct(paths + ([args.normal_map] if args.normal_map is not None else []))
     params = collect_params(args, NOISE_PARAMS)
     if args.generator == "fbm":
         for option in ("levels", "roughness"):

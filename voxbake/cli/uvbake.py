@@ -104,7 +104,7 @@ def run(args) -> int:
         args.usage_error(f"--size takes N or W H, got {len(args.size)} numbers")
     if args.height_scale is not None and args.normal_map is None:
         args.usage_error("--height-scale applies to --normal-map only")
-    check_outputs(args.output, args.normal_map)  # before any work
+    check_outputs(args.output, args.normal_map, [args.mesh, args.volume, args.rest])  # before any work
     size = check_map_size(args.size[0] if len(args.size) == 1 else tuple(args.size), bool(args.normal_map))
     start = time.perf_counter()
     runtime = None if args.volume is not None else get_runtime(args.device)

@@ -61,9 +61,18 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
     if path.suffix.lower() not in suffixes:
         raise OutputError(f"{path}: unknown output format {path.suffix or '(none)'!r}; "
                           f"use {' or '.join(suffixes)}")
+    try:
+        return _check_output_folder(path)
+    except OSError as err:  # a folder on the way we may not look into, a path past PATH_MAX
+        raise OutputError(f"{path}: cannot write there ({err.strerror or type(err).__name__})") from None
+
+
+def _check_output_folder(path: Path) -> Path:
     # Missing folders are made when writing; the nearest existing one must be writable.
     folder = path.parent
     while not folder.exists() and folder != folder.parent:
+        if folder.is_symlink():  # a link to nowhere (or to itself): mkdir would fail after the bake
+            raise OutputError(f"{path}: {folder} is a symbolic link that leads nowhere")
         folder = folder.parent
     if not folder.is_dir():
         raise OutputError(f"{path}: {folder} is not a folder")
@@ -156,10 +165,12 @@ def atomic_output(path, verify: Callable[[Path], None] | None = None):
     SIGTERM/SIGHUP exception included, the temporary is removed. Write errors become one-line
     OutputErrors naming the cause (e.g. "No space left on device")."""
     path = Path(path)
+    made = _missing_folders(path.parent)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = _create_temporary(path)
     except OSError as err:
+        _remove_empty(made)
         raise OutputError(f"{path}: cannot write ({err.strerror})") from None
     try:
         try:
@@ -188,7 +199,69 @@ def atomic_output(path, verify: Callable[[Path], None] | None = None):
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        _remove_empty(made)
         raise
+
+
+def _missing_folders(folder: Path) -> list[Path]:
+    """The folders atomic_output is about to make for `folder`, deepest first."""
+    missing = []
+    while not folder.exists() and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    return missing
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove the folders a failed write made (deepest first), where nothing else has gone in."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
+def check_distinct(outputs, inputs=()) -> None:
+    """Refuse, before any work, an output given twice (two names of one file included) or an
+    output that would replace one of the inputs: `outputs` and `inputs` are paths (inputs
+    that name no file, such as built-in meshes, are skipped)."""
+    folders: dict[str, str] = {}  # a folder's real path, once per folder (frames share one)
+
+    def real(path: Path) -> str:
+        folder = str(path.parent)
+        if folder not in folders:
+            folders[folder] = os.path.realpath(folder)
+        return os.path.join(folders[folder], path.name)
+
+    seen: dict[str, Path] = {}
+    for out in map(Path, outputs):
+        key = real(out)
+        if key in seen:
+            same = "" if str(seen[key]) == str(out) else f" (as {seen[key]})"
+            raise OutputError(f"{out}: given twice as an output{same}; each output needs its own file")
+        seen[key] = out
+    for given in (Path(i) for i in inputs if i is not None):
+        with contextlib.suppress(OSError):
+            key = os.path.realpath(given)  # an input that is a link: the file it names
+            if given.is_file() and key in seen:
+                raise OutputError(f"{seen[key]}: the output would overwrite the input {given}; write it elsewhere")
+
+
+@contextlib.contextmanager
+def suffix_lowered(tmp: Path):
+    """For writers that pick their format by the suffix in lower case only (pyvista's mesh
+    writers and screenshots): yield `tmp` with a lower-case suffix, and move what was written
+    there over `tmp` when done; removed on any failure."""
+    written = tmp.with_suffix(tmp.suffix.lower())
+    if written == tmp:
+        yield tmp
+        return
+    try:
+        yield written
+        os.replace(written, tmp)
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(written)
 
 
 def stale_temporaries(path) -> list[Path]:

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.atomic import atomic_output, check_output_path, suffix_lowered
 from voxbake.files.verify import mesh_verifier
 
 MESH_OUTPUTS = (".ply", ".obj", ".vtp")
@@ -42,6 +42,7 @@ def save_polydata(poly, path) -> Path:
             data = vtp_bytes(poly)
             with open(tmp, "wb") as f:
                 f.write(data)
-        else:
-            poly.save(str(tmp))
+        else:  # (t.PLY went to .t.PLY.*.part.PLY.ply before)
+            with suffix_lowered(tmp) as written:
+                poly.save(str(written))
     return path

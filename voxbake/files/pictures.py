@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.atomic import atomic_output, check_output_path, suffix_lowered
 from voxbake.files.verify import image_verifier
 from voxbake.errors import OutputError, ParameterError
 
@@ -59,6 +59,8 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str | No
     pv = pyvista_offscreen()
     img = image_data(values, voxel_size, origin)
     finite = values[np.isfinite(values)]
+    if finite.size == 0:  # nothing a colour scale or a level could be made from
+        raise ParameterError(f"{name or 'the grid'}: no finite values to draw")
     if clim is None and not colour and finite.size:
         clim = (float(finite.min()), float(finite.max()))
     bar = {"title": name or "values", "color": "black"}
@@ -88,8 +90,9 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str | No
         plotter.add_text(title, font_size=10, color="black")
     plotter.camera_position = "iso"
     if path is not None:
-        with atomic_output(path, verify=image_verifier("PNG", size=tuple(window))) as tmp:
-            plotter.screenshot(str(tmp))
+        with atomic_output(path, verify=image_verifier("PNG", size=tuple(window))) as tmp, \
+                suffix_lowered(tmp) as written:
+            plotter.screenshot(str(written))
     if show:
         plotter.show()
     plotter.close()

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import copy
 import os
+import stat
 import tomllib
 from pathlib import Path
 
@@ -60,16 +61,34 @@ class PresetError(VoxbakeError):
     """A preset file that cannot be read or holds a bad key or value."""
 
 
+MAX_PRESET_BYTES = 1 << 20  # a preset is a few hundred bytes; past this it is not one
+
+
+def _preset_text(path: Path) -> str:
+    """The preset's text, from a regular file of at most MAX_PRESET_BYTES (a FIFO would block
+    the read forever, /dev/zero fill the memory)."""
+    with open(path, "rb", opener=lambda p, flags: os.open(p, flags | os.O_NONBLOCK)) as f:
+        info = os.fstat(f.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise PresetError(f"{path}: not a regular file (a pipe, a device or a socket); a preset is a .toml file")
+        if info.st_size > MAX_PRESET_BYTES:
+            raise PresetError(f"{path}: {info.st_size:,} bytes is not a preset (at most {MAX_PRESET_BYTES:,})")
+        return f.read(MAX_PRESET_BYTES + 1).decode("utf-8")
+
+
 def read_preset(path) -> dict:
     """A preset file's sections, checked, with mesh paths made relative to the file (like an
     include); PresetError names the file and key."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(_preset_text(path))
     except OSError as err:
         raise PresetError(f"{path}: cannot read preset ({err.strerror})") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise PresetError(f"{path}: not valid TOML ({err})") from None
+    if not data:  # an emptied or truncated file is not "the defaults"
+        raise PresetError(f"{path}: the preset is empty (no sections, no keys): nothing to bake; "
+                          "a preset names at least its field ([noise] or [texture]) or its outputs")
     try:
         check_sections(data, str(path))
     except VoxbakeError as err:

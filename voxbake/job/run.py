@@ -23,7 +23,7 @@ from voxbake.bake.sparse import bake_bricks, bake_streamed, bricks_above_exact
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import load_mesh
 from voxbake.errors import ParameterError, VoxbakeError
-from voxbake.files.atomic import check_output_path
+from voxbake.files.atomic import check_distinct, check_output_path
 from voxbake.files.exr import write_exr
 from voxbake.files.vdb import VolumeGrid, conventional_class, write_vdb
 from voxbake.job.frames import check_patterns, frame_path, has_placeholder
@@ -112,6 +112,11 @@ def check_outputs(job: Job) -> None:
         if frames is None and has_placeholder(f):
             raise JobError(f"{f}: a frame placeholder needs a frame range (--frames FIRST-LAST)")
         check_output_path(frame_path(f, frames.first if frames else None), OUTPUT_SUFFIXES)
+    # two names of one file (x.vdb twice, fire_####.vdb beside fire_$F4.vdb) would be written
+    # twice, and an output over the job's mesh would replace it
+    numbers = frames.numbers() if frames is not None else [None]
+    check_distinct([frame_path(f, n) for f in files if not is_usd(f) for n in numbers] +
+                   [f for f in files if is_usd(f)], [job.domain.mesh_name])  # a stage is one for all frames
     if frames is not None:  # every frame's field, before the first is written (fire's time at the last frame)
         for frame, t in job.timing.times():
             try:
@@ -141,6 +146,19 @@ def write_stages(p: Plan, results: list[FrameResult], fields) -> list[Path]:
             volumes.append(Volume(name, [Field(*f) for f in fields], files))
         written.append(write_stage(out, volumes=volumes, fps=job.timing.fps))
     return written
+
+
+def check_job(job: Job) -> Plan:
+    """What a dry run checks, opening no device: the outputs (check_outputs), then the grid, mesh
+    and bricks resolved with their host memory checks (plan), and a dense bake's arrays against
+    the host's memory (the device's own limits are checked when it bakes)."""
+    check_outputs(job)
+    p = plan(job, device=False)
+    if job.domain.mode == "dense":
+        floats = sum(c for _, c in job_channels(job))
+        check_host_fits(p.grid.voxel_count * floats * 4, f"a dense bake of {p.grid.voxel_count:,} voxels",
+                        "use a larger voxel size (or --res), or smaller bounds, or a sparse or streamed bake")
+    return p
 
 
 def plan(job: Job, runtime: Runtime | None = None, *, device: bool = True) -> Plan:

@@ -118,6 +118,28 @@ class Animation:
     stage: Path | None = None  # the USD stage, when one was asked for
 
 
+def animation_outputs(folder, usd, frames: int, render: bool = True) -> list[Path]:
+    """The files `animate` writes for `frames` poses: into `folder` (texture.vdb, each frame's
+    .vtp and .ply, with `render` its .png and animation.gif) and the USD stage `usd` (with its
+    <stem>_texture.vdb where there is no folder); either may be None."""
+    out = []
+    if folder is not None:
+        folder = Path(folder)
+        out.append(folder / "texture.vdb")
+        for f in range(frames):
+            out += [folder / f"frame_{f:04d}.vtp", folder / f"frame_{f:04d}.ply"]
+            if render:
+                out.append(folder / f"frame_{f:04d}.png")
+        if render:
+            out.append(folder / "animation.gif")
+    if usd is not None:
+        usd = Path(usd)
+        out.append(usd)
+        if folder is None:
+            out.append(usd.with_name(f"{usd.stem}_texture.vdb"))
+    return out
+
+
 def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | None = None, frames: int | None = None,
             amount: float | None = None, sequence: list[TriangleMesh] | None = None, resolution: int = 128,
             band: float | None = None, inside: bool = False, render: bool = True, runtime=None,

@@ -35,7 +35,16 @@ def _plane(size: float, resolution: int):
         raise ParameterError(f"resolution = {resolution!r} must be an integer in 2..16385")
     if not (size > 0 and math.isfinite(size)):
         raise ParameterError(f"size = {size!r} must be a positive distance")
+    # the points are float32: their spacing a normal float32 (1e-320 gave 0 spacing and NaN
+    # texture coordinates), the plane's half within its range
+    f32 = np.finfo(np.float32)
+    step = size / (resolution - 1)
+    if not (size / 2 <= f32.max and step >= f32.tiny):
+        raise ParameterError(f"size = {size!r}: {resolution} points {step:.3g} apart are outside float32's normal "
+                             f"range [{float(f32.tiny):.3g}, {float(f32.max):.3g}]")
     axis = np.linspace(-size / 2, size / 2, resolution).astype(np.float32)
+    if not np.all(np.diff(axis) > 0):
+        raise ParameterError(f"size = {size!r}: {resolution} points across it are not distinct in float32")
     return axis, axis.copy()
 
 

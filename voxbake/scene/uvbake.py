@@ -39,7 +39,7 @@ from voxbake.errors import GridTooLargeError, OutputError, ParameterError
 from voxbake.fields.colormaps import evaluate as colormap_evaluate, get_colormap
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.textures import TextureSpec
-from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.opencl.memory import host_available_bytes
 from voxbake.opencl.runtime import Runtime
 
@@ -237,6 +237,11 @@ class VolumeSolid:
             (colour @ np.array([0.2126, 0.7152, 0.0722], np.float32)).astype(np.float32)
         if colour is None:
             colour = np.repeat(np.clip(values, 0, 1)[:, None], 3, axis=1)
+        for name, got in ((self.scalar_grid, values if self._scalar else None), (self.colour_grid, colour)):
+            if got is not None and not np.isfinite(got).all():  # a map of NaN texels is no map
+                bad = int(np.count_nonzero(~np.isfinite(got).reshape(len(points), -1).all(axis=1)))
+                raise ParameterError(f"{self.path}: grid {name!r} holds NaN or inf voxels where the surface lies "
+                                     f"({bad:,} of {len(points):,} surface points): nothing finite to map")
         return values, colour
 
     def gradient(self, points):
@@ -496,15 +501,14 @@ def _exr(tmp: Path, uvmap: UVMap, channels: dict, layout: str) -> None:
     OpenEXR.File(header, {k: np.ascontiguousarray(v, np.float32) for k, v in channels.items()}).write(str(tmp))
 
 
-def check_outputs(paths, normal_path=None) -> tuple[list[Path], Path | None]:
-    """Refuse, before any work, an output of another format or in a folder we cannot write."""
+def check_outputs(paths, normal_path=None, inputs=()) -> tuple[list[Path], Path | None]:
+    """Refuse, before any work, an output of another format or in a folder we cannot write, one
+    given twice, or one that would overwrite one of the `inputs` (the mesh, volume, rest pose)."""
     out = [check_output_path(p, OUTPUT_SUFFIXES) for p in paths]
     if not out:
         raise OutputError("nothing to write: give a .png or .exr output")
     normal = check_output_path(normal_path, OUTPUT_SUFFIXES) if normal_path is not None else None
-    every = out + ([normal] if normal else [])
-    if len({p.resolve() for p in every}) != len(every):
-        raise OutputError("the outputs must be different files")
+    check_distinct(out + ([normal] if normal else []), inputs)
     return out, normal
 
 

@@ -7,6 +7,7 @@ on colour only). Outputs go through atomic_output: a failure leaves no file.
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
 from voxbake.errors import OutputError, ParameterError
-from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.version import __version__
 
 INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
@@ -41,9 +42,18 @@ def read_image(path) -> np.ndarray:
     return image
 
 
+MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels
+
+
 def _read_pillow(path: Path) -> np.ndarray:
     try:
-        with Image.open(path) as im:
+        with warnings.catch_warnings():  # Pillow's own warning past 89 megapixels: the cap below refuses first
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            im = Image.open(path)
+        with im:
+            if im.width * im.height > MAX_IMAGE_PIXELS:  # before its pixels are decoded
+                raise ParameterError(f"{path}: {im.width} x {im.height} pixels is more than the {MAX_IMAGE_PIXELS:,} "
+                                     "an image may have here; downscale it")
             im.load()
             mode = im.mode
             if mode in ("1", "L", "LA", "P", "PA", "RGB", "RGBA", "CMYK", "YCbCr", "LAB", "HSV"):
@@ -58,7 +68,7 @@ def _read_pillow(path: Path) -> np.ndarray:
             else:  # I;16, I, F: 16-bit or float grey
                 array = np.asarray(im)
                 scale = 65535.0 if mode.startswith("I") else 1.0
-    except (UnidentifiedImageError, OSError, ValueError) as err:
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as err:
         raise ParameterError(f"{path}: cannot read the image ({err})") from None
     array = array.astype(np.float32) / np.float32(scale)
     if array.ndim == 2:
@@ -85,9 +95,12 @@ def _read_exr(path: Path) -> np.ndarray:
     return np.ascontiguousarray(np.stack(planes, axis=-1).astype(np.float32))
 
 
-def check_image_output(path) -> Path:
-    """Refuse, before any work, an output that is not .png/.exr or not writable."""
-    return check_output_path(path, OUTPUT_SUFFIXES)
+def check_image_output(path, inputs=()) -> Path:
+    """Refuse, before any work, an output that is not .png/.exr, not writable, or one of the
+    `inputs` (image paths) it would overwrite."""
+    out = check_output_path(path, OUTPUT_SUFFIXES)
+    check_distinct([out], inputs)
+    return out
 
 
 def to_uint8(image: np.ndarray) -> np.ndarray:

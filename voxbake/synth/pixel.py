@@ -57,8 +57,10 @@ def check_pixel_options(exemplar_shape, window: int, epsilon: float, sigma: floa
         raise ParameterError(f"the exemplar ({cols}x{rows} pixels) is smaller than the window ({window}x{window})")
     if not (np.isfinite(epsilon) and 0 <= epsilon <= 10):
         raise ParameterError(f"epsilon = {epsilon} is outside [0, 10]")
-    if sigma is not None and not (np.isfinite(sigma) and 0 < sigma <= 1e3):
-        raise ParameterError(f"sigma = {sigma} must be in (0, 1000] pixels")
+    # below 0.01 pixels every weight but the centre's is 0 already (exp(-5000)), and a sigma
+    # whose square underflows made the centre's 0/0
+    if sigma is not None and not (np.isfinite(sigma) and 0.01 <= sigma <= 1e3):
+        raise ParameterError(f"sigma = {sigma} must be in [0.01, 1000] pixels")
 
 
 def grow(exemplar, size, *, window: int = DEFAULT_WINDOW, epsilon: float = DEFAULT_EPSILON,
