@@ -80,7 +80,9 @@ def test_help_has_an_example(command, capsys):
 ])
 def test_bad_input_exit_codes_and_no_file(tmp_path, capsys, args, code, message):
     out = tmp_path / "x.vdb"
-    base = ["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "--res", "4", "-o", str(out)]
+    base = ["bake", "perlin", "--bounds", "0", "0", "0", "1", "1", "1", "-o", str(out)]
+    if "--res" not in args:
+        base += ["--res", "4"]
     assert main(base + args) == code  # argparse's errors too: main returns, it does not exit
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
@@ -397,6 +399,17 @@ def test_a_usage_error_points_to_its_commands_help(capsys):
     usage, error = capsys.readouterr().err.strip().splitlines()
     assert usage == "usage: voxbake bench ... (run 'voxbake bench --help' for its options)"
     assert error.startswith("voxbake bench: error: --warp 0")
+
+
+def test_an_option_given_twice_is_refused(tmp_path, capsys):
+    """Not "the last one wins": the first --save-job was silently not written."""
+    assert main(["bake", "perlin", "--res", "8", "-o", str(tmp_path / "x.vdb"), "--save-job", str(tmp_path / "a.toml"),
+                 "--save-job", str(tmp_path / "b.toml")]) == 2
+    error = capsys.readouterr().err.strip().splitlines()[-1]
+    assert error == "voxbake bake: error: --save-job is given twice; give it once"
+    assert main(["bake", "perlin", "--res", "8", "--res", "9", "-o", str(tmp_path / "x.vdb")]) == 2
+    assert "--res is given twice" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_an_argparse_error_is_one_line_too(capsys):

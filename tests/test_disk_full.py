@@ -153,3 +153,16 @@ def test_atomic_output_reports_the_cause_of_a_short_file(small_disk):
         with atomic_output(disk / "x.bin", verify=verify) as tmp:
             silent_writer(tmp)
     assert sorted(p.name for p in disk.iterdir()) == ["filler"]
+
+
+def test_synth_image_names_its_output_not_the_temporary(small_disk, tmp_path):
+    """The EXR library's error names the file it failed to write: the temporary, which the user
+    never sees; the line names the output."""
+    from PIL import Image
+
+    exemplar = tmp_path / "ex.png"
+    Image.fromarray((np.random.default_rng(1).random((24, 24, 3)) * 255).astype(np.uint8)).save(exemplar)
+    disk = small_disk(leave_kib=8)
+    done = _voxbake("synth", "quilt", str(exemplar), "--size", "96", "--block", "8", "-o", str(disk / "q.exr"), "-q")
+    _assert_refused(done, disk)
+    assert str(disk / "q.exr") in done.stderr and ".part" not in done.stderr, done.stderr

@@ -216,3 +216,16 @@ def test_unknown_arguments_point_to_the_commands_usage(capsys):
     usage, error = capsys.readouterr().err.strip().splitlines()
     assert usage == "usage: voxbake show ... (run 'voxbake show --help' for its options)"
     assert error == "voxbake show: error: unrecognized arguments: extra"
+
+
+@pytest.mark.parametrize("argv, suffix", [
+    (["synth", "quilt", "{}", "-o", "q.png"], ".png"), (["inspect", "{}"], ".vdb"),
+    (["bake", "perlin", "--res", "8", "--shape", "{}", "-o", "s.vdb"], ".ply"),
+    (["uvbake", "torus", "--volume", "{}", "-o", "u.png"], ".vdb"),
+])
+def test_a_pipe_as_an_input_is_named_so(tmp_path, monkeypatch, capsys, argv, suffix):
+    """A pipe (or device) where a file is read is "not a regular file", not "no such file"."""
+    monkeypatch.chdir(tmp_path)
+    os.mkfifo(f"in{suffix}")
+    refused(capsys, [f"in{suffix}" if a == "{}" else a for a in argv], f"in{suffix}", "not a regular file")
+    assert [p.name for p in tmp_path.iterdir()] == [f"in{suffix}"]

@@ -23,3 +23,17 @@ class GridTooLargeError(VoxbakeError):
 
 class OutputError(VoxbakeError):
     """An output path is unwritable or of an unknown format."""
+
+
+def not_a_file(path, what: str | None = None) -> str:
+    """Why `path`, which is not a regular file, cannot be read as a `what` (the message's tail):
+    missing, a folder, or a pipe, device or socket (which "no such file" misnamed)."""
+    import os
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return f"no such {what or 'file'}"
+    kind = "a folder" if stat.S_ISDIR(mode) else "a pipe, a device or a socket"
+    return f"is {kind}, not a regular file" + (f" ({what} wanted)" if what else "")

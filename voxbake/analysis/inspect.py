@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from voxbake.errors import VoxbakeError
+from voxbake.errors import VoxbakeError, not_a_file
 from voxbake.openvdb_binding import vdb
 
 HISTOGRAM_BINS = 16
@@ -189,7 +189,7 @@ def inspect_file(path) -> list[GridReport]:
     if path.is_dir():
         raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")
     if not path.is_file():
-        raise InspectError(f"{path}: no such file")
+        raise InspectError(f"{path}: {not_a_file(path)}")
     suffix = path.suffix.lower()
     if suffix == ".vdb":
         return inspect_vdb(path)

@@ -53,10 +53,27 @@ class Terminated(BaseException):
         self.signum = signum
 
 
+class _StoreOnce(argparse._StoreAction):
+    """argparse's default action, but an option given twice is refused: with "the last one
+    wins", `--save-job a.toml --save-job b.toml` ignored the first. (Each parse builds its
+    parsers anew, so the action's memory is one parse's.)"""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.given = False
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if option_string is not None and self.given:
+            parser.error(f"{'/'.join(self.option_strings)} is given twice; give it once")
+        self.given = True
+        super().__call__(parser, namespace, values, option_string)
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
+        self.register("action", None, _StoreOnce)
 
     def error(self, message):
         # argparse would print this parser's whole usage (a dozen lines) and exit: main prints

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from voxbake.errors import VoxbakeError
+from voxbake.errors import VoxbakeError, not_a_file
 from voxbake.openvdb_binding import vdb
 
 USD_SUFFIXES = (".usd", ".usda", ".usdc", ".usdz")
@@ -150,7 +150,7 @@ def read_mesh(path) -> TriangleMesh:
         raise MeshError(f"{path}: unknown mesh format {path.suffix or '(none)'!r}; use one of "
                         + ", ".join(MESH_SUFFIXES))
     if not path.is_file():
-        raise MeshError(f"{path}: no such mesh file")
+        raise MeshError(f"{path}: {not_a_file(path, 'mesh file')}")
     if path.suffix.lower() in USD_SUFFIXES:
         return read_usd(path)
     try:

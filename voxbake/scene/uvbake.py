@@ -35,7 +35,7 @@ import numpy as np
 
 from voxbake.bake.points import evaluate_points, evaluate_texture
 from voxbake.domain.mesh import UV_NOTE, MeshError, TriangleMesh
-from voxbake.errors import GridTooLargeError, OutputError, ParameterError
+from voxbake.errors import GridTooLargeError, OutputError, ParameterError, not_a_file
 from voxbake.fields.colormaps import evaluate as colormap_evaluate, get_colormap
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.textures import TextureSpec
@@ -189,7 +189,7 @@ class VolumeSolid:
 
         self.path = Path(path)
         if not self.path.is_file():
-            raise ParameterError(f"{self.path}: no such volume file")
+            raise ParameterError(f"{self.path}: {not_a_file(self.path, 'volume file')}")
         try:
             found = {m.name: m.valueTypeName for m in vdb.readAllGridMetadata(str(self.path))}
         except (OSError, RuntimeError, ValueError) as err:

@@ -14,7 +14,7 @@ import numpy as np
 import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
-from voxbake.errors import OutputError, ParameterError
+from voxbake.errors import OutputError, ParameterError, not_a_file
 from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.version import __version__
 
@@ -27,7 +27,7 @@ def read_image(path) -> np.ndarray:
     when it is missing, unreadable, empty or not finite."""
     path = Path(path)
     if not path.is_file():
-        raise ParameterError(f"{path}: no such image file")
+        raise ParameterError(f"{path}: {not_a_file(path, 'image file')}")
     if path.stat().st_size == 0:
         raise ParameterError(f"{path}: the file is empty")
     suffix = path.suffix.lower()
@@ -126,8 +126,10 @@ def write_image(path, image: np.ndarray) -> Path:
                          {n: np.ascontiguousarray(image[:, :, c]) for c, n in enumerate("RGB")})
                 header = {"compression": OpenEXR.ZIP_COMPRESSION, "voxbake:version": __version__}
                 OpenEXR.File(header, chans).write(str(tmp))
-        except (RuntimeError, OSError, ValueError) as err:
-            raise OutputError(f"{path}: writing failed ({err})") from None
+        except (RuntimeError, OSError, ValueError) as err:  # the library names the temporary: name the path
+            reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+            reason = reason.replace(str(tmp), str(path))
+            raise OutputError(f"{path}: writing failed ({reason})") from None
     return path
 
 
