@@ -286,3 +286,24 @@ def test_a_path_under_a_file_fails_before_the_first_output(tmp_path, capsys):
     refused(capsys, ["bake", "perlin", *RES, "-o", tmp_path / "ok.vdb", "-o", tmp_path / "afile" / "x.vdb"], 1,
             "afile")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def test_a_time_past_the_phase_range_names_the_time(tmp_path, capsys):
+    """A field without a time parameter moves its phase by time x speed: the error said
+    "phase = 1e+308 is outside ..." of a phase nobody gave."""
+    for field in ("perlin", "marble"):
+        refused(capsys, ["bake", field, *RES, "--time", "1e7", "-o", tmp_path / "t.vdb"], 1, "time = 1e+07 s",
+                "moves the phase")
+    refused(capsys, ["bake", "perlin", *RES, "--time-speed", "2", "-o", tmp_path / "t.vdb"], 1, "speed needs a time",
+            "--time T")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_no_device_for_want_of_a_cache_says_so(tmp_path, monkeypatch):
+    from voxbake.opencl.runtime import _pocl_cache_hint
+
+    monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path / "cache"))
+    assert _pocl_cache_hint() == ""
+    (tmp_path / "file").touch()  # a cache below a file (root may write anywhere else)
+    monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path / "file" / "cache"))
+    assert "POCL_CACHE_DIR" in _pocl_cache_hint() and "file is not writable" in _pocl_cache_hint()

@@ -105,7 +105,11 @@ class NoiseSpec:
         second along `axis` (0, 1, 2 = x, y, z)."""
         phase = list(self.phase)
         phase[axis] += speed * time
-        return self.replace(phase=tuple(phase))
+        try:
+            return self.replace(phase=tuple(phase))
+        except ParameterError as err:  # the user gave a time, not a phase: say so
+            raise ParameterError(f"time = {time:g} s moves the phase to {phase[axis]:g} at speed {speed:g} "
+                                 f"along {'xyz'[axis]} ({err})") from None
 
     @property
     def octave_gain(self) -> float:

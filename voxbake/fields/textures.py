@@ -333,4 +333,8 @@ class TextureSpec:
             return self.replace_values(time=float(time))
         phase = list(self.values["phase"])
         phase[axis] += speed * time
-        return self.replace_values(phase=tuple(phase))
+        try:
+            return self.replace_values(phase=tuple(phase))
+        except ParameterError as err:  # the user gave a time, not a phase (as NoiseSpec.at_time)
+            raise ParameterError(f"time = {time:g} s moves the phase to {phase[axis]:g} at speed {speed:g} "
+                                 f"along {'xyz'[axis]} ({err})") from None

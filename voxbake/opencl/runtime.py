@@ -66,6 +66,20 @@ def _platforms() -> list[cl.Platform]:
     return sorted(platforms, key=lambda p: (p.name, tuple(-n for n in _version_key(p.version))))
 
 
+def _pocl_cache_hint() -> str:
+    """PoCL offers no device when it cannot make its kernel cache (a HOME that does not exist
+    or is not ours): say where it looks, when that is the cause."""
+    folder = os.environ.get("POCL_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "pocl")
+    probe = folder
+    while not os.path.exists(probe) and os.path.dirname(probe) != probe:
+        probe = os.path.dirname(probe)
+    if os.access(probe, os.W_OK | os.X_OK):
+        return ""
+    return (f" (PoCL, the CPU driver, cannot make its cache {folder}: {probe} is not writable; "
+            "set POCL_CACHE_DIR or XDG_CACHE_HOME to a writable folder)")
+
+
 def _devices() -> list[tuple[cl.Platform, cl.Device]]:
     found = []
     for platform in _platforms():
@@ -74,7 +88,7 @@ def _devices() -> list[tuple[cl.Platform, cl.Device]]:
         except cl.Error:
             continue  # a platform with no usable device
     if not found:
-        raise DeviceError("OpenCL platforms exist but none has a usable device")
+        raise DeviceError("OpenCL platforms exist but none has a usable device" + _pocl_cache_hint())
     return found
 
 
