@@ -306,4 +306,4 @@ def test_no_device_for_want_of_a_cache_says_so(tmp_path, monkeypatch):
     assert _pocl_cache_hint() == ""
     (tmp_path / "file").touch()  # a cache below a file (root may write anywhere else)
     monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path / "file" / "cache"))
-    assert "POCL_CACHE_DIR" in _pocl_cache_hint() and "file is not writable" in _pocl_cache_hint()
+    assert "POCL_CACHE_DIR" in _pocl_cache_hint() and "file is not a folder" in _pocl_cache_hint()

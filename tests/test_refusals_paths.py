@@ -74,12 +74,18 @@ def test_deform_never_overwrites_its_mesh(tmp_path, capsys):
     assert mesh.read_bytes() == before and sorted(p.name for p in folder.iterdir()) == ["frame_0000.ply"]
 
 
-def test_a_saved_job_never_overwrites_its_preset(tmp_path, capsys):
+def test_a_saved_job_may_update_its_preset_once_the_bake_has_worked(tmp_path, capsys):
+    """The preset is read whole before the bake and the job saved after it: `--save-job` over
+    the preset updates it; a bake that fails leaves it as it was."""
+    from voxbake.job.presets import load_job
+
     preset = tmp_path / "p.toml"
     text = f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n'
     preset.write_text(text)
-    refused(capsys, ["bake", preset, "--save-job", preset], "would overwrite the input")
-    assert preset.read_text() == text and sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+    refused(capsys, ["bake", preset, "--res", "100000", "--save-job", preset], "a dense bake of")
+    assert preset.read_text() == text
+    assert main(["bake", str(preset), "--seed", "5", "--save-job", str(preset), "-q"]) == 0
+    assert load_job(preset).field.seed == 5 and (tmp_path / "p.vdb").is_file()
 
 
 # an output given twice: written twice, or one output silently lost
@@ -165,7 +171,7 @@ def test_a_volume_without_finite_values(tmp_path, capsys, value):
 def test_a_uv_map_of_a_nan_volume_is_refused(tmp_path, capsys):
     _vdb(tmp_path / "nan.vdb", np.nan, lo=-6, n=12, voxel=0.25)  # around the unit sphere
     refused(capsys, ["uvbake", "sphere", "--volume", tmp_path / "nan.vdb", "--size", "16", "-o", tmp_path / "u.exr"],
-            "NaN or inf", "nothing finite to map")
+            "NaN or inf", "a map needs finite values")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["nan.vdb"]
 
 
@@ -229,3 +235,48 @@ def test_a_pipe_as_an_input_is_named_so(tmp_path, monkeypatch, capsys, argv, suf
     os.mkfifo(f"in{suffix}")
     refused(capsys, [f"in{suffix}" if a == "{}" else a for a in argv], f"in{suffix}", "not a regular file")
     assert [p.name for p in tmp_path.iterdir()] == [f"in{suffix}"]
+
+
+def test_more_outputs_over_inputs(tmp_path, monkeypatch, capsys, image):
+    """The inputs each command checks its outputs against, where a suffix lets them meet."""
+    monkeypatch.chdir(tmp_path)
+    from voxbake.synth.images import write_image
+
+    write_image("ex.exr", np.full((24, 24), 0.5, np.float32))
+    before = (tmp_path / "ex.exr").read_bytes()
+    refused(capsys, ["synth", "solid", "ex.exr", "--res", "8", "-o", "s.vdb", "-o", "ex.exr"], "would overwrite")
+    assert (tmp_path / "ex.exr").read_bytes() == before
+    refused(capsys, ["synth", "analogy", image, image, "ex.exr", "-o", "ex.exr"], "would overwrite the input")
+    assert main(["deform", "torus", "--texture", "marble", "--frames", "2", "--res", "8", "-o", "t.usda"]) == 0
+    refused(capsys, ["bake", "perlin", "--res", "8", "--shape", "t.usda", "-o", "x.vdb", "-o", "t.usda"],
+            "would overwrite the input")
+
+
+def test_two_names_of_one_file_through_a_linked_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "real").mkdir()
+    os.symlink("real", "alias")
+    refused(capsys, ["bake", "perlin", "--res", "8", "-o", "real/x.vdb", "-o", "alias/x.vdb"], "given twice",
+            "real/x.vdb")
+    assert list((tmp_path / "real").iterdir()) == []
+
+
+def test_the_image_cap_holds_for_exr_and_not_for_reading_back_an_output(tmp_path):
+    import OpenEXR
+
+    from voxbake.errors import ParameterError
+    from voxbake.synth.images import read_image
+
+    big = tmp_path / "big.exr"
+    OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION}, {"Y": np.zeros((4100, 4100), np.float32)}).write(str(big))
+    with pytest.raises(ParameterError, match="^[^(]*4100 x 4100 pixels is more than"):  # one message, not nested
+        read_image(big)
+    assert read_image(big, max_pixels=None).shape == (4100, 4100, 1)  # quilt reads its own output back so
+
+
+def test_synth_device_before_and_after_the_method_is_one_option(tmp_path, capsys, image):
+    assert main(["synth", "--device", "0", "quilt", str(image), "-o", str(tmp_path / "q.png"), "--device", "0"]) == 2
+    usage, error = capsys.readouterr().err.strip().splitlines()
+    assert usage.startswith("usage: voxbake synth quilt ... ")
+    assert error == "voxbake synth quilt: error: --device is given twice; give it once"
+    assert not (tmp_path / "q.png").exists()

@@ -33,7 +33,9 @@ def not_a_file(path, what: str | None = None) -> str:
 
     try:
         mode = os.stat(path).st_mode
-    except OSError:
+    except FileNotFoundError:
         return f"no such {what or 'file'}"
+    except OSError as err:  # a loop of links, a name too long, a folder we may not enter
+        return f"cannot be read ({err.strerror or type(err).__name__})"
     kind = "a folder" if stat.S_ISDIR(mode) else "a pipe, a device or a socket"
     return f"is {kind}, not a regular file" + (f" ({what} wanted)" if what else "")

@@ -195,7 +195,7 @@ def _cluster(args) -> dict | None:
 
 
 def run(args) -> int:
-    from voxbake.files.atomic import check_distinct, check_output_path
+    from voxbake.files.atomic import check_output_path
     from voxbake.job.presets import job_toml, save_job
     from voxbake.job.model import FPS_WITHOUT_FRAMES, fps_applies
     from voxbake.job.run import check_job, check_outputs, run as run_job
@@ -208,14 +208,16 @@ def run(args) -> int:
     if args.dry_run and (args.workers is not None or args.scheduler is not None):
         args.usage_error("--dry-run bakes nothing: --workers and --scheduler do not apply")
     cluster = None if args.dry_run else _cluster(args)
-    # every output checked (its folder written to and cleaned) before any file is written:
-    # the job's TOML, the first output, or a cluster started
-    check_outputs(job)
     if args.save_job is not None:
+        # (over the preset it was read from too: read whole already, and written after the bake)
         check_output_path(args.save_job, (".toml",))
-        check_distinct([args.save_job], [preset_path(args)])  # the preset the job was read from
+    # every output checked (its folder written to and cleaned) before any file is written or a
+    # cluster started: once (a sequence's frame names are many), by the dry run's check_job,
+    # before the cluster, or by run_job
+    if cluster is not None:
+        check_outputs(job)
     if args.dry_run:  # the job, and saved where asked: a dry run that keeps its job bakes it later
-        check_job(job)  # what it would bake fits, without a device
+        check_job(job)  # the outputs, and that what it would bake fits, without a device
         if args.save_job is not None:
             save_job(job, args.save_job)
         print(job_toml(job), end="")

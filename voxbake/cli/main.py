@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import contextvars
 import errno
 import os
 import re
@@ -53,19 +54,22 @@ class Terminated(BaseException):
         self.signum = signum
 
 
+# The options given so far in the parse under way, by destination: one record for the whole
+# command line, so that an option a subcommand defines again (synth's --device, before and
+# after its method) is one option too.
+_GIVEN: contextvars.ContextVar[set | None] = contextvars.ContextVar("voxbake_options_given", default=None)
+
+
 class _StoreOnce(argparse._StoreAction):
     """argparse's default action, but an option given twice is refused: with "the last one
-    wins", `--save-job a.toml --save-job b.toml` ignored the first. (Each parse builds its
-    parsers anew, so the action's memory is one parse's.)"""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.given = False
+    wins", `--save-job a.toml --save-job b.toml` ignored the first."""
 
     def __call__(self, parser, namespace, values, option_string=None):
-        if option_string is not None and self.given:
-            parser.error(f"{'/'.join(self.option_strings)} is given twice; give it once")
-        self.given = True
+        given = _GIVEN.get()
+        if option_string is not None and given is not None:
+            if self.dest in given:
+                parser.error(f"{'/'.join(self.option_strings)} is given twice; give it once")
+            given.add(self.dest)
         super().__call__(parser, namespace, values, option_string)
 
 
@@ -74,6 +78,15 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
         self.register("action", None, _StoreOnce)
+
+    def parse_known_args(self, args=None, namespace=None):
+        if _GIVEN.get() is not None:  # a subcommand's parser, inside the command line's parse
+            return super().parse_known_args(args, namespace)
+        token = _GIVEN.set(set())
+        try:
+            return super().parse_known_args(args, namespace)
+        finally:
+            _GIVEN.reset(token)
 
     def error(self, message):
         # argparse would print this parser's whole usage (a dozen lines) and exit: main prints
@@ -152,8 +165,7 @@ def main(argv: list[str] | None = None) -> int:
         return _usage_failure(err, err.prog)
     command = f"voxbake {args.command}"
     if extras:  # argparse would name the top level; they are the command's
-        return _usage_failure(UsageError(f"unrecognized arguments: {' '.join(extras)}"), args.command_parser.prog,
-                              command)
+        return _usage_failure(UsageError(f"unrecognized arguments: {' '.join(extras)}"), args.command_parser.prog)
 
     def usage_error(message: str):
         raise UsageError(message)
@@ -167,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.stdout.flush()  # a full or closed stdout fails here, inside our handlers
         return code
     except UsageError as err:
-        return _usage_failure(err, args.command_parser.prog, command)
+        return _usage_failure(err, args.command_parser.prog)
     except VoxbakeError as err:
         if args.debug:
             raise
@@ -216,11 +228,11 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
-def _usage_failure(err: UsageError, prog: str, command: str | None = None) -> int:
+def _usage_failure(err: UsageError, prog: str) -> int:
     """The usage in one line (a command's full usage runs to a dozen): a pointer to its --help,
-    then the error; exit code 2."""
+    then the error, both naming the (sub)command `prog`; exit code 2."""
     _say(f"usage: {prog} ... (run '{prog} --help' for its options)")
-    _say(f"{command or prog}: error: {err}")
+    _say(f"{prog}: error: {err}")
     return 2
 
 

@@ -54,6 +54,7 @@ def _method(sub, name: str, help_text: str, description: str, seed: bool = True)
     p = sub.add_parser(name, help=help_text, description=description, epilog=EXAMPLES[name],
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     _common(p, seed)
+    p.set_defaults(command_parser=p)  # a usage error points to the method's --help
     return p
 
 
@@ -194,7 +195,8 @@ def _run_quilt(args) -> int:
     path = write_image(out, r.image)
     measures = r.measures()
     # the seam error of what was written (8-bit for PNG), not of the float image
-    measures["seam_error_min_cut"] = seam_error(read_image(path), r.label, r.source, exemplar, args.tileable)
+    written = read_image(path, max_pixels=None)  # the output as stored: its size was checked when asked for
+    measures["seam_error_min_cut"] = seam_error(written, r.label, r.source, exemplar, args.tileable)
     overlap = default_overlap(args.block) if args.overlap is None else args.overlap
     return _report(args, path, runtime, {"size": list(r.image.shape[1::-1]), "block": args.block,
                                          "overlap": overlap, **measures})
@@ -215,7 +217,7 @@ def _run_transfer(args) -> int:
     measures = r.measures()
     # the correlation of what was written (8-bit for PNG); null with a reason for a constant image
     measures.pop("correlation_reason", None)
-    measures.update(correlation_measures(correspondence(read_image(path), args.blur),
+    measures.update(correlation_measures(correspondence(read_image(path, max_pixels=None), args.blur),
                                          correspondence(target, args.blur)))
     return _report(args, path, runtime, {"size": list(r.image.shape[1::-1]), **measures})
 

@@ -57,7 +57,7 @@ def add_solid_parser(subparsers) -> None:
                    type=path_text("a .vdb, .exr or .usda file"),
                    help=".vdb (Cd and density grids), .exr (R, G, B and Y z slices) or .usda/.usdc/.usd (a stage "
                         "referencing the .vdb); repeat for several")
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, command_parser=p)  # a usage error points to synth solid's --help
 
 
 def run(args) -> int:

@@ -258,10 +258,22 @@ def suffix_lowered(tmp: Path):
         return
     try:
         yield written
+    except BaseException:
+        if not _same_file(written, tmp):
+            with contextlib.suppress(OSError):
+                os.unlink(written)
+        raise
+    # on a case-insensitive file system the writer wrote tmp itself; a writer that made no file
+    # leaves tmp empty, which atomic_output reports
+    if written.exists() and not _same_file(written, tmp):
         os.replace(written, tmp)
-    finally:
-        with contextlib.suppress(OSError):
-            os.unlink(written)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def stale_temporaries(path) -> list[Path]:

@@ -73,7 +73,10 @@ def _preset_text(path: Path) -> str:
             raise PresetError(f"{path}: not a regular file (a pipe, a device or a socket); a preset is a .toml file")
         if info.st_size > MAX_PRESET_BYTES:
             raise PresetError(f"{path}: {info.st_size:,} bytes is not a preset (at most {MAX_PRESET_BYTES:,})")
-        return f.read(MAX_PRESET_BYTES + 1).decode("utf-8")
+        data = f.read(MAX_PRESET_BYTES + 1)
+        if len(data) > MAX_PRESET_BYTES:  # grown since its size was read
+            raise PresetError(f"{path}: more than {MAX_PRESET_BYTES:,} bytes is not a preset")
+        return data.decode("utf-8")
 
 
 def read_preset(path) -> dict:

@@ -74,9 +74,10 @@ def _pocl_cache_hint() -> str:
     probe = folder
     while not os.path.exists(probe) and os.path.dirname(probe) != probe:
         probe = os.path.dirname(probe)
-    if os.access(probe, os.W_OK | os.X_OK):
+    if os.path.isdir(probe) and os.access(probe, os.W_OK | os.X_OK):
         return ""
-    return (f" (PoCL, the CPU driver, cannot make its cache {folder}: {probe} is not writable; "
+    why = "is not writable" if os.path.isdir(probe) else "is not a folder"
+    return (f" (PoCL, the CPU driver, cannot make its cache {folder}: {probe} {why}; "
             "set POCL_CACHE_DIR or XDG_CACHE_HOME to a writable folder)")
 
 
@@ -192,9 +193,10 @@ _runtimes: dict[int, Runtime] = {}
 def get_runtime(device: str | int | None = None) -> Runtime:
     """The shared runtime for a device spec (index, name substring, or None for the default,
     which reads VOXBAKE_DEVICE first). Raises DeviceError with one clear line."""
-    # an exported but empty $VOXBAKE_DEVICE means unset, as an empty variable does by custom;
-    # an empty device given here (--device "") names no device and is refused by _choose
-    spec = (os.environ.get(DEVICE_ENV) or None) if device is None else str(device)
+    # an exported but empty or blank $VOXBAKE_DEVICE means unset, as an empty variable does by
+    # custom (and $DASK_SCHEDULER_ADDRESS); an empty device given here (--device "") names no
+    # device and is refused by _choose
+    spec = ((os.environ.get(DEVICE_ENV) or "").strip() or None) if device is None else str(device)
     platform, dev, index = _choose(spec)
     if index not in _runtimes:
         _runtimes[index] = Runtime(platform, dev, index)

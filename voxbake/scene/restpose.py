@@ -118,6 +118,19 @@ class Animation:
     stage: Path | None = None  # the USD stage, when one was asked for
 
 
+# The names animate writes, which animation_outputs lists.
+TEXTURE_VDB, ANIMATION_GIF = "texture.vdb", "animation.gif"
+
+
+def _frame_stem(f: int) -> str:
+    return f"frame_{f:04d}"
+
+
+def _stage_volume(usd: Path) -> Path:
+    """A stage's texture VDB where there is no output folder: beside it."""
+    return usd.with_name(f"{usd.stem}_texture.vdb")
+
+
 def animation_outputs(folder, usd, frames: int, render: bool = True) -> list[Path]:
     """The files `animate` writes for `frames` poses: into `folder` (texture.vdb, each frame's
     .vtp and .ply, with `render` its .png and animation.gif) and the USD stage `usd` (with its
@@ -125,18 +138,17 @@ def animation_outputs(folder, usd, frames: int, render: bool = True) -> list[Pat
     out = []
     if folder is not None:
         folder = Path(folder)
-        out.append(folder / "texture.vdb")
+        out.append(folder / TEXTURE_VDB)
         for f in range(frames):
-            out += [folder / f"frame_{f:04d}.vtp", folder / f"frame_{f:04d}.ply"]
+            out += [folder / f"{_frame_stem(f)}.vtp", folder / f"{_frame_stem(f)}.ply"]
             if render:
-                out.append(folder / f"frame_{f:04d}.png")
+                out.append(folder / f"{_frame_stem(f)}.png")
         if render:
-            out.append(folder / "animation.gif")
+            out.append(folder / ANIMATION_GIF)
     if usd is not None:
-        usd = Path(usd)
-        out.append(usd)
+        out.append(Path(usd))
         if folder is None:
-            out.append(usd.with_name(f"{usd.stem}_texture.vdb"))
+            out.append(_stage_volume(Path(usd)))
     return out
 
 
@@ -194,7 +206,7 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
     # the swim is measured on the raw pattern (the texture's value; its density is a mapping of it)
     pattern, colour = trees["pattern"], trees["Cd"]
     channels = field_channels(spec)
-    volume_path = folder / "texture.vdb" if folder is not None else usd.with_name(f"{usd.stem}_texture.vdb")
+    volume_path = folder / TEXTURE_VDB if folder is not None else _stage_volume(usd)
     volume_path = write_vdb(volume_path, [VolumeGrid(n, None, grid, grid_class=conventional_class(n, c == 3),
                                                      tree=trees[n]) for n, c in channels], spec.to_dict())
     dense = np.zeros(grid.dims, np.float32)
@@ -209,7 +221,7 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
     pref_colours = sample(dense_colour, grid, rest.points)
     for f, points in enumerate(poses):
         if folder is not None:
-            written = write_frame_mesh(folder, f"frame_{f:04d}", points, rest, pref_colours)
+            written = write_frame_mesh(folder, _frame_stem(f), points, rest, pref_colours)
             meshes += written
             back_points, back_pref = read_frame_mesh(written[1])  # what a renderer will get
         else:  # a stage alone writes no frame meshes: the points as the stage holds them
@@ -219,9 +231,9 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
         swim.append(FrameSwim(f, float(via_pref.mean()), float(via_pref.max()),
                               float(via_p.mean()), float(via_p.max())))
         if render and folder is not None:
-            pictures.append(_render_pair(folder / f"frame_{f:04d}.png", points, rest, pref_colours,
+            pictures.append(_render_pair(folder / f"{_frame_stem(f)}.png", points, rest, pref_colours,
                                          sample(dense_colour, grid, points), f))
-    gif = write_gif(folder / "animation.gif", pictures) if pictures else None
+    gif = write_gif(folder / ANIMATION_GIF, pictures) if pictures else None
     stage = None
     if usd is not None:
         from voxbake.files.usd import Field, Mesh, Volume, write_stage

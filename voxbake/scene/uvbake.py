@@ -241,7 +241,7 @@ class VolumeSolid:
             if got is not None and not np.isfinite(got).all():  # a map of NaN texels is no map
                 bad = int(np.count_nonzero(~np.isfinite(got).reshape(len(points), -1).all(axis=1)))
                 raise ParameterError(f"{self.path}: grid {name!r} holds NaN or inf voxels where the surface lies "
-                                     f"({bad:,} of {len(points):,} surface points): nothing finite to map")
+                                     f"({bad:,} of {len(points):,} surface points): a map needs finite values there")
         return values, colour
 
     def gradient(self, points):

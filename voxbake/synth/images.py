@@ -22,9 +22,14 @@ INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
 OUTPUT_SUFFIXES = (".png", ".exr")
 
 
-def read_image(path) -> np.ndarray:
+MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels
+
+
+def read_image(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
     """Read an exemplar: float32 (rows, columns, 1 or 3). Raises ParameterError naming the file
-    when it is missing, unreadable, empty or not finite."""
+    when it is missing, unreadable, empty, not finite, or of more than `max_pixels` pixels
+    (told from its header, before its pixels are decoded; None: any size, for reading back an
+    output whose size was checked when it was asked for)."""
     path = Path(path)
     if not path.is_file():
         raise ParameterError(f"{path}: {not_a_file(path, 'image file')}")
@@ -34,7 +39,7 @@ def read_image(path) -> np.ndarray:
     if suffix not in INPUT_SUFFIXES:
         raise ParameterError(f"{path}: unknown image format {suffix or '(none)'!r}; "
                              f"use {', '.join(INPUT_SUFFIXES)}")
-    image = _read_exr(path) if suffix == ".exr" else _read_pillow(path)
+    image = _read_exr(path, max_pixels) if suffix == ".exr" else _read_pillow(path, max_pixels)
     if image.shape[0] == 0 or image.shape[1] == 0:
         raise ParameterError(f"{path}: the image is empty ({image.shape[1]}x{image.shape[0]} pixels)")
     if not np.isfinite(image).all():
@@ -42,18 +47,22 @@ def read_image(path) -> np.ndarray:
     return image
 
 
-MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels
+def _check_pixels(path: Path, width: int, height: int, max_pixels: int | None) -> None:
+    if max_pixels is not None and width * height > max_pixels:
+        raise ParameterError(f"{path}: {width} x {height} pixels is more than the {max_pixels:,} an image may "
+                             "have here; downscale it")
 
 
-def _read_pillow(path: Path) -> np.ndarray:
+def _read_pillow(path: Path, max_pixels: int | None) -> np.ndarray:
     try:
-        with warnings.catch_warnings():  # Pillow's own warning past 89 megapixels: the cap below refuses first
+        with warnings.catch_warnings():  # Pillow's own warning past 89 megapixels: the cap refuses first
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             im = Image.open(path)
-        with im:
-            if im.width * im.height > MAX_IMAGE_PIXELS:  # before its pixels are decoded
-                raise ParameterError(f"{path}: {im.width} x {im.height} pixels is more than the {MAX_IMAGE_PIXELS:,} "
-                                     "an image may have here; downscale it")
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as err:
+        raise ParameterError(f"{path}: cannot read the image ({err})") from None
+    with im:
+        _check_pixels(path, im.width, im.height, max_pixels)  # from the header, before the pixels
+        try:
             im.load()
             mode = im.mode
             if mode in ("1", "L", "LA", "P", "PA", "RGB", "RGBA", "CMYK", "YCbCr", "LAB", "HSV"):
@@ -68,18 +77,22 @@ def _read_pillow(path: Path) -> np.ndarray:
             else:  # I;16, I, F: 16-bit or float grey
                 array = np.asarray(im)
                 scale = 65535.0 if mode.startswith("I") else 1.0
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as err:
-        raise ParameterError(f"{path}: cannot read the image ({err})") from None
+        except (OSError, ValueError) as err:  # a damaged image, found as its pixels are decoded
+            raise ParameterError(f"{path}: cannot read the image ({err})") from None
     array = array.astype(np.float32) / np.float32(scale)
     if array.ndim == 2:
         array = array[:, :, None]
     return np.ascontiguousarray(array[:, :, :3] if array.shape[2] >= 3 else array[:, :, :1])
 
 
-def _read_exr(path: Path) -> np.ndarray:
+def _read_exr(path: Path, max_pixels: int | None) -> np.ndarray:
     try:
+        (x0, y0), (x1, y1) = OpenEXR.File(str(path), header_only=True).parts[0].header["dataWindow"]
+        _check_pixels(path, int(x1) - int(x0) + 1, int(y1) - int(y0) + 1, max_pixels)  # before the pixels
         f = OpenEXR.File(str(path), separate_channels=True)
         channels = {name: c.pixels for name, c in f.parts[0].channels.items()}
+    except ParameterError:  # the size refused: a ValueError too, not a damaged file
+        raise
     except (RuntimeError, OSError, ValueError, IndexError) as err:
         raise ParameterError(f"{path}: cannot read the EXR image ({err})") from None
     if all(n in channels for n in "RGB"):
