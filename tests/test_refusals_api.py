@@ -127,3 +127,131 @@ def test_calls_given_other_objects_than_specs_grids_and_jobs_say_so():
                        (lambda: evaluate_points([[0.1, 0.2, 0.3]], TextureSpec.create("wood")), "evaluate_texture")):
         with pytest.raises(ParameterError, match=says):
             call()
+
+
+# A probe of the Python API (fourteenth pass): inputs that came back wrong or non-finite, or
+# failed with a bare exception deep inside, now refused with voxbake's own error.
+
+from voxbake.errors import OutputError  # noqa: E402
+from voxbake.job.model import JobError  # noqa: E402
+
+G4 = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=4)
+
+
+def test_outputs_over_the_same_memory_are_refused():
+    g = np.zeros(G4.dims + (3,), np.float32)
+    density = g.reshape(-1)[:64].reshape(G4.dims)  # both came back wrong
+    with pytest.raises(ParameterError, match="share memory"):
+        bake_dense(NoiseSpec(), G4, gradient=True, out=density, out_gradient=g)
+    a = np.zeros(G4.dims, np.float32)
+    with pytest.raises(ParameterError, match=r"out\['density'\] and out\['pattern'\] share memory"):
+        bake_block(TextureSpec.create("wood"), G4, out={"density": a, "pattern": a})
+    with pytest.raises(ParameterError, match="not C-contiguous"):  # it said "got float32 (4, 4, 4)"
+        bake_dense(NoiseSpec(), G4, out=np.zeros(G4.dims, np.float32, order="F"))
+
+
+def test_writers_refuse_what_float32_cannot_hold_and_mismatched_channels(tmp_path):
+    from voxbake.files.exr import write_exr
+
+    for values in (np.full(G4.dims, np.nan, np.float32), np.full(G4.dims, 1e39)):  # 1e39: inf as float32
+        with pytest.raises(ParameterError, match="NaN or inf"):
+            write_exr(tmp_path / "a.exr", values, G4)
+        with pytest.raises(ParameterError, match="not finite"):
+            write_vdb(tmp_path / "a.vdb", [VolumeGrid("density", values, G4)])
+    with pytest.raises(ParameterError, match="background"):
+        write_vdb(tmp_path / "a.vdb", [VolumeGrid("density", np.zeros(G4.dims, np.float32), G4, background=np.nan)])
+    with pytest.raises(ParameterError, match="real numbers"):
+        write_vdb(tmp_path / "a.vdb", [VolumeGrid("density", np.zeros(G4.dims) + 1j, G4)])
+    with pytest.raises(ParameterError, match="2 names for 3 channels"):  # the third was dropped
+        write_exr(tmp_path / "a.exr", np.zeros(G4.dims + (3,), np.float32), G4, channel_names=["a", "b"])
+    with pytest.raises(ParameterError, match="do not match the grid"):
+        write_exr(tmp_path / "a.exr", np.zeros((2, 3, 5), np.float32), G4)
+    for path in (b"a.vdb", 3, None, str(tmp_path / "a\0b.vdb")):
+        with pytest.raises(OutputError):
+            write_vdb(path, [VolumeGrid("density", np.zeros(G4.dims, np.float32), G4)])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_nan_background_does_not_empty_a_sparse_bake():
+    from voxbake.bake.bricks import all_bricks
+    from voxbake.bake.sparse import bake_sparse
+
+    with pytest.raises(ParameterError, match="background"):
+        bake_sparse(NoiseSpec(), all_bricks(Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=8)),
+                    background=float("nan"), quiet=True)
+
+
+@pytest.mark.parametrize("grid_args, what", [
+    (((0, 0, 0), -0.25, (4, 4, 4)), "voxel size"), (((0, 0, 0), float("nan"), (4, 4, 4)), "voxel size"),
+    (((0, 0, 0), 0.25, (0, 4, 4)), "dims"), (((0, 0, 0), 0.25, (4, 4)), "dims"),
+    (((0, 0, 0), 0.25, (4.0, 4, 4)), "dims"),
+    (((0, 0, 0), 0.25, (1, 1, 2 ** 21)), "dims"), (((1e30, 0, 0), 0.25, (4, 4, 4)), "within"),
+    (((float("inf"), 0, 0), 0.25, (4, 4, 4)), "bounds min"),
+])
+def test_a_grid_built_directly_is_checked_as_from_bounds_checks(grid_args, what):
+    with pytest.raises(ParameterError, match=what):  # a negative voxel baked a mirrored grid
+        Grid(*grid_args)
+    assert Grid((0, 0, 0), np.float32(0.25), (np.int64(4), 4, 4)).dims == (4, 4, 4)
+
+
+def test_points_and_specs_the_point_functions_refuse():
+    from voxbake.bake.points import evaluate_points, evaluate_texture, evaluate_texture_vector
+
+    bumpy = TextureSpec.create("bumpy")
+    with pytest.raises(ParameterError, match=r"shape \(N, 3\)"):  # six numbers were read as two points
+        evaluate_texture_vector(np.zeros((3, 2)) + 0.1, bumpy)
+    with pytest.raises(ParameterError, match="takes a TextureSpec"):
+        evaluate_texture([[0.1, 0.2, 0.3]], NoiseSpec())
+    for points in (np.zeros((2, 3)) + 1j, [[1, 2, 3], [1, 2]], [["a", "b", "c"]]):
+        with pytest.raises(ParameterError, match="points"):
+            evaluate_points(points, NoiseSpec())
+    with pytest.raises(ParameterError, match="runtime"):
+        evaluate_points([[0.1, 0.2, 0.3]], NoiseSpec(), runtime="cpu")
+
+
+def test_a_noise_spec_refuses_unknown_names_and_non_strings():
+    with pytest.raises(ParameterError, match="unknown noise parameter 'bogus'"):
+        NoiseSpec(bogus=1)
+    with pytest.raises(ParameterError, match="unknown noise parameter 'bogus'"):
+        NoiseSpec().replace(bogus=1)
+    with pytest.raises(ParameterError, match="noise = "):  # an array of one name passed `in`, then failed
+        NoiseSpec(noise=np.array(["perlin"]))
+
+
+def test_synthesis_and_helpers_refuse_non_finite_inputs():
+    from voxbake.analysis.brownian import fractional_brownian_motion
+    from voxbake.domain.mesh import MeshError, sphere, torus
+    from voxbake.scene.deform import deform
+    from voxbake.synth.analogy import analogy
+    from voxbake.synth.quilt import quilt
+
+    img = np.random.default_rng(0).random((16, 16, 3)).astype(np.float32)
+    holed = np.where(img > 0.5, np.nan, img)
+    with pytest.raises(ParameterError, match="A: .* NaN or inf"):  # the result came back all NaN
+        analogy(holed, img, img, backend="numpy")
+    with pytest.raises(ParameterError, match="exemplar: .* NaN or inf"):  # numpy's "high <= 0"
+        quilt(holed, 16, block=6)
+    with pytest.raises(ParameterError, match="t = nan"):
+        deform(np.zeros((4, 3)) + 0.1, "twist", float("nan"))
+    with pytest.raises(ParameterError, match="n = 1"):
+        fractional_brownian_motion(1, 2.0)
+    with pytest.raises(MeshError, match="subdivisions"):  # VTK aborted the process
+        sphere(subdivisions=50)
+    with pytest.raises(MeshError, match="tube_radius"):
+        torus(tube_radius=-1)
+
+
+def test_jobs_refuse_wrong_fields_paths_and_callbacks(tmp_path):
+    from voxbake.job.model import make_job
+    from voxbake.job.run import run
+
+    with pytest.raises(JobError, match="NoiseSpec or TextureSpec"):
+        make_job("perlin", [str(tmp_path / "a.vdb")])
+    with pytest.raises(JobError, match="output paths"):  # bytes were iterated into '120', '46', ...
+        make_job(NoiseSpec(), b"x.vdb")
+    job = make_job(NoiseSpec(), [str(tmp_path / "f_#.vdb")], frames="1-2", resolution=4)
+    with pytest.raises(ParameterError, match="on_frame"):  # it failed after the first file was written
+        run(job, on_frame=3)
+    with pytest.raises(ParameterError, match="runtime"):
+        run(job, runtime="cpu")
+    assert list(tmp_path.iterdir()) == []

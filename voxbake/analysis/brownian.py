@@ -23,6 +23,8 @@ def fractional_brownian_motion(n: int, beta: float, seed: int = 0) -> np.ndarray
     modulus, inverse real FFT; periodic, zero mean, unit variance. H = (beta - 1) / 2."""
     if not 0.0 <= beta <= 4.0:
         raise ParameterError(f"beta = {beta} must lie in [0, 4]")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 1 << 26:
+        raise ParameterError(f"n = {n!r} must be an integer in 2..{1 << 26} (one sample has no variance)")
     rng = np.random.default_rng(seed)
     f = np.fft.rfftfreq(n)
     amplitude = np.zeros_like(f)

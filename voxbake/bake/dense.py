@@ -17,7 +17,7 @@ from voxbake.errors import ParameterError
 from voxbake.domain.grid import Grid
 from voxbake.opencl.kernels import field_kernels
 from voxbake.opencl.memory import check_dense_fits
-from voxbake.opencl.runtime import Runtime, get_runtime
+from voxbake.opencl.runtime import Runtime, given_runtime
 from voxbake.opencl.tuning import row_group as device_row_group, row_launch, row_width, run_launch, voxel_launch
 
 
@@ -178,10 +178,20 @@ def _check_out(out: np.ndarray | None, shape: tuple, name: str) -> np.ndarray:
         return np.empty(shape, dtype=np.float32)
     if not isinstance(out, np.ndarray) or out.shape != shape or out.dtype != np.float32 \
             or not out.flags.c_contiguous or not out.flags.writeable:
-        got = f"{out.dtype} {out.shape}{'' if out.flags.writeable else ' read-only'}" \
+        got = (f"{out.dtype} {out.shape}{'' if out.flags.writeable else ' read-only'}"
+               f"{'' if out.flags.c_contiguous else ' not C-contiguous'}") \
             if isinstance(out, np.ndarray) else type(out).__name__
         raise ParameterError(f"{name} must be a writable C-contiguous float32 array of shape {shape}, got {got}")
     return out
+
+
+def _check_apart(arrays: dict) -> None:
+    """Two outputs over the same memory would each receive the other's values: refused."""
+    named = [(n, a) for n, a in arrays.items()]
+    for i, (n1, a1) in enumerate(named):
+        for n2, a2 in named[i + 1:]:
+            if np.shares_memory(a1, a2):
+                raise ParameterError(f"out[{n1!r}] and out[{n2!r}] share memory: each channel needs its own array")
 
 
 def _check_outs(out, channels) -> dict:
@@ -316,7 +326,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
     if getattr(spec, "kind", None) not in ("noise", "texture") or not isinstance(grid, Grid):
         raise ParameterError(f"bake_block takes a NoiseSpec or TextureSpec and a Grid, got "
                              f"{type(spec).__name__} and {type(grid).__name__}")
-    runtime = runtime or get_runtime()
+    runtime = given_runtime(runtime)
     index_min, (nx, ny, nz) = _check_region(grid, region)
     channels = field_channels(spec, gradient, channels)
     gradient = gradient and "gradient" in dict(channels)
@@ -329,6 +339,7 @@ def bake_block(spec, grid: Grid, *, gradient: bool = False, runtime: Runtime | N
                              "(the device's largest)")
     arrays = {name: _check_out(out.get(name), (nx, ny, nz) + ((3,) if comps == 3 else ()), f"out[{name!r}]")
               for name, comps in channels}
+    _check_apart({name: a for name, a in out.items() if name in arrays})
     k = field_kernels(spec, runtime)
     width = k.program.row_width if spec.kind == "texture" else row_width(runtime)
     queue, ctx = runtime.queue, runtime.context

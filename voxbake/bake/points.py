@@ -9,17 +9,29 @@ from voxbake.bake.dense import check_finite, proven_finite, texel_outputs
 from voxbake.errors import ParameterError
 from voxbake.fields.noise import NoiseSpec
 from voxbake.opencl.kernels import field_kernels
-from voxbake.opencl.runtime import Runtime, get_runtime
+from voxbake.opencl.runtime import Runtime, given_runtime
 from voxbake.opencl.tuning import row_width as device_row_width
 
 POINTS_GROUP = 64  # work-items per group of the point kernels
 
 
 def _points(points) -> np.ndarray:
-    pts = np.ascontiguousarray(points, dtype=np.float32)
+    try:
+        given = np.asarray(points)
+    except (TypeError, ValueError) as err:  # ragged lists and the like
+        raise ParameterError(f"points must be an (N, 3) array of numbers ({err})") from None
+    if given.dtype.kind not in "iuf":  # complex lost its imaginary part, bools became 0 and 1, strings failed
+        raise ParameterError(f"points must be real coordinates (x, y, z), got {given.dtype}")
+    pts = np.ascontiguousarray(given, dtype=np.float32)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
     return pts
+
+
+def _texture(spec, what: str):
+    if getattr(spec, "kind", None) != "texture":
+        raise ParameterError(f"{what} takes a TextureSpec, got {type(spec).__name__}")
+    return spec
 
 
 def _refuse_non_finite_points(pts: np.ndarray) -> None:
@@ -52,6 +64,8 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
     in a bake: "density" (N,) always; for noises "gradient" (N, 3) in world units with
     `gradient`; for textures "Cd" (N, 3) linear RGB, "pattern" (N,) (and fire's "temperature"
     and "flame"), and their vector field (N, 3) under its name with `vector`."""
+    if getattr(spec, "kind", None) not in ("noise", "texture"):
+        raise ParameterError(f"evaluate_field takes a NoiseSpec or TextureSpec, got {type(spec).__name__}")
     pts = _points(points)
     if pts.size:  # points are float world positions: their lattice coordinates must keep a fraction
         axes = tuple(float(r) for r in np.abs(pts).max(axis=0))  # NaN or inf where a coordinate is
@@ -62,7 +76,7 @@ def evaluate_field(points, spec, *, gradient: bool = False, vector: bool = False
             spec.check_float_lattice(reach, "points", axis_reach=axes)
         else:
             spec.check_float_lattice(reach, "points")
-    runtime = runtime or get_runtime()
+    runtime = given_runtime(runtime)
     n = len(pts)
     k = field_kernels(spec, runtime)
     ctx, queue, mf = runtime.context, runtime.queue, cl.mem_flags
@@ -124,13 +138,12 @@ def evaluate_points(points, spec: NoiseSpec | None = None, *, gradient: bool = F
 
 def evaluate_texture(points, spec, *, runtime: Runtime | None = None):
     """(values (N,), colours (N, 3) linear RGB) of a texture at world points (N, 3)."""
-    out = evaluate_field(points, spec, runtime=runtime)
+    out = evaluate_field(points, _texture(spec, "evaluate_texture"), runtime=runtime)
     return out["density"], out["Cd"]
 
 
 def evaluate_texture_vector(points, spec, *, runtime: Runtime | None = None) -> np.ndarray:
     """The vector field (N, 3) of a texture that has one, at world points (N, 3)."""
-    if not spec.texture.vector_fn:
+    if not _texture(spec, "evaluate_texture_vector").texture.vector_fn:
         raise ParameterError(f"{spec.texture.name} has no vector field")
-    pts = np.asarray(points, dtype=np.float32).reshape(-1, 3)
-    return evaluate_field(pts, spec, vector=True, runtime=runtime)[spec.texture.vector]
+    return evaluate_field(points, spec, vector=True, runtime=runtime)[spec.texture.vector]  # (N, 3) as given

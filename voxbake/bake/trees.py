@@ -9,8 +9,11 @@ drop what lies outside).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from voxbake.errors import ParameterError
 from voxbake.openvdb_binding import vdb
 
 BRICK = 8  # OpenVDB's leaf edge: bricks and their trees line up with the leaves
@@ -36,7 +39,12 @@ class Trees:
         self.max_abs = {name: 0.0 for name, comps in channels if comps == 3}
         self.grids = {}
         for name, comps in channels:
-            bg = float(background.get(name, 0.0))
+            try:
+                bg = float(background.get(name, 0.0))
+            except (TypeError, ValueError):
+                bg = math.nan
+            if not math.isfinite(bg):  # a NaN background left every voxel inactive (NaN equals nothing)
+                raise ParameterError(f"background = {background.get(name)!r} for {name!r} must be a finite number")
             self.grids[name] = vdb.FloatGrid(bg) if comps == 1 else vdb.Vec3SGrid((bg,) * 3)
 
     def _tolerance(self, name: str, keep_all: bool):

@@ -52,6 +52,33 @@ class Grid:
     voxel_size: float
     dims: tuple[int, int, int]
 
+    def __post_init__(self):
+        # built directly, a grid gets the checks from_bounds makes (a negative voxel baked a
+        # mirrored grid, dims past MAX_DIM or coordinates past 1e15 baked, a NaN voxel failed
+        # deep inside); the fields are normalised to Python floats and ints
+        lo = _triple("bounds min", self.bounds_min)
+        size = self.voxel_size
+        if isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, float, np.integer, np.floating)) \
+                or not (math.isfinite(size) and size >= MIN_VOXEL_SIZE):
+            raise ParameterError(f"voxel size = {size!r} must be a finite number >= {MIN_VOXEL_SIZE:g} (world units)")
+        dims = self.dims
+        if isinstance(dims, (str, bytes)) or not hasattr(dims, "__len__") or len(dims) != 3 or not all(
+                isinstance(n, (int, np.integer)) and not isinstance(n, (bool, np.bool_)) and 1 <= n <= MAX_DIM
+                for n in dims):
+            raise ParameterError(f"dims = {dims!r} must be three integers in 1..{MAX_DIM} (nx, ny, nz)")
+        size, dims = float(size), tuple(int(n) for n in dims)
+        far = tuple(l + n * size for l, n in zip(lo, dims))
+        if max(abs(v) for v in lo + far) > MAX_COORDINATE:
+            raise ParameterError(f"a grid from {lo} to {far}: world coordinates must lie within +-{MAX_COORDINATE:g} "
+                                 "(float64 keeps no useful fraction beyond)")
+        ulp = max(math.ulp(v) for v in lo + far)
+        if size < _MIN_VOXEL_ULPS * ulp:
+            raise ParameterError(f"voxel size = {size:g} is too small for a grid this far from the origin: it must "
+                                 f"be at least {_MIN_VOXEL_ULPS * ulp:.3g} there to place voxel centres exactly")
+        object.__setattr__(self, "bounds_min", lo)
+        object.__setattr__(self, "voxel_size", size)
+        object.__setattr__(self, "dims", dims)
+
     @classmethod
     def from_bounds(cls, bounds_min, bounds_max, *, resolution: int | None = None,
                     voxel_size: float | None = None) -> "Grid":

@@ -273,9 +273,12 @@ def torus(ring_radius: float = 1.0, tube_radius: float = 0.35, resolution: int =
     as many around the tube. UVs: u = angle around z / 2 pi, v = angle around the tube / 2 pi
     (v = 0 on the outer equator, then up over the top); the seam points are doubled (u = 0 and
     1, v = 0 and 1), so no triangle straddles the seam."""
+    if not all(isinstance(r, (int, float, np.integer, np.floating)) and math.isfinite(r) and r > 0
+               for r in (ring_radius, tube_radius)):
+        raise MeshError(f"ring_radius = {ring_radius!r} and tube_radius = {tube_radius!r} must be positive numbers")
     nu, nv = int(resolution), max(3, int(resolution) // 2)
-    if nu < 3:
-        raise MeshError(f"resolution = {resolution} must be at least 3")
+    if nu < 3 or nu > 4096:
+        raise MeshError(f"resolution = {resolution} must be in 3..4096")
     u, v = np.meshgrid(np.linspace(0, 1, nu + 1), np.linspace(0, 1, nv + 1), indexing="ij")
     # the doubled seam points (u = 1, v = 1) get the very positions of u = 0, v = 0: bit for bit,
     # so that welding by position closes the surface
@@ -326,6 +329,11 @@ def sphere(radius: float = 1.0, subdivisions: int = 4) -> TriangleMesh:
     UVs differ."""
     import pyvista
 
+    # 4^subdivisions * 20 triangles: past 8 (1.3 M) VTK ran out of memory and aborted the process
+    if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or not 0 <= subdivisions <= 8:
+        raise MeshError(f"subdivisions = {subdivisions!r} must be an integer in 0..8")
+    if not (isinstance(radius, (int, float, np.integer, np.floating)) and math.isfinite(radius) and radius > 0):
+        raise MeshError(f"radius = {radius!r} must be a positive number")
     ico = from_pyvista(pyvista.Icosphere(radius=radius, nsub=subdivisions))
     p = ico.points.astype(np.float64)[ico.triangles]  # (M, 3 corners, 3)
     u = np.arctan2(p[..., 1], p[..., 0]) / (2 * np.pi) + 0.5

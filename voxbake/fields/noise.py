@@ -8,6 +8,7 @@ A :class:`NoiseSpec` is a validated set of registry parameters. It decides the b
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import Any
 
@@ -320,3 +321,18 @@ class NoiseSpec:
             return math.inf
         g = BASES[self.noise].gradient_bound * max(1.0, max(abs(f) for f in self.frequency))
         return max(1.0, abs(self.amplitude)) * g * factor
+
+
+def _refuse_unknown_names(init):
+    """NoiseSpec(**params) and .replace(**changes) with a name that is no parameter: the
+    ParameterError the class promises, not the dataclass's TypeError."""
+    @functools.wraps(init)
+    def checked(self, *args, **kwargs):
+        unknown = sorted(set(kwargs) - set(NOISE_PARAMS_BY_NAME))
+        if unknown:
+            raise ParameterError(f"unknown noise parameter {unknown[0]!r}; known: " + ", ".join(NOISE_PARAMS_BY_NAME))
+        init(self, *args, **kwargs)
+    return checked
+
+
+NoiseSpec.__init__ = _refuse_unknown_names(NoiseSpec.__init__)

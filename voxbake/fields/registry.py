@@ -38,7 +38,7 @@ class Param:
         if value is None and self.optional:
             return None
         if self.kind == "choice":
-            if value not in self.choices:
+            if not isinstance(value, str) or value not in self.choices:  # an array of one name passed `in`
                 raise ParameterError(f"{self.name} = {value!r} is unknown; {self.range_text()}")
             return value
         if self.kind in ("vec3", "ivec3"):

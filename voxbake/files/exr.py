@@ -29,12 +29,15 @@ LAYOUTS = ("slices", "atlas")
 
 
 def _channels(values: np.ndarray, names) -> list[str]:
+    count = 1 if values.ndim == 3 else (values.shape[3] if values.ndim == 4 else None)
+    if count is not None and names is not None and len(names) != count:  # the extra or missing would be lost
+        raise ParameterError(f"channel_names has {len(names)} names for {count} channel{'s' * (count != 1)}")
     if values.ndim == 3:
         return list(names or ["Y"])
-    if values.ndim == 4 and names is not None and len(names) == values.shape[3]:
+    if values.ndim == 4 and names is not None:
         return list(names)
     if values.ndim == 4 and values.shape[3] in (3, 4):
-        return list(names or ["R", "G", "B", "A"][: values.shape[3]])
+        return list(["R", "G", "B", "A"][: values.shape[3]])
     raise ParameterError(f"EXR volumes are (nx, ny, nz) or (nx, ny, nz, 3|4) (or any channel count with "
                          f"names), got {values.shape}")
 
@@ -58,14 +61,23 @@ def write_exr(path, values: np.ndarray, grid: Grid, *, layout: str = "slices", h
     if layout not in LAYOUTS:
         raise ParameterError(f"layout = {layout!r}: use one of {', '.join(LAYOUTS)}")
     values = np.asarray(values)
+    if not np.issubdtype(values.dtype, np.floating) and not np.issubdtype(values.dtype, np.integer):
+        raise ParameterError(f"EXR values must be real numbers, got {values.dtype}")  # complex: its real part
     names = _channels(values, channel_names)
     nx, ny, nz = values.shape[:3]
+    if (nx, ny, nz) != tuple(grid.dims):  # the header would place them on another grid
+        raise ParameterError(f"values of shape {values.shape} do not match the grid's dims {tuple(grid.dims)}")
     if half and values.size:
         peaks = np.abs(values).reshape(-1, len(names)).max(axis=0)  # per channel, the last axis
         for name, peak in zip(names, peaks):
             check_half_range(f"EXR channel {name!r}", float(peak))
     dtype = np.float16 if half else np.float32
-    data = values.astype(dtype)
+    with np.errstate(over="ignore", invalid="ignore"):  # what overflows is counted and refused below
+        data = values.astype(dtype)
+    bad = int(np.count_nonzero(~np.isfinite(data)))  # after the cast: float64 past 3.4e38 is inf here
+    if bad:
+        raise ParameterError(f"{bad:,} of the {data.size:,} values are NaN or inf (as float32): an EXR volume "
+                             "of them is no volume")
     if layout == "slices":
         parts = []
         for k in range(nz):

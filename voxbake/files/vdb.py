@@ -123,9 +123,18 @@ def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None =
     if len(set(names)) != len(names):
         raise ParameterError(f"grid names must be unique, got {names}")
     for g in grids:  # OpenVDB stores NaN and inf as they are (a NaN voxel even drops out of the active set)
-        if g.tree is None and not g.finite and not np.isfinite(np.asarray(g.values)).all():
-            bad = int(np.count_nonzero(~np.isfinite(np.asarray(g.values))))
-            raise ParameterError(f"grid {g.name!r}: {bad:,} values are not finite (NaN or inf); nothing was written")
+        background = g.tree.background if g.tree is not None else g.background
+        if not all(math.isfinite(float(b)) for b in np.ravel(background)):
+            raise ParameterError(f"grid {g.name!r}: background = {background!r} must be finite; nothing was written")
+        if g.tree is None and np.iscomplexobj(g.values):  # its real part alone would be written
+            raise ParameterError(f"grid {g.name!r}: values must be real numbers, got {np.asarray(g.values).dtype}")
+        if g.tree is None and not g.finite:
+            with np.errstate(over="ignore", invalid="ignore"):  # what the file will hold: float32
+                stored = np.asarray(g.values, dtype=np.float32)
+            if not np.isfinite(stored).all():
+                bad = int(np.count_nonzero(~np.isfinite(stored)))
+                raise ParameterError(f"grid {g.name!r}: {bad:,} values are not finite as float32 (NaN, inf, or "
+                                     "past 3.4e38); nothing was written")
     if parameters and not _json_finite(parameters):
         raise ParameterError("parameters: a value is not a finite number (NaN or inf), which JSON cannot hold")
     if half:

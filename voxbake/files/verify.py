@@ -172,6 +172,12 @@ def exr_verifier(parts: int, channels: list[str]):
     return verify
 
 
+def _part_name(part) -> str:
+    """An OpenEXR part's name (a method in this binding; its repr was printed)."""
+    name = part.name
+    return name() if callable(name) else name
+
+
 def check_exr_file(path, parts: int | None = None, channels=None):
     """Open an EXR fully; IncompleteFile unless every part the header lists has its pixels (and,
     when given, `parts` parts with `channels`). Returns the OpenEXR.File."""
@@ -192,10 +198,10 @@ def check_exr_file(path, parts: int | None = None, channels=None):
         raise IncompleteFile(f"{declared} parts instead of {parts}")
     for p in full.parts:
         if channels is not None and sorted(p.channels) != sorted(channels):
-            raise IncompleteFile(f"part {p.name!r} holds channels {sorted(p.channels)}, not {sorted(channels)}")
+            raise IncompleteFile(f"part {_part_name(p)!r} holds channels {sorted(p.channels)}, not {sorted(channels)}")
         for c in p.channels.values():
             if c.pixels is None:
-                raise IncompleteFile(f"part {p.name!r} has no pixels")
+                raise IncompleteFile(f"part {_part_name(p)!r} has no pixels")
     return full
 
 

@@ -492,13 +492,18 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
     when true) is a key of the job, refused where it does not apply whatever its value (fps 24
     with one time, grid_name "density" for a texture); fps defaults to 24, axis to "z", speed
     to 1, grid_name to "density" and exr_layout to "slices"."""
+    if getattr(field, "kind", None) not in ("noise", "texture"):
+        raise JobError(f"make_job takes a NoiseSpec or TextureSpec, got {type(field).__name__}")
+    if isinstance(files, (str, os.PathLike)):  # one path, not its characters
+        files = [files]
+    if isinstance(files, bytes) or not isinstance(files, (list, tuple)) or not all(
+            isinstance(f, (str, os.PathLike)) and not isinstance(f, bytes) for f in files):
+        raise JobError(f"files = {files!r} must be output paths (a str or os.PathLike, or a list of them)")
     section, fdict = _field_to_dict(field)
     if section == "texture" and (time is not None or frames is not None):
         fdict.pop("time", None)  # the job's time or frames set a texture's own time
     data: dict[str, Any] = {section: fdict}
     g: dict[str, Any] = {}
-    if isinstance(files, (str, os.PathLike)):  # one path, not its characters
-        files = [files]
     if grid is not None:
         given = [k for k, v in (("bounds", bounds), ("resolution", resolution), ("voxel_size", voxel_size))
                  if v is not None]

@@ -413,6 +413,10 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
     start = time.perf_counter()
     if not isinstance(job, Job):
         raise ParameterError(f"run takes a Job (make_job, or voxbake.job.presets.load_job), got {type(job).__name__}")
+    if on_frame is not None and not callable(on_frame):  # it failed after the first file was written
+        raise ParameterError(f"on_frame = {on_frame!r} must be a function of a FrameResult, or None")
+    if runtime is not None and not isinstance(runtime, Runtime):
+        raise ParameterError(f"runtime = {runtime!r} must be a Runtime (voxbake.get_runtime), or None")
     check_outputs(job)
     p = plan(job, runtime)
     times = job.timing.times()

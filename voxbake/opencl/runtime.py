@@ -14,7 +14,7 @@ import re
 
 import pyopencl as cl
 
-from voxbake.errors import DeviceError
+from voxbake.errors import DeviceError, ParameterError
 
 DEVICE_ENV = "VOXBAKE_DEVICE"
 
@@ -188,6 +188,15 @@ class Runtime:
 
 
 _runtimes: dict[int, Runtime] = {}
+
+
+def given_runtime(runtime) -> Runtime:
+    """A bake's `runtime=` argument: a Runtime, or None for the default device's."""
+    if runtime is None:
+        return get_runtime()
+    if not isinstance(runtime, Runtime):  # a device name here failed later, as "no attribute 'device'"
+        raise ParameterError(f"runtime = {runtime!r} must be a Runtime (voxbake.get_runtime(device)), or None")
+    return runtime
 
 
 def get_runtime(device: str | int | None = None) -> Runtime:

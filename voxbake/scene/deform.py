@@ -87,4 +87,9 @@ def deform(points, deformer: str, t: float, amount: float | None = None) -> np.n
         raise ParameterError(f"deformer = {deformer!r} is unknown; one of {', '.join(DEFORMERS)}")
     d = DEFORMERS[deformer]
     amount = d.amount.check(d.amount.default if amount is None else amount)
-    return d.fn(np.asarray(points, dtype=np.float64), float(t), amount).astype(np.float32)
+    if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) or not 0.0 <= t <= 1.0:
+        raise ParameterError(f"t = {t!r} must be a phase in [0, 1]")  # NaN gave NaN points
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ParameterError(f"points must have shape (N, 3), got {pts.shape}")
+    return d.fn(pts, float(t), amount).astype(np.float32)

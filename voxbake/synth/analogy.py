@@ -33,7 +33,7 @@ import pyopencl as cl
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import luminance, rgb_to_yiq, yiq_to_rgb
+from voxbake.synth.images import image_array, luminance, rgb_to_yiq, yiq_to_rgb
 from voxbake.synth.search import QUERIES, _check_fits, dimension_major, group_size, padded, program
 from voxbake.opencl.runtime import get_runtime
 
@@ -251,10 +251,7 @@ def analogy(a, a_prime, b, *, kappa: float = DEFAULT_KAPPA, levels: int | None =
     """B' such that A : A' :: B : B'. Images (rows, columns[, channels]); A and A' the same size,
     B any size. `levels` None: auto_levels. `kappa` >= 0: the coherence weight (small for
     filters such as blurs, larger, 2-25, for texture-by-numbers)."""
-    a = np.asarray(a, np.float32)
-    a_prime = np.asarray(a_prime, np.float32)
-    b = np.asarray(b, np.float32)
-    a, a_prime, b = (x[:, :, None] if x.ndim == 2 else x for x in (a, a_prime, b))
+    a, a_prime, b = image_array(a, "A"), image_array(a_prime, "A'"), image_array(b, "B")
     check_analogy_inputs(a, a_prime, b, kappa, levels)
     if backend not in ("device", "numpy"):
         raise ParameterError(f"backend = {backend!r}: use one of device, numpy")

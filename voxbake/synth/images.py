@@ -22,6 +22,24 @@ INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
 OUTPUT_SUFFIXES = (".png", ".exr")
 
 
+def image_array(image, name: str = "exemplar") -> np.ndarray:
+    """An image given to a synthesis, (rows, columns) or (rows, columns, channels) of real
+    numbers, as float32 (rows, columns, channels); NaN or inf refused (a NaN exemplar came back
+    as an all-NaN image, or failed inside numpy's sampling)."""
+    try:
+        a = np.asarray(image)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"{name}: not an image array ({err})") from None
+    if a.dtype.kind not in "biuf":
+        raise ParameterError(f"{name}: pixels of type {a.dtype} are not an image")
+    if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] == 0):
+        raise ParameterError(f"{name}: an image is (rows, columns[, channels]), got an array of shape {a.shape}")
+    a = a.astype(np.float32)
+    if not np.isfinite(a).all():
+        raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf")
+    return a[:, :, None] if a.ndim == 2 else a
+
+
 MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
+from voxbake.synth.images import image_array
 from voxbake.synth.quilt import parse_size
 from voxbake.synth.search import window_search
 
@@ -69,8 +70,7 @@ def grow(exemplar, size, *, window: int = DEFAULT_WINDOW, epsilon: float = DEFAU
     """Synthesize `size` (N, (rows, columns) or 'WxH') from `exemplar` (rows, columns[, C]) with
     square neighbourhoods of `window` pixels (odd) weighted by a Gaussian of `sigma` pixels
     (default window / 6.4, the paper's)."""
-    ex = np.asarray(exemplar, np.float32)
-    ex = ex[:, :, None] if ex.ndim == 2 else ex
+    ex = image_array(exemplar)
     rows, cols = parse_size(size)
     check_pixel_options(ex.shape, window, epsilon, sigma)
     sigma = window / 6.4 if sigma is None else float(sigma)

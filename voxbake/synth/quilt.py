@@ -25,6 +25,7 @@ import numpy as np
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
+from voxbake.synth.images import image_array
 from voxbake.synth.search import window_search
 
 DEFAULT_TOLERANCE = 0.1  # the paper: "within 0.1 times the error of the best matching block"
@@ -279,8 +280,7 @@ def quilt(exemplar, size, *, block: int = 32, overlap: int | None = None, tolera
     channels]) with square blocks of `block` pixels overlapping by `overlap` (default block/6).
     With `compare`, also measure the seam error of the best blocks pasted without the cut
     (a second synthesis) and of random blocks without it."""
-    ex = np.asarray(exemplar, np.float32)
-    ex = ex[:, :, None] if ex.ndim == 2 else ex
+    ex = image_array(exemplar)
     out_shape = parse_size(size)
     overlap = default_overlap(block) if overlap is None else overlap
     check_blocks(ex.shape, block, overlap, out_shape, tileable)

@@ -23,7 +23,7 @@ import numpy as np
 
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import luminance
+from voxbake.synth.images import image_array, luminance
 from voxbake.synth.quilt import DEFAULT_TOLERANCE, check_blocks, check_tolerance, positions, synthesize
 from voxbake.synth.search import window_search
 
@@ -102,10 +102,7 @@ def transfer(source, target, *, block: int = DEFAULT_BLOCK, overlap: int | None 
              seed: int = 0, backend: str = "device", runtime=None, quiet: bool = True) -> TransferResult:
     """Render `target` (rows, columns[, 3]) with blocks of `source` (its texture). `block`,
     `overlap` (default block/6) are the first pass's; later passes keep the same ratio."""
-    src = np.asarray(source, np.float32)
-    src = src[:, :, None] if src.ndim == 2 else src
-    tgt = np.asarray(target, np.float32)
-    tgt = tgt[:, :, None] if tgt.ndim == 2 else tgt
+    src, tgt = image_array(source, "source"), image_array(target, "target")
     if int(passes) != passes or not 1 <= passes <= 8:
         raise ParameterError(f"passes = {passes} is outside [1, 8]")
     if not (np.isfinite(blur) and 0 <= blur <= 100):
