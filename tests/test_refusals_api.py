@@ -255,3 +255,27 @@ def test_jobs_refuse_wrong_fields_paths_and_callbacks(tmp_path):
     with pytest.raises(ParameterError, match="runtime"):
         run(job, runtime="cpu")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ints_past_float64_and_numpy_scalars():
+    from voxbake.job.model import job_from_dict, make_job
+    from voxbake.job.presets import job_toml
+    from voxbake.scene.terrain import fbm_terrain
+
+    huge = 10 ** 400  # float() of it raises OverflowError, which escaped as itself
+    with pytest.raises(ParameterError, match="voxel size"):
+        Grid.from_bounds((0, 0, 0), (1, 1, 1), voxel_size=huge)
+    with pytest.raises(ParameterError, match="bounds max"):
+        Grid.from_bounds((0, 0, 0), (huge, 1, 1), resolution=4)
+    for keywords in ({"voxel_size": huge}, {"time": huge}):
+        with pytest.raises(JobError, match=next(iter(keywords))):
+            make_job(NoiseSpec(), ["a.vdb"], **keywords)
+    with pytest.raises(ParameterError, match="size"):
+        fbm_terrain(NoiseSpec(), size=huge, resolution=8)
+    with pytest.raises(JobError, match="a table of sections"):
+        job_from_dict([1, 2])
+    # numpy's scalars are numbers (np.float32 voxels and np.int64 resolutions were refused), and
+    # a job of them saves as TOML
+    assert Grid.from_bounds((0, 0, 0), (1, 1, 1), voxel_size=np.float32(0.25)).dims == (4, 4, 4)
+    job = make_job(NoiseSpec(), ["a.vdb"], resolution=np.int64(4), time=np.float32(0.5))
+    assert job.domain.resolution == 4 and type(job.domain.resolution) is int and "resolution = 4" in job_toml(job)

@@ -36,7 +36,7 @@ def _triple(name: str, value) -> tuple[float, float, float]:
         raise ParameterError(f"{name} = {value!r} must be three numbers (x, y, z)")
     try:
         items = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past float64
         raise ParameterError(f"{name} = {value!r} must be three numbers (x, y, z)") from None
     if len(items) != 3 or not all(math.isfinite(v) for v in items):
         raise ParameterError(f"{name} = {value!r} must be three finite numbers (x, y, z)")
@@ -98,8 +98,12 @@ class Grid:
                 raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1 and at most {MAX_DIM}")
             voxel_size = max(extent) / int(resolution)
         else:
-            if isinstance(voxel_size, bool) or not isinstance(voxel_size, (int, float)) or not (
-                    math.isfinite(voxel_size) and voxel_size > 0):
+            try:  # numpy's scalars are numbers; an int past float64 (10**400) is not one
+                ok = not isinstance(voxel_size, (bool, np.bool_)) and isinstance(
+                    voxel_size, (int, float, np.integer, np.floating)) and math.isfinite(voxel_size) and voxel_size > 0
+            except OverflowError:
+                ok = False
+            if not ok:
                 raise ParameterError(f"voxel size = {voxel_size!r} must be a positive number")
             voxel_size = float(voxel_size)
         if max(abs(v) for v in lo + hi) > MAX_COORDINATE:

@@ -24,6 +24,8 @@ import math
 import os
 from typing import Any
 
+import numpy as np
+
 from voxbake.domain.grid import Grid
 from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.fields.noise import NoiseSpec
@@ -59,7 +61,27 @@ class JobError(VoxbakeError, ValueError):
 
 
 def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    """A finite real number (numpy's scalars too); an int past float64 (10**400) is none."""
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
+
+
+def _plain(v):
+    """numpy's scalars in a job's sections as Python's (the job is saved as TOML, which takes
+    no np.int64), through nested tables and lists."""
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return type(v)(_plain(x) for x in v)
+    return v.item() if isinstance(v, np.generic) else v
+
+
+def _is_whole(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 
 
 def _is_text(v) -> bool:
@@ -243,7 +265,7 @@ _TYPES = {
                              and all(_is_number(x) for x in v)),
     ("grid", "bounds_max"): ("three numbers", lambda v: isinstance(v, (list, tuple)) and len(v) == 3
                              and all(_is_number(x) for x in v)),
-    ("grid", "resolution"): ("an integer >= 1", lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1),
+    ("grid", "resolution"): ("an integer >= 1", lambda v: _is_whole(v) and v >= 1),
     ("grid", "voxel_size"): ("a positive number", lambda v: _is_number(v) and v > 0),
     ("sparse", "mask"): ('"band", "inside" or "above"', lambda v: v in MASKS),
     ("sparse", "mesh"): ("a mesh file path or built-in name", _is_text),
@@ -333,6 +355,9 @@ def _field_from(data: dict, source):
 def job_from_dict(data: dict, source: str | None = None) -> Job:
     """A Job from its nested-section form (a parsed preset, or what the CLI typed); every key
     checked, errors name the file (`source`), the section and the key."""
+    if not isinstance(data, dict):  # a list or None failed as "no attribute 'items'"
+        raise JobError(f"{source + ': ' if source else ''}a job is a table of sections, got {type(data).__name__}")
+    data = _plain(data)
     check_sections(data, source)
     field = _field_from(data, source)
     grid, sparse, shape = data.get("grid", {}), data.get("sparse", {}), data.get("shape", {})

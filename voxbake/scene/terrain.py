@@ -31,8 +31,14 @@ class Terrain:
 
 
 def _plane(size: float, resolution: int):
-    if isinstance(resolution, bool) or not isinstance(resolution, int) or not 2 <= resolution <= 16385:
+    if isinstance(resolution, (bool, np.bool_)) or not isinstance(resolution, (int, np.integer)) \
+            or not 2 <= resolution <= 16385:
         raise ParameterError(f"resolution = {resolution!r} must be an integer in 2..16385")
+    try:
+        size = float(size)  # an int past float64 (10**400) raised OverflowError below
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"size = {size!r} must be a positive distance") from None
+    resolution = int(resolution)
     if not (size > 0 and math.isfinite(size)):
         raise ParameterError(f"size = {size!r} must be a positive distance")
     # the points are float32: their spacing a normal float32 (1e-320 gave 0 spacing and NaN
