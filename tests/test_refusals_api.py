@@ -172,13 +172,18 @@ def test_writers_refuse_what_float32_cannot_hold_and_mismatched_channels(tmp_pat
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_nan_background_does_not_empty_a_sparse_bake():
+def test_a_nan_background_does_not_empty_a_sparse_bake(tmp_path):
     from voxbake.bake.bricks import all_bricks
     from voxbake.bake.sparse import bake_sparse
 
-    with pytest.raises(ParameterError, match="background"):
-        bake_sparse(NoiseSpec(), all_bricks(Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=8)),
-                    background=float("nan"), quiet=True)
+    for background in (float("nan"), 1e39, 10 ** 400):  # 1e39 is inf as the float32 a tree holds
+        with pytest.raises(ParameterError, match="background"):
+            bake_sparse(NoiseSpec(), all_bricks(Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=8)),
+                        background=background, quiet=True)
+        with pytest.raises(ParameterError, match="background"):
+            write_vdb(tmp_path / "b.vdb", [VolumeGrid("density", np.zeros(G4.dims, np.float32), G4,
+                                                      background=background)])
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize("grid_args, what", [

@@ -9,11 +9,10 @@ drop what lies outside).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from voxbake.errors import ParameterError
+from voxbake.files.vdb import finite_float32
 from voxbake.openvdb_binding import vdb
 
 BRICK = 8  # OpenVDB's leaf edge: bricks and their trees line up with the leaves
@@ -39,12 +38,11 @@ class Trees:
         self.max_abs = {name: 0.0 for name, comps in channels if comps == 3}
         self.grids = {}
         for name, comps in channels:
-            try:
-                bg = float(background.get(name, 0.0))
-            except (TypeError, ValueError):
-                bg = math.nan
-            if not math.isfinite(bg):  # a NaN background left every voxel inactive (NaN equals nothing)
-                raise ParameterError(f"background = {background.get(name)!r} for {name!r} must be a finite number")
+            bg = background.get(name, 0.0)
+            # a NaN background left every voxel inactive (NaN equals nothing); 1e39 is inf as float32
+            if isinstance(bg, (bool, np.bool_)) or not finite_float32(bg) or np.ndim(bg) != 0:
+                raise ParameterError(f"background = {bg!r} for {name!r} must be a finite float32 number")
+            bg = float(bg)
             self.grids[name] = vdb.FloatGrid(bg) if comps == 1 else vdb.Vec3SGrid((bg,) * 3)
 
     def _tolerance(self, name: str, keep_all: bool):

@@ -113,7 +113,7 @@ class Grid:
             raise ParameterError(f"voxel size = {voxel_size:g} is below {MIN_VOXEL_SIZE:g} world units, the "
                                  "smallest OpenVDB can store (its transform needs voxel size^3 > 3e-15); "
                                  "scale the scene up or use fewer voxels")
-        ulp = max(math.ulp(v) for v in lo + hi)
+        ulp = max(math.ulp(v) for v in lo + hi)  # (the grid's far corner, past hi, is checked on construction)
         if voxel_size < _MIN_VOXEL_ULPS * ulp:
             raise ParameterError(f"voxel size = {voxel_size:g} is too small for bounds this far from the "
                                  f"origin ({max(abs(v) for v in lo + hi):g}): it must be at least "
@@ -128,7 +128,7 @@ class Grid:
         if not all(math.isfinite(v) and abs(v) <= MAX_COORDINATE for v in far):
             raise ParameterError(f"voxel size = {voxel_size:g}: the grid's voxels reach {far}, past "
                                  f"+-{MAX_COORDINATE:g} (float64 keeps no useful fraction beyond); use smaller voxels")
-        return cls(lo, voxel_size, dims)
+        return cls(lo, voxel_size, dims)  # __post_init__ checks its voxels against its far corner's ulp
 
     @property
     def origin(self) -> tuple[float, float, float]:

@@ -40,7 +40,7 @@ class Param:
         if self.kind == "choice":
             if not isinstance(value, str) or value not in self.choices:  # an array of one name passed `in`
                 raise ParameterError(f"{self.name} = {value!r} is unknown; {self.range_text()}")
-            return value
+            return str(value)  # np.str_ as str
         if self.kind in ("vec3", "ivec3"):
             items = _as_triple(self, value)
             return tuple(self._scalar(v, "int" if self.kind == "ivec3" else "float") for v in items)

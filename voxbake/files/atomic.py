@@ -57,8 +57,8 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
     """Refuse, before any work, a path of another format, a name too long for the file system
     or a folder we cannot write: a probe file is made and removed in the nearest existing
     folder (missing folders are made by atomic_output, not here)."""
-    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
-        raise OutputError(f"an output path must be a str or os.PathLike, got {type(path).__name__} {path!r}")
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
+        raise OutputError(f"an output path must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
     if "\0" in os.fspath(path):
         raise OutputError(f"{os.fspath(path)!r}: a path cannot hold a NUL character")
     path = Path(path)

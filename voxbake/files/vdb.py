@@ -111,6 +111,16 @@ def _tree(v: VolumeGrid):
     return out
 
 
+def finite_float32(value) -> bool:
+    """Whether `value` (a number, or the components of a vector) is finite as the float32 a
+    grid holds: 1e39 becomes inf there, and an int past float64 raised OverflowError."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            return bool(np.isfinite(np.asarray(value, dtype=np.float64).astype(np.float32)).all())
+    except (TypeError, ValueError, OverflowError):
+        return False
+
+
 def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None = None,
               half: bool = False) -> Path:
     """Write `grids` into one .vdb file atomically (blosc-compressed, as OpenVDB writes by
@@ -124,8 +134,9 @@ def write_vdb(path, grids: list[VolumeGrid], parameters: dict[str, Any] | None =
         raise ParameterError(f"grid names must be unique, got {names}")
     for g in grids:  # OpenVDB stores NaN and inf as they are (a NaN voxel even drops out of the active set)
         background = g.tree.background if g.tree is not None else g.background
-        if not all(math.isfinite(float(b)) for b in np.ravel(background)):
-            raise ParameterError(f"grid {g.name!r}: background = {background!r} must be finite; nothing was written")
+        if not finite_float32(background):
+            raise ParameterError(f"grid {g.name!r}: background = {background!r} must be a finite float32 number; "
+                                 "nothing was written")
         if g.tree is None and np.iscomplexobj(g.values):  # its real part alone would be written
             raise ParameterError(f"grid {g.name!r}: values must be real numbers, got {np.asarray(g.values).dtype}")
         if g.tree is None and not g.finite:

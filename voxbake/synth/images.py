@@ -34,7 +34,7 @@ def image_array(image, name: str = "exemplar") -> np.ndarray:
         raise ParameterError(f"{name}: pixels of type {a.dtype} are not an image")
     if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] == 0):
         raise ParameterError(f"{name}: an image is (rows, columns[, channels]), got an array of shape {a.shape}")
-    a = a.astype(np.float32)
+    a = a.astype(np.float32, copy=False)  # a float32 exemplar as it is
     if not np.isfinite(a).all():
         raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf")
     return a[:, :, None] if a.ndim == 2 else a
