@@ -284,3 +284,30 @@ def test_ints_past_float64_and_numpy_scalars():
     assert Grid.from_bounds((0, 0, 0), (1, 1, 1), voxel_size=np.float32(0.25)).dims == (4, 4, 4)
     job = make_job(NoiseSpec(), ["a.vdb"], resolution=np.int64(4), time=np.float32(0.5))
     assert job.domain.resolution == 4 and type(job.domain.resolution) is int and "resolution = 4" in job_toml(job)
+
+
+@pytest.mark.parametrize("call, word", [
+    ("analyze(field, voxel_size=0)", "voxel_size"), ("analyze(field, bins=0)", "bins"),
+    ("analyze(field, bins=2.5)", "bins"), ("analyze(field, level='x')", "level"),
+    ("analyze(field, fit_range=(1, 2, 3))", "fit_range"), ("analyze(np.full((16, 16), 'a'))", "values"),
+    ("radial_power_spectrum(field, voxel_size=0)", "voxel_size"), ("box_count(mask, sizes=[0, 1, 2])", "box size"),
+    ("box_count(mask, sizes=[2, 2, 2])", "distinct"), ("white_noise(-1)", "n"), ("white_noise(4, seed=-1)", "seed"),
+    ("fractional_brownian_motion(0, 2)", "n"), ("fractional_brownian_motion(8, '2')", "beta"),
+    ("quilt(img, float('nan'), block=6)", "size"), ("quilt(img, 16, block='6')", "block"),
+    ("quilt(img, 16, block=float('nan'))", "block"), ("quilt(img, 16, block=6, tolerance='0.1')", "tolerance"),
+    ("grow(img, 8, window=float('nan'))", "window"), ("grow(img, 8, window=3, epsilon='x')", "epsilon"),
+])
+def test_analysis_and_synthesis_options_are_refused_by_name(call, word):
+    """numpy failed on these deep inside (ZeroDivisionError, "cannot convert float NaN to
+    integer", a ufunc's TypeError): each is now voxbake's ParameterError naming the argument."""
+    from voxbake.analysis.brownian import fractional_brownian_motion, white_noise  # noqa: F401
+    from voxbake.analysis.fractal import box_count  # noqa: F401
+    from voxbake.analysis.report import analyze  # noqa: F401
+    from voxbake.analysis.spectrum import radial_power_spectrum  # noqa: F401
+    from voxbake.synth.pixel import grow  # noqa: F401
+    from voxbake.synth.quilt import quilt  # noqa: F401
+
+    rng = np.random.default_rng(0)
+    field, mask, img = rng.random((16, 16, 16)), rng.random((32, 32)) > 0.5, rng.random((16, 16, 3))  # noqa: F841
+    with pytest.raises(ParameterError, match=word):
+        eval(call)

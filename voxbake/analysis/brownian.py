@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from voxbake.checks import finite_number, integer_in
 from voxbake.errors import ParameterError
 
 
 def white_noise(n: int, seed: int = 0) -> np.ndarray:
     """n independent standard normal samples (flat spectrum)."""
-    return np.random.default_rng(seed).standard_normal(n)
+    n = integer_in("n", n, 1, 1 << 26)
+    return np.random.default_rng(integer_in("seed", seed, 0, 2 ** 63 - 1)).standard_normal(n)
 
 
 def brownian_motion(n: int, seed: int = 0) -> np.ndarray:
@@ -21,11 +23,11 @@ def brownian_motion(n: int, seed: int = 0) -> np.ndarray:
 def fractional_brownian_motion(n: int, beta: float, seed: int = 0) -> np.ndarray:
     """Spectral synthesis: Fourier amplitudes f^(-beta/2) with Gaussian random phase and
     modulus, inverse real FFT; periodic, zero mean, unit variance. H = (beta - 1) / 2."""
+    n = integer_in("n", n, 2, 1 << 26)  # one sample has no variance: its series was [nan]
+    beta = finite_number("beta", beta)
     if not 0.0 <= beta <= 4.0:
         raise ParameterError(f"beta = {beta} must lie in [0, 4]")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 2 <= n <= 1 << 26:
-        raise ParameterError(f"n = {n!r} must be an integer in 2..{1 << 26} (one sample has no variance)")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(integer_in("seed", seed, 0, 2 ** 63 - 1))
     f = np.fft.rfftfreq(n)
     amplitude = np.zeros_like(f)
     amplitude[1:] = f[1:] ** (-beta / 2)

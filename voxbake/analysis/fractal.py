@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 
+from voxbake.checks import integer_in
 from voxbake.analysis.spectrum import fit_loglog_slope
 from voxbake.errors import ParameterError
 
@@ -30,6 +31,12 @@ def box_count(mask: np.ndarray, sizes=None) -> BoxCount:
         while s <= min(mask.shape) // 8:
             sizes.append(s)
             s *= 2
+    else:  # box edges in samples: whole, positive, distinct (0 divided by zero, equal ones a singular fit)
+        if isinstance(sizes, (str, bytes)) or not hasattr(sizes, "__iter__"):
+            raise ParameterError(f"sizes = {sizes!r} must be box edges in samples")
+        sizes = [integer_in("box size", s, 1, min(mask.shape)) for s in sizes]
+        if len(set(sizes)) != len(sizes):
+            raise ParameterError(f"sizes = {sizes!r} must be distinct box edges")
     if len(sizes) < 3:
         raise ParameterError(f"a set of shape {mask.shape} is too small for 3 box sizes")
     counts = []

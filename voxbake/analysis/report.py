@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from voxbake.checks import finite_number, integer_in, positive_number, real_field
 from voxbake.analysis.fractal import box_count, level_crossings
 from voxbake.analysis.spectrum import fit_loglog_slope, radial_power_spectrum
 from voxbake.errors import ParameterError
@@ -53,7 +54,15 @@ def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = N
     """Analyse a 1D-3D field: inactive (NaN) samples are set to the mean first. The spectral
     slope is fitted by default from 4 cycles across the shortest side to 1/4 cycle per sample
     (half the Nyquist frequency), away from the largest scales and from the voxel scale."""
-    v = np.asarray(values, dtype=np.float64)
+    v = real_field("values", values)
+    voxel_size = positive_number("voxel_size", voxel_size)
+    bins = integer_in("bins", bins, 1, 1 << 20)
+    if level is not None:
+        level = finite_number("level", level)
+    if fit_range is not None:
+        if isinstance(fit_range, (str, bytes)) or len(fit_range) != 2:
+            raise ParameterError(f"fit_range = {fit_range!r} must be two frequencies (low, high)")
+        fit_range = tuple(positive_number("fit_range", f) for f in fit_range)
     finite = v[np.isfinite(v)]
     v = np.where(np.isfinite(v), v, finite.mean())
     counts, edges = np.histogram(finite, bins=bins)

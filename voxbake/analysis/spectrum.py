@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 
+from voxbake.checks import integer_in, positive_number, real_field
 from voxbake.errors import ParameterError
 
 
@@ -15,7 +16,10 @@ def radial_power_spectrum(field: np.ndarray, voxel_size: float = 1.0, bins: int 
     Returns (frequency, power): bin-centre frequencies in cycles per world unit and the mean
     |FFT|^2 over each spherical shell, DC excluded. The mean is removed first; no window (the
     fields voxbake bakes are analysed as periodic, which is exact for tiling bakes)."""
-    f = np.asarray(field, dtype=np.float64)
+    f = real_field("field", field)
+    voxel_size = positive_number("voxel_size", voxel_size)  # 0 divided by zero in fftfreq
+    if bins is not None:
+        bins = integer_in("bins", bins, 1, 1 << 20)
     if f.ndim not in (1, 2, 3) or min(f.shape) < 4:
         raise ParameterError(f"spectrum needs a 1D-3D field at least 4 samples per axis, got {f.shape}")
     power = np.abs(np.fft.fftn(f - f.mean())) ** 2 / f.size

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from voxbake.checks import finite_number, whole_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
 from voxbake.synth.images import image_array
@@ -51,16 +52,17 @@ class PixelResult:
 
 
 def check_pixel_options(exemplar_shape, window: int, epsilon: float, sigma: float | None) -> None:
-    if int(window) != window or window < 3 or window % 2 == 0:
+    window = whole_number("window", window, 3, 1 << 10)
+    if window % 2 == 0:
         raise ParameterError(f"window = {window} must be an odd whole number >= 3")
     rows, cols = exemplar_shape[:2]
     if window > min(rows, cols):
         raise ParameterError(f"the exemplar ({cols}x{rows} pixels) is smaller than the window ({window}x{window})")
-    if not (np.isfinite(epsilon) and 0 <= epsilon <= 10):
+    if not 0 <= finite_number("epsilon", epsilon) <= 10:
         raise ParameterError(f"epsilon = {epsilon} is outside [0, 10]")
     # below 0.01 pixels every weight but the centre's is 0 already (exp(-5000)), and a sigma
     # whose square underflows made the centre's 0/0
-    if sigma is not None and not (np.isfinite(sigma) and 0.01 <= sigma <= 1e3):
+    if sigma is not None and not 0.01 <= finite_number("sigma", sigma) <= 1e3:
         raise ParameterError(f"sigma = {sigma} must be in [0.01, 1000] pixels")
 
 

@@ -23,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 
+from voxbake.checks import finite_number, whole_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
 from voxbake.synth.images import image_array
@@ -33,7 +34,7 @@ DEFAULT_TOLERANCE = 0.1  # the paper: "within 0.1 times the error of the best ma
 
 def default_overlap(block: int) -> int:
     """A sixth of the block, as in the paper, at least 1."""
-    return max(1, round(block / 6))
+    return max(1, round(whole_number("block", block, 3, 1 << 16) / 6))
 
 
 def parse_size(size) -> tuple[int, int]:
@@ -50,18 +51,22 @@ def parse_size(size) -> tuple[int, int]:
             size = (values[1], values[0])
         else:
             raise ParameterError(f"size = {size!r}: use N or WIDTHxHEIGHT, e.g. 512 or 640x480")
-    rows, cols = (size, size) if np.isscalar(size) else tuple(size)
-    if int(rows) != rows or int(cols) != cols or rows < 1 or cols < 1 or rows * cols > 2**26:
+    try:
+        rows, cols = (size, size) if np.isscalar(size) else tuple(size)
+    except (TypeError, ValueError):  # None, or three numbers
+        raise ParameterError(f"size = {size!r}: use N, (rows, columns) or 'WIDTHxHEIGHT'") from None
+    rows, cols = whole_number("size (rows)", rows, 0, 2 ** 26), whole_number("size (columns)", cols, 0, 2 ** 26)
+    if rows < 1 or cols < 1 or rows * cols > 2**26:
         raise ParameterError(f"output size {cols}x{rows} (width x height) must be whole numbers >= 1 "
                              f"and at most 2^26 pixels")
-    return int(rows), int(cols)
+    return rows, cols
 
 
 def check_blocks(exemplar_shape, block: int, overlap: int, out_shape=None, tileable: bool = False) -> None:
     """Refuse a block or overlap out of range, or an exemplar smaller than the block."""
-    if int(block) != block or block < 3:
-        raise ParameterError(f"block = {block} must be a whole number of pixels >= 3")
-    if int(overlap) != overlap or not 1 <= overlap <= block // 2:
+    block = whole_number("block", block, 3, 1 << 16)  # pixels (NaN or a string failed in int())
+    overlap = whole_number("overlap", overlap, 0, 1 << 16)
+    if not 1 <= overlap <= block // 2:
         raise ParameterError(f"overlap = {overlap} is outside [1, {block // 2}] (at most half the block {block})")
     rows, cols = exemplar_shape[:2]
     if block > min(rows, cols):
@@ -308,5 +313,5 @@ def quilt(exemplar, size, *, block: int = 32, overlap: int | None = None, tolera
 
 
 def check_tolerance(tolerance: float) -> None:
-    if not (np.isfinite(tolerance) and 0 <= tolerance <= 10):
+    if not 0 <= finite_number("tolerance", tolerance) <= 10:
         raise ParameterError(f"tolerance = {tolerance} is outside [0, 10]")
