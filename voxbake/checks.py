@@ -12,26 +12,20 @@ from voxbake.errors import ParameterError
 
 def positive_number(name: str, value) -> float:
     """`value` as a finite float > 0."""
+    return finite_number(name, value, positive=True)
+
+
+def finite_number(name: str, value, positive: bool = False) -> float:
+    """`value` (numpy's scalars too) as a finite float; with `positive`, > 0."""
+    what = "a positive number" if positive else "a finite number"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} = {value!r} must be a positive number")
+        raise ParameterError(f"{name} = {value!r} must be {what}")
     try:
-        ok = math.isfinite(value) and value > 0
+        ok = math.isfinite(value) and (value > 0 or not positive)
     except OverflowError:  # an int past float64
         ok = False
     if not ok:
-        raise ParameterError(f"{name} = {value!r} must be a positive number")
-    return float(value)
-
-
-def finite_number(name: str, value) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} = {value!r} must be a finite number")
-    try:
-        ok = math.isfinite(value)
-    except OverflowError:
-        ok = False
-    if not ok:
-        raise ParameterError(f"{name} = {value!r} must be a finite number")
+        raise ParameterError(f"{name} = {value!r} must be {what}")
     return float(value)
 
 
@@ -55,12 +49,13 @@ def integer_in(name: str, value, low: int, high: int) -> int:
     return int(value)
 
 
-def real_field(name: str, values) -> np.ndarray:
-    """`values` as a float64 array of real numbers (strings, objects and complex refused)."""
+def real_field(name: str, values, dtype=np.float64) -> np.ndarray:
+    """`values` as an array of `dtype` from real numbers (strings, objects and complex, whose
+    imaginary part would be dropped, refused); not copied where it is of `dtype` already."""
     try:
         a = np.asarray(values)
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError) as err:  # ragged lists and the like
         raise ParameterError(f"{name}: not an array of numbers ({err})") from None
     if a.dtype.kind not in "biuf":
         raise ParameterError(f"{name}: values of type {a.dtype} are not real numbers")
-    return a.astype(np.float64)
+    return a.astype(dtype, copy=False)

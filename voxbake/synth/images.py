@@ -14,6 +14,7 @@ import numpy as np
 import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
+from voxbake.checks import real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
 from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.version import __version__
@@ -26,15 +27,9 @@ def image_array(image, name: str = "exemplar") -> np.ndarray:
     """An image given to a synthesis, (rows, columns) or (rows, columns, channels) of real
     numbers, as float32 (rows, columns, channels); NaN or inf refused (a NaN exemplar came back
     as an all-NaN image, or failed inside numpy's sampling)."""
-    try:
-        a = np.asarray(image)
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"{name}: not an image array ({err})") from None
-    if a.dtype.kind not in "biuf":
-        raise ParameterError(f"{name}: pixels of type {a.dtype} are not an image")
+    a = real_field(name, image, np.float32)  # a float32 exemplar as it is
     if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] == 0):
         raise ParameterError(f"{name}: an image is (rows, columns[, channels]), got an array of shape {a.shape}")
-    a = a.astype(np.float32, copy=False)  # a float32 exemplar as it is
     if not np.isfinite(a).all():
         raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf")
     return a[:, :, None] if a.ndim == 2 else a
