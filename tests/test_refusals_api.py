@@ -311,3 +311,22 @@ def test_analysis_and_synthesis_options_are_refused_by_name(call, word):
     field, mask, img = rng.random((16, 16, 16)), rng.random((32, 32)) > 0.5, rng.random((16, 16, 3))  # noqa: F841
     with pytest.raises(ParameterError, match=word):
         eval(call)
+
+
+def test_luminance_needs_grey_or_rgb_and_options_are_numbers():
+    from voxbake.scene.deform import deform
+    from voxbake.synth.analogy import analogy
+    from voxbake.synth.transfer import transfer
+
+    img = np.random.default_rng(0).random((16, 16, 3)).astype(np.float32)
+    two = np.zeros((16, 16, 2), np.float32)  # failed in numpy's matmul
+    with pytest.raises(ParameterError, match="target: 2 channels"):
+        transfer(img, two, block=6)
+    with pytest.raises(ParameterError, match="B: 2 channels"):
+        analogy(img, img, two, backend="numpy")
+    with pytest.raises(ParameterError, match="blur"):
+        transfer(img, img, blur="2")
+    with pytest.raises(ParameterError, match="kappa"):
+        analogy(img, img, img, kappa="1", backend="numpy")
+    with pytest.raises(ParameterError, match="deformer"):  # a list failed as unhashable
+        deform(np.zeros((4, 3)), ["twist"], 0.5)

@@ -83,7 +83,7 @@ DEFORMERS = {d.name: d for d in (
 
 def deform(points, deformer: str, t: float, amount: float | None = None) -> np.ndarray:
     """Deformed copy of `points` (N, 3) at phase t in [0, 1]."""
-    if deformer not in DEFORMERS:
+    if not isinstance(deformer, str) or deformer not in DEFORMERS:  # a list failed as unhashable
         raise ParameterError(f"deformer = {deformer!r} is unknown; one of {', '.join(DEFORMERS)}")
     d = DEFORMERS[deformer]
     amount = d.amount.check(d.amount.default if amount is None else amount)

@@ -174,7 +174,7 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
         frames = 24 if frames is None else frames
         if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
             raise ParameterError(f"frames = {frames!r} must be an integer >= 2")
-        if deformer not in DEFORMERS:
+        if not isinstance(deformer, str) or deformer not in DEFORMERS:
             raise ParameterError(f"deformer = {deformer!r} is unknown; one of {', '.join(DEFORMERS)}")
         if amount is not None:  # before the bake, not at the first frame
             DEFORMERS[deformer].amount.check(amount)

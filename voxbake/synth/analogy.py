@@ -31,6 +31,7 @@ import time
 import numpy as np
 import pyopencl as cl
 
+from voxbake.checks import finite_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
 from voxbake.synth.images import image_array, luminance, rgb_to_yiq, yiq_to_rgb
@@ -232,7 +233,7 @@ def check_analogy_inputs(a, a_prime, b, kappa, levels) -> None:
     if a.shape[:2] != a_prime.shape[:2]:
         raise ParameterError(f"A ({a.shape[1]}x{a.shape[0]}) and A' ({a_prime.shape[1]}x{a_prime.shape[0]}) "
                              f"must be the same size")
-    if not (np.isfinite(kappa) and 0 <= kappa <= 1000):
+    if not 0 <= finite_number("kappa", kappa) <= 1000:
         raise ParameterError(f"kappa = {kappa} is outside [0, 1000]")
     side = min(min(a.shape[:2]), min(b.shape[:2]))
     if side < 3:
@@ -251,7 +252,7 @@ def analogy(a, a_prime, b, *, kappa: float = DEFAULT_KAPPA, levels: int | None =
     """B' such that A : A' :: B : B'. Images (rows, columns[, channels]); A and A' the same size,
     B any size. `levels` None: auto_levels. `kappa` >= 0: the coherence weight (small for
     filters such as blurs, larger, 2-25, for texture-by-numbers)."""
-    a, a_prime, b = image_array(a, "A"), image_array(a_prime, "A'"), image_array(b, "B")
+    a, a_prime, b = (image_array(x, n, channels=(1, 3)) for x, n in ((a, "A"), (a_prime, "A'"), (b, "B")))
     check_analogy_inputs(a, a_prime, b, kappa, levels)
     if backend not in ("device", "numpy"):
         raise ParameterError(f"backend = {backend!r}: use one of device, numpy")

@@ -23,16 +23,21 @@ INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
 OUTPUT_SUFFIXES = (".png", ".exr")
 
 
-def image_array(image, name: str = "exemplar") -> np.ndarray:
+def image_array(image, name: str = "exemplar", channels: tuple | None = None) -> np.ndarray:
     """An image given to a synthesis, (rows, columns) or (rows, columns, channels) of real
-    numbers, as float32 (rows, columns, channels); NaN or inf refused (a NaN exemplar came back
-    as an all-NaN image, or failed inside numpy's sampling)."""
+    numbers, as float32 (rows, columns, channels), with `channels` one of those counts; NaN or
+    inf refused (a NaN exemplar came back as an all-NaN image, or failed inside numpy's
+    sampling)."""
     a = real_field(name, image, np.float32)  # a float32 exemplar as it is
     if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] == 0):
         raise ParameterError(f"{name}: an image is (rows, columns[, channels]), got an array of shape {a.shape}")
     if not np.isfinite(a).all():
         raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf")
-    return a[:, :, None] if a.ndim == 2 else a
+    a = a[:, :, None] if a.ndim == 2 else a
+    if channels is not None and a.shape[2] not in channels:  # luminance needs grey or RGB
+        raise ParameterError(f"{name}: {a.shape[2]} channels; give a grey or RGB image "
+                             f"({' or '.join(map(str, channels))} channels)")
+    return a
 
 
 MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels

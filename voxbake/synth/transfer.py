@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from voxbake.checks import finite_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
 from voxbake.synth.images import image_array, luminance
@@ -102,10 +103,10 @@ def transfer(source, target, *, block: int = DEFAULT_BLOCK, overlap: int | None 
              seed: int = 0, backend: str = "device", runtime=None, quiet: bool = True) -> TransferResult:
     """Render `target` (rows, columns[, 3]) with blocks of `source` (its texture). `block`,
     `overlap` (default block/6) are the first pass's; later passes keep the same ratio."""
-    src, tgt = image_array(source, "source"), image_array(target, "target")
+    src, tgt = image_array(source, "source", channels=(1, 3)), image_array(target, "target", channels=(1, 3))
     if int(passes) != passes or not 1 <= passes <= 8:
         raise ParameterError(f"passes = {passes} is outside [1, 8]")
-    if not (np.isfinite(blur) and 0 <= blur <= 100):
+    if not 0 <= finite_number("blur", blur) <= 100:
         raise ParameterError(f"blur = {blur} is outside [0, 100] pixels")
     check_tolerance(tolerance)
     ratio = None if overlap is None else overlap / block
