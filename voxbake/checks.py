@@ -10,6 +10,22 @@ import numpy as np
 from voxbake.errors import ParameterError
 
 
+def is_number(value) -> bool:
+    """A finite real number, numpy's scalars too (bools are no numbers; an int past float64,
+    10**400, is none either: math.isfinite raised OverflowError on it)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def is_integer(value) -> bool:
+    """An int or numpy integer, not a bool."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
 def positive_number(name: str, value) -> float:
     """`value` as a finite float > 0."""
     return finite_number(name, value, positive=True)
@@ -17,15 +33,8 @@ def positive_number(name: str, value) -> float:
 
 def finite_number(name: str, value, positive: bool = False) -> float:
     """`value` (numpy's scalars too) as a finite float; with `positive`, > 0."""
-    what = "a positive number" if positive else "a finite number"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} = {value!r} must be {what}")
-    try:
-        ok = math.isfinite(value) and (value > 0 or not positive)
-    except OverflowError:  # an int past float64
-        ok = False
-    if not ok:
-        raise ParameterError(f"{name} = {value!r} must be {what}")
+    if not is_number(value) or (positive and not value > 0):
+        raise ParameterError(f"{name} = {value!r} must be {'a positive number' if positive else 'a finite number'}")
     return float(value)
 
 
@@ -44,7 +53,7 @@ def whole_number(name: str, value, low: int, high: int) -> int:
 
 
 def integer_in(name: str, value, low: int, high: int) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not low <= value <= high:
+    if not is_integer(value) or not low <= value <= high:
         raise ParameterError(f"{name} = {value!r} must be an integer in {low}..{high}")
     return int(value)
 

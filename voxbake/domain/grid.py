@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from voxbake.checks import is_integer, is_number, positive_number
 from voxbake.errors import ParameterError
 
 MAX_DIM = 1 << 20  # voxels along one axis; far beyond any memory, but keeps int32 indices safe
@@ -58,13 +59,11 @@ class Grid:
         # deep inside); the fields are normalised to Python floats and ints
         lo = _triple("bounds min", self.bounds_min)
         size = self.voxel_size
-        if isinstance(size, (bool, np.bool_)) or not isinstance(size, (int, float, np.integer, np.floating)) \
-                or not (math.isfinite(size) and size >= MIN_VOXEL_SIZE):
+        if not is_number(size) or size < MIN_VOXEL_SIZE:
             raise ParameterError(f"voxel size = {size!r} must be a finite number >= {MIN_VOXEL_SIZE:g} (world units)")
         dims = self.dims
         if isinstance(dims, (str, bytes)) or not hasattr(dims, "__len__") or len(dims) != 3 or not all(
-                isinstance(n, (int, np.integer)) and not isinstance(n, (bool, np.bool_)) and 1 <= n <= MAX_DIM
-                for n in dims):
+                is_integer(n) and 1 <= n <= MAX_DIM for n in dims):
             raise ParameterError(f"dims = {dims!r} must be three integers in 1..{MAX_DIM} (nx, ny, nz)")
         size, dims = float(size), tuple(int(n) for n in dims)
         far = tuple(l + n * size for l, n in zip(lo, dims))
@@ -98,14 +97,7 @@ class Grid:
                 raise ParameterError(f"resolution = {resolution!r} must be an integer >= 1 and at most {MAX_DIM}")
             voxel_size = max(extent) / int(resolution)
         else:
-            try:  # numpy's scalars are numbers; an int past float64 (10**400) is not one
-                ok = not isinstance(voxel_size, (bool, np.bool_)) and isinstance(
-                    voxel_size, (int, float, np.integer, np.floating)) and math.isfinite(voxel_size) and voxel_size > 0
-            except OverflowError:
-                ok = False
-            if not ok:
-                raise ParameterError(f"voxel size = {voxel_size!r} must be a positive number")
-            voxel_size = float(voxel_size)
+            voxel_size = positive_number("voxel size", voxel_size)  # numpy's scalars too; not 10**400
         if max(abs(v) for v in lo + hi) > MAX_COORDINATE:
             raise ParameterError(f"bounds min {lo} max {hi}: world coordinates must lie within "
                                  f"+-{MAX_COORDINATE:g} (float64 keeps no useful fraction beyond)")

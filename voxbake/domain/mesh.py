@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from voxbake.checks import is_integer, is_number
 from voxbake.errors import VoxbakeError, not_a_file
 from voxbake.openvdb_binding import vdb
 
@@ -273,8 +274,7 @@ def torus(ring_radius: float = 1.0, tube_radius: float = 0.35, resolution: int =
     as many around the tube. UVs: u = angle around z / 2 pi, v = angle around the tube / 2 pi
     (v = 0 on the outer equator, then up over the top); the seam points are doubled (u = 0 and
     1, v = 0 and 1), so no triangle straddles the seam."""
-    if not all(isinstance(r, (int, float, np.integer, np.floating)) and math.isfinite(r) and r > 0
-               for r in (ring_radius, tube_radius)):
+    if not all(is_number(r) and r > 0 for r in (ring_radius, tube_radius)):
         raise MeshError(f"ring_radius = {ring_radius!r} and tube_radius = {tube_radius!r} must be positive numbers")
     nu, nv = int(resolution), max(3, int(resolution) // 2)
     if nu < 3 or nu > 4096:
@@ -330,9 +330,9 @@ def sphere(radius: float = 1.0, subdivisions: int = 4) -> TriangleMesh:
     import pyvista
 
     # 4^subdivisions * 20 triangles: past 8 (1.3 M) VTK ran out of memory and aborted the process
-    if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)) or not 0 <= subdivisions <= 8:
+    if not is_integer(subdivisions) or not 0 <= subdivisions <= 8:
         raise MeshError(f"subdivisions = {subdivisions!r} must be an integer in 0..8")
-    if not (isinstance(radius, (int, float, np.integer, np.floating)) and math.isfinite(radius) and radius > 0):
+    if not (is_number(radius) and radius > 0):
         raise MeshError(f"radius = {radius!r} must be a positive number")
     ico = from_pyvista(pyvista.Icosphere(radius=radius, nsub=subdivisions))
     p = ico.points.astype(np.float64)[ico.triangles]  # (M, 3 corners, 3)

@@ -73,11 +73,11 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
 
 def _check_output_folder(path: Path) -> Path:
     # Missing folders are made when writing; the nearest existing one must be writable.
-    folder = path.parent
-    while not folder.exists() and folder != folder.parent:
-        if folder.is_symlink():  # a link to nowhere (or to itself): mkdir would fail after the bake
+    missing = _missing_folders(path.parent)
+    for folder in missing:  # a link to nowhere (or to itself): mkdir would fail after the bake
+        if folder.is_symlink():
             raise OutputError(f"{path}: {folder} is a symbolic link that leads nowhere")
-        folder = folder.parent
+    folder = missing[-1].parent if missing else path.parent
     if not folder.is_dir():
         raise OutputError(f"{path}: {folder} is not a folder")
     limit = _name_max(folder)

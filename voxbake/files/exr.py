@@ -37,7 +37,7 @@ def _channels(values: np.ndarray, names) -> list[str]:
     if values.ndim == 4 and names is not None:
         return list(names)
     if values.ndim == 4 and values.shape[3] in (3, 4):
-        return list(["R", "G", "B", "A"][: values.shape[3]])
+        return ["R", "G", "B", "A"][: values.shape[3]]
     raise ParameterError(f"EXR volumes are (nx, ny, nz) or (nx, ny, nz, 3|4) (or any channel count with "
                          f"names), got {values.shape}")
 

@@ -20,12 +20,12 @@ Its dictionary form (`Job.to_dict`, `job_from_dict`) is the TOML form, section b
 from __future__ import annotations
 
 import dataclasses
-import math
 import os
 from typing import Any
 
 import numpy as np
 
+from voxbake.checks import is_integer, is_number
 from voxbake.domain.grid import Grid
 from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.fields.noise import NoiseSpec
@@ -60,16 +60,6 @@ class JobError(VoxbakeError, ValueError):
     """A job (or preset) with a bad, missing or conflicting setting; names the section and key."""
 
 
-def _is_number(v) -> bool:
-    """A finite real number (numpy's scalars too); an int past float64 (10**400) is none."""
-    if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-        return False
-    try:
-        return math.isfinite(v)
-    except OverflowError:
-        return False
-
-
 def _plain(v):
     """numpy's scalars in a job's sections as Python's (the job is saved as TOML, which takes
     no np.int64), through nested tables and lists."""
@@ -78,10 +68,6 @@ def _plain(v):
     if isinstance(v, (list, tuple)):
         return type(v)(_plain(x) for x in v)
     return v.item() if isinstance(v, np.generic) else v
-
-
-def _is_whole(v) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 
 
 def _is_text(v) -> bool:
@@ -262,25 +248,25 @@ SECTION_KEYS = {
 
 _TYPES = {
     ("grid", "bounds_min"): ("three numbers", lambda v: isinstance(v, (list, tuple)) and len(v) == 3
-                             and all(_is_number(x) for x in v)),
+                             and all(is_number(x) for x in v)),
     ("grid", "bounds_max"): ("three numbers", lambda v: isinstance(v, (list, tuple)) and len(v) == 3
-                             and all(_is_number(x) for x in v)),
-    ("grid", "resolution"): ("an integer >= 1", lambda v: _is_whole(v) and v >= 1),
-    ("grid", "voxel_size"): ("a positive number", lambda v: _is_number(v) and v > 0),
+                             and all(is_number(x) for x in v)),
+    ("grid", "resolution"): ("an integer >= 1", lambda v: is_integer(v) and v >= 1),
+    ("grid", "voxel_size"): ("a positive number", lambda v: is_number(v) and v > 0),
     ("sparse", "mask"): ('"band", "inside" or "above"', lambda v: v in MASKS),
     ("sparse", "mesh"): ("a mesh file path or built-in name", _is_text),
-    ("sparse", "band"): ("a positive number", lambda v: _is_number(v) and v > 0),
-    ("sparse", "cutoff"): ("a number", _is_number),
-    ("sparse", "margin"): ("a number >= 0", lambda v: _is_number(v) and v >= 0),
+    ("sparse", "band"): ("a positive number", lambda v: is_number(v) and v > 0),
+    ("sparse", "cutoff"): ("a number", is_number),
+    ("sparse", "margin"): ("a number >= 0", lambda v: is_number(v) and v >= 0),
     ("shape", "mesh"): ("a mesh file path or built-in name", _is_text),
-    ("shape", "band"): ("a positive number", lambda v: _is_number(v) and v > 0),
+    ("shape", "band"): ("a positive number", lambda v: is_number(v) and v > 0),
     ("shape", "displace"): ("true or false", lambda v: isinstance(v, bool)),
-    ("time", "time"): ("a number (seconds)", _is_number),
+    ("time", "time"): ("a number (seconds)", is_number),
     ("time", "frames"): ('a frame range such as "1-48" or "1-48x2"', lambda v: isinstance(v, (str, int))),
-    ("time", "fps"): ("a number in (0, 10000]", lambda v: _is_number(v) and 0 < v <= 1e4),
+    ("time", "fps"): ("a number in (0, 10000]", lambda v: is_number(v) and 0 < v <= 1e4),
     ("time", "axis"): ('"x", "y" or "z"', lambda v: v in AXES),
     ("time", "speed"): ("a number in [-1e6, 1e6] (lattice units per second)",
-                        lambda v: _is_number(v) and abs(v) <= 1e6),
+                        lambda v: is_number(v) and abs(v) <= 1e6),
     ("output", "files"): ("a list of .vdb, .exr or .usda/.usdc/.usd paths", lambda v: isinstance(v, (list, tuple))
                           and all(_is_text(f) for f in v)),
     ("output", "grid_name"): ("a name that is not empty or blank", _is_text),
