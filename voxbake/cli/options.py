@@ -21,24 +21,26 @@ def _integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
 
 
+def _not_blank(refusal):
+    """An argparse type that refuses an empty or blank value with refusal(text) (argparse names
+    the option), and keeps any other as it is."""
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(refusal(text))
+        return text
+    return parse
+
+
 def path_text(wanted: str):
     """An argparse type for a path option or argument: an empty or blank value is refused by
     name ("argument --plot: the path is empty; give a .png file"), never taken for "not given"
     or for the current folder (Path("") is ".")."""
-    def parse(text: str) -> str:
-        if not text.strip():
-            raise argparse.ArgumentTypeError(f"the path is empty; give {wanted}")
-        return text
-    return parse
+    return _not_blank(lambda text: f"the path is empty; give {wanted}")
 
 
 def name_text(wanted: str):
     """The same for a name (a grid, a device, an address): empty or blank is refused."""
-    def parse(text: str) -> str:
-        if not text.strip():
-            raise argparse.ArgumentTypeError(f"{text!r} is empty; give {wanted}")
-        return text
-    return parse
+    return _not_blank(lambda text: f"{text!r} is empty; give {wanted}")
 
 
 IMAGE_PATH = path_text("an image file (PNG, JPEG or EXR)")  # synthesis exemplars, sources, targets
