@@ -3,6 +3,8 @@ it (a probe found these accepted, or failing inside numpy or pyopencl): arrays t
 the bake would not fill or cannot write, a work-group size the device cannot launch, and
 values OpenVDB would store as they are (NaN and inf voxels, a NaN in the file's parameters)."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -330,3 +332,61 @@ def test_luminance_needs_grey_or_rgb_and_options_are_numbers():
         analogy(img, img, img, kappa="1", backend="numpy")
     with pytest.raises(ParameterError, match="deformer"):  # a list failed as unhashable
         deform(np.zeros((4, 3)), ["twist"], 0.5)
+
+
+@pytest.mark.parametrize("fields, says", [
+    (dict(name=3), "name must be a non-blank string"),
+    (dict(name=""), "name must be a non-blank string"),  # the binding wrote a damaged file
+    (dict(grid_class="foo"), "grid_class = 'foo' must be one of fog, level_set, unknown"),
+    (dict(grid="x"), "must be a voxbake Grid, got str"),
+    (dict(metadata=[1]), "metadata must be a dict"),
+    (dict(metadata={3: 1.0}), "metadata names must be non-blank strings"),
+    (dict(metadata={"k": object()}), "metadata 'k'"),
+    (dict(metadata={"k": float("nan")}), "is not a finite number"),  # was written as NaN
+    (dict(metadata={"k": 2**70}), "metadata 'k'"),
+    (dict(values="abc"), "values must be real numbers"),
+    (dict(values=None), "not neither"),
+    (dict(tree=object()), "not both"),
+    (dict(values=None, tree=object()), "tree must be an OpenVDB FloatGrid or Vec3SGrid"),
+    (dict(max_abs="x"), "max_abs"),
+    (dict(finite="yes"), "finite"),
+])
+def test_a_volume_grid_of_wrong_fields_is_refused_as_it_is_made(tmp_path, fields, says):
+    given = dict(name="density", values=np.zeros(G4.dims, np.float32), grid=G4) | fields
+    with pytest.raises(ParameterError) as err:
+        VolumeGrid(**given)
+    assert says in str(err.value)
+
+
+def test_volume_grid_metadata_is_written_as_python_values(tmp_path):
+    from voxbake.openvdb_binding import vdb
+
+    meta = {"scale": np.float32(0.5), "count": np.int64(7), "axis": np.array([0, 0, 1]), "label": "ok"}
+    path = write_vdb(tmp_path / "m.vdb", [VolumeGrid("density", np.ones(G4.dims).tolist(), G4, metadata=meta)])
+    grid = vdb.read(str(path), "density")
+    assert (grid["scale"], grid["count"], tuple(grid["axis"]), grid["label"]) == (0.5, 7, (0, 0, 1), "ok")
+    assert grid.activeVoxelCount() == G4.voxel_count and grid.evalMinMax() == (1.0, 1.0)
+
+
+@pytest.mark.parametrize("points, triangles, uv, says", [
+    ([[0, 0, 0], [1, 0], [0, 1, 0]], [[0, 1, 2]], None, "mesh points must be an array of numbers"),
+    ([["a"] * 3] * 3, [[0, 1, 2]], None, "mesh points must be real numbers"),
+    (np.eye(3) * 1j, [[0, 1, 2]], None, "mesh points must be real numbers"),
+    (np.eye(3) * 1e39, [[0, 1, 2]], None, "finite (as float32)"),
+    (np.eye(3), [[0.0, 1, 2]], None, "integer point indices"),  # a float index would be truncated
+    (np.eye(3), [[0, 1, 2**40]], None, "outside the point list"),
+    (np.eye(3), [[0, 1, 2]], [[0, 0], [1, 0], ["x", 1]], "texture coordinates must be real numbers"),
+])
+def test_a_mesh_of_wrong_arrays_is_refused_by_name(points, triangles, uv, says):
+    from voxbake.domain.mesh import MeshError, TriangleMesh
+
+    with pytest.raises(MeshError, match=re.escape(says)):
+        TriangleMesh(points, triangles, uv)
+
+
+def test_a_mesh_from_lists_holds_float32_points_and_int32_triangles():
+    from voxbake.domain.mesh import TriangleMesh
+
+    mesh = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], [[0, 0], [1, 0], [0, 1]])
+    assert (mesh.points.dtype, mesh.triangles.dtype, mesh.uv.dtype) == (np.float32, np.int32, np.float32)
+    assert mesh.points[1].tolist() == [1.0, 0.0, 0.0] and mesh.is_closed is False and mesh.open_edges() == 3

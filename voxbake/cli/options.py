@@ -49,6 +49,16 @@ DEVICE_TEXT = name_text("a device index or part of its name ('voxbake devices' l
                         "out for the default")
 
 
+def add_top_level_again(p: argparse.ArgumentParser) -> None:
+    """--device, --quiet and --debug on a sub-command's own parser, so that they may also follow
+    it (`voxbake synth quilt ... --device 0`); SUPPRESS keeps a value given before the
+    sub-command from being reset by this parser's defaults."""
+    p.add_argument("--device", type=DEVICE_TEXT, default=argparse.SUPPRESS,
+                   help="OpenCL device: index or part of its name")
+    p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="print only results")
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
+
+
 def add_param_options(parser: argparse.ArgumentParser, params, skip=(),
                       title: str = "noise parameters (from the registry)") -> None:
     """One --option per registry parameter; defaults stay None so presets are only

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from voxbake.cli.options import DEVICE_TEXT, IMAGE_PATH, _integer, _number, path_text
+from voxbake.cli.options import IMAGE_PATH, _integer, _number, add_top_level_again, path_text
 
 EXAMPLES = {
     "pixel": """examples:
@@ -37,12 +37,7 @@ run 'voxbake synth METHOD --help' for a method's options"""
 
 
 def _common(p: argparse.ArgumentParser, seed: bool) -> None:
-    # the top-level options again, so they may follow the method; SUPPRESS keeps a value given
-    # before the method from being reset by this parser's defaults
-    p.add_argument("--device", type=DEVICE_TEXT, default=argparse.SUPPRESS,
-                   help="OpenCL device: index or part of its name")
-    p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="print only results")
-    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
+    add_top_level_again(p)
     p.add_argument("-o", "--output", required=True, metavar="IMAGE", type=path_text("a .png or .exr file"),
                    help="output image (.png 8-bit or .exr float)")
     if seed:  # analogies are deterministic without one

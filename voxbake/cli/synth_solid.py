@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from voxbake.cli.options import DEVICE_TEXT, IMAGE_PATH, _integer, _number, path_text
+from voxbake.cli.options import IMAGE_PATH, _integer, _number, add_top_level_again, path_text
 
 EXAMPLE = """examples:
   voxbake synth solid stone.png --res 64 -o out/stone.vdb
@@ -20,12 +20,7 @@ def add_solid_parser(subparsers) -> None:
         description="Solid texture synthesis from 2D exemplars (Kopf et al., SIGGRAPH 2007): neighbourhood "
                     "search on the device, robust re-weighted optimisation (r = 0.8), histogram matching, "
                     "coarse to fine. Writes Cd (linear RGB) and density (luminance).")
-    # the top-level options again, so that they may follow the method (as the other synth
-    # methods do); SUPPRESS keeps a value given before the method
-    p.add_argument("--device", type=DEVICE_TEXT, default=argparse.SUPPRESS,
-                   help="OpenCL device: index or part of its name")
-    p.add_argument("--quiet", "-q", action="store_true", default=argparse.SUPPRESS, help="print only results")
-    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
+    add_top_level_again(p)  # as the other synth methods do
     p.add_argument("exemplar", nargs="?", metavar="EXEMPLAR", type=IMAGE_PATH,
                    help="image for the slices of every axis not given by --x/--y/--z")
     for axis in "xyz":

@@ -38,6 +38,9 @@ class TriangleMesh:
     uv: np.ndarray | None = None
 
     def __post_init__(self):
+        # frozen: the validated float32 and int32 copies replace what was given (lists too)
+        object.__setattr__(self, "points", _real_array(self.points, "mesh points", np.float32))
+        object.__setattr__(self, "triangles", _index_array(self.triangles))
         if self.points.ndim != 2 or self.points.shape[1] != 3 or len(self.points) < 3:
             raise MeshError(f"a mesh needs at least 3 points of (x, y, z), got shape {self.points.shape}")
         if self.triangles.ndim != 2 or self.triangles.shape[1] != 3 or len(self.triangles) == 0:
@@ -45,14 +48,14 @@ class TriangleMesh:
         if self.triangles.min() < 0 or self.triangles.max() >= len(self.points):
             raise MeshError("triangle indices point outside the point list")
         if not np.isfinite(self.points).all():
-            raise MeshError("mesh points must be finite")
+            raise MeshError("mesh points must be finite (as float32)")
         if self.uv is not None:
-            uv = np.ascontiguousarray(self.uv, dtype=np.float32)
+            uv = np.ascontiguousarray(_real_array(self.uv, "texture coordinates", np.float32))
             if uv.shape != (len(self.points), 2):
                 raise MeshError(f"texture coordinates must be one (u, v) per point, shape ({len(self.points)}, 2); "
                                 f"got {np.shape(self.uv)}")
             if not np.isfinite(uv).all():
-                raise MeshError("texture coordinates must be finite")
+                raise MeshError("texture coordinates must be finite (as float32)")
             object.__setattr__(self, "uv", uv)  # frozen: the validated float32 copy
 
     @property
@@ -77,6 +80,32 @@ class TriangleMesh:
     def open_edges(self) -> int:
         """Edges not shared by exactly two triangles (0 for a closed mesh)."""
         return int((self._edge_counts() != 2).sum())
+
+
+def _real_array(values, what: str, dtype) -> np.ndarray:
+    """`values` (an array or nested lists of real numbers) as an array of `dtype`; bools,
+    complex numbers, strings, objects and ragged lists refused as MeshError."""
+    try:
+        array = np.asarray(values)
+    except ValueError as exc:  # ragged nested lists
+        raise MeshError(f"{what} must be an array of numbers: {exc}") from None
+    if array.dtype.kind not in "iuf":
+        raise MeshError(f"{what} must be real numbers, got an array of {array.dtype}")
+    with np.errstate(over="ignore"):  # past float32 becomes inf, refused as not finite
+        return array.astype(dtype, copy=False)
+
+
+def _index_array(values) -> np.ndarray:
+    """Triangle corners as int32: integers only (a float index would be truncated)."""
+    try:
+        array = np.asarray(values)
+    except ValueError as exc:
+        raise MeshError(f"triangles must be an array of point indices: {exc}") from None
+    if array.dtype.kind not in "iu":
+        raise MeshError(f"triangles must be integer point indices, got an array of {array.dtype}")
+    if array.size and (array.min() < 0 or array.max() > np.iinfo(np.int32).max):
+        raise MeshError("triangle indices point outside the point list")
+    return array.astype(np.int32, copy=False)
 
 
 def from_pyvista(surface) -> TriangleMesh:

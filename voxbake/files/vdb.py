@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from voxbake.version import __version__
+from voxbake.checks import is_number
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.files.half import check_half_range
 from voxbake.files.verify import vdb_verifier
@@ -48,6 +49,57 @@ class VolumeGrid:
     tree: object = None
     max_abs: float | None = None  # the largest |value| of `tree`, where known (voxbake.bake.trees)
     finite: bool = False  # `values` known finite (a bake checked them): write_vdb need not look again
+
+    def __post_init__(self):
+        # Checked here, where the grid is described, not as the binding's bare TypeError or
+        # KeyError half way through write_vdb (an empty name even wrote a damaged file).
+        if not isinstance(self.name, str) or not self.name.strip() or "\0" in self.name:
+            raise ParameterError(f"a grid's name must be a non-blank string, got {self.name!r}")
+        if not isinstance(self.grid, Grid):
+            raise ParameterError(f"grid {self.name!r}: grid must be a voxbake Grid, got {type(self.grid).__name__}")
+        if self.grid_class not in GRID_CLASSES:
+            raise ParameterError(f"grid {self.name!r}: grid_class = {self.grid_class!r} must be one of "
+                                 f"{', '.join(GRID_CLASSES)}")
+        if (self.values is None) == (self.tree is None):
+            raise ParameterError(f"grid {self.name!r}: give either values (an array) or an OpenVDB tree, not "
+                                 f"{'both' if self.tree is not None else 'neither'}")
+        if self.tree is not None and not isinstance(self.tree, (vdb.FloatGrid, vdb.Vec3SGrid)):
+            raise ParameterError(f"grid {self.name!r}: tree must be an OpenVDB FloatGrid or Vec3SGrid, got "
+                                 f"{type(self.tree).__name__}")
+        if self.values is not None:
+            try:
+                self.values = np.asarray(self.values)
+            except ValueError as err:  # ragged nested lists
+                raise ParameterError(f"grid {self.name!r}: values must be an array of numbers ({err})") from None
+            if self.values.dtype.kind not in "iuf":  # complex: its real part alone would be written
+                raise ParameterError(f"grid {self.name!r}: values must be real numbers, got {self.values.dtype}")
+        if self.max_abs is not None and not (is_number(self.max_abs) and self.max_abs >= 0):
+            raise ParameterError(f"grid {self.name!r}: max_abs = {self.max_abs!r} must be a number >= 0, or None")
+        if not isinstance(self.finite, (bool, np.bool_)):
+            raise ParameterError(f"grid {self.name!r}: finite = {self.finite!r} must be True or False")
+        if not isinstance(self.metadata, dict):
+            raise ParameterError(f"grid {self.name!r}: metadata must be a dict of names to values, got "
+                                 f"{type(self.metadata).__name__}")
+        self.metadata = {key: _metadata_value(self.name, key, value) for key, value in self.metadata.items()}
+
+
+def _metadata_value(grid_name: str, key, value):
+    """`value` as OpenVDB grid metadata takes it (str, bool, int, float, or a vector of 2-4
+    numbers or a 4x4 matrix), numpy's scalars as Python's; refused where the binding would
+    refuse it, or where a number is not finite."""
+    if not isinstance(key, str) or not key.strip():
+        raise ParameterError(f"grid {grid_name!r}: metadata names must be non-blank strings, got {key!r}")
+    plain = value.item() if isinstance(value, np.generic) else value
+    if isinstance(plain, (list, tuple, np.ndarray)):
+        plain = np.asarray(plain).tolist() if isinstance(plain, np.ndarray) else plain
+    if not _json_finite(plain):
+        raise ParameterError(f"grid {grid_name!r}: metadata {key!r} = {value!r} is not a finite number")
+    try:
+        vdb.FloatGrid()[key] = plain  # the binding's own rule for what metadata may hold
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"grid {grid_name!r}: metadata {key!r} = {value!r} must be a string, bool, int, "
+                             "float, a vector of 2 to 4 numbers or a 4x4 matrix") from None
+    return plain
 
 
 def _json_finite(value) -> bool:
