@@ -325,18 +325,20 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
     vb_iw x_hashes = vb_gather_int(T->quad_hash, vb_wrap_w(ix - 1, period.x)), y_first = vb_wrap_w(iy - 1, period.y);
     #pragma unroll 1  // rolled: a third of the compile time (37 -> 13 s for a warped program's kernels)
     for (int a = 0; a < 4; ++a) {
-        // each lane's column hashes read and its 4 columns' value4 indices made in scalar
-        // registers, as vb_lanes_corner_hashes
+        // each lane's column hashes read and its 4 columns' value4 byte offsets made in scalar
+        // registers, as vb_lanes_corner_hashes (VB_PAIR4 reads at byte offsets)
         vb_iw at[4];
+#define VB_AT(h, zf) (((int)(h) + (zf)) * (int)sizeof(float4))
 #define VB_LANE_COLUMNS(l)                                                                     \
     do {                                                                                      \
         uint q = (uint)T->quad_hash[((x_hashes.s##l >> (8 * a)) & 255) + y_first.s##l];       \
         int zf = z_first.s##l;                                                                \
-        at[0].s##l = (int)(q & 255u) + zf; at[1].s##l = (int)((q >> 8) & 255u) + zf;          \
-        at[2].s##l = (int)((q >> 16) & 255u) + zf; at[3].s##l = (int)(q >> 24) + zf;          \
+        at[0].s##l = VB_AT(q & 255u, zf); at[1].s##l = VB_AT((q >> 8) & 255u, zf);            \
+        at[2].s##l = VB_AT((q >> 16) & 255u, zf); at[3].s##l = VB_AT(q >> 24, zf);            \
     } while (0)
         VB_EACH_LANE(VB_LANE_COLUMNS);
 #undef VB_LANE_COLUMNS
+#undef VB_AT
         float8 face[VB_PAIRS], face_dy[VB_PAIRS], wxp[VB_PAIRS], dwxp[VB_PAIRS];
         vb_spread_pairs(wx[a], wxp);
         if (want_gradient) vb_spread_pairs(dwx[a], dwxp);
@@ -345,7 +347,7 @@ VB_INLINE vb_row_dual vb_value_cubic_lanes_impl(vb_pw p, vb_tables_ptr T, int4 p
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             float8 v[VB_PAIRS], wyp[VB_PAIRS], dwyp[VB_PAIRS];
-            VB_PAIRWISE4(v, T->value4, at[b]);
+            VB_PAIRWISE4(v, (__global const char*)T->value4, at[b]);
             vb_spread_pairs(wy[b], wyp);
             if (want_gradient) vb_spread_pairs(dwy[b], dwyp);
             vb_pairs_add_column(face, face_dy, v, wyp, dwyp, want_gradient);

@@ -984,9 +984,14 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 }
 
 #ifndef VB_PERIODIC
-// Two lanes' float4 reads t[i.a], t[i.b] as one float8 each, lane pairs (0, 1), (2, 3), ...
+// Two lanes' float4 reads as one float8 each, lane pairs (0, 1), (2, 3), ...: from t, a byte
+// pointer, at the lanes' byte offsets i.a, i.b. Offsets in bytes, scaled where they are made:
+// float4 indices were scaled at every read (a shift for each lane of each of the 16 columns),
+// and the 8 lanes' indices did not fit the registers beside the shifts (tricubic fBm 8 1.04-1.25x,
+// its gradient 1.04-1.06x, Zen 2).
 #define VB_PAIRS (VB_W / 2)
-#define VB_PAIR4(t, i, a, b) ((float8)(t[i.a], t[i.b]))
+#define VB_PAIR4(t, i, a, b) \
+    ((float8)(*(__global const float4*)((t) + (i).a), *(__global const float4*)((t) + (i).b)))
 #if VB_W == 16
 #define VB_PAIRWISE4(out, t, i)                                                                  \
     do {                                                                                         \
@@ -1074,7 +1079,7 @@ VB_INLINE void vb_value_cubic_row_columns(const vb_row_cell* c, vb_tables_ptr T,
     for (int a = 0; a < 4; ++a) {
         int px = P[vb_wrap(c->ix + a - 1, period.x)];
         #pragma unroll
-        for (int b = 0; b < 4; ++b) columns[a * 4 + b] = P[px + vb_wrap(c->iy + b - 1, period.y)];
+        for (int b = 0; b < 4; ++b) columns[a * 4 + b] = P[px + vb_wrap(c->iy + b - 1, period.y)] * (int)sizeof(float4);
     }
 }
 // The slices from the row's columns, its x and y weights (vb_cubic_row_weights) and its lanes'
@@ -1084,6 +1089,7 @@ VB_INLINE void vb_value_cubic_slices_by_lane(const int columns[16], const float 
                                              vb_tables_ptr T, bool want_gradient, vb_fw s[4], vb_fw sx[4],
                                              vb_fw sy[4]) {
     float8 ps[VB_PAIRS], psx[VB_PAIRS], psy[VB_PAIRS];
+    vb_iw z_bytes = z_first * (int)sizeof(float4);  // scaled once, not once per column
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) ps[m] = psx[m] = psy[m] = (float8)(0.0f);
     #pragma unroll 1
@@ -1093,9 +1099,9 @@ VB_INLINE void vb_value_cubic_slices_by_lane(const int columns[16], const float 
         for (int m = 0; m < VB_PAIRS; ++m) face[m] = face_dy[m] = (float8)(0.0f);
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
-            __global const float4* t = T->value4 + columns[a * 4 + b];
+            __global const char* t = (__global const char*)T->value4 + columns[a * 4 + b];
             float8 v[VB_PAIRS], w[VB_PAIRS], dw[VB_PAIRS];
-            VB_PAIRWISE4(v, t, z_first);
+            VB_PAIRWISE4(v, t, z_bytes);
             vb_broadcast_pairs(wyb[b], w);
             vb_broadcast_pairs(dwyb[b], dw);
             vb_pairs_add_column(face, face_dy, v, w, dw, want_gradient);
