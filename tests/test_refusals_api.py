@@ -341,9 +341,14 @@ def test_luminance_needs_grey_or_rgb_and_options_are_numbers():
     (dict(grid="x"), "must be a voxbake Grid, got str"),
     (dict(metadata=[1]), "metadata must be a dict"),
     (dict(metadata={3: 1.0}), "metadata names must be non-blank strings"),
-    (dict(metadata={"k": object()}), "metadata 'k'"),
+    (dict(metadata={"k": object()}), "metadata 'k' = <object"),
     (dict(metadata={"k": float("nan")}), "is not a finite number"),  # was written as NaN
-    (dict(metadata={"k": 2**70}), "metadata 'k'"),
+    (dict(metadata={"k": (np.float32("nan"), 1.0, 2.0)}), "is not a finite number"),  # NaN in a vector too
+    (dict(metadata={"k": 2**70}), "metadata 'k' = 1180591620717411303424 must be a string"),
+    (dict(metadata={"k": None}), "None would not be written"),  # the binding drops the name
+    (dict(metadata={"class": "level set"}), "a name OpenVDB reserves"),  # it overrode grid_class
+    (dict(metadata={"name": "other"}), "a name OpenVDB reserves"),  # the file's grid was named 'other'
+    (dict(grid_class=["fog"]), "grid_class = ['fog'] must be one of"),
     (dict(values="abc"), "values must be real numbers"),
     (dict(values=None), "not neither"),
     (dict(tree=object()), "not both"),
@@ -351,7 +356,7 @@ def test_luminance_needs_grey_or_rgb_and_options_are_numbers():
     (dict(max_abs="x"), "max_abs"),
     (dict(finite="yes"), "finite"),
 ])
-def test_a_volume_grid_of_wrong_fields_is_refused_as_it_is_made(tmp_path, fields, says):
+def test_a_volume_grid_of_wrong_fields_is_refused_as_it_is_made(fields, says):
     given = dict(name="density", values=np.zeros(G4.dims, np.float32), grid=G4) | fields
     with pytest.raises(ParameterError) as err:
         VolumeGrid(**given)
@@ -361,11 +366,18 @@ def test_a_volume_grid_of_wrong_fields_is_refused_as_it_is_made(tmp_path, fields
 def test_volume_grid_metadata_is_written_as_python_values(tmp_path):
     from voxbake.openvdb_binding import vdb
 
-    meta = {"scale": np.float32(0.5), "count": np.int64(7), "axis": np.array([0, 0, 1]), "label": "ok"}
+    meta = {"scale": np.float32(0.5), "count": np.int64(7), "axis": np.array([0, 0, 1]), "label": "ok",
+            "offset": [np.float32(0.25), 1, 2]}
     path = write_vdb(tmp_path / "m.vdb", [VolumeGrid("density", np.ones(G4.dims).tolist(), G4, metadata=meta)])
     grid = vdb.read(str(path), "density")
     assert (grid["scale"], grid["count"], tuple(grid["axis"]), grid["label"]) == (0.5, 7, (0, 0, 1), "ok")
+    assert tuple(grid["offset"]) == (0.25, 1.0, 2.0)
     assert grid.activeVoxelCount() == G4.voxel_count and grid.evalMinMax() == (1.0, 1.0)
+    # a bool mask is written as 0 and 1, as before the fields were checked
+    mask = np.zeros(G4.dims, bool)
+    mask[0, 0, 0] = True
+    path = write_vdb(tmp_path / "b.vdb", [VolumeGrid("mask", mask, G4)])
+    assert vdb.read(str(path), "mask").evalMinMax() == (0.0, 1.0)
 
 
 @pytest.mark.parametrize("points, triangles, uv, says", [
@@ -382,6 +394,27 @@ def test_a_mesh_of_wrong_arrays_is_refused_by_name(points, triangles, uv, says):
 
     with pytest.raises(MeshError, match=re.escape(says)):
         TriangleMesh(points, triangles, uv)
+
+
+def test_a_mesh_of_strided_views_gives_the_level_set_of_its_copy():
+    """The OpenVDB binding reads a strided view's memory as if it were contiguous (a level set
+    from points[:, :3] of an (N, 4) float32 array came out with another active voxel count
+    each run): the mesh holds contiguous copies."""
+    from voxbake.domain.mesh import TriangleMesh, level_set, torus
+    from voxbake.files.vdb import transform_for
+
+    ring = torus(resolution=24)
+    grid = Grid.from_bounds((-1.5, -1.5, -0.5), (1.5, 1.5, 0.5), voxel_size=0.05)
+    points = np.zeros((len(ring.points), 4), np.float32)
+    points[:, :3] = ring.points
+    triangles = np.zeros((len(ring.triangles), 5), np.int32)
+    triangles[:, 1:4] = ring.triangles
+    view = TriangleMesh(points[:, :3], triangles[:, 1:4])
+    assert view.points.flags.c_contiguous and view.triangles.flags.c_contiguous
+    expected = level_set(ring, transform_for(grid), 3)
+    got = level_set(view, transform_for(grid), 3)
+    assert got.activeVoxelCount() == expected.activeVoxelCount() > 0
+    assert got.evalActiveVoxelBoundingBox() == expected.evalActiveVoxelBoundingBox()
 
 
 def test_a_mesh_from_lists_holds_float32_points_and_int32_triangles():

@@ -21,6 +21,18 @@ def is_number(value) -> bool:
         return False
 
 
+def plain_python(value):
+    """numpy's scalars and arrays as Python's numbers and lists, through nested dicts, lists and
+    tuples (TOML and OpenVDB's metadata take no np.int64 or ndarray)."""
+    if isinstance(value, dict):
+        return {k: plain_python(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return type(value)(plain_python(v) for v in value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value.item() if isinstance(value, np.generic) else value
+
+
 def is_integer(value) -> bool:
     """An int or numpy integer, not a bool."""
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))

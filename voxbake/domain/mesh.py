@@ -50,7 +50,7 @@ class TriangleMesh:
         if not np.isfinite(self.points).all():
             raise MeshError("mesh points must be finite (as float32)")
         if self.uv is not None:
-            uv = np.ascontiguousarray(_real_array(self.uv, "texture coordinates", np.float32))
+            uv = _real_array(self.uv, "texture coordinates", np.float32)
             if uv.shape != (len(self.points), 2):
                 raise MeshError(f"texture coordinates must be one (u, v) per point, shape ({len(self.points)}, 2); "
                                 f"got {np.shape(self.uv)}")
@@ -92,7 +92,9 @@ def _real_array(values, what: str, dtype) -> np.ndarray:
     if array.dtype.kind not in "iuf":
         raise MeshError(f"{what} must be real numbers, got an array of {array.dtype}")
     with np.errstate(over="ignore"):  # past float32 becomes inf, refused as not finite
-        return array.astype(dtype, copy=False)
+        # contiguous: the OpenVDB binding reads a strided view's memory as if it were not
+        # (a level set from points[:, :3] of an (N, 4) array came out wrong)
+        return np.ascontiguousarray(array, dtype=dtype)
 
 
 def _index_array(values) -> np.ndarray:
@@ -105,7 +107,7 @@ def _index_array(values) -> np.ndarray:
         raise MeshError(f"triangles must be integer point indices, got an array of {array.dtype}")
     if array.size and (array.min() < 0 or array.max() > np.iinfo(np.int32).max):
         raise MeshError("triangle indices point outside the point list")
-    return array.astype(np.int32, copy=False)
+    return np.ascontiguousarray(array, dtype=np.int32)
 
 
 def from_pyvista(surface) -> TriangleMesh:

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from voxbake.version import __version__
-from voxbake.checks import is_number
+from voxbake.checks import is_number, plain_python
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.files.half import check_half_range
 from voxbake.files.verify import vdb_verifier
@@ -57,7 +57,7 @@ class VolumeGrid:
             raise ParameterError(f"a grid's name must be a non-blank string, got {self.name!r}")
         if not isinstance(self.grid, Grid):
             raise ParameterError(f"grid {self.name!r}: grid must be a voxbake Grid, got {type(self.grid).__name__}")
-        if self.grid_class not in GRID_CLASSES:
+        if not isinstance(self.grid_class, str) or self.grid_class not in GRID_CLASSES:
             raise ParameterError(f"grid {self.name!r}: grid_class = {self.grid_class!r} must be one of "
                                  f"{', '.join(GRID_CLASSES)}")
         if (self.values is None) == (self.tree is None):
@@ -71,7 +71,7 @@ class VolumeGrid:
                 self.values = np.asarray(self.values)
             except ValueError as err:  # ragged nested lists
                 raise ParameterError(f"grid {self.name!r}: values must be an array of numbers ({err})") from None
-            if self.values.dtype.kind not in "iuf":  # complex: its real part alone would be written
+            if self.values.dtype.kind not in "biuf":  # complex: its real part alone would be written
                 raise ParameterError(f"grid {self.name!r}: values must be real numbers, got {self.values.dtype}")
         if self.max_abs is not None and not (is_number(self.max_abs) and self.max_abs >= 0):
             raise ParameterError(f"grid {self.name!r}: max_abs = {self.max_abs!r} must be a number >= 0, or None")
@@ -83,15 +83,27 @@ class VolumeGrid:
         self.metadata = {key: _metadata_value(self.name, key, value) for key, value in self.metadata.items()}
 
 
+# Grid metadata that OpenVDB itself writes or reads (the grid's name and class, its value type,
+# the file's statistics): a user's value under one of these names would override the grid's own
+# ("class") or leave a file whose grid is named otherwise ("name")
+RESERVED_METADATA = ("name", "class", "value_type", "vector_type", "is_saved_as_half_float", "is_local_space",
+                     "file_bbox_min", "file_bbox_max", "file_compression", "file_mem_bytes", "file_voxel_count",
+                     "file_delayed_load")
+
+
 def _metadata_value(grid_name: str, key, value):
     """`value` as OpenVDB grid metadata takes it (str, bool, int, float, or a vector of 2-4
-    numbers or a 4x4 matrix), numpy's scalars as Python's; refused where the binding would
-    refuse it, or where a number is not finite."""
+    numbers or a 4x4 matrix), numpy's scalars and arrays as Python's; refused where the binding
+    would refuse it, where it would drop it (None removes a name), where a number is not
+    finite, and under a name OpenVDB reserves (RESERVED_METADATA)."""
     if not isinstance(key, str) or not key.strip():
         raise ParameterError(f"grid {grid_name!r}: metadata names must be non-blank strings, got {key!r}")
-    plain = value.item() if isinstance(value, np.generic) else value
-    if isinstance(plain, (list, tuple, np.ndarray)):
-        plain = np.asarray(plain).tolist() if isinstance(plain, np.ndarray) else plain
+    if key in RESERVED_METADATA:
+        raise ParameterError(f"grid {grid_name!r}: metadata {key!r} is a name OpenVDB reserves "
+                             f"({', '.join(RESERVED_METADATA)}); give the grid's name and class as its fields")
+    plain = plain_python(value)
+    if plain is None:
+        raise ParameterError(f"grid {grid_name!r}: metadata {key!r} = None would not be written; leave the name out")
     if not _json_finite(plain):
         raise ParameterError(f"grid {grid_name!r}: metadata {key!r} = {value!r} is not a finite number")
     try:
@@ -108,7 +120,7 @@ def _json_finite(value) -> bool:
         return all(_json_finite(v) for v in value.values())
     if isinstance(value, (list, tuple)):
         return all(_json_finite(v) for v in value)
-    return not isinstance(value, float) or math.isfinite(value)
+    return not isinstance(value, (float, np.floating)) or math.isfinite(value)
 
 
 def _max_abs(v: VolumeGrid) -> float:

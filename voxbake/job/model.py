@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from voxbake.checks import is_integer, is_number
+from voxbake.checks import is_integer, is_number, plain_python
 from voxbake.domain.grid import Grid
 from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.fields.noise import NoiseSpec
@@ -58,16 +58,6 @@ def fps_applies(frames, files) -> bool:
 
 class JobError(VoxbakeError, ValueError):
     """A job (or preset) with a bad, missing or conflicting setting; names the section and key."""
-
-
-def _plain(v):
-    """numpy's scalars in a job's sections as Python's (the job is saved as TOML, which takes
-    no np.int64), through nested tables and lists."""
-    if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return type(v)(_plain(x) for x in v)
-    return v.item() if isinstance(v, np.generic) else v
 
 
 def _is_text(v) -> bool:
@@ -343,7 +333,7 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     checked, errors name the file (`source`), the section and the key."""
     if not isinstance(data, dict):  # a list or None failed as "no attribute 'items'"
         raise JobError(f"{source + ': ' if source else ''}a job is a table of sections, got {type(data).__name__}")
-    data = _plain(data)
+    data = plain_python(data)  # numpy's scalars as Python's: the job is saved as TOML
     check_sections(data, source)
     field = _field_from(data, source)
     grid, sparse, shape = data.get("grid", {}), data.get("sparse", {}), data.get("shape", {})

@@ -986,9 +986,9 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 #ifndef VB_PERIODIC
 // Two lanes' float4 reads as one float8 each, lane pairs (0, 1), (2, 3), ...: from t, a byte
 // pointer, at the lanes' byte offsets i.a, i.b. Offsets in bytes, scaled where they are made:
-// float4 indices were scaled at every read (a shift for each lane of each of the 16 columns),
-// and the 8 lanes' indices did not fit the registers beside the shifts (tricubic fBm 8 1.04-1.25x,
-// its gradient 1.04-1.06x, Zen 2).
+// with float4 indices each of the 16 columns reloaded the 8 lanes' indices from the stack and
+// shifted them (tricubic's fine octaves 1.19x, fBm 8 1.04-1.10x at 128^3, its gradient
+// 1.03-1.10x, Zen 2).
 #define VB_PAIRS (VB_W / 2)
 #define VB_PAIR4(t, i, a, b) \
     ((float8)(*(__global const float4*)((t) + (i).a), *(__global const float4*)((t) + (i).b)))
@@ -1071,8 +1071,9 @@ VB_INLINE void vb_broadcast_pairs(float w, float8 out[VB_PAIRS]) {
 // on the float4s as read, two lanes to a float8, and its planes go to the lanes' vectors once
 // per octave instead of once per column (transposing 16 float4 reads per octave bound the
 // high octaves). The same operations on the same numbers.
-// The row's 16 (x, y) columns' hashes p[p[x - 1 + a] + y - 1 + b], [a*4 + b]: the value4 indices
-// of their z values less the lanes' z cells (the same for every row of a run).
+// The row's 16 (x, y) columns' hashes p[p[x - 1 + a] + y - 1 + b], [a*4 + b], as byte offsets
+// into value4 (the hash times sizeof(float4)): where their z values start, less the lanes' z
+// cells (the same for every row of a run).
 VB_INLINE void vb_value_cubic_row_columns(const vb_row_cell* c, vb_tables_ptr T, int4 period, int columns[16]) {
     __global const int* P = T->perm;
     #pragma unroll
