@@ -358,6 +358,7 @@ def test_bench_sizes_given_are_the_sizes_measured(monkeypatch):
     seen = []
     monkeypatch.setattr(bench, "compare_textures", lambda names, sizes, *a, **k: seen.append(sizes) or [])
     monkeypatch.setattr(bench, "run_sparse", lambda sizes, **k: seen.append(sizes) or [])
+    monkeypatch.setattr(bench, "band_share", lambda size, **k: {"size": size})  # --json prints no row
     for argv in (["--texture-share", "--sizes", "128", "256"], ["--sparse", "--sizes", "128", "256"],
                  ["--texture-share"], ["--sparse"]):
         assert main(["bench", *argv, "--json"]) == 0
@@ -368,8 +369,17 @@ def test_bench_sparse_follows_active_voxels(capsys):
     import json
 
     assert main(["bench", "--sparse", "--sizes", "192", "--json"]) == 0
-    rows = {r["mode"]: r for r in json.loads(capsys.readouterr().out)}
+    printed = json.loads(capsys.readouterr().out)
+    rows = {r["mode"]: r for r in printed["cases"]}
     assert set(rows) == {"sparse", "streamed", "dense"}
+    # goal 3's measure bakes the bricks the band job baked, the box the dense one did
+    (share,) = printed["band_shares"]
+    assert (share["size"], share["active_voxels"], share["band_bake_seconds"]) == \
+        (192, rows["sparse"]["active_voxels"], rows["sparse"]["bake_seconds"])
+    assert share["bricks"] * 512 == share["active_voxels"] and share["dims"] == rows["dense"]["dims"]
+    assert share["share"] == pytest.approx(share["band_samples_per_s"] / share["dense_samples_per_s"])
+    assert share["band_samples_per_s"] == pytest.approx(share["active_voxels"] / share["band_kernel_seconds"])
+    assert share["mask_seconds"] > 0 and share["dense_kernel_seconds"] > 0
     assert rows["dense"]["active_voxels"] == rows["streamed"]["active_voxels"] == 192 * 192 * 64
     assert 0 < rows["sparse"]["active_voxels"] < 0.6 * rows["dense"]["active_voxels"]
     assert rows["sparse"]["active_voxels"] % 512 == 0  # whole bricks (the torus's lie inside the grid)

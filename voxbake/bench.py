@@ -482,11 +482,48 @@ def sparse_case(size: int, mode: str, folder, device: str | None = None) -> dict
     start = time.perf_counter()
     result = run(job).frames[0]
     total = time.perf_counter() - start
-    return {"size": size, "mode": mode, "dims": list(grid.dims), "active_voxels": result.active_voxels,
-            "kernel_seconds": result.kernel_seconds, "bake_seconds": result.bake_seconds,
-            "write_seconds": result.write_seconds, "total_seconds": total,
-            "file_bytes": os.path.getsize(path),
-            "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+    row = {"size": size, "mode": mode, "dims": list(grid.dims), "active_voxels": result.active_voxels,
+           "kernel_seconds": result.kernel_seconds, "bake_seconds": result.bake_seconds,
+           "write_seconds": result.write_seconds, "total_seconds": total,
+           "file_bytes": os.path.getsize(path),
+           "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+    return row
+
+
+def band_share(size: int, rounds: int = 7, runtime: Runtime | None = None) -> dict:
+    """Goal 3 of the speed work on the sparse benchmark's torus box at `size` voxels across, in
+    one process: the narrow band's brick batches (the bricks a band job plans, BAND_VOXELS
+    wide) and the dense box's bake, interleaved rounds, medians of their kernel times; no tree
+    is built beside them (in a job the trees grow on the same cores while the next batch
+    bakes). `share` is the band's rate per active voxel over the box's rate; `mask_seconds` the
+    brick mask's build (bricks_near_surface, the median of `rounds`), against the band's
+    kernels (`band_kernel_seconds`)."""
+    from voxbake.bake.bricks import bricks_near_surface
+    from voxbake.bake.sparse import brick_batches
+    from voxbake.domain.mesh import torus
+
+    runtime = runtime or get_runtime()
+    grid = Grid.from_bounds(*TORUS_BOUNDS, resolution=size)
+    spec = NoiseSpec(fractal="fbm", octaves=4, frequency=4.0)
+    mesh, band = torus(), BAND_VOXELS * grid.voxel_size  # what load_mesh("torus") and band_width give
+    masks = []
+
+    def mask() -> float:
+        start = time.perf_counter()
+        masks.append(bricks_near_surface(mesh, grid, band))
+        return time.perf_counter() - start
+
+    mask_seconds = interleaved_medians({"mask": mask}, rounds)["mask"]
+    bricks = masks[-1]
+    out = {"density": np.empty(grid.dims, np.float32)}
+    timed = {"band": lambda: sum(seconds for _, _, seconds in brick_batches(spec, bricks, runtime=runtime)),
+             "dense": lambda: bake_block(spec, grid, runtime=runtime, out=out).kernel_seconds}
+    t = interleaved_medians(timed, rounds)
+    band_rate, dense_rate = bricks.voxel_count / t["band"], grid.voxel_count / t["dense"]
+    return {"size": size, "dims": list(grid.dims), "bricks": bricks.count, "active_voxels": bricks.voxel_count,
+            "rounds": rounds, "band_kernel_seconds": t["band"], "dense_kernel_seconds": t["dense"],
+            "band_samples_per_s": band_rate, "dense_samples_per_s": dense_rate, "share": band_rate / dense_rate,
+            "mask_seconds": mask_seconds, "load": load_average()}
 
 
 def sparse_command(size: int, mode: str, folder, device: str | None = None) -> list[str]:

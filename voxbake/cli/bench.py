@@ -98,12 +98,30 @@ def run_sparse(args) -> int:
         print(f"{'size':>5}  {'mode':9} {'active voxels':>13} {'total s':>8} {'kernel s':>8} "
               f"{'file MiB':>9} {'peak MiB':>9}")
     results = bench.run_sparse(sizes, progress=show, device=args.device)
+    shares = []
+    for size in sizes:  # in this process, after the cases: goal 3's measure, interleaved
+        shares.append(bench.band_share(size, runtime=runtime))
+        band_job = next((r for r in results if r["size"] == size and r["mode"] == "sparse" and "error" not in r), None)
+        shares[-1]["band_bake_seconds"] = band_job["bake_seconds"] if band_job else None
+        if show:
+            print(_band_share_row(shares[-1]), flush=True)
     if args.json:
-        print(json.dumps(results, indent=2))
+        print(json.dumps({"cases": results, "band_shares": shares}, indent=2))
     elif args.quiet:
         for r in results:
             print(_sparse_row(r))
+        for r in shares:
+            print(_band_share_row(r))
     return 0
+
+
+def _band_share_row(r: dict) -> str:
+    return (f"{r['size']:5}  band kernels {r['band_samples_per_s'] / 1e6:.1f} M active voxels/s = {r['share']:.0%} "
+            f"of the dense box's {r['dense_samples_per_s'] / 1e6:.1f} M/s (kernels alone, no trees; medians of "
+            f"{r['rounds']} interleaved rounds); the mask {r['mask_seconds']:.3f} s for {r['bricks']:,} bricks "
+            f"against the band's kernels {r['band_kernel_seconds']:.3f} s"
+            + ("" if r["band_bake_seconds"] is None else f" and its bake in the job {r['band_bake_seconds']:.3f} s")
+            + f"  ({r['load']})")
 
 
 def _header() -> str:
