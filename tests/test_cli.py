@@ -151,10 +151,10 @@ def test_devices_warm_bakes_each_fields_default_job(capsys):
     assert fields == ([s for b in BASES for s in (NoiseSpec(noise=b), NoiseSpec(noise=b, fractal="fbm"))]
                       + [TextureSpec.create(t) for t in TEXTURES])
     assert warm_jobs(["perlin", "perlin"])[0].field == NoiseSpec() and len(warm_jobs(["perlin", "perlin"])) == 2
-    assert main(["devices", "--warm", "nope"]) == 1
-    assert "cannot warm 'nope'" in capsys.readouterr().err
-    assert main(["devices", "--warm", "--json"]) == 1
-    assert "--json lists devices" in capsys.readouterr().err
+    for argv, says in ((["--warm", "nope"], "cannot warm 'nope'"), (["--warm", "--json"], "--json lists devices"),
+                       (["--warm", "perlin", "perlin"], "--warm: 'perlin' is given twice")):
+        assert main(["devices", *argv]) == 2  # usage errors, before any build
+        assert says in capsys.readouterr().err
     assert main(["devices", "--warm", "marble", "--device", "0"]) == 0  # it opens a device: --device applies
     assert main(["devices", "--device", "0"]) == 2  # the list opens none
 
@@ -317,11 +317,15 @@ def test_bench_noise_share_sets_each_basis_beside_perlin_its_gradient_and_its_wa
     import json
 
     # two fBm octave counts: one program per basis and kind of bake (a cold suite compiles less)
-    assert main(["bench", "--noise-share", "--noise", "value_linear", "perlin", "value_linear", "--octaves", "2",
+    # a basis, size or octave count given twice is refused (one benchmark measured it twice, another once)
+    for twice in (["--noise", "perlin", "perlin"], ["--sizes", "16", "16"], ["--octaves", "2", "2"]):
+        assert main(["bench", "--noise-share", *twice]) == 2
+        assert "is given twice" in capsys.readouterr().err
+    assert main(["bench", "--noise-share", "--noise", "value_linear", "perlin", "--octaves", "2",
                  "3", "--sizes", "16", "--rounds", "2", "--warp", "0.25", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["results"]
     assert [(r["noise"], r["octaves"]) for r in rows] == [("value_linear", 2), ("perlin", 2), ("value_linear", 3),
-                                                          ("perlin", 3)]  # a basis named twice: one row
+                                                          ("perlin", 3)]
     for r in rows:
         assert r["rounds"] == 2 and r["warp"] == 0.25 and r["size"] == 16
         assert r["share"] == pytest.approx(r["samples_per_s"] / r["perlin_samples_per_s"])

@@ -423,7 +423,7 @@ def test_bench_subprocesses_take_the_device():
     from voxbake.bench import sparse_command
 
     cmd = sparse_command(64, "sparse", "/tmp", "1")
-    assert "sparse_case(64, 'sparse', '/tmp', '1')" in cmd[-1]
+    assert "sparse_case_row(64, 'sparse', '/tmp', '1')" in cmd[-1]
 
 
 @pytest.mark.parametrize("argv", [

@@ -300,10 +300,10 @@ def test_a_time_past_the_phase_range_names_the_time(tmp_path, capsys):
 
 
 def test_no_device_for_want_of_a_cache_says_so(tmp_path, monkeypatch):
-    from voxbake.opencl.runtime import _pocl_cache_hint
+    from voxbake.opencl.runtime import pocl_cache_hint
 
     monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path / "cache"))
-    assert _pocl_cache_hint() == ""
+    assert pocl_cache_hint() == ""
     (tmp_path / "file").touch()  # a cache below a file (root may write anywhere else)
     monkeypatch.setenv("POCL_CACHE_DIR", str(tmp_path / "file" / "cache"))
-    assert "POCL_CACHE_DIR" in _pocl_cache_hint() and "file is not a folder" in _pocl_cache_hint()
+    assert "POCL_CACHE_DIR" in pocl_cache_hint() and "file is not a folder" in pocl_cache_hint()

@@ -19,7 +19,15 @@ def run() -> None:
     for s in _STARTUP_SIGNALS:
         if signal.getsignal(s) != signal.SIG_IGN:  # one ignored at start stays so (nohup, `&`)
             signal.signal(s, _stop_while_starting)
-    from voxbake.cli.main import main
+    try:
+        from voxbake.cli.main import main
+    except Exception as err:  # a broken install: a module that is missing or fails as it loads
+        if "--debug" in sys.argv[1:]:
+            raise
+        text = " ".join(str(err).split()) or type(err).__name__
+        os.write(2, f"voxbake: error: cannot start: {type(err).__name__}: {text} (a broken or incomplete "
+                    "install: run 'make setup' again; --debug shows the traceback)\n".encode(errors="backslashreplace"))
+        sys.exit(1)
 
     sys.exit(main())  # after a signal, main has silenced destructors' complaints (_quiet_destructors)
 

@@ -348,6 +348,7 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     from voxbake.opencl import tuning
 
     runtime = runtime or get_runtime()
+    tuning.check_store(runtime)  # an unwritable cache fails now, not after the measurement
     ny = 2 * max(tuning.CANDIDATES)
     nz = ny * tuning.row_width(runtime)
     nx = max(1, round(size ** 3 / (ny * nz)))
@@ -530,9 +531,22 @@ def sparse_command(size: int, mode: str, folder, device: str | None = None) -> l
     """The subprocess that runs one sparse case, with the device passed on."""
     import sys
 
-    code = ("import json, sys; from voxbake.bench import sparse_case; "
-            f"print(json.dumps(sparse_case({size}, {mode!r}, {str(folder)!r}, {device!r})))")
+    code = ("import json; from voxbake.bench import sparse_case_row; "
+            f"print(json.dumps(sparse_case_row({size}, {mode!r}, {str(folder)!r}, {device!r})))")
     return [sys.executable, "-c", code]
+
+
+def sparse_case_row(size: int, mode: str, folder, device: str | None = None) -> dict:
+    """sparse_case's row, or for a case voxbake refuses or cannot finish (too big for memory, a
+    full disk) the row with its `error`: the message, one line."""
+    from voxbake.errors import VoxbakeError
+
+    try:
+        return sparse_case(size, mode, folder, device)
+    except VoxbakeError as err:
+        return {"size": size, "mode": mode, "error": " ".join(str(err).split())}
+    except MemoryError:
+        return {"size": size, "mode": mode, "error": "out of memory"}
 
 
 def run_sparse(sizes=(256, 512, 1024), modes=("sparse", "streamed", "dense"), progress=None,
@@ -547,8 +561,9 @@ def run_sparse(sizes=(256, 512, 1024), modes=("sparse", "streamed", "dense"), pr
         for size in sizes:
             for mode in modes:
                 proc = subprocess.run(sparse_command(size, mode, folder, device), capture_output=True, text=True)
-                if proc.returncode != 0:
-                    row = {"size": size, "mode": mode, "error": (proc.stderr.strip().splitlines() or ["?"])[-1]}
+                if proc.returncode != 0:  # a crash: the last line it printed, and how it ended
+                    last = (proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"])[-1]
+                    row = {"size": size, "mode": mode, "error": f"the case's process failed: {last}"}
                 else:
                     row = json.loads(proc.stdout.strip().splitlines()[-1])
                 results.append(row)

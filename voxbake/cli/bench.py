@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import math
 
 from voxbake import bench
-from voxbake.fields.registry import BASES, FRACTALS
+from voxbake.errors import VoxbakeError
+from voxbake.fields.registry import BASES, FLOAT32_TINY, FRACTALS
 from voxbake.fields.textures import TEXTURES
 from voxbake.opencl.runtime import get_runtime
 
@@ -27,8 +29,8 @@ def add_parser(sub) -> None:
     p.add_argument("--sizes", nargs="+", type=int, metavar="N",
                    help="grid sizes (N^3; default 128 256, or the benchmark's own)")
     p.add_argument("--octaves", nargs="+", type=float, metavar="K",
-                   help="octave counts (1: the plain noise; more: fBm; default 1 8; --end-to-end takes the last, "
-                        "default 6)")
+                   help="octave counts (1: the plain noise; more: fBm; default 1 8; --end-to-end takes one, "
+                        "default 6; --peers whole numbers)")
     p.add_argument("--noise", nargs="+", choices=list(BASES), help="bases to measure (default all)")
     p.add_argument("--fractal", nargs="*", choices=[f for f in FRACTALS if f not in ("none", "fbm")],
                    help="other fractal sums over Perlin noise at the largest octave count (default all)")
@@ -71,19 +73,27 @@ def add_parser(sub) -> None:
     p.set_defaults(run=run)
 
 
+def _num(value: float, width: int, decimals: int) -> str:
+    """`value` in `width` columns with `decimals` decimals, or in 2 significant digits where
+    those decimals would show a value that is not 0 as 0 (a 1^3 grid's 0.0 M samples/s)."""
+    if value != 0 and abs(value) < 0.5 * 10.0 ** -decimals:
+        return f"{value:{width}.2g}"
+    return f"{value:{width}.{decimals}f}"
+
+
 def _row(r: bench.BenchResult) -> str:
-    kernel = "-" if r.kernel_rate is None else f"{r.kernel_rate / 1e6:9.1f}"
+    kernel = "-" if r.kernel_rate is None else _num(r.kernel_rate / 1e6, 9, 1)
     written = "" if r.write_seconds is None else \
-        f"  +write {r.write_seconds:.3f}s = {r.samples / (r.total_seconds + r.write_seconds) / 1e6:.1f}"
+        f"  +write {_num(r.write_seconds, 0, 3)}s = {_num(r.samples / (r.total_seconds + r.write_seconds) / 1e6, 0, 1)}"
     return (f"{r.name:32} {r.library:28} {r.size:4}^3 {r.octaves:4g} {kernel:>9} "
-            f"{r.total_rate / 1e6:9.1f}  [{r.min:+.3f}, {r.max:+.3f}]{written}")
+            f"{_num(r.total_rate / 1e6, 9, 1)}  [{r.min:+.3f}, {r.max:+.3f}]{written}")
 
 
 def _sparse_row(r: dict) -> str:
     if "error" in r:
         return f"{r['size']:5}  {r['mode']:9} failed: {r['error']}"
-    return (f"{r['size']:5}  {r['mode']:9} {r['active_voxels']:>13,} {r['total_seconds']:8.2f} "
-            f"{r['kernel_seconds']:8.3f} {r['file_bytes'] / 2**20:9.1f} {r['peak_rss_bytes'] / 2**20:9.0f}")
+    return (f"{r['size']:5}  {r['mode']:9} {r['active_voxels']:>13,} {_num(r['total_seconds'], 8, 2)} "
+            f"{_num(r['kernel_seconds'], 8, 3)} {_num(r['file_bytes'] / 2**20, 9, 1)} {r['peak_rss_bytes'] / 2**20:9.0f}")
 
 
 def run_sparse(args) -> int:
@@ -98,11 +108,14 @@ def run_sparse(args) -> int:
         print(f"{'size':>5}  {'mode':9} {'active voxels':>13} {'total s':>8} {'kernel s':>8} "
               f"{'file MiB':>9} {'peak MiB':>9}")
     results = bench.run_sparse(sizes, progress=show, device=args.device)
+    failed = [r for r in results if "error" in r]
     shares = []
     for size in sizes:  # in this process, after the cases: goal 3's measure, interleaved
+        if any(r["size"] == size for r in failed):  # what failed in a case's process fails here too
+            continue
         shares.append(bench.band_share(size, runtime=runtime))
-        band_job = next((r for r in results if r["size"] == size and r["mode"] == "sparse" and "error" not in r), None)
-        shares[-1]["band_bake_seconds"] = band_job["bake_seconds"] if band_job else None
+        band_job = next((r for r in results if r["size"] == size and r["mode"] == "sparse"), {})
+        shares[-1]["band_bake_seconds"] = band_job.get("bake_seconds")
         if show:
             print(_band_share_row(shares[-1]), flush=True)
     if args.json:
@@ -112,6 +125,10 @@ def run_sparse(args) -> int:
             print(_sparse_row(r))
         for r in shares:
             print(_band_share_row(r))
+    if failed:
+        first = failed[0]
+        raise VoxbakeError(f"{len(failed)} of {len(results)} cases failed; size {first['size']}, {first['mode']}: "
+                         f"{first['error']}")
     return 0
 
 
@@ -173,9 +190,10 @@ def run_end_to_end(args, runtime) -> int:
         for r in bench.end_to_end(size, octaves, runtime=runtime):
             rows.append(r)
             if not (args.json or args.quiet):
-                print(f"{r['size']:5} {r['setting']:6} {r['bake_seconds']:7.3f} {r['kernel_seconds']:8.3f} "
-                      f"{r['tree_seconds']:7.3f} {r['write_seconds']:8.3f} {r['file_bytes'] / 2**20:7.1f} "
-                      f"{r['kernel_rate']:8.1f} {r['end_to_end_rate']:10.1f}  ({r['load']})", flush=True)
+                print(f"{r['size']:5} {r['setting']:6} {_num(r['bake_seconds'], 7, 3)} {_num(r['kernel_seconds'], 8, 3)} "
+                      f"{_num(r['tree_seconds'], 7, 3)} {_num(r['write_seconds'], 8, 3)} "
+                      f"{_num(r['file_bytes'] / 2**20, 7, 1)} {_num(r['kernel_rate'], 8, 1)} "
+                      f"{_num(r['end_to_end_rate'], 10, 1)}  ({r['load']})", flush=True)
         f = bench.frame_sequence(min(size, 256), 6, octaves, runtime=runtime)
         frames.append(f)
         if not (args.json or args.quiet):
@@ -269,6 +287,19 @@ def run(args) -> int:
         if name not in APPLIES[mode]:
             takers = [m or "the noise table" for m, names in APPLIES.items() if name in names]
             args.usage_error(f"{name} applies to {' and '.join(takers)}, not to {mode or 'the noise table'}")
+    for name, values in (("--sizes", args.sizes), ("--octaves", args.octaves), ("--noise", args.noise),
+                         ("--fractal", args.fractal), ("--texture", args.texture)):
+        twice = [v for i, v in enumerate(values or []) if v in (values or [])[:i]]
+        if twice:  # the noise table measured it twice, --texture-share once: neither is asked for
+            args.usage_error(f"{name}: {twice[0]:g} is given twice" if isinstance(twice[0], (int, float))
+                             else f"{name}: {twice[0]!r} is given twice")
+    if mode == "--end-to-end" and args.octaves is not None and len(args.octaves) > 1:
+        args.usage_error("--end-to-end bakes one octave count: give one --octaves value")
+    if mode == "--peers" and args.octaves is not None and any(o != int(o) for o in args.octaves if math.isfinite(o)):
+        args.usage_error("--peers: octave counts must be whole numbers (the peers sum whole octaves)")
+    if args.warp is not None and args.warp != 0 and abs(args.warp) < FLOAT32_TINY:
+        args.usage_error(f"--warp {args.warp:g} is below float32's smallest normal number ({FLOAT32_TINY:.3g}): "
+                         "the device would warp by 0")
     args.sizes = args.sizes or DEFAULT_SIZES.get(mode, [])
     args.octaves = args.octaves or ([6] if mode == "--end-to-end" else [1, 8])
     args.repeats = 3 if args.repeats is None else args.repeats

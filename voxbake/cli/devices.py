@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import sys
 
-from voxbake.errors import ParameterError
+from voxbake.errors import DeviceError, ParameterError
 from voxbake.opencl.runtime import get_runtime, list_devices
 
 EXAMPLE = """example:
@@ -30,21 +31,32 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     if args.warm is not None:
         if args.json:
-            raise ParameterError("--json lists devices; --warm prints one line: give one of them")
+            args.usage_error("--json lists devices; --warm prints one line: give one of them")
         from voxbake.job.run import warm_jobs, warm_up  # the bake stack, for this option only
 
+        twice = [f for i, f in enumerate(args.warm) if f in args.warm[:i]]
+        if twice:
+            args.usage_error(f"--warm: {twice[0]!r} is given twice")
         fields = args.warm or None
-        count = len(warm_jobs(fields))  # refuses an unknown name before any build
+        try:
+            count = len(warm_jobs(fields))  # refuses an unknown name before any build
+        except ParameterError as err:
+            args.usage_error(str(err))
         seconds = warm_up(args.device, fields)
         what = ", ".join(dict.fromkeys(fields)) if fields else "every noise basis and texture"
         print(f"built and cached the programs of {what} ({count} default job{'s' * (count != 1)}) on "
               f"{get_runtime(args.device).label} in {seconds:.1f} s")
         return 0
     devices = list_devices()
-    default = get_runtime(args.device).index
+    try:
+        default, refused = get_runtime(args.device).index, None
+    except DeviceError as err:  # $VOXBAKE_DEVICE names none: the list that helps set it, then the error
+        default, refused = None, err
     if args.json:
         print(json.dumps([{**dataclasses.asdict(d), "default": d.index == default} for d in devices],
                          indent=2))
+        if refused is not None:
+            raise refused
         return 0
     for d in devices:
         mark = "*" if d.index == default else " "
@@ -52,4 +64,7 @@ def run(args) -> int:
         print(f"     {d.kind} {d.name}: {d.opencl_version}, driver {d.driver_version}")
         print(f"     {d.compute_units} compute units, {d.global_memory_bytes / 2**30:.1f} GiB memory "
               f"(largest buffer {d.max_alloc_bytes / 2**30:.1f} GiB), fp64 {'yes' if d.fp64 else 'no'}")
+    if refused is not None:
+        sys.stdout.flush()  # the list above the error line
+        raise refused
     return 0

@@ -157,12 +157,35 @@ def _is_stdout_error(err: OSError) -> bool:
         and getattr(err, "filename", None) is None
 
 
+def _usable_streams() -> bool:
+    """Make the standard streams safe to print on: a closed stderr (2>&-) takes our lines to
+    /dev/null (print with file=None would send them to stdout, into a JSON reader); names that
+    the streams' encoding cannot hold (PYTHONIOENCODING=ascii) are escaped instead of failing
+    after the work. False when stdout is closed (>&-): what a command prints has nowhere to go."""
+    if sys.stderr is None:
+        sys.stderr = open(os.devnull, "w")
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, ValueError, OSError):  # a test's capture has no reconfigure
+            stream.reconfigure(errors="backslashreplace")
+    return sys.stdout is not None
+
+
 def main(argv: list[str] | None = None) -> int:
+    if not _usable_streams():
+        _say("voxbake: error: standard output is closed; give it somewhere to go (>/dev/null discards "
+             "what voxbake prints)")
+        return 1
     parser = build_parser()
     try:
         args, extras = parser.parse_known_args(argv)
     except UsageError as err:
         return _usage_failure(err, err.prog)
+    except OSError as err:  # --help or --version into a closed pipe or a full disk
+        _silence_stdout()
+        if isinstance(err, BrokenPipeError):
+            return 0
+        _say(f"voxbake: error: cannot write the output to stdout ({err.strerror or err})")
+        return 1
     command = f"voxbake {args.command}"
     if extras:  # argparse would name the top level; they are the command's
         return _usage_failure(UsageError(f"unrecognized arguments: {' '.join(extras)}"), args.command_parser.prog)

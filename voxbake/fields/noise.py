@@ -15,9 +15,13 @@ from typing import Any
 import numpy as np
 
 from voxbake.errors import ParameterError
-from voxbake.fields.registry import BASES, FRACTALS, NOISE_PARAMS, NOISE_PARAMS_BY_NAME
+from voxbake.fields.registry import BASES, FRACTALS, NOISE_PARAMS, NOISE_PARAMS_BY_NAME, check_float32_normal
 
 # Mirror of vb_noise_params (kernels/vb_params.h), field for field.
+# Parameters the device takes as float32 numbers that scale or move the field: a value below
+# float32's normal range is refused (check_float32_normal), not baked as 0
+FLOAT32_PARAMS = ("amplitude", "frequency", "warp_amplitude", "warp_frequency", "offset", "gain")
+
 NOISE_PARAMS_DTYPE = np.dtype([
     ("frequency", "<f4", 4), ("phase", "<f4", 4), ("warp_frequency", "<f4", 4), ("period", "<i4", 4),
     ("amplitude", "<f4"), ("octaves", "<f4"), ("lacunarity", "<f4"), ("octave_gain", "<f4"),
@@ -78,6 +82,10 @@ class NoiseSpec:
     def __post_init__(self):
         for param in NOISE_PARAMS:
             object.__setattr__(self, param.name, param.check(getattr(self, param.name)))
+        for name in FLOAT32_PARAMS:
+            value = getattr(self, name)
+            for v in value if isinstance(value, tuple) else (value,):
+                check_float32_normal(name, v)
 
     @classmethod
     def from_params(cls, params: dict[str, Any]) -> "NoiseSpec":

@@ -65,6 +65,18 @@ class Param:
         return v
 
 
+FLOAT32_TINY = float(np.finfo(np.float32).tiny)  # 2^-126
+
+
+def check_float32_normal(name: str, value: float) -> None:
+    """Refuse a value that is not 0 but below float32's smallest normal number: the device
+    computes in float32, where it is 0 or loses its precision (a warp of 1e-300 baked unwarped
+    under a "warp 1e-300" label; a frequency of 1e-300 evaluated every point at the origin)."""
+    if value != 0.0 and abs(value) < FLOAT32_TINY:
+        raise ParameterError(f"{name} = {value!r} is below float32's smallest normal number ({FLOAT32_TINY:.3g}), "
+                             "where the device's numbers hold 0 or lose their precision: give 0 or a larger value")
+
+
 def _fmt(x) -> str:
     return f"{x:g}" if isinstance(x, float) else str(x)
 

@@ -61,6 +61,7 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
         raise OutputError(f"an output path must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
     if "\0" in os.fspath(path):
         raise OutputError(f"{os.fspath(path)!r}: a path cannot hold a NUL character")
+    check_text_path(os.fspath(path), OutputError)
     path = Path(path)
     if path.suffix.lower() not in suffixes:
         raise OutputError(f"{path}: unknown output format {path.suffix or '(none)'!r}; "
@@ -69,6 +70,19 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
         return _check_output_folder(path)
     except OSError as err:  # a folder on the way we may not look into, a path past PATH_MAX
         raise OutputError(f"{path}: cannot write there ({err.strerror or type(err).__name__})") from None
+
+
+def check_text_path(path: str, error=OutputError) -> None:
+    """Refuse (as `error`) a path the volume libraries cannot open: OpenVDB, OpenEXR, VTK and USD
+    take their file names as UTF-8 text, and a name whose bytes are not UTF-8 in this locale
+    (Python holds them as surrogate escapes) failed in them after the bake."""
+    try:
+        path.encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(path).decode("utf-8", "backslashreplace")
+        raise error(f"{shown}: the name holds bytes that are not UTF-8 text here; OpenVDB, OpenEXR, VTK "
+                    "and USD take UTF-8 file names: rename it, or run with a UTF-8 locale "
+                    "(LANG=C.UTF-8 or PYTHONUTF8=1)") from None
 
 
 def _check_output_folder(path: Path) -> Path:
@@ -107,8 +121,15 @@ def temporary_name(name: str, limit: int = NAME_MAX) -> str:
     suffix = Path(name).suffix
     tag = f".{secrets.token_hex(4)}.part{suffix}"
     room = limit - 1 - len(os.fsencode(tag))
-    stem = os.fsencode(name)[:max(room, 0)].decode("utf-8", "ignore") if os.fsencode(name) else ""
-    return f".{stem}{tag}"
+    # character by character in the file system's own encoding: bytes cut and decoded as UTF-8
+    # gave a name the file system could not encode under an ASCII locale
+    stem, used = [], 0
+    for ch in name:
+        used += len(os.fsencode(ch))
+        if used > room:
+            break
+        stem.append(ch)
+    return f".{''.join(stem)}{tag}"
 
 
 def _create_temporary(path: Path) -> Path:

@@ -537,8 +537,10 @@ def warm_up(device: str | None = None, fields=None) -> float:
     import multiprocessing
     import os
 
+    from voxbake.opencl.programs import check_program_cache
+
     start = time.perf_counter()
-    get_runtime(device)
+    check_program_cache(get_runtime(device))  # a cache nothing can go into would warm nothing
     jobs = warm_jobs(fields, device)
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     workers = max(1, min(len(jobs), cores, WARM_WORKERS))

@@ -31,8 +31,8 @@ from pathlib import Path
 import pyopencl as cl
 
 from voxbake.version import __version__
-from voxbake.errors import KernelBuildError
-from voxbake.opencl.runtime import Runtime
+from voxbake.errors import KernelBuildError, OutputError
+from voxbake.opencl.runtime import Runtime, pocl_cache_hint
 
 CACHE_ENV = "VOXBAKE_CACHE_DIR"
 
@@ -118,6 +118,30 @@ def get_program(runtime: Runtime, entry: str, defines: dict[str, str | None]) ->
     return _programs[memo]
 
 
+def check_writable_cache(folder: Path, what: str, variable: str) -> None:
+    """Refuse (OutputError) a cache `folder` where no file can be made: the folder or a file in
+    it made and removed again. What is cached there (`what`) would be lost unsaid otherwise;
+    `variable` names the setting that moves it."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        raise OutputError(f"cannot keep {what} in {folder} ({err.strerror or err}): set {variable} "
+                          "to a writable folder") from None
+
+
+def check_program_cache(runtime: Runtime) -> None:
+    """Refuse a cache that `runtime`'s built programs cannot go into: PoCL's own (where it keeps
+    them, driver_caches) or voxbake's (cache_dir)."""
+    if driver_caches(runtime):
+        hint = pocl_cache_hint()
+        if hint:
+            raise OutputError(f"cannot keep the built programs{hint}")
+    else:
+        check_writable_cache(cache_dir(), "the built programs", CACHE_ENV)
+
+
 def driver_caches(runtime: Runtime) -> bool:
     """True when the driver keeps its own disk cache of built programs (PoCL, unless its
     kernel cache is switched off with POCL_KERNEL_CACHE=0), so voxbake stores no binaries."""
@@ -143,6 +167,9 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
             # cache_dir=False: our own cache (below) replaces pyopencl's, which would keep a second copy.
             prg = cl.Program(runtime.context, source).build(options=options + include, cache_dir=False)
     except cl.Error as err:
+        hint = pocl_cache_hint() if runtime.platform.name.startswith("Portable Computing Language") else ""
+        if hint:  # PoCL fails a build it cannot cache with no word of why: the cause in one line
+            raise KernelBuildError(f"building {entry} failed on {runtime.label}{hint}") from None
         extra = "".join(printed).strip()
         raise KernelBuildError(f"building {entry} with {' '.join(options)} failed on "
                                f"{runtime.label}:\n{err}" + (f"\n{extra}" if extra else "")) from None

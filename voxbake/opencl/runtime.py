@@ -55,6 +55,10 @@ def _kind(device: cl.Device) -> str:
 
 
 def _platforms() -> list[cl.Platform]:
+    # An empty POCL_CACHE_DIR means "unset" to every tool but PoCL, which aborts the process on
+    # an assertion (pocl_cache_init_topdir) when it starts: it gets its default instead.
+    if os.environ.get("POCL_CACHE_DIR") == "":
+        del os.environ["POCL_CACHE_DIR"]
     try:
         platforms = cl.get_platforms()
     except cl.Error:
@@ -66,19 +70,32 @@ def _platforms() -> list[cl.Platform]:
     return sorted(platforms, key=lambda p: (p.name, tuple(-n for n in _version_key(p.version))))
 
 
-def _pocl_cache_hint() -> str:
-    """PoCL offers no device when it cannot make its kernel cache (a HOME that does not exist
-    or is not ours): say where it looks, when that is the cause."""
+def pocl_cache_hint() -> str:
+    """PoCL offers no device, or fails every build, when it cannot make its kernel cache (a
+    HOME that does not exist or is not ours, a POCL_CACHE_DIR that is a file): where it looks,
+    when that is the cause ("" when the folder is usable)."""
     folder = os.environ.get("POCL_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "pocl")
     probe = folder
     while not os.path.exists(probe) and os.path.dirname(probe) != probe:
         probe = os.path.dirname(probe)
-    if os.path.isdir(probe) and os.access(probe, os.W_OK | os.X_OK):
+    if os.path.isdir(probe) and _can_write_in(probe):
         return ""
     why = "is not writable" if os.path.isdir(probe) else "is not a folder"
     return (f" (PoCL, the CPU driver, cannot make its cache {folder}: {probe} {why}; "
             "set POCL_CACHE_DIR or XDG_CACHE_HOME to a writable folder)")
+
+
+def _can_write_in(folder: str) -> bool:
+    """Whether a file can be made in `folder`, tried (os.access says yes to root everywhere,
+    /proc included)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
 
 
 def _devices() -> list[tuple[cl.Platform, cl.Device]]:
@@ -89,7 +106,7 @@ def _devices() -> list[tuple[cl.Platform, cl.Device]]:
         except cl.Error:
             continue  # a platform with no usable device
     if not found:
-        raise DeviceError("OpenCL platforms exist but none has a usable device" + _pocl_cache_hint())
+        raise DeviceError("OpenCL platforms exist but none has a usable device" + pocl_cache_hint())
     return found
 
 

@@ -23,12 +23,14 @@ interleaved; 8-octave fBm 45 and 45), on the AVX-512 Intel Xeon 16 was the faste
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import tempfile
 
-from voxbake.opencl.programs import _sources_digest, cache_dir
+from voxbake.errors import OutputError
+from voxbake.opencl.programs import CACHE_ENV, _sources_digest, cache_dir, check_writable_cache
 from voxbake.opencl.runtime import Runtime
 from voxbake.version import __version__
 
@@ -71,9 +73,10 @@ def stored(runtime: Runtime) -> dict | None:
     key = (runtime.context, str(cache_dir()))
     if key not in _memo:
         try:
-            _memo[key] = json.loads(_path(runtime).read_text())
+            record = json.loads(_path(runtime).read_text())
         except (OSError, ValueError):
-            _memo[key] = None
+            record = None
+        _memo[key] = record if isinstance(record, dict) else None  # a damaged record ([1], 7) is none
     return _memo[key]
 
 
@@ -142,18 +145,24 @@ def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int)
     return padded_launch((-(-nz // (width * run_rows)), ny, nx), (gz, max(1, group // gz), 1))
 
 
+def check_store(runtime: Runtime) -> None:
+    """Refuse, before measuring, a cache folder that the record could not go into."""
+    check_writable_cache(_path(runtime).parent, "the tuning record", CACHE_ENV)
+
+
 def store(runtime: Runtime, record: dict) -> None:
-    """Keep a measurement (tune() in voxbake.bench makes it) for `runtime`'s device."""
-    _store(_path(runtime), record)
-    _memo.pop((runtime.context, str(cache_dir())), None)
-
-
-def _store(path, record: dict) -> None:
+    """Keep a measurement (tune() in voxbake.bench makes it) for `runtime`'s device; an
+    unwritable cache folder is an OutputError (the measurement would be lost unsaid)."""
+    path = _path(runtime)
+    check_store(runtime)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
         with os.fdopen(fd, "w") as f:
             json.dump(record, f, indent=2)
         os.replace(tmp, path)
-    except OSError:
-        pass  # an unwritable cache: the default is used
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise OutputError(f"cannot keep the tuning record in {path.parent} ({err.strerror or err}); bakes use "
+                          "the default group until it is kept") from None
+    _memo.pop((runtime.context, str(cache_dir())), None)
