@@ -6,7 +6,7 @@ import json
 import math
 
 from voxbake import bench
-from voxbake.errors import VoxbakeError
+from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.fields.registry import BASES, FLOAT32_TINY, FRACTALS
 from voxbake.fields.textures import TEXTURES
 from voxbake.opencl.runtime import get_runtime
@@ -230,6 +230,16 @@ def run_texture_share(args, runtime) -> int:
 
 def run_noise_share(args, runtime) -> int:
     noises = list(BASES) if args.noise is None else args.noise
+    from voxbake.bake.dense import check_float_points
+    from voxbake.domain.grid import Grid
+
+    unit = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=max(args.sizes))
+    for noise in noises:  # the warped twins at the most octaves, before the first is measured
+        try:
+            check_float_points(bench.NoiseSpec(noise=noise, fractal="fbm", octaves=max(args.octaves),
+                                               frequency=bench.BENCH_FREQUENCY, warp_amplitude=args.warp), unit)
+        except ParameterError as err:
+            args.usage_error(f"--octaves {max(args.octaves):g} with --warp {args.warp:g}: {err}")
     return _interleaved(args, runtime, f"each basis beside Perlin at {bench.BENCH_FREQUENCY:g} cells across, "
                         f"its gradient and its warp by {args.warp:g}", _noise_share_row,
                         lambda show: bench.compare_noises(noises, tuple(args.octaves), tuple(args.sizes),
@@ -264,6 +274,44 @@ APPLIES = {
 }
 DEFAULT_SIZES = {None: [128, 256], "--peers": [128, 256], "--end-to-end": [512], "--sparse": [256, 512, 1024],
                  "--texture-share": [128], "--noise-share": [128]}
+
+
+# Floats a voxel that a benchmark's arrays hold at once, at most (--noise-share: a value and its
+# gradient; --peers: voxbake's and the peer's arrays; --end-to-end: the array and its tree; the
+# noise table and --texture-share count their cases' channels)
+ARRAY_FLOATS = {"--peers": 3, "--end-to-end": 6, "--noise-share": 4}
+
+
+def _check_sizes(args, mode) -> None:
+    """Every size before the first is measured: a grid the bake would refuse (past the
+    resolution limit, a voxel too small for OpenVDB) is a usage error naming --sizes, and
+    arrays past the host's memory are refused with the figures (they failed late, naming
+    bake's options)."""
+    from voxbake.domain.grid import Grid
+    from voxbake.opencl.memory import check_host_fits
+
+    if mode is None:  # one case at a time: a value (and its gradient), or a texture's channels
+        from voxbake.fields.textures import TextureSpec
+
+        textures = list(TEXTURES) if args.texture is None else args.texture
+        floats = max([4 if args.gradient else 1] + [sum(c for _, c in bench.field_channels(TextureSpec.create(t)))
+                                                     for t in textures])
+    elif mode == "--texture-share":
+        from voxbake.fields.textures import TextureSpec
+
+        floats = sum(c for t in (args.texture or TEXTURES) for _, c in
+                     bench.field_channels(TextureSpec.create(t))) + 2  # every case's arrays, Perlin's too
+    else:
+        floats = ARRAY_FLOATS[mode]
+    for size in args.sizes:
+        if size < 1:
+            continue  # each benchmark's own minimum says so, below
+        try:
+            Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+        except ParameterError as err:
+            args.usage_error(f"--sizes {size}: {err}")
+        check_host_fits(size ** 3 * floats * 4, f"--sizes {size}: the benchmark's arrays ({floats} float{'s' * (floats != 1)} a voxel)",
+                        "give smaller --sizes")
 
 
 def _given(args) -> list[str]:
@@ -309,6 +357,7 @@ def run(args) -> int:
         return run_tune(args)
     if args.sparse:
         return run_sparse(args)
+    _check_sizes(args, mode)
     if args.rounds < 1:
         args.usage_error("--rounds must be >= 1")
     if args.texture_share:

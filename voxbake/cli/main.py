@@ -75,6 +75,9 @@ class _StoreOnce(argparse._StoreAction):
 
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
+        # no abbreviations: `--size` taken for `--sizes` would change meaning the day an option
+        # named like it is added, and scripts should say what they mean
+        kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
         self.register("action", None, _StoreOnce)
