@@ -88,18 +88,31 @@ def test_output_names_the_volume_libraries_cannot_open_are_refused_before_the_ba
 
 def test_an_ascii_locale_refuses_what_it_cannot_name(tmp_path):
     """Under an ASCII locale with UTF-8 mode off, a non-ASCII name baked and then failed to
-    make its temporary name."""
-    done = voxbake("bake", "perlin", "--res", "8", "-o", str(tmp_path / "bruit_é.vdb"),
-                   env={"LC_ALL": "POSIX", "PYTHONUTF8": "0"})
+    make its temporary name (given on the command line), or failed as "unexpected" (in a preset,
+    where it is real text the file system's encoding cannot hold)."""
+    ascii_locale = {"LC_ALL": "POSIX", "PYTHONUTF8": "0"}
+    done = voxbake("bake", "perlin", "--res", "8", "-o", str(tmp_path / "bruit_é.vdb"), env=ascii_locale)
     assert done.returncode == 1 and "not UTF-8 text here" in one_line(done.stderr)
-    assert list(tmp_path.iterdir()) == []
+    preset = tmp_path / "job.toml"
+    preset.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\nfiles = ["{tmp_path}/café.vdb"]\n',
+                      encoding="utf-8")
+    done = voxbake("bake", str(preset), env=ascii_locale)
+    assert done.returncode == 1 and "café.vdb: the name holds bytes that are not UTF-8" in \
+        one_line(done.stderr).replace("\\xe9", "é")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["job.toml"]
 
 
 def test_closed_and_failing_streams_get_one_line(tmp_path):
     """--help into a closed pipe gave a 46-line BrokenPipeError traceback, --version to a full
     disk an OSError one; a closed stdout an AttributeError, after the file was written; a
     closed stderr sent the error line into stdout."""
-    assert voxbake("bake", "--help", shell_redirect="| true").returncode == 0
+    for args in (("bake", "--help"), ("--version",), ("list",)):  # into a pipe its reader has left
+        read, write = os.pipe()
+        os.close(read)
+        with os.fdopen(write, "w") as closed_pipe:
+            done = subprocess.run([sys.executable, "-m", "voxbake", *args], stdout=closed_pipe, stderr=subprocess.PIPE,
+                                  cwd=REPO, text=True, timeout=300)
+        assert (done.returncode, done.stderr) == (0, ""), args
     full = voxbake("--version", shell_redirect="> /dev/full")
     assert full.returncode == 1 and "cannot write the output to stdout" in one_line(full.stderr)
     closed = voxbake("bake", "perlin", "--res", "8", "-o", str(tmp_path / "a.vdb"), shell_redirect=">&-")
@@ -131,6 +144,9 @@ def test_a_broken_install_is_one_line(tmp_path):
     (["--sizes", "16", "100000"], "--sizes 100000: voxel size = 1e-05 is below"),
     (["--sizes", "1100000"], "--sizes 1100000: resolution = 1100000 must be"),
     (["--noise-share", "--sizes", "16", "--octaves", "1", "32"], "--octaves 32 with --warp 0.5: a warped bake's"),
+    (["--sizes", "16", "--octaves", "1", "32", "--warp", "0.5", "--noise", "perlin", "--texture", "--fractal"],
+     "--octaves 32 with --warp 0.5: a warped bake's"),  # the noise table's warped cases too
+    (["--sparse", "--sizes", "16", "1100000"], "--sizes 1100000: resolution = 1100000 must be"),
 ])
 def test_bench_refuses_what_it_would_measure_otherwise(capsys, argv, says):
     assert main(["bench", *argv]) == 2
@@ -165,7 +181,7 @@ def test_float32_subnormal_parameters_are_refused():
 
 def test_devices_lists_them_before_a_bad_default_device_fails():
     done = voxbake("devices", env={"VOXBAKE_DEVICE": "no-such-device"})
-    assert done.returncode == 1 and done.stdout.startswith(" 0: Portable Computing Language")
+    assert done.returncode == 1 and "Portable Computing Language" in done.stdout  # the list, then the error
     assert "no OpenCL device matches 'no-such-device'" in one_line(done.stderr)
 
 

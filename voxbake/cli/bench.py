@@ -228,18 +228,24 @@ def run_texture_share(args, runtime) -> int:
                         lambda show: bench.compare_textures(textures, sizes, args.rounds, runtime, show))
 
 
-def run_noise_share(args, runtime) -> int:
-    noises = list(BASES) if args.noise is None else args.noise
+def _check_warped_octaves(args, noises) -> None:
+    """The warped twins at the most octaves against float32's lattice limit, before the first
+    case is measured (32 octaves failed after the first octave count was)."""
     from voxbake.bake.dense import check_float_points
     from voxbake.domain.grid import Grid
 
     unit = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=max(args.sizes))
-    for noise in noises:  # the warped twins at the most octaves, before the first is measured
+    for noise in noises:
         try:
             check_float_points(bench.NoiseSpec(noise=noise, fractal="fbm", octaves=max(args.octaves),
                                                frequency=bench.BENCH_FREQUENCY, warp_amplitude=args.warp), unit)
         except ParameterError as err:
             args.usage_error(f"--octaves {max(args.octaves):g} with --warp {args.warp:g}: {err}")
+
+
+def run_noise_share(args, runtime) -> int:
+    noises = list(BASES) if args.noise is None else args.noise
+    _check_warped_octaves(args, noises)
     return _interleaved(args, runtime, f"each basis beside Perlin at {bench.BENCH_FREQUENCY:g} cells across, "
                         f"its gradient and its warp by {args.warp:g}", _noise_share_row,
                         lambda show: bench.compare_noises(noises, tuple(args.octaves), tuple(args.sizes),
@@ -290,6 +296,14 @@ def _check_sizes(args, mode) -> None:
     from voxbake.domain.grid import Grid
     from voxbake.opencl.memory import check_host_fits
 
+    if mode == "--sparse":  # its box; each case's process checks its own memory
+        for size in args.sizes:
+            if size >= 16:
+                try:
+                    Grid.from_bounds(*bench.TORUS_BOUNDS, resolution=size)
+                except ParameterError as err:
+                    args.usage_error(f"--sizes {size}: {err}")
+        return
     if mode is None:  # one case at a time: a value (and its gradient), or a texture's channels
         from voxbake.fields.textures import TextureSpec
 
@@ -355,9 +369,9 @@ def run(args) -> int:
     args.warp = (0.5 if mode == "--noise-share" else 0.0) if args.warp is None else args.warp
     if args.tune:
         return run_tune(args)
+    _check_sizes(args, mode)
     if args.sparse:
         return run_sparse(args)
-    _check_sizes(args, mode)
     if args.rounds < 1:
         args.usage_error("--rounds must be >= 1")
     if args.texture_share:
@@ -379,6 +393,8 @@ def run(args) -> int:
         args.usage_error("sizes and repeats must be >= 1, octaves in 1..32")
     if "--warp" in given and not 0.0 < args.warp <= 1e3:  # 0 would measure no warped twin
         args.usage_error(f"--warp {args.warp:g}: the warp amplitude of the warped twins must be in (0, 1000]")
+    if args.warp > 0:
+        _check_warped_octaves(args, list(BASES) if args.noise is None else args.noise)
     runtime = get_runtime(args.device)
     fractals = args.fractal if args.fractal is not None else None
     cases = bench.default_cases(tuple(args.octaves), args.noise, fractals, args.warp)

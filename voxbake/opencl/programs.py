@@ -167,12 +167,14 @@ def _load_or_build(runtime: Runtime, entry: str, options: list[str], key: str) -
             # cache_dir=False: our own cache (below) replaces pyopencl's, which would keep a second copy.
             prg = cl.Program(runtime.context, source).build(options=options + include, cache_dir=False)
     except cl.Error as err:
-        hint = pocl_cache_hint() if runtime.platform.name.startswith("Portable Computing Language") else ""
-        if hint:  # PoCL fails a build it cannot cache with no word of why: the cause in one line
-            raise KernelBuildError(f"building {entry} failed on {runtime.label}{hint}") from None
+        # PoCL fails a build it cannot cache with no word of why: the likely cause first, the
+        # compiler's own words after it (a real compile error on such a machine too)
+        hint = pocl_cache_hint() if driver_caches(runtime) else ""
         extra = "".join(printed).strip()
+        if hint and not extra:  # no compiler message: the cache is the cause, in one line
+            raise KernelBuildError(f"building {entry} failed on {runtime.label}{hint}") from None
         raise KernelBuildError(f"building {entry} with {' '.join(options)} failed on "
-                               f"{runtime.label}:\n{err}" + (f"\n{extra}" if extra else "")) from None
+                               f"{runtime.label}{hint}:\n{err}" + (f"\n{extra}" if extra else "")) from None
     if ours:
         _store(cached, prg.get_info(cl.program_info.BINARIES)[0])
     return Program(prg, key, from_disk=False)

@@ -155,14 +155,16 @@ def store(runtime: Runtime, record: dict) -> None:
     unwritable cache folder is an OutputError (the measurement would be lost unsaid)."""
     path = _path(runtime)
     check_store(runtime)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
         with os.fdopen(fd, "w") as f:
             json.dump(record, f, indent=2)
         os.replace(tmp, path)
     except OSError as err:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
         raise OutputError(f"cannot keep the tuning record in {path.parent} ({err.strerror or err}); bakes use "
                           "the default group until it is kept") from None
     _memo.pop((runtime.context, str(cache_dir())), None)
