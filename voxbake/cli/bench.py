@@ -288,6 +288,13 @@ DEFAULT_SIZES = {None: [128, 256], "--peers": [128, 256], "--end-to-end": [512],
 ARRAY_FLOATS = {"--peers": 3, "--end-to-end": 6, "--noise-share": 4}
 
 
+def _texture_floats(name: str) -> int:
+    """Floats a voxel of texture `name`'s channels."""
+    from voxbake.fields.textures import TextureSpec
+
+    return sum(c for _, c in bench.field_channels(TextureSpec.create(name)))
+
+
 def _check_sizes(args, mode) -> None:
     """Every size before the first is measured: a grid the bake would refuse (past the
     resolution limit, a voxel too small for OpenVDB) is a usage error naming --sizes, and
@@ -296,36 +303,27 @@ def _check_sizes(args, mode) -> None:
     from voxbake.domain.grid import Grid
     from voxbake.opencl.memory import check_host_fits
 
+    textures = list(TEXTURES) if args.texture is None else args.texture
+    box, smallest = ((0, 0, 0), (1, 1, 1)), 1
     if mode == "--sparse":  # its box; each case's process checks its own memory
-        for size in args.sizes:
-            if size >= 16:
-                try:
-                    Grid.from_bounds(*bench.TORUS_BOUNDS, resolution=size)
-                except ParameterError as err:
-                    args.usage_error(f"--sizes {size}: {err}")
-        return
-    if mode is None:  # one case at a time: a value (and its gradient), or a texture's channels
-        from voxbake.fields.textures import TextureSpec
-
-        textures = list(TEXTURES) if args.texture is None else args.texture
-        floats = max([4 if args.gradient else 1] + [sum(c for _, c in bench.field_channels(TextureSpec.create(t)))
-                                                     for t in textures])
-    elif mode == "--texture-share":
-        from voxbake.fields.textures import TextureSpec
-
-        floats = sum(c for t in (args.texture or TEXTURES) for _, c in
-                     bench.field_channels(TextureSpec.create(t))) + 2  # every case's arrays, Perlin's too
+        box, smallest, floats = bench.TORUS_BOUNDS, 16, None
+    elif mode is None:  # one case at a time: a value (and its gradient), or a texture's channels
+        floats = max([4 if args.gradient else 1] + [_texture_floats(t) for t in textures])
+    elif mode == "--texture-share":  # every case's arrays at once, Perlin's too
+        floats = sum(_texture_floats(t) for t in textures) + 2
     else:
         floats = ARRAY_FLOATS[mode]
     for size in args.sizes:
-        if size < 1:
+        if size < smallest:
             continue  # each benchmark's own minimum says so, below
         try:
-            Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
+            Grid.from_bounds(*box, resolution=size)
         except ParameterError as err:
             args.usage_error(f"--sizes {size}: {err}")
-        check_host_fits(size ** 3 * floats * 4, f"--sizes {size}: the benchmark's arrays ({floats} float{'s' * (floats != 1)} a voxel)",
-                        "give smaller --sizes")
+        if floats is not None:
+            check_host_fits(size ** 3 * floats * 4,
+                            f"--sizes {size}: the benchmark's arrays ({floats} float{'s' * (floats != 1)} a voxel)",
+                            "give smaller --sizes")
 
 
 def _given(args) -> list[str]:
