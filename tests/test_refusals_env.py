@@ -196,3 +196,19 @@ def test_bench_sizes_past_the_memory_are_refused_before_the_first(capsys):
     err = capsys.readouterr()
     assert err.out == "" and "--sizes 5000: the benchmark's arrays (1 float a voxel) needs about" in err.err
     assert "give smaller --sizes" in err.err
+
+
+def test_input_names_the_volume_libraries_cannot_open_are_refused_by_name(tmp_path, capsys):
+    """A Latin-1 byte in a volume's or a mesh's name failed in OpenVDB's or VTK's reader as an
+    encoding error: refused by name, as outputs are."""
+    volume = tmp_path / "a.vdb"
+    assert main(["bake", "perlin", "--res", "8", "-o", str(volume), "-q"]) == 0
+    capsys.readouterr()
+    latin = os.fsdecode(bytes(tmp_path) + b"/vol\xe9.vdb")
+    os.rename(volume, latin)
+    mesh = os.fsdecode(bytes(tmp_path) + b"/tore\xe9.ply")
+    Path(mesh).write_bytes(b"ply\n")
+    for argv in (["inspect", latin], ["bake", "perlin", "--res", "8", "--mesh", mesh, "--sparse", "band", "--band", "0.1",
+                                       "-o", str(tmp_path / "b.vdb")]):
+        assert main(argv) == 1
+        assert "the name holds bytes that are not UTF-8 text here" in capsys.readouterr().err

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.errors import VoxbakeError, not_a_file
+from voxbake.files.atomic import check_text_path
 from voxbake.openvdb_binding import vdb
 
 HISTOGRAM_BINS = 16
@@ -190,6 +191,7 @@ def inspect_file(path) -> list[GridReport]:
         raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")
     if not path.is_file():
         raise InspectError(f"{path}: {not_a_file(path)}")
+    check_text_path(str(path), InspectError)  # OpenVDB and OpenEXR open UTF-8 names only
     suffix = path.suffix.lower()
     if suffix == ".vdb":
         return inspect_vdb(path)

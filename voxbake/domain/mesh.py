@@ -18,6 +18,7 @@ import numpy as np
 
 from voxbake.checks import is_integer, is_number
 from voxbake.errors import VoxbakeError, not_a_file
+from voxbake.files.atomic import check_text_path
 from voxbake.openvdb_binding import vdb
 
 USD_SUFFIXES = (".usd", ".usda", ".usdc", ".usdz")
@@ -183,6 +184,7 @@ def read_mesh(path) -> TriangleMesh:
                         + ", ".join(MESH_SUFFIXES))
     if not path.is_file():
         raise MeshError(f"{path}: {not_a_file(path, 'mesh file')}")
+    check_text_path(str(path), MeshError)  # VTK and USD open UTF-8 names only
     if path.suffix.lower() in USD_SUFFIXES:
         return read_usd(path)
     try:

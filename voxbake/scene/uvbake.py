@@ -39,7 +39,7 @@ from voxbake.errors import GridTooLargeError, OutputError, ParameterError, not_a
 from voxbake.fields.colormaps import evaluate as colormap_evaluate, get_colormap
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.textures import TextureSpec
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path, check_text_path
 from voxbake.opencl.memory import host_available_bytes
 from voxbake.opencl.runtime import Runtime
 
@@ -190,6 +190,7 @@ class VolumeSolid:
         self.path = Path(path)
         if not self.path.is_file():
             raise ParameterError(f"{self.path}: {not_a_file(self.path, 'volume file')}")
+        check_text_path(str(self.path), ParameterError)  # OpenVDB and OpenEXR open UTF-8 names only
         try:
             found = {m.name: m.valueTypeName for m in vdb.readAllGridMetadata(str(self.path))}
         except (OSError, RuntimeError, ValueError) as err:

@@ -16,7 +16,7 @@ from PIL import Image, UnidentifiedImageError
 
 from voxbake.checks import real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path, check_text_path
 from voxbake.version import __version__
 
 INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
@@ -57,6 +57,8 @@ def read_image(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
     if suffix not in INPUT_SUFFIXES:
         raise ParameterError(f"{path}: unknown image format {suffix or '(none)'!r}; "
                              f"use {', '.join(INPUT_SUFFIXES)}")
+    if suffix == ".exr":
+        check_text_path(str(path), ParameterError)  # OpenEXR opens UTF-8 names only (Pillow any)
     image = _read_exr(path, max_pixels) if suffix == ".exr" else _read_pillow(path, max_pixels)
     if image.shape[0] == 0 or image.shape[1] == 0:
         raise ParameterError(f"{path}: the image is empty ({image.shape[1]}x{image.shape[0]} pixels)")
