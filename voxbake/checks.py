@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -80,3 +81,18 @@ def real_field(name: str, values, dtype=np.float64) -> np.ndarray:
     if a.dtype.kind not in "biuf":
         raise ParameterError(f"{name}: values of type {a.dtype} are not real numbers")
     return a.astype(dtype, copy=False)
+
+
+def check_text_path(path: str, error=ParameterError) -> None:
+    """Refuse (as `error`) a path the volume libraries cannot open: OpenVDB, OpenEXR, VTK and USD
+    take their file names as UTF-8 text, and a name whose bytes are not UTF-8 in this locale
+    (Python holds them as surrogate escapes) failed in them after the bake; nor text the file
+    system's encoding cannot hold (an ASCII locale with UTF-8 mode off)."""
+    try:
+        path.encode("utf-8")
+        os.fsencode(path)  # text an ASCII locale's file system cannot name (a preset's café.vdb)
+    except UnicodeEncodeError:
+        shown = path.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+        raise error(f"{shown}: the name holds bytes that are not UTF-8 text here; OpenVDB, OpenEXR, VTK "
+                    "and USD take UTF-8 file names: rename it, or run with a UTF-8 locale "
+                    "(LANG=C.UTF-8 or PYTHONUTF8=1)") from None

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.errors import VoxbakeError, not_a_file
-from voxbake.files.atomic import check_text_path
+from voxbake.checks import check_text_path
 from voxbake.openvdb_binding import vdb
 
 HISTOGRAM_BINS = 16

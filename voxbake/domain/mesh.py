@@ -16,9 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from voxbake.checks import is_integer, is_number
+from voxbake.checks import check_text_path, is_integer, is_number
 from voxbake.errors import VoxbakeError, not_a_file
-from voxbake.files.atomic import check_text_path
 from voxbake.openvdb_binding import vdb
 
 USD_SUFFIXES = (".usd", ".usda", ".usdc", ".usdz")

@@ -15,6 +15,7 @@ import secrets
 from pathlib import Path
 from typing import Callable
 
+from voxbake.checks import check_text_path
 from voxbake.errors import OutputError
 
 NAME_MAX = 255  # bytes in one file name on Linux file systems (pathconf PC_NAME_MAX)
@@ -70,21 +71,6 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
         return _check_output_folder(path)
     except OSError as err:  # a folder on the way we may not look into, a path past PATH_MAX
         raise OutputError(f"{path}: cannot write there ({err.strerror or type(err).__name__})") from None
-
-
-def check_text_path(path: str, error=OutputError) -> None:
-    """Refuse (as `error`) a path the volume libraries cannot open: OpenVDB, OpenEXR, VTK and USD
-    take their file names as UTF-8 text, and a name whose bytes are not UTF-8 in this locale
-    (Python holds them as surrogate escapes) failed in them after the bake; nor text the file
-    system's encoding cannot hold (an ASCII locale with UTF-8 mode off)."""
-    try:
-        path.encode("utf-8")
-        os.fsencode(path)  # text an ASCII locale's file system cannot name (a preset's café.vdb)
-    except UnicodeEncodeError:
-        shown = path.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
-        raise error(f"{shown}: the name holds bytes that are not UTF-8 text here; OpenVDB, OpenEXR, VTK "
-                    "and USD take UTF-8 file names: rename it, or run with a UTF-8 locale "
-                    "(LANG=C.UTF-8 or PYTHONUTF8=1)") from None
 
 
 def _check_output_folder(path: Path) -> Path:

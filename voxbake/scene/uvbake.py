@@ -34,12 +34,13 @@ from typing import Protocol
 import numpy as np
 
 from voxbake.bake.points import evaluate_points, evaluate_texture
+from voxbake.checks import check_text_path
 from voxbake.domain.mesh import UV_NOTE, MeshError, TriangleMesh
 from voxbake.errors import GridTooLargeError, OutputError, ParameterError, not_a_file
 from voxbake.fields.colormaps import evaluate as colormap_evaluate, get_colormap
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.textures import TextureSpec
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path, check_text_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.opencl.memory import host_available_bytes
 from voxbake.opencl.runtime import Runtime
 

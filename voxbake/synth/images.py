@@ -14,9 +14,9 @@ import numpy as np
 import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
-from voxbake.checks import real_field
+from voxbake.checks import check_text_path, real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path, check_text_path
+from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
 from voxbake.version import __version__
 
 INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
