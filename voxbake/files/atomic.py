@@ -33,12 +33,12 @@ def _name_max(folder: Path) -> int:
         return NAME_MAX
 
 
-def _probe_folder(folder: Path) -> str | None:
+def probe_folder(folder) -> str | None:
     """Why a file cannot be made in `folder` (the system's reason), or None: make a uniquely
     named hidden empty file there and remove it. os.access asks the permission bits only, and
     says yes to root for /proc, a read-only mount or a full inode table."""
     for _ in range(100):
-        probe = folder / f".voxbake-probe.{secrets.token_hex(6)}"
+        probe = Path(folder) / f".voxbake-probe.{secrets.token_hex(6)}"
         try:
             fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         except FileExistsError:
@@ -91,7 +91,7 @@ def _check_output_folder(path: Path) -> Path:
         raise OutputError(f"{path}: is a folder")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OutputError(f"{path}: folder {folder} is not writable")
-    reason = _probe_folder(folder)
+    reason = probe_folder(folder)
     if reason is not None:
         raise OutputError(f"{path}: folder {folder} is not writable ({reason})")
     return path

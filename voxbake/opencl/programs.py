@@ -32,6 +32,7 @@ import pyopencl as cl
 
 from voxbake.version import __version__
 from voxbake.errors import KernelBuildError, OutputError
+from voxbake.files.atomic import probe_folder
 from voxbake.opencl.runtime import Runtime, pocl_cache_hint
 
 CACHE_ENV = "VOXBAKE_CACHE_DIR"
@@ -124,11 +125,11 @@ def check_writable_cache(folder: Path, what: str, variable: str) -> None:
     `variable` names the setting that moves it."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            pass
+        reason = probe_folder(folder)
     except OSError as err:
-        raise OutputError(f"cannot keep {what} in {folder} ({err.strerror or err}): set {variable} "
-                          "to a writable folder") from None
+        reason = err.strerror or str(err)
+    if reason is not None:
+        raise OutputError(f"cannot keep {what} in {folder} ({reason}): set {variable} to a writable folder")
 
 
 def check_program_cache(runtime: Runtime) -> None:

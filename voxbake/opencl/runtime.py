@@ -15,6 +15,7 @@ import re
 import pyopencl as cl
 
 from voxbake.errors import DeviceError, ParameterError
+from voxbake.files.atomic import probe_folder
 
 DEVICE_ENV = "VOXBAKE_DEVICE"
 
@@ -79,23 +80,11 @@ def pocl_cache_hint() -> str:
     probe = folder
     while not os.path.exists(probe) and os.path.dirname(probe) != probe:
         probe = os.path.dirname(probe)
-    if os.path.isdir(probe) and _can_write_in(probe):
+    if os.path.isdir(probe) and probe_folder(probe) is None:  # tried: os.access says yes to root
         return ""
     why = "is not writable" if os.path.isdir(probe) else "is not a folder"
     return (f" (PoCL, the CPU driver, cannot make its cache {folder}: {probe} {why}; "
             "set POCL_CACHE_DIR or XDG_CACHE_HOME to a writable folder)")
-
-
-def _can_write_in(folder: str) -> bool:
-    """Whether a file can be made in `folder`, tried (os.access says yes to root everywhere,
-    /proc included)."""
-    import tempfile
-
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
 
 
 def _devices() -> list[tuple[cl.Platform, cl.Device]]:
