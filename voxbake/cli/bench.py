@@ -133,11 +133,11 @@ def run_sparse(args) -> int:
 
 
 def _band_share_row(r: dict) -> str:
-    return (f"{r['size']:5}  band kernels {r['band_samples_per_s'] / 1e6:.1f} M active voxels/s = {r['share']:.0%} "
-            f"of the dense box's {r['dense_samples_per_s'] / 1e6:.1f} M/s (kernels alone, no trees; medians of "
-            f"{r['rounds']} interleaved rounds); the mask {r['mask_seconds']:.3f} s for {r['bricks']:,} bricks "
-            f"against the band's kernels {r['band_kernel_seconds']:.3f} s"
-            + ("" if r["band_bake_seconds"] is None else f" and its bake in the job {r['band_bake_seconds']:.3f} s")
+    return (f"{r['size']:5}  band kernels {_num(r['band_samples_per_s'] / 1e6, 0, 1)} M active voxels/s = "
+            f"{r['share']:.0%} of the dense box's {_num(r['dense_samples_per_s'] / 1e6, 0, 1)} M/s (kernels alone, no "
+            f"trees; medians of {r['rounds']} interleaved rounds); the mask {_num(r['mask_seconds'], 0, 3)} s for "
+            f"{r['bricks']:,} bricks against the band's kernels {_num(r['band_kernel_seconds'], 0, 3)} s"
+            + ("" if r["band_bake_seconds"] is None else f" and its bake in the job {_num(r['band_bake_seconds'], 0, 3)} s")
             + f"  ({r['load']})")
 
 
@@ -168,7 +168,7 @@ def run_peers(args, runtime) -> int:
 
 
 def _peer_row(r: dict) -> str:
-    rates = "  ".join(f"{name} {rate:7.1f}" for name, rate in r["rates"].items())
+    rates = "  ".join(f"{name} {_num(rate, 7, 1)}" for name, rate in r["rates"].items())
     return (f"{r['size']:4}^3 {r['octaves']:2} oct  {rates}  ratio fresh {r['fresh_ratio']:.2f} "
             f"reused {r['reused_ratio']:.2f}  ({r['load']})")
 
@@ -253,16 +253,16 @@ def run_noise_share(args, runtime) -> int:
 
 
 def _noise_share_row(r: dict) -> str:
-    return (f"{r['size']:4}^3 {r['noise']:15} {r['octaves']:2g} oct {r['samples_per_s'] / 1e6:7.1f}  "
-            f"Perlin {r['perlin_samples_per_s'] / 1e6:7.1f}  share {r['share']:6.1%}  gradient "
-            f"{r['gradient_samples_per_s'] / 1e6:6.1f} ({r['gradient_share']:5.1%})  warped "
-            f"{r['warped_samples_per_s'] / 1e6:6.1f} ({r['warped_share']:5.1%})  ({r['load']})")
+    return (f"{r['size']:4}^3 {r['noise']:15} {r['octaves']:2g} oct {_num(r['samples_per_s'] / 1e6, 7, 1)}  "
+            f"Perlin {_num(r['perlin_samples_per_s'] / 1e6, 7, 1)}  share {r['share']:6.1%}  gradient "
+            f"{_num(r['gradient_samples_per_s'] / 1e6, 6, 1)} ({r['gradient_share']:5.1%})  warped "
+            f"{_num(r['warped_samples_per_s'] / 1e6, 6, 1)} ({r['warped_share']:5.1%})  ({r['load']})")
 
 
 def _share_row(r: dict) -> str:
     perlin = "Perlin" if r["octaves"] == 1 else f"Perlin fBm {r['octaves']:g}"
-    return (f"{r['size']:4}^3 {r['texture']:13} {r['texture_samples_per_s'] / 1e6:7.1f}  {perlin:14} "
-            f"{r['perlin_samples_per_s'] / 1e6:7.1f}  share {r['share']:6.1%}  "
+    return (f"{r['size']:4}^3 {r['texture']:13} {_num(r['texture_samples_per_s'] / 1e6, 7, 1)}  {perlin:14} "
+            f"{_num(r['perlin_samples_per_s'] / 1e6, 7, 1)}  share {r['share']:6.1%}  "
             f"{r['floats_per_voxel']} floats a voxel  ({r['load']})")
 
 
