@@ -483,12 +483,11 @@ def sparse_case(size: int, mode: str, folder, device: str | None = None) -> dict
     start = time.perf_counter()
     result = run(job).frames[0]
     total = time.perf_counter() - start
-    row = {"size": size, "mode": mode, "dims": list(grid.dims), "active_voxels": result.active_voxels,
-           "kernel_seconds": result.kernel_seconds, "bake_seconds": result.bake_seconds,
-           "write_seconds": result.write_seconds, "total_seconds": total,
-           "file_bytes": os.path.getsize(path),
-           "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
-    return row
+    return {"size": size, "mode": mode, "dims": list(grid.dims), "active_voxels": result.active_voxels,
+            "kernel_seconds": result.kernel_seconds, "bake_seconds": result.bake_seconds,
+            "write_seconds": result.write_seconds, "total_seconds": total,
+            "file_bytes": os.path.getsize(path),
+            "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
 
 
 def band_share(size: int, rounds: int = 7, runtime: Runtime | None = None) -> dict:

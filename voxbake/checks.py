@@ -71,16 +71,17 @@ def integer_in(name: str, value, low: int, high: int) -> int:
     return int(value)
 
 
-def real_field(name: str, values, dtype=np.float64) -> np.ndarray:
-    """`values` as an array of `dtype` from real numbers (strings, objects and complex, whose
-    imaginary part would be dropped, refused); not copied where it is of `dtype` already."""
+def real_field(name: str, values, dtype=np.float64, kinds: str = "biuf", error=ParameterError) -> np.ndarray:
+    """`values` as an array of `dtype` (None: as given) from real numbers, of numpy's dtype
+    `kinds` (strings, objects and complex, whose imaginary part would be dropped, refused as
+    `error`); not copied where it is of `dtype` already."""
     try:
         a = np.asarray(values)
     except (TypeError, ValueError) as err:  # ragged lists and the like
-        raise ParameterError(f"{name}: not an array of numbers ({err})") from None
-    if a.dtype.kind not in "biuf":
-        raise ParameterError(f"{name}: values of type {a.dtype} are not real numbers")
-    return a.astype(dtype, copy=False)
+        raise error(f"{name} must be an array of numbers ({err})") from None
+    if a.dtype.kind not in kinds:
+        raise error(f"{name} must be real numbers, got an array of {a.dtype}")
+    return a if dtype is None else a.astype(dtype, copy=False)
 
 
 def check_text_path(path: str, error=ParameterError) -> None:

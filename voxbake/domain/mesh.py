@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from voxbake.checks import check_text_path, is_integer, is_number
+from voxbake.checks import check_text_path, is_integer, is_number, real_field
 from voxbake.errors import VoxbakeError, not_a_file
 from voxbake.openvdb_binding import vdb
 
@@ -83,14 +83,9 @@ class TriangleMesh:
 
 
 def _real_array(values, what: str, dtype) -> np.ndarray:
-    """`values` (an array or nested lists of real numbers) as an array of `dtype`; bools,
-    complex numbers, strings, objects and ragged lists refused as MeshError."""
-    try:
-        array = np.asarray(values)
-    except ValueError as exc:  # ragged nested lists
-        raise MeshError(f"{what} must be an array of numbers: {exc}") from None
-    if array.dtype.kind not in "iuf":
-        raise MeshError(f"{what} must be real numbers, got an array of {array.dtype}")
+    """`values` (an array or nested lists of real numbers) as a contiguous array of `dtype`;
+    bools, complex numbers, strings, objects and ragged lists refused as MeshError."""
+    array = real_field(what, values, None, kinds="iuf", error=MeshError)
     with np.errstate(over="ignore"):  # past float32 becomes inf, refused as not finite
         # contiguous: the OpenVDB binding reads a strided view's memory as if it were not
         # (a level set from points[:, :3] of an (N, 4) array came out wrong)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from voxbake.version import __version__
-from voxbake.checks import is_number, plain_python
+from voxbake.checks import is_number, plain_python, real_field
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.files.half import check_half_range
 from voxbake.files.verify import vdb_verifier
@@ -66,13 +66,8 @@ class VolumeGrid:
         if self.tree is not None and not isinstance(self.tree, (vdb.FloatGrid, vdb.Vec3SGrid)):
             raise ParameterError(f"grid {self.name!r}: tree must be an OpenVDB FloatGrid or Vec3SGrid, got "
                                  f"{type(self.tree).__name__}")
-        if self.values is not None:
-            try:
-                self.values = np.asarray(self.values)
-            except ValueError as err:  # ragged nested lists
-                raise ParameterError(f"grid {self.name!r}: values must be an array of numbers ({err})") from None
-            if self.values.dtype.kind not in "biuf":  # complex: its real part alone would be written
-                raise ParameterError(f"grid {self.name!r}: values must be real numbers, got {self.values.dtype}")
+        if self.values is not None:  # complex: its real part alone would be written
+            self.values = real_field(f"grid {self.name!r}: values", self.values, None)
         if self.max_abs is not None and not (is_number(self.max_abs) and self.max_abs >= 0):
             raise ParameterError(f"grid {self.name!r}: max_abs = {self.max_abs!r} must be a number >= 0, or None")
         if not isinstance(self.finite, (bool, np.bool_)):
