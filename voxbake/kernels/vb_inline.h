@@ -40,3 +40,14 @@ VB_INLINE float3 vb_mul_add3(float3 a, float3 b, float3 c) { return a * b + c; }
 
 // Dot product in a fixed order; the library's dot() may fuse or reorder.
 VB_INLINE float vb_dot3(float3 a, float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// VB_KEEP(v): v made in a register here, where the next stage of a shuffle tree reads it (an
+// empty asm statement, no instruction). Without it LLVM merges the stages of a transpose into
+// per-element inserts and blends that run slower: the classic pair reads' transpose (vb_row.h),
+// tricubic's lanes gathered from their pairs (fine octaves 1.12x on Zen 2). x86 with AVX only;
+// elsewhere nothing.
+#if defined(__AVX__)
+#define VB_KEEP(v) __asm__("" : "+x"(v))
+#else
+#define VB_KEEP(v)
+#endif

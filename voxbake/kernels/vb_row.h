@@ -568,11 +568,10 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
 // components in registers (an 8 x 8 transpose of its 6 used rows: unpacks, shuffles within
 // 128-bit halves, a cross of the halves), *lower = (gx, gy, gz) of the lower corner, *upper the
 // upper's. 32 reads and 80 shuffles a row instead of 192 reads and their inserts (Perlin 1985's
-// fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass an empty asm statement: without it
+// fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass VB_KEEP (vb_inline.h): without it
 // LLVM merged the stages into per-element broadcasts and blends that ran no faster. Measured on
 // AVX2 without AVX-512 (Zen 2); the builtins need AVX, so AVX-only CPUs (not measured) take it
 // too, and AVX-512 builds (not measured) keep the per-lane reads.
-#define VB_KEEP(v) __asm__("" : "+x"(v))
 #define VB_UNPCKL(a, b) __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13)
 #define VB_UNPCKH(a, b) __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15)
 #define VB_CLASSIC_PAIRS 1
@@ -1005,28 +1004,41 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
     ((vb_fw)(q[0].a, q[0].b, q[1].a, q[1].b, q[2].a, q[2].b, q[3].a, q[3].b,                       \
              q[4].a, q[4].b, q[5].a, q[5].b, q[6].a, q[6].b, q[7].a, q[7].b))
 #else
+// 8 lanes pair lane m with lane m + 4, so that each 128-bit half of the pairs holds 4 lanes in
+// order and their planes come out by a 4 x 4 transpose within the halves (8 in-lane shuffles);
+// pairs (2m, 2m + 1) took 32 shuffles, permutes and blends across the halves (Zen 2).
 #define VB_PAIRWISE4(out, t, i)                                                                  \
     do {                                                                                         \
-        out[0] = VB_PAIR4(t, i, s0, s1); out[1] = VB_PAIR4(t, i, s2, s3);                        \
-        out[2] = VB_PAIR4(t, i, s4, s5); out[3] = VB_PAIR4(t, i, s6, s7);                        \
+        out[0] = VB_PAIR4(t, i, s0, s4); out[1] = VB_PAIR4(t, i, s1, s5);                        \
+        out[2] = VB_PAIR4(t, i, s2, s6); out[3] = VB_PAIR4(t, i, s3, s7);                        \
     } while (0)
-#define VB_UNPAIR(q, a, b) ((vb_fw)(q[0].a, q[0].b, q[1].a, q[1].b, q[2].a, q[2].b, q[3].a, q[3].b))
 #endif
-// Each lane's weight over its pair's half: pair m is (w[2m] x4, w[2m+1] x4).
+// Each lane's weight over its pair's half: pair m is (w[2m] x4, w[2m+1] x4) on 16 lanes,
+// (w[m] x4, w[m+4] x4) on 8.
 VB_INLINE void vb_spread_pairs(vb_fw w, float8 out[VB_PAIRS]) {
     #pragma unroll
     for (int m = 0; m < VB_PAIRS; ++m) {
-        vb_fw moved = vb_permute_float(w, ((vb_iw)(2 * m) + (VB_LANE_IDS >> 2)) & (VB_W - 1));
 #if VB_W == 16
-        out[m] = moved.lo;
+        out[m] = vb_permute_float(w, ((vb_iw)(2 * m) + (VB_LANE_IDS >> 2)) & (VB_W - 1)).lo;
 #else
-        out[m] = moved;
+        out[m] = vb_permute_float(w, (vb_iw)(m) + ((VB_LANE_IDS >> 2) << 2));
 #endif
     }
 }
 VB_INLINE void vb_unpair4(const float8 q[VB_PAIRS], vb_fw s[4]) {
+#if VB_W == 16
     s[0] = VB_UNPAIR(q, s0, s4); s[1] = VB_UNPAIR(q, s1, s5);
     s[2] = VB_UNPAIR(q, s2, s6); s[3] = VB_UNPAIR(q, s3, s7);
+#else
+    // q[m] = (lane m's 4 values | lane m + 4's): unpack pairs of pairs, then gather each plane
+    const uint8 lo = (uint8)(0, 8, 1, 9, 4, 12, 5, 13), hi = (uint8)(2, 10, 3, 11, 6, 14, 7, 15);
+    float8 t0 = shuffle2(q[0], q[1], lo), t1 = shuffle2(q[0], q[1], hi);
+    float8 t2 = shuffle2(q[2], q[3], lo), t3 = shuffle2(q[2], q[3], hi);
+    VB_KEEP(t0); VB_KEEP(t1); VB_KEEP(t2); VB_KEEP(t3);  // else LLVM merges the two stages
+    const uint8 even = (uint8)(0, 1, 8, 9, 4, 5, 12, 13), odd = (uint8)(2, 3, 10, 11, 6, 7, 14, 15);
+    s[0] = shuffle2(t0, t2, even); s[1] = shuffle2(t0, t2, odd);
+    s[2] = shuffle2(t1, t3, even); s[3] = shuffle2(t1, t3, odd);
+#endif
 }
 // The sums' planes (and, with `want_gradient`, their derivatives') to the lanes' vectors.
 VB_INLINE void vb_unpair_sums(const float8 ps[VB_PAIRS], const float8 psx[VB_PAIRS], const float8 psy[VB_PAIRS],
