@@ -156,11 +156,14 @@ def test_warped_grid_bakes_take_warp_frequencies_float_points_cannot():
         evaluate_points(np.full((1, 3), 2.0e7), far)
 
 
-@pytest.mark.parametrize("warp", [0.0, 0.7], ids=["plain", "warped"])
-def test_sixteen_lane_tricubic_rows_and_lanes(monkeypatch, warp):
+@pytest.mark.parametrize("warp, z_frequency", [(0.0, 37.0), (0.7, 37.0), (0.0, 19.0)],
+                         ids=["plain", "warped", "shared cells"])
+def test_sixteen_lane_tricubic_rows_and_lanes(monkeypatch, warp, z_frequency):
     """Tricubic rows and lanes at VB_W = 16 (AVX-512 devices build them; on others they compile
     through OpenCL's shuffle): each lane pair's blend and the planes' move to the lanes equal
-    the scalar kernel bit for bit, value and gradient, in cells narrower than a voxel."""
+    the scalar kernel bit for bit, value and gradient, in cells narrower than a voxel along z
+    (37 cells a unit) and about as wide (19: on AVX2 the rows' shared cells, whose blend runs
+    over 2 x 16 slots and whose last lanes read the second)."""
     import voxbake.bake.dense as dense
     import voxbake.bake.points as points
     import voxbake.opencl.kernels as kernels
@@ -168,7 +171,7 @@ def test_sixteen_lane_tricubic_rows_and_lanes(monkeypatch, warp):
     for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
         monkeypatch.setattr(module, name, lambda runtime: 16)
     grid = Grid.from_bounds((-0.65, 0.1, -0.4), (0.0, 0.65, 0.55), voxel_size=0.05)
-    spec = NoiseSpec(noise="value_cubic", fractal="fbm", octaves=2.5, frequency=(2.5, 1.0, 37.0),
+    spec = NoiseSpec(noise="value_cubic", fractal="fbm", octaves=2.5, frequency=(2.5, 1.0, z_frequency),
                      phase=(0.1, 2.0, -3.0), warp_amplitude=warp, warp_frequency=(1.0, 0.5, 2.0))
     assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
     value, gradient = voxel_kernel(spec, grid, gradient=True)

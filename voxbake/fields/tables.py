@@ -28,8 +28,8 @@ PERLIN_PERMUTATION = (
 )
 
 # Row kernels (vb_row.h) load VB_W <= 16 consecutive entries from any index a hash can reach
-# (p[p[x] + y] + z < 511, or one less than that + 4 for the cubic's 4 z values), so the
-# tables indexed by the last hash level run on past 512 entries.
+# (p[p[x] + y] + z < 511; tricubic's shared rows load 2 VB_W from one less than that, up to
+# entry 541), so the tables indexed by the last hash level run on past 512 entries.
 PAIR_HASHES = 528
 PERM_RUN = 544
 

@@ -888,28 +888,20 @@ VB_INLINE vb_row_dual vb_value_linear_row_d(vb_row_cell c, vb_tables_ptr T, int4
     return vb_trilerp_d_w(v, (vb_fw)(c.fx), (vb_fw)(c.fy), c.fz);
 }
 
-// Where a row's lanes find the 4 z values of a lattice column: per lane (periodic rows), or
-// from the row's first cell slot (shared cells; per-lane reads without a period take
-// vb_value_cubic_row_slices_by_lane).
-typedef struct {
 #ifdef VB_PERIODIC
+// The 4 z values of a lattice column in each lane of a periodic row (its cells wrap, so never
+// shared): lane l's cells zs[k] (k = 0..3, cell - 1 + k wrapped). The column moves the table's
+// base, not the lanes' indices: those are the same for all 16 columns, so their extraction to
+// addresses is done once (per column, it was half of the reads).
+typedef struct {
     vb_iw zs[4];
-#else
-    int at_first;  // slot j's first z value is V[p[column + at_first + j]]
-#endif
 } vb_cubic_z;
 
 VB_INLINE void vb_cubic_row_z_values(vb_tables_ptr T, int column, const vb_cubic_z* z, vb_fw v[4]) {
-#ifdef VB_PERIODIC
-    // the column moves the table's base, not the lanes' indices: those are the same for all 16
-    // columns, so their extraction to addresses is done once (per column, it was half of the reads)
     #pragma unroll
     for (int k = 0; k < 4; ++k) v[k] = vb_gather_float(T->value, vb_gather_int(T->perm + column, z->zs[k]));
-#else
-    #pragma unroll
-    for (int k = 0; k < 4; ++k) v[k] = VB_CAT(vload, VB_W)(0, T->value_perm + column + z->at_first + k);
-#endif
 }
+#endif
 
 // The row's Catmull-Rom weights in x and y (and their derivatives, with `want_gradient`), as
 // vb_value_cubic_impl makes them.
@@ -928,7 +920,11 @@ VB_INLINE void vb_cubic_row_weights(const vb_row_cell* c, bool want_gradient, fl
 // `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
 // lanes share cells, the planes are blended once per cell slot on the loaded runs
 // V[p[column + z]] (unpermuted: slot j is cell z_first + j) and permuted to the lanes after: the
-// same operations on the same numbers as lane by lane.
+// same operations on the same numbers as lane by lane. Plane k at slot j reads the columns at
+// z_first - 1 + j + k, so the 4 planes are one blend T(m) = sum_ab wx_a wy_b V[p[column_ab +
+// z_first - 1 + m]] at m = j + k: T is blended over 2 VB_W slots (m < VB_W + 3 is read) and each
+// lane takes T(dz + k), half the loads and fmas of blending each plane (periodic rows, whose
+// cells wrap, blend the planes per lane).
 VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr T, int4 period, bool want_gradient,
                                          vb_fw s[4], vb_fw sx[4], vb_fw sy[4]) {
     vb_row_cell c = *cell;
@@ -936,13 +932,10 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
     float wxa[4], wyb[4], dwxa[4], dwyb[4];
     vb_cubic_row_weights(&c, want_gradient, wxa, wyb, dwxa, dwyb);
     __global const int* P = T->perm;
-    vb_cubic_z z;
 #ifdef VB_PERIODIC
+    vb_cubic_z z;
     #pragma unroll
     for (int k = 0; k < 4; ++k) z.zs[k] = vb_wrap_w(c.iz + k - 1, period.z);
-#else
-    z.at_first = (c.z_first - 1) & 255;
-#endif
     #pragma unroll
     for (int k = 0; k < 4; ++k) s[k] = sx[k] = sy[k] = (vb_fw)(0.0f);
     // rolled: a quarter of the code to compile, and gradient rows faster (fewer live registers)
@@ -970,13 +963,42 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
             }
         }
     }
-#ifndef VB_PERIODIC
+#else
+    __global const float* run = T->value_perm + ((c.z_first - 1) & 255);
+    vb_fw t[2], tx[2], ty[2];
+    t[0] = t[1] = tx[0] = tx[1] = ty[0] = ty[1] = (vb_fw)(0.0f);
+    #pragma unroll 1
+    for (int a = 0; a < 4; ++a) {  // the x slice a: its 4 columns blended in y into face (and face_dy)
+        int x = vb_wrap(ix + a - 1, period.x);
+        vb_fw face[2] = {(vb_fw)(0.0f), (vb_fw)(0.0f)}, face_dy[2] = {(vb_fw)(0.0f), (vb_fw)(0.0f)};
+        #pragma unroll
+        for (int b = 0; b < 4; ++b) {
+            __global const float* column = run + P[P[x] + vb_wrap(iy + b - 1, period.y)];
+            #pragma unroll
+            for (int h = 0; h < 2; ++h) {
+                vb_fw v = VB_CAT(vload, VB_W)(h, column);
+                face[h] = fma((vb_fw)(wyb[b]), v, face[h]);
+                if (want_gradient) face_dy[h] = fma((vb_fw)(dwyb[b]), v, face_dy[h]);
+            }
+        }
+        #pragma unroll
+        for (int h = 0; h < 2; ++h) {
+            t[h] = fma((vb_fw)(wxa[a]), face[h], t[h]);
+            if (want_gradient) {
+                tx[h] = fma((vb_fw)(dwxa[a]), face[h], tx[h]);
+                ty[h] = fma((vb_fw)(wxa[a]), face_dy[h], ty[h]);
+            }
+        }
+    }
     #pragma unroll
-    for (int k = 0; k < 4; ++k) {
-        s[k] = vb_permute_float(s[k], c.dz);
+    for (int k = 0; k < 4; ++k) {  // lane l's plane k: T(dz_l + k), from the first run or the second
+        vb_iw m = c.dz + k;
+        vb_iw second = m >= VB_W;
+        m &= VB_W - 1;
+        s[k] = select(vb_permute_float(t[0], m), vb_permute_float(t[1], m), second);
         if (want_gradient) {
-            sx[k] = vb_permute_float(sx[k], c.dz);
-            sy[k] = vb_permute_float(sy[k], c.dz);
+            sx[k] = select(vb_permute_float(tx[0], m), vb_permute_float(tx[1], m), second);
+            sy[k] = select(vb_permute_float(ty[0], m), vb_permute_float(ty[1], m), second);
         }
     }
 #endif
