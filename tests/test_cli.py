@@ -437,6 +437,10 @@ def test_an_argparse_error_is_one_line_too(capsys):
     usage, error = capsys.readouterr().err.strip().splitlines()
     assert usage == "usage: voxbake ... (run 'voxbake --help' for its options)"
     assert error.startswith("voxbake: error: the following arguments are required: COMMAND")
+    assert main(["-x", "--quiet"]) == 2  # options and no command: the options are named
+    usage, error = capsys.readouterr().err.strip().splitlines()
+    assert error == ("voxbake: error: unrecognized arguments: -x --quiet, and no COMMAND: the options follow a "
+                     "command (run 'voxbake --help' for the commands)")
 
 
 @pytest.mark.parametrize("blank", ["", "  "])

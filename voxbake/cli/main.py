@@ -182,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args, extras = parser.parse_known_args(argv)
     except UsageError as err:
-        return _usage_failure(err, err.prog)
+        return _usage_failure(_before_any_command(err, sys.argv[1:] if argv is None else argv), err.prog)
     except OSError as err:  # --help or --version into a closed pipe or a full disk
         _silence_stdout()
         if isinstance(err, BrokenPipeError):
@@ -252,6 +252,16 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
         return 1
+
+
+def _before_any_command(err: UsageError, argv: list[str]) -> UsageError:
+    """argparse parses the top level first, so `voxbake -x` was told only that COMMAND is
+    missing: options that no command follows are named as what is wrong."""
+    unknown = [a for a in argv if a.startswith("-") and a not in ("-h", "--help", "--version")]
+    if unknown and not any(not a.startswith("-") for a in argv):
+        return UsageError(f"unrecognized arguments: {' '.join(unknown)}, and no COMMAND: the options "
+                          f"follow a command (run 'voxbake --help' for the commands)", err.prog)
+    return err
 
 
 def _usage_failure(err: UsageError, prog: str) -> int:
