@@ -155,3 +155,72 @@ def test_uvbake_empty_paths(tmp_path, capsys, extra, option):
     out = tmp_path / "uv.png"
     refused(capsys, UVBAKE + extra + ["-o", str(out)], option)
     assert not out.exists()
+
+
+# A fourth probe (sixteenth pass): damaged mesh inputs, names taken by folders, absurd counts.
+QUAD = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+
+
+@pytest.mark.parametrize("faces, words", [
+    ("f 1/1 2/2 3/3\nf 1/1 3/3 4/5\n", "a face refers to texture coordinate 5, the file has 4"),
+    ("f 1/1 2/2 3/3\nf 1 3 4\n", "1 of 2 faces has no texture coordinates (line 10; line 9 has them)"),
+    ("f 1/1 2/2 3\n", "line 9: a face with texture coordinates at some corners only"),
+    ("f 1/1/1 2/2/1 3/3/1\n", "a face refers to normal 1, the file has 0"),
+    ("f 1/-5 2/2 3/3\n", "line 9: vt reference -5 outside the 4 vt lines before it"),
+])
+def test_obj_texture_and_normal_references_are_checked(tmp_path, capsys, faces, words):
+    """VTK's OBJ reader took a vt reference past the list from memory it never wrote (UVs that
+    changed from run to run, a PNG written with exit 0), and gave faces without vt (-1, -1)."""
+    mesh = tmp_path / "m.obj"
+    mesh.write_text(QUAD + faces)
+    out = tmp_path / "o" / "x.png"
+    line = refused(capsys, ["uvbake", str(mesh), "--texture", "marble", "--size", "16", "-o", str(out)],
+                   "cannot read mesh", code=1)
+    assert words in line
+    assert not out.parent.exists()
+
+
+def test_usd_mesh_inputs_damaged_empty_or_with_negative_indices(tmp_path, capsys):
+    good = ('#usda 1.0\ndef Mesh "m" {{\n  int[] faceVertexCounts = [3, 3]\n'
+            '  int[] faceVertexIndices = [0, 1, 2, 0, {i}, 3]\n'
+            '  point3f[] points = [(0, 0, 0), (1, 0, 0), (1, 1, 0), ({x}, 1, 0)]\n}}\n')
+    cases = {"empty.usda": ("", "the file is empty"), "garbage.usda": ("not usd at all\n", "damaged or not USD"),
+             "negative.usda": (good.format(i=-2, x=0), "face vertex counts and indices do not agree"),
+             "inf.usda": (good.format(i=2, x="inf"), "points or transform that are not finite numbers")}
+    for name, (text, words) in cases.items():
+        (tmp_path / name).write_text(text)
+        line = refused(capsys, DEFORM[:1] + [str(tmp_path / name)] + DEFORM[2:] + ["--frames", "2", "-o",
+                                                                                 str(tmp_path / "out")],
+                       words, code=1)
+        assert "cannot read mesh" in line or "/m:" in line
+    crate = tmp_path / "cut.usdc"
+    from pxr import Usd, UsdGeom
+    stage = Usd.Stage.CreateNew(str(tmp_path / "whole.usdc"))
+    UsdGeom.Mesh.Define(stage, "/m").CreatePointsAttr([(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+    stage.Save()
+    crate.write_bytes((tmp_path / "whole.usdc").read_bytes()[:300])
+    line = refused(capsys, UVBAKE[:1] + [str(crate)] + UVBAKE[2:] + ["--texture", "marble", "-o",
+                                                                      str(tmp_path / "x.png")], "cut.usdc", code=1)
+    assert "cannot read mesh (damaged or not USD:" in line
+    assert not (tmp_path / "out").exists() and not (tmp_path / "x.png").exists()
+
+
+def test_deform_checks_every_frame_name_before_the_bake(tmp_path, capsys):
+    """A frame's name taken by a folder failed after texture.vdb and the frames before it."""
+    (tmp_path / "frame_0001.png").mkdir()
+    refused(capsys, DEFORM + ["--frames", "2", "-o", str(tmp_path)], "frame_0001.png: is a folder", code=1)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frame_0001.png"]
+    with pytest.raises(ParameterError, match=r"frames = 100000001 must be an integer in 2\.\.100,000"):
+        animate(torus(1.0, 0.35, 8), TextureSpec.create("marble"), tmp_path, frames=100_000_001)
+    refused(capsys, DEFORM + ["--frames", "100001", "-o", str(tmp_path)], "--frames 100001: must be an integer in 2..100,000")
+
+
+def test_uvbake_volume_cut_short_and_an_overflowing_height_scale(tmp_path, capsys, volume):
+    cut = tmp_path / "cut.vdb"
+    cut.write_bytes(open(volume, "rb").read()[:1000])
+    line = refused(capsys, UVBAKE + ["--volume", str(cut), "-o", str(tmp_path / "c.png")], "cut.vdb", code=1)
+    assert "not a readable OpenVDB file (truncated: grid 'density' needs bytes up to" in line
+    line = refused(capsys, UVBAKE + ["--texture", "marble", "--normal-map", str(tmp_path / "n.exr"),
+                                     "--height-scale", "1e300", "-o", str(tmp_path / "c.png")], "height scale", code=1)
+    assert "the bent normal at some texels has no direction (its length overflows)" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.vdb"]

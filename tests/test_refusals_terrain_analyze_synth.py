@@ -249,3 +249,51 @@ def test_solid_refuses_empty_exemplar_paths(tmp_path, capsys, images, argv, opti
     argv = [a.format(ex=images["ex"]) for a in argv]
     _refused(capsys, ["synth", "solid", *argv, *SOLID, "-o", tmp_path / "s.vdb"], 2, option, "empty")
     assert list(tmp_path.iterdir()) == []
+
+
+# A fourth probe (sixteenth pass): the terrain and analysis API, and fields holding inf.
+@pytest.mark.parametrize("call, words", [
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).diamond_square("3", 0.5), r"levels = '3' must be an integer"),
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).diamond_square(2.5, 0.5), r"levels = 2\.5"),
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).diamond_square(3, None), r"roughness H = None"),
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).write_terrain(None, "t.ply"), r"terrain must be a Terrain"),
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).Terrain(
+        np.arange(3.0), np.arange(4.0), np.zeros((3, 3)), np.zeros((3, 4, 3))), r"terrain height must have shape \(3, 4\)"),
+    (lambda: __import__("voxbake.scene.terrain", fromlist=["x"]).Terrain(
+        np.arange(3.0), np.arange(3.0), np.full((3, 3), np.nan), np.zeros((3, 3, 3))), r"9 values are not finite"),
+    (lambda: __import__("voxbake.analysis.spectrum", fromlist=["x"]).fit_loglog_slope([1, 2, 3], [1, 2]),
+     r"x and y must be 1-D and of one length"),
+    (lambda: __import__("voxbake.analysis.spectrum", fromlist=["x"]).fit_loglog_slope([2, 2, 2, 2], [1, 2, 3, 4]),
+     r"share one x"),
+    (lambda: __import__("voxbake.analysis.report", fromlist=["x"]).analyze(np.full((8, 8, 8), np.inf)),
+     r"values hold 512 infinite samples"),
+    (lambda: __import__("voxbake.analysis.report", fromlist=["x"]).compare_noises("c.png", frequency=math.nan),
+     r"frequency = nan must be a positive number"),
+])
+def test_terrain_and_analysis_api_refusals(tmp_path, monkeypatch, call, words):
+    from voxbake.errors import VoxbakeError
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(VoxbakeError, match=words):
+        call()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_grid_holding_inf_is_named_by_inspect_and_refused_by_analyze(tmp_path, capsys):
+    """analyze took an inf voxel for an inactive one and reported a spectrum; inspect's figures
+    left it out without a word."""
+    from voxbake.openvdb_binding import vdb
+
+    values = np.random.default_rng(1).random((32, 32, 32)).astype(np.float32)
+    values[3, 4, 5] = np.inf
+    grid = vdb.FloatGrid()
+    grid.copyFromArray(values, ijk=(0, 0, 0), tolerance=-1.0)
+    grid.name = "density"
+    path = tmp_path / "inf.vdb"
+    vdb.write(str(path), grids=[grid])
+    assert main(["inspect", str(path), "-q"]) == 0
+    assert "nonfinite 1" in capsys.readouterr().out
+    assert main(["analyze", str(path), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert err.strip().splitlines()[-1].endswith(
+        "grid 'density': 1 of its 32,768 active voxels hold inf or NaN; its spectrum and dimension are not defined")

@@ -150,3 +150,40 @@ def test_bad_usd_outputs_are_refused_before_any_work(tmp_path, capsys, argv, mes
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
     assert [p.name for p in tmp_path.iterdir()] == ["blocker"]  # nothing written
+
+
+TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda: Mesh("m", np.array([[0, 1, 5]]), TRIANGLE), r"triangle indices must lie in 0\.\.2, found 0\.\.5"),
+    (lambda: Mesh("m", np.array([[0, 1, 2]]), {1: TRIANGLE, 2: TRIANGLE[:2]}), r"every frame needs the same points"),
+    (lambda: Mesh("m", np.array([[0, 1, 2]]), TRIANGLE * np.nan), r"points must be finite numbers"),
+    (lambda: Mesh("m", np.array([[0, 1, 2]]), TRIANGLE, uv=np.zeros((3, 3))), r"uv must be an \(N, 2\) array"),
+    (lambda: Mesh("m", np.zeros((0, 3), int), TRIANGLE), r"triangles must be an \(M, 3\) array"),
+    (lambda: __import__("voxbake.files.usd", fromlist=["Field"]).Field("d", grid_class="bogus"),
+     r"grid_class = 'bogus' must be one of fog, level_set, unknown"),
+    (lambda: __import__("voxbake.files.usd", fromlist=["Field"]).Field(None), r"a field needs a name"),
+])
+def test_stage_parts_are_checked_as_made(make, words):
+    """An index past the points or frames of different point counts segfaulted in VTK's normals
+    (and left the stage's temporary file); the others failed in pxr or numpy's own words."""
+    from voxbake.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=words):
+        make()
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"fps": float("nan")}, r"fps = nan must be a positive number"), ({"fps": "x"}, r"fps = 'x'"),
+    ({"meters_per_unit": 0}, r"meters_per_unit = 0 must be a positive number"),
+    ({"meshes": [Mesh("a-b", np.array([[0, 1, 2]]), TRIANGLE), Mesh("a_b", np.array([[0, 1, 2]]), TRIANGLE)]},
+     r"'a-b' and 'a_b' would be the same prim 'a_b'"),
+])
+def test_write_stage_refuses_rates_and_names_before_writing(tmp_path, kwargs, words):
+    from voxbake.errors import ParameterError
+
+    kwargs = {"meshes": [Mesh("m", np.array([[0, 1, 2]]), TRIANGLE)], **kwargs}
+    with pytest.raises(ParameterError, match=words):
+        write_stage(tmp_path / "s.usda", **kwargs)
+    assert list(tmp_path.iterdir()) == []

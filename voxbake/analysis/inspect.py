@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +43,7 @@ class GridReport:
     bin_edges: list
     metadata: dict
     values: np.ndarray | None = None
+    nonfinite_voxels: int = 0  # active voxels holding inf or NaN (a component of a vector), left out of the statistics
 
     @property
     def has_statistics(self) -> bool:
@@ -68,6 +70,12 @@ def _stats(values: np.ndarray):
         return math.nan, math.nan, math.nan, [], []
     counts, edges = np.histogram(finite, bins=HISTOGRAM_BINS)
     return float(finite.min()), float(finite.max()), float(finite.mean()), counts.tolist(), edges.tolist()
+
+
+def _nonfinite(values: np.ndarray) -> int:
+    """Voxels of `values` ([x, y, z] or [x, y, z, c]) that are not finite (any component)."""
+    bad = ~np.isfinite(values)
+    return int(np.count_nonzero(bad if values.ndim == 3 else bad.any(axis=-1)))
 
 
 def _jsonable(value):
@@ -139,6 +147,8 @@ def inspect_vdb(path) -> list[GridReport]:
             lo = hi = (0, 0, 0)
             values = np.zeros((0, 0, 0), np.float32)
         vmin, vmax, mean, hist, edges = _stats(values)
+        # inactive voxels read NaN here, so the active ones that hold NaN or inf are the rest
+        nonfinite = _nonfinite(values) - (values.size // (3 if vector else 1) - count) if count else 0
         if count and g.gridClass == vdb.GridClass.LEVEL_SET:
             # a level set's inactive voxels mean something (+band outside, -band inside after
             # the flood fill): the values kept for pictures read them, so only the surface is at 0
@@ -148,7 +158,7 @@ def inspect_vdb(path) -> list[GridReport]:
         reports.append(GridReport(
             g.name, g.valueTypeName, str(g.gridClass).split(".")[-1].lower(), tuple(t.voxelSize()),
             tuple(t.indexToWorld((0, 0, 0))), tuple(lo), tuple(hi), count, vmin, vmax, mean, hist, edges,
-            meta, values))
+            meta, values, max(nonfinite, 0)))
     return reports
 
 
@@ -181,11 +191,13 @@ def inspect_exr(path) -> list[GridReport]:
     return [GridReport("volume", kind, header["voxbake:layout"], (vs, vs, vs),
                        tuple(float(v) for v in header["voxbake:origin"]), (0, 0, 0),
                        tuple(d - 1 for d in dims), int(np.prod(dims)), vmin, vmax, mean, hist, edges,
-                       {"layout": header["voxbake:layout"]}, values)]
+                       {"layout": header["voxbake:layout"]}, values, _nonfinite(values))]
 
 
 def inspect_file(path) -> list[GridReport]:
     """Reports on every grid of a .vdb file, or on the volume of a voxbake .exr file."""
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise InspectError(f"a volume file's path must be a str or os.PathLike, got {type(path).__name__}")
     path = Path(path)
     if path.is_dir():
         raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")

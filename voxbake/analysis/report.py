@@ -63,7 +63,13 @@ def analyze(values: np.ndarray, voxel_size: float = 1.0, level: float | None = N
         if isinstance(fit_range, (str, bytes)) or len(fit_range) != 2:
             raise ParameterError(f"fit_range = {fit_range!r} must be two frequencies (low, high)")
         fit_range = tuple(positive_number("fit_range", f) for f in fit_range)
+    infinite = int(np.count_nonzero(np.isinf(v)))
+    if infinite:  # NaN marks an inactive sample; an infinite one is a value no statistic holds
+        raise ParameterError(f"values hold {infinite:,} infinite samples; their spectrum and dimension are "
+                             f"not defined (NaN marks the samples to leave out)")
     finite = v[np.isfinite(v)]
+    if finite.size == 0:
+        raise ParameterError("values hold no finite sample (NaN marks inactive ones): nothing to analyse")
     v = np.where(np.isfinite(v), v, finite.mean())
     counts, edges = np.histogram(finite, bins=bins)
     freq, power = radial_power_spectrum(v, voxel_size)
@@ -139,6 +145,11 @@ def compare_noises(path, size: int = 96, frequency: float = 8.0) -> Path:
     from voxbake.fields.registry import BASES
 
     path = check_output_path(path, (".png",))
+    size = integer_in("size", size, 32, 512)  # analyze's 32 samples an axis at least
+    frequency = positive_number("frequency", frequency)
+    if not float(frequency).is_integer() or frequency > 256:
+        raise ParameterError(f"frequency = {frequency!r} must be a whole number of cells in 1..256 (the noise "
+                             f"is made periodic over the box, so that the FFT sees no seam)")
     grid = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=size)
     plt = _figure()
     fig, axes = plt.subplots(2, len(BASES), figsize=(4 * len(BASES), 6.5))

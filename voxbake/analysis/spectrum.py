@@ -47,8 +47,10 @@ class SlopeFit:
 
 def fit_loglog_slope(x, y, x_min: float | None = None, x_max: float | None = None) -> SlopeFit:
     """Least-squares slope of log y against log x over [x_min, x_max]."""
-    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-    keep = (x > 0) & (y > 0)
+    x, y = real_field("x", x), real_field("y", y)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ParameterError(f"x and y must be 1-D and of one length, got shapes {x.shape} and {y.shape}")
+    keep = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
     if x_min is not None:
         keep &= x >= x_min
     if x_max is not None:
@@ -56,5 +58,7 @@ def fit_loglog_slope(x, y, x_min: float | None = None, x_max: float | None = Non
     if keep.sum() < 3:
         raise ParameterError("need at least 3 positive points in the fitted range")
     lx, ly = np.log(x[keep]), np.log(y[keep])
+    if np.ptp(lx) == 0:  # LAPACK printed its complaint six times and raised LinAlgError
+        raise ParameterError("the fitted points share one x: a slope needs two or more distinct x")
     (slope, intercept), cov = np.polyfit(lx, ly, 1, cov=True)
     return SlopeFit(float(slope), float(np.sqrt(cov[0, 0])), float(intercept), int(keep.sum()))

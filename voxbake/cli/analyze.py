@@ -80,6 +80,10 @@ def _field(args):
     if not np.isfinite(chosen[0].values).any():
         raise InspectError(f"{args.what}: grid {chosen[0].name!r} has no finite values "
                            f"({chosen[0].active_voxels:,} active voxels, all NaN or inf): nothing to analyse")
+    if chosen[0].nonfinite_voxels:  # the analysis would take them for inactive voxels
+        raise InspectError(f"{args.what}: grid {chosen[0].name!r}: {chosen[0].nonfinite_voxels:,} of its "
+                           f"{chosen[0].active_voxels:,} active voxels hold inf or NaN; its spectrum and "
+                           f"dimension are not defined")
     return chosen[0].values, chosen[0].voxel_size[0], _stored_beta(Path(args.what))
 
 

@@ -8,6 +8,7 @@ import math
 from voxbake.scene.deform import DEFORMERS
 from voxbake.domain.mesh import BUILT_IN_MESHES, load_mesh
 from voxbake.opencl.runtime import get_runtime
+from voxbake.job.frames import MAX_FRAMES
 from voxbake.scene.restpose import animate, animation_outputs, read_sequence
 from voxbake.fields.textures import TEXTURES
 from voxbake.cli.options import _number, add_field_options, field_sections, name_text, path_text
@@ -62,8 +63,8 @@ def run(args) -> int:
         if given:
             args.usage_error(f"{', '.join(given)}: the poses come from the --sequence meshes; "
                              f"{'it does' if len(given) == 1 else 'they do'} not apply to --sequence")
-    elif args.frames is not None and args.frames < 2:
-        args.usage_error(f"--frames {args.frames}: must be at least 2")
+    elif args.frames is not None and not 2 <= args.frames <= MAX_FRAMES:
+        args.usage_error(f"--frames {args.frames}: must be an integer in 2..{MAX_FRAMES:,}")
     if args.res < 1:
         args.usage_error(f"--res {args.res}: must be an integer >= 1")
     if args.band is not None and not (math.isfinite(args.band) and args.band > 0):

@@ -100,7 +100,8 @@ def run(args) -> int:
         for r in reports:  # results only: one line per grid
             print(f"{r.name} {r.value_type} {r.grid_class.replace(' ', '_')} active {r.active_voxels} "
                   + (f"min {r.min:.6g} max {r.max:.6g} mean {r.mean:.6g}" if r.has_statistics
-                     else "no statistics (no active voxels)" if r.active_voxels == 0 else "no finite values"))
+                     else "no statistics (no active voxels)" if r.active_voxels == 0 else "no finite values")
+                  + (f" nonfinite {r.nonfinite_voxels}" if r.nonfinite_voxels and r.has_statistics else ""))
     elif args.json:
         print(json.dumps([r.to_dict() for r in reports], indent=2))
     else:
@@ -115,6 +116,8 @@ def run(args) -> int:
                 print(f"  min {r.min:.6g}  max {r.max:.6g}  mean {r.mean:.6g}"
                       + ("  (of the vector lengths)" if r.value_type.startswith("vec") else "")
                       if r.has_statistics else "  no finite values: no statistics")
+                if r.nonfinite_voxels and r.has_statistics:
+                    print(f"  {r.nonfinite_voxels:,} active voxel{'s hold' if r.nonfinite_voxels > 1 else ' holds'} inf or NaN: left out of these figures")
             most = max(r.histogram) if r.histogram else 0
             for count, lo in zip(r.histogram, r.bin_edges):
                 print(f"  {lo:+11.4g} {count:>11,} {_bar(count, most)}")

@@ -229,7 +229,17 @@ def read_usd(path) -> TriangleMesh:
         from pxr import Usd, UsdGeom
     except ImportError:
         raise MeshError(f"{path}: reading USD needs the usd-core package (pxr)") from None
-    stage = Usd.Stage.Open(str(path))
+    try:
+        if Path(path).stat().st_size == 0:
+            raise MeshError(f"{path}: cannot read mesh (the file is empty)")
+        stage = Usd.Stage.Open(str(path))
+    except OSError as err:
+        raise MeshError(f"{path}: cannot read mesh ({err.strerror})") from None
+    except MeshError:
+        raise
+    except Exception as err:  # pxr.Tf.ErrorException for a damaged or cut file: its last line says why
+        lines = [line.strip() for line in str(err).splitlines() if line.strip()]
+        raise MeshError(f"{path}: cannot read mesh (damaged or not USD: {lines[-1][:160] if lines else type(err).__name__})") from None
     if stage is None:
         raise MeshError(f"{path}: cannot open the USD stage")
     xforms = UsdGeom.XformCache(Usd.TimeCode.Default())
@@ -243,10 +253,15 @@ def read_usd(path) -> TriangleMesh:
         indices = np.asarray(mesh.GetFaceVertexIndicesAttr().Get() or [], dtype=np.int64)
         if len(pts) == 0 or len(counts) == 0:
             continue
-        if counts.min() < 3 or counts.sum() != len(indices) or indices.max() >= len(pts):
+        if counts.min() < 3 or counts.sum() != len(indices) or indices.min() < 0 or indices.max() >= len(pts):
             raise MeshError(f"{path}: {prim.GetPath()}: face vertex counts and indices do not agree")
         matrix = np.asarray(xforms.GetLocalToWorldTransform(prim), dtype=np.float64)  # row vectors
-        pts = pts @ matrix[:3, :3] + matrix[3, :3]
+        if not (np.isfinite(pts).all() and np.isfinite(matrix).all()):
+            raise MeshError(f"{path}: {prim.GetPath()}: points or transform that are not finite numbers")
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, in one line
+            pts = pts @ matrix[:3, :3] + matrix[3, :3]
+        if not np.isfinite(pts).all():
+            raise MeshError(f"{path}: {prim.GetPath()}: points past float range once transformed to world space")
         # fan (0, k, k+1) over each polygon's corners: `fan` holds corner numbers (face-varying order)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         fan_face = np.repeat(np.arange(len(counts)), counts - 2)

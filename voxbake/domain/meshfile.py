@@ -252,9 +252,15 @@ def check_stl(data: bytes) -> MeshCounts:
 
 def check_obj(data: bytes) -> MeshCounts:
     """Every vertex line has 3 finite numbers and every face line 3 or more vertex references
-    within the vertices (1-based, or negative: relative to the last one). OBJ declares no counts,
-    so a file cut at a line boundary cannot be told from a smaller mesh."""
-    nv, faces, refs = 0, 0, []
+    within the vertices (1-based, or negative: relative to the last one); a face's texture
+    coordinate and normal references (v/vt/vn) lie within the vt and vn lines, and either every
+    face has texture coordinates or none does. OBJ declares no counts, so a file cut at a line
+    boundary cannot be told from a smaller mesh."""
+    # VTK's OBJ reader reads a reference past its list from memory it never wrote: garbage UVs
+    # that differed from run to run; a face without vt among faces with them got (-1, -1)
+    counts = {b"v": 0, b"vt": 0, b"vn": 0}
+    refs = {b"v": [], b"vt": [], b"vn": []}
+    faces, uv_faces, first_without, first_with = 0, 0, None, None
     for number, raw in enumerate(data.split(b"\n"), start=1):
         words = raw.split()
         if not words:
@@ -266,23 +272,49 @@ def check_obj(data: bytes) -> MeshCounts:
                 xyz = []
             if len(xyz) != 3 or not all(np.isfinite(xyz)):
                 raise MeshFileError(f"damaged: line {number}: a vertex needs 3 finite numbers")
-            nv += 1
+            counts[b"v"] += 1
+        elif words[0] in (b"vt", b"vn"):
+            counts[words[0]] += 1
         elif words[0] == b"f":
+            corners = [w.split(b"/") for w in words[1:]]
             try:
-                idx = [int(w.split(b"/")[0]) for w in words[1:]]
+                idx = [int(c[0]) for c in corners]
             except ValueError:
                 idx = []
             if len(idx) < 3 or 0 in idx:
                 raise MeshFileError(f"damaged: line {number}: a face needs 3 or more vertex numbers")
-            for i in idx:
-                if i < 0 and nv + i < 0:
-                    raise MeshFileError(f"damaged: line {number}: vertex {i} before the first vertex")
-                refs.append(i - 1 if i > 0 else nv + i)
+            textured = [len(c) > 1 and c[1] != b"" for c in corners]
+            if any(textured) != all(textured):
+                raise MeshFileError(f"damaged: line {number}: a face with texture coordinates at some corners only")
+            uv_faces += textured[0]
+            if textured[0] and first_with is None:
+                first_with = number
+            if not textured[0] and first_without is None:
+                first_without = number
+            for kind, column, values in ((b"v", 0, idx), (b"vt", 1, None), (b"vn", 2, None)):
+                if values is None:
+                    try:
+                        values = [int(c[column]) for c in corners if len(c) > column and c[column] != b""]
+                    except ValueError:
+                        raise MeshFileError(f"damaged: line {number}: a face's {kind.decode()} references "
+                                            f"must be whole numbers") from None
+                for i in values:
+                    if i == 0 or (i < 0 and counts[kind] + i < 0):
+                        raise MeshFileError(f"damaged: line {number}: {kind.decode()} reference {i} "
+                                            f"outside the {counts[kind]:,} {kind.decode()} lines before it")
+                    refs[kind].append(i - 1 if i > 0 else counts[kind] + i)
             faces += 1
-    if refs and max(refs) >= nv:
-        raise MeshFileError(f"damaged or truncated: a face refers to vertex {max(refs) + 1}, "
-                            f"the file has {nv:,} vertices")
-    return MeshCounts(nv, faces)
+    if uv_faces and uv_faces < faces:
+        missing = faces - uv_faces
+        raise MeshFileError(f"damaged: {missing:,} of {faces:,} faces {'has' if missing == 1 else 'have'} no "
+                            f"texture coordinates "
+                            f"(line {first_without}; line {first_with} has them): give every face its vt "
+                            f"references or none")
+    for kind, what in ((b"v", "vertex"), (b"vt", "texture coordinate"), (b"vn", "normal")):
+        if refs[kind] and max(refs[kind]) >= counts[kind]:
+            raise MeshFileError(f"damaged or truncated: a face refers to {what} {max(refs[kind]) + 1:,}, "
+                                f"the file has {counts[kind]:,}")
+    return MeshCounts(counts[b"v"], faces)
 
 
 _PROBE = """

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from voxbake.checks import is_integer, positive_number, real_field
 from voxbake.errors import OutputError, ParameterError
 from voxbake.files.atomic import atomic_output, check_output_path
 
@@ -45,6 +46,14 @@ class Field:
     components: int = 1
     grid_class: str = "fog"
 
+    def __post_init__(self):
+        _check_name("a field", self.name)
+        if self.components not in (1, 3) or not is_integer(self.components):
+            raise ParameterError(f"field {self.name!r}: components = {self.components!r} must be 1 or 3")
+        if self.grid_class not in FIELD_CLASSES:
+            raise ParameterError(f"field {self.name!r}: grid_class = {self.grid_class!r} must be one of "
+                                 f"{', '.join(FIELD_CLASSES)}")
+
 
 @dataclasses.dataclass
 class Volume:
@@ -54,6 +63,19 @@ class Volume:
     name: str
     fields: list[Field]
     files: dict[int, Path] | Path
+
+    def __post_init__(self):
+        _check_name("a volume", self.name)
+        if not isinstance(self.fields, (list, tuple)) or not self.fields or \
+                not all(isinstance(f, Field) for f in self.fields):
+            raise ParameterError(f"volume {self.name!r}: fields must be a list of one or more Field")
+        _check_unique(f"volume {self.name!r}'s fields", [f.name for f in self.fields])
+        files = self.files.items() if isinstance(self.files, dict) else [(None, self.files)]
+        for code, f in files:
+            if code is not None and not is_integer(code):
+                raise ParameterError(f"volume {self.name!r}: time code {code!r} must be an integer")
+            if not isinstance(f, (str, os.PathLike)) or not str(f):
+                raise ParameterError(f"volume {self.name!r}: a VDB file path, got {f!r}")
 
 
 @dataclasses.dataclass
@@ -69,6 +91,56 @@ class Mesh:
     colour: np.ndarray | None = None
     uv: np.ndarray | None = None
 
+    def __post_init__(self):
+        # checked here: VTK's normals (vertex_normals) and pxr read a triangle index past the
+        # points, or frames of different point counts, from memory they do not own
+        _check_name("a mesh", self.name)
+        what = f"mesh {self.name!r}"
+        tris = real_field(f"{what}: triangles", self.triangles, None, kinds="iu")
+        if tris.ndim != 2 or tris.shape[1] != 3 or not len(tris):
+            raise ParameterError(f"{what}: triangles must be an (M, 3) array of point indices, M >= 1, "
+                                 f"got shape {tris.shape}")
+        samples = self.points if isinstance(self.points, dict) else {None: self.points}
+        if not samples:
+            raise ParameterError(f"{what}: points must be an (N, 3) array or a dict time code -> (N, 3)")
+        counts = set()
+        for code, pts in samples.items():
+            if code is not None and not is_integer(code):
+                raise ParameterError(f"{what}: time code {code!r} must be an integer")
+            counts.add(len(_finite_rows(f"{what}: points", pts, 3)))
+        if len(counts) > 1:
+            raise ParameterError(f"{what}: every frame needs the same points, got {sorted(counts)} points")
+        n = counts.pop()
+        if tris.min() < 0 or tris.max() >= n:
+            raise ParameterError(f"{what}: triangle indices must lie in 0..{n - 1}, "
+                                 f"found {int(tris.min())}..{int(tris.max())}")
+        for name, values, width in (("rest", self.rest, 3), ("colour", self.colour, 3), ("uv", self.uv, 2)):
+            if values is not None and len(_finite_rows(f"{what}: {name}", values, width)) != n:
+                raise ParameterError(f"{what}: {name} needs one row per point ({n})")
+
+
+def _check_name(what: str, name) -> None:
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"{what} needs a name (a non-empty string), got {name!r}")
+
+
+def _check_unique(what: str, names) -> None:
+    """Prim names as USD makes them (Tf.MakeValidIdentifier: 'a-b' and 'a_b' are one name)."""
+    seen = {}
+    for name in names:
+        prim = _prim_name(name)
+        if prim in seen:
+            raise ParameterError(f"{what}: {seen[prim]!r} and {name!r} would be the same prim {prim!r}")
+        seen[prim] = name
+
+
+def _finite_rows(what: str, values, width: int) -> np.ndarray:
+    a = real_field(what, values)
+    if a.ndim != 2 or a.shape[1] != width:
+        raise ParameterError(f"{what} must be an (N, {width}) array, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ParameterError(f"{what} must be finite numbers")
+    return a
 
 def _pxr():
     try:
@@ -175,10 +247,16 @@ def write_stage(path, *, volumes=(), meshes=(), fps: float = 24.0, up_axis: str 
     (.usda text, .usdc or .usd crate). The VDB files a volume names must exist already: they
     are referenced by paths relative to the stage. Returns the path."""
     path = check_output_path(path, USD_SUFFIXES)
+    volumes, meshes = list(volumes), list(meshes)
     if not volumes and not meshes:
         raise ParameterError("nothing to write: a stage needs a volume or a mesh")
+    if not all(isinstance(v, Volume) for v in volumes) or not all(isinstance(m, Mesh) for m in meshes):
+        raise ParameterError("volumes must be Volume and meshes Mesh (voxbake.files.usd)")
+    _check_unique("the stage's volumes and meshes", [v.name for v in volumes] + [m.name for m in meshes])
     if up_axis not in ("Y", "Z"):
         raise ParameterError(f"up_axis = {up_axis!r}: USD stages are Y or Z up")
+    fps = positive_number("fps", fps)
+    meters_per_unit = positive_number("meters_per_unit", meters_per_unit)
     for v in volumes:
         files = v.files.values() if isinstance(v.files, dict) else [v.files]
         missing = [str(f) for f in files if not Path(f).is_file()]

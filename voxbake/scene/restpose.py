@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.files.pictures import image_data, pyvista_offscreen
-from voxbake.files.atomic import atomic_output
+from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.job.frames import MAX_FRAMES
 from voxbake.files.meshes import save_polydata
 from voxbake.files.verify import image_verifier, mesh_verifier
 from voxbake.bake.bricks import BRICK, BrickSet, bricks_inside, bricks_near_surface
@@ -172,8 +173,8 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
     else:
         deformer = "twist" if deformer is None else deformer
         frames = 24 if frames is None else frames
-        if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
-            raise ParameterError(f"frames = {frames!r} must be an integer >= 2")
+        if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or not 2 <= frames <= MAX_FRAMES:
+            raise ParameterError(f"frames = {frames!r} must be an integer in 2..{MAX_FRAMES:,}")
         if not isinstance(deformer, str) or deformer not in DEFORMERS:
             raise ParameterError(f"deformer = {deformer!r} is unknown; one of {', '.join(DEFORMERS)}")
         if amount is not None:  # before the bake, not at the first frame
@@ -188,6 +189,10 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
         raise ParameterError(f"fps = {fps!r} must be a number in (0, 10000]")
     folder = Path(folder) if folder is not None else None
     usd = Path(usd) if usd is not None else None
+    # every file's name before any work: a frame's name taken by a folder failed after the
+    # texture and the frames before it were written
+    for out in animation_outputs(folder, usd, len(sequence) if sequence is not None else frames, render):
+        check_output_path(out, (out.suffix.lower(),))
     lo, hi = rest.bounds
     size = float(np.max(hi - lo))
     voxel = size / resolution

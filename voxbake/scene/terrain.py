@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from voxbake.checks import is_integer, is_number, real_field
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.errors import OutputError, ParameterError
 from voxbake.bake.points import evaluate_points
@@ -24,6 +25,22 @@ class Terrain:
     y: np.ndarray        # (ny,) world y of the rows
     height: np.ndarray   # (nx, ny) [x, y]
     normal: np.ndarray   # (nx, ny, 3), unit, z up
+
+    def __post_init__(self):
+        # checked as made: a NaN height went into a .vtp, and mismatched axes failed in numpy
+        # inside the writers (the EXR's written anyway)
+        for name in ("x", "y"):
+            axis = real_field(f"terrain {name}", getattr(self, name))
+            if axis.ndim != 1 or len(axis) < 2 or not np.isfinite(axis).all() or not (np.diff(axis) > 0).all():
+                raise ParameterError(f"terrain {name} must be 2 or more finite, increasing positions")
+        shape = (len(self.x), len(self.y))
+        for name, want in (("height", shape), ("normal", shape + (3,))):
+            values = real_field(f"terrain {name}", getattr(self, name))
+            if values.shape != want:
+                raise ParameterError(f"terrain {name} must have shape {want} (x, y), got {values.shape}")
+            if not np.isfinite(values).all():
+                bad = int(np.count_nonzero(~np.isfinite(values)))
+                raise ParameterError(f"terrain {name}: {bad:,} values are not finite numbers (NaN or inf)")
 
     @property
     def size(self) -> tuple[float, float]:
@@ -73,10 +90,11 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
     neighbours plus a Gaussian offset whose deviation shrinks by 2^-H per level, H the
     roughness exponent. The structure function E[(h(x + d) - h(x))^2] grows like d^(2H); 1D
     sections then have spectrum 1/f^(2H + 1), i.e. fBm's beta = 2H + 1."""
-    if not 1 <= levels <= 13:
-        raise ParameterError(f"levels = {levels} must be in 1..13 (grid of 2^levels + 1)")
-    if not 0.0 < roughness <= 1.0:
-        raise ParameterError(f"roughness H = {roughness} must be in (0, 1]")
+    if not is_integer(levels) or not 1 <= levels <= 13:
+        raise ParameterError(f"levels = {levels!r} must be an integer in 1..13 (grid of 2^levels + 1)")
+    if not is_number(roughness) or not 0.0 < roughness <= 1.0:
+        raise ParameterError(f"roughness H = {roughness!r} must be a number in (0, 1]")
+    levels, roughness = int(levels), float(roughness)
     # the ranges of the noise's own seed and amplitude, which fbm terrain checks through its spec
     seed = NOISE_PARAMS_BY_NAME["seed"].check(seed)
     amplitude = NOISE_PARAMS_BY_NAME["amplitude"].check(amplitude)
@@ -111,9 +129,15 @@ def diamond_square(levels: int, roughness: float, seed: int = 0, size: float = 1
     return Terrain(x, y, h.astype(np.float32), nrm.astype(np.float32))
 
 
+def _check_terrain(terrain) -> None:
+    if not isinstance(terrain, Terrain):
+        raise ParameterError(f"terrain must be a Terrain (fbm_terrain, diamond_square), got {type(terrain).__name__}")
+
+
 def terrain_uv(terrain: Terrain) -> np.ndarray:
     """Texture coordinates (nx, ny, 2) [x, y] of the terrain's grid: u along x and v along y,
     each 0 to 1 edge to edge (v up: the top row of the heightfield EXR is v = 1)."""
+    _check_terrain(terrain)
     u = (terrain.x - terrain.x[0]) / (terrain.x[-1] - terrain.x[0])
     v = (terrain.y - terrain.y[0]) / (terrain.y[-1] - terrain.y[0])
     return np.stack(np.meshgrid(u, v, indexing="ij"), -1).astype(np.float32)
@@ -121,6 +145,7 @@ def terrain_uv(terrain: Terrain) -> np.ndarray:
 
 def terrain_mesh(terrain: Terrain):
     """The terrain as a TriangleMesh with its grid's UVs (terrain_uv), two triangles per cell."""
+    _check_terrain(terrain)
     from voxbake.domain.mesh import TriangleMesh
 
     nx, ny = terrain.height.shape
@@ -146,6 +171,7 @@ def write_terrain(terrain: Terrain, path, up: str | None = None) -> Path:
     """A mesh of the terrain (.ply, .obj or .vtp) with point normals and the grid's texture
     coordinates (terrain_uv: OBJ vt, PLY u v), through pyvista. `up`: the up axis of an OBJ,
     "y" (the OBJ convention, default) or "z" (voxbake's world as is); PLY and VTP are Z-up."""
+    _check_terrain(terrain)
     from voxbake.files.pictures import pyvista_offscreen
 
     from voxbake.files.meshes import MESH_OUTPUTS, save_polydata
@@ -176,6 +202,7 @@ def write_terrain(terrain: Terrain, path, up: str | None = None) -> Path:
 def write_heightfield_exr(terrain: Terrain, path, normal_map: bool = False) -> Path:
     """The heights as one float32 channel Y (row 0 at +y, columns along x), or with `normal_map`
     the normals as R G B = n / 2 + 1/2; the world size and height range in the header."""
+    _check_terrain(terrain)
     import OpenEXR
 
     from voxbake.files.exr import write_exr_file

@@ -40,7 +40,8 @@ from voxbake.errors import GridTooLargeError, OutputError, ParameterError, not_a
 from voxbake.fields.colormaps import evaluate as colormap_evaluate, get_colormap
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.textures import TextureSpec
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
+from voxbake.files.atomic import IncompleteFile, atomic_output, check_distinct, check_output_path
+from voxbake.files.verify import read_vdb_descriptors
 from voxbake.opencl.memory import host_available_bytes
 from voxbake.opencl.runtime import Runtime
 
@@ -192,9 +193,12 @@ class VolumeSolid:
         if not self.path.is_file():
             raise ParameterError(f"{self.path}: {not_a_file(self.path, 'volume file')}")
         check_text_path(str(self.path), ParameterError)  # OpenVDB and OpenEXR open UTF-8 names only
-        try:
+        try:  # the structure first: OpenVDB reads a cut file's metadata and fails only on its grids
+            read_vdb_descriptors(self.path)
             found = {m.name: m.valueTypeName for m in vdb.readAllGridMetadata(str(self.path))}
-        except (OSError, RuntimeError, ValueError) as err:
+        except IncompleteFile as err:
+            raise ParameterError(f"{self.path}: not a readable OpenVDB file ({err})") from None
+        except (OSError, RuntimeError, ValueError, LookupError) as err:
             raise ParameterError(f"{self.path}: cannot read as a VDB file ({err})") from None
         if not found:
             raise ParameterError(f"{self.path}: the file holds no grids")
@@ -222,7 +226,10 @@ class VolumeSolid:
     def prepare(self, world_lo, world_hi) -> None:
         """Read the grids and make them dense over the box the surface points lie in."""
         def region(name):
-            g = self._vdb.read(str(self.path), name)
+            try:
+                g = self._vdb.read(str(self.path), name)
+            except (OSError, RuntimeError, ValueError, LookupError) as err:  # damaged past its descriptors
+                raise ParameterError(f"{self.path}: cannot read grid {name!r} ({err})") from None
             return _GridRegion(self.path, g, world_lo, world_hi)
 
         self._scalar = region(self.scalar_grid) if self.scalar_grid is not None else None
@@ -458,8 +465,15 @@ def bake_uv(mesh: TriangleMesh, solid, size=1024, *, padding: int = 4, normal_ma
             g = np.asarray(solid.gradient(chunk), np.float64)
             t = covered.reshape(-1)[at]
             n = nn[t]
-            bent = n - height_scale * (g - np.sum(g * n, axis=1, keepdims=True) * n)
-            bent /= np.linalg.norm(bent, axis=1, keepdims=True)
+            with np.errstate(over="ignore", invalid="ignore"):  # refused below
+                bent = n - height_scale * (g - np.sum(g * n, axis=1, keepdims=True) * n)
+                length = np.linalg.norm(bent, axis=1, keepdims=True)
+            if not (np.isfinite(length).all() and (length > 0).all()):
+                # a normal of (0, 0, 0) in the map (R = G = B = 1/2) was written, exit 0
+                raise ParameterError(f"height scale = {height_scale!r}: the bent normal at some texels has no "
+                                     f"direction (its length {'overflows' if not np.isfinite(length).all() else 'is 0'}); "
+                                     f"lower the height scale")
+            bent /= length
             normal[at] = np.stack([np.sum(bent * tt[t], 1), np.sum(bent * bb[t], 1), np.sum(bent * n, 1)], 1)
     filled, source = nearest_inside(inside, int(padding), wrap_padding)
     pad = np.flatnonzero(filled.reshape(-1) & ~inside.reshape(-1))
