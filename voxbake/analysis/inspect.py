@@ -209,4 +209,4 @@ def inspect_file(path) -> list[GridReport]:
         return inspect_vdb(path)
     if suffix == ".exr":
         return inspect_exr(path)
-    raise InspectError(f"{path}: unknown format {suffix or '(none)'!r}; inspect reads .vdb and .exr")
+    raise InspectError(f"{path}: unknown format {suffix or '(none)'!r}; volumes are read from .vdb and .exr files")
