@@ -312,7 +312,7 @@ def bad_cases(files, tmp):
         (["quilt", str(junk)], "cannot read the image"),
         (["quilt", str(tmp / "missing.png")], "no such image file"),
         (["pixel", b, "--window", "8"], "window = 8 must be an odd"),
-        (["transfer", g, b, "--passes", "9"], "passes = 9 is outside"),
+        (["transfer", g, b, "--passes", "9"], "passes = 9 must be a whole number in 1..8"),
         (["transfer", g, b, "--block", "6", "--passes", "4"], "shrink the block 6"),
         (["analogy", g, str(big), b], "must be the same size"),
         (["analogy", g, g, b, "--kappa", "-2"], "kappa = -2.0 is outside"),

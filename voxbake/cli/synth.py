@@ -152,12 +152,11 @@ def _report(args, path, runtime, measures: dict) -> int:
 
 
 def _check_seed(args) -> None:
-    """The seed, before any work, in the range synth solid's settings take (numpy's generators
+    """The seed, before any work, in the range every synthesis takes (numpy's generators
     refuse a negative one with a bare ValueError)."""
-    from voxbake.errors import ParameterError
+    from voxbake.synth.images import check_seed
 
-    if args.seed < 0:
-        raise ParameterError(f"seed = {args.seed!r} must be an integer >= 0")
+    check_seed(args.seed)
 
 
 def _run_pixel(args) -> int:

@@ -59,7 +59,7 @@ def run(args) -> int:
     from voxbake.files.atomic import check_distinct, check_output_path
     from voxbake.progress import Progress
     from voxbake.opencl.runtime import get_runtime
-    from voxbake.synth.exemplar import read_exemplar, resize_exemplar
+    from voxbake.synth.exemplar import check_exemplar_size, read_exemplar, resize_exemplar
     from voxbake.synth.solid import SolidSettings, check_exemplars, synthesize_solid, write_solid
 
     from voxbake.files.usd import USD_SUFFIXES
@@ -78,6 +78,8 @@ def run(args) -> int:
         args.usage_error(f"give an EXEMPLAR for every axis, or all of --x, --y and --z (missing: {missing})")
     if args.search == "exact" and args.coherence is not None:
         args.usage_error("--coherence applies to the coherent search only, not to --search exact")
+    if args.exemplar_size is not None:
+        check_exemplar_size(args.exemplar_size)  # before the exemplars are read
     settings = SolidSettings(
         resolution=args.res, levels=args.levels, iterations=args.iterations, neighbourhood=args.neighbourhood,
         periodic=args.periodic, seed=args.seed, search=args.search,

@@ -22,9 +22,12 @@ def _gib(n: int) -> str:
     return f"{n / 2**30:.2f} GiB"
 
 
-def check_dense_fits(runtime: Runtime, voxel_count: int, floats_per_voxel: int, what: str) -> None:
-    """Refuse a dense bake whose arrays do not fit the device's largest allocation, its memory,
-    or the host's available memory, with the figures and what to do instead."""
+def check_dense_fits(runtime: Runtime, voxel_count: int, floats_per_voxel: int, what: str,
+                     advice: str = "use a larger voxel size, or a sparse or streamed bake",
+                     work: str = "a dense bake") -> None:
+    """Refuse a dense bake (or other `work` on dense arrays) whose arrays do not fit the
+    device's largest allocation, its memory, or the host's available memory, with the figures
+    and `advice` (what to do instead)."""
     array_bytes = voxel_count * 4
     total = array_bytes * floats_per_voxel
     device = runtime.device
@@ -36,8 +39,8 @@ def check_dense_fits(runtime: Runtime, voxel_count: int, floats_per_voxel: int, 
     for name, limit, need in limits:
         if need > limit:
             raise GridTooLargeError(
-                f"{what}: a dense bake of {voxel_count:,} voxels needs {_gib(need)}, more than "
-                f"{name} ({_gib(limit)}); use a larger voxel size, or a sparse or streamed bake")
+                f"{what}: {work} of {voxel_count:,} voxels needs {_gib(need)}, more than "
+                f"{name} ({_gib(limit)}); {advice}")
 
 
 # An OpenVDB leaf holds 8^3 values and a 64-byte value mask, and its parents add about 1/64 more:

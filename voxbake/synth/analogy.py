@@ -35,7 +35,7 @@ from voxbake.checks import finite_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
 from voxbake.synth.images import image_array, luminance, rgb_to_yiq, yiq_to_rgb
-from voxbake.synth.search import QUERIES, _check_fits, dimension_major, group_size, padded, program
+from voxbake.synth.search import QUERIES, _check_fits, check_runtime, dimension_major, group_size, padded, program
 from voxbake.opencl.runtime import get_runtime
 
 DEFAULT_KAPPA = 0.5
@@ -242,9 +242,9 @@ def check_analogy_inputs(a, a_prime, b, kappa, levels) -> None:
         if int(levels) != levels or not 1 <= levels <= MAX_LEVELS:
             raise ParameterError(f"levels = {levels} is outside [1, {MAX_LEVELS}]")
         if side / 2 ** (levels - 1) < 3:
+            most = (side // 3).bit_length()  # the most levels keeping side / 2^(levels - 1) >= 3
             raise ParameterError(f"levels = {levels} shrinks the smallest side ({side} pixels) below 3 "
-                                 f"pixels; use at most {auto_levels(a.shape, b.shape)}-"
-                                 f"{1 + int(math.log2(side / 3))} levels")
+                                 f"pixels; use at most {most} level{'s' if most > 1 else ''}")
 
 
 def analogy(a, a_prime, b, *, kappa: float = DEFAULT_KAPPA, levels: int | None = None,
@@ -256,6 +256,7 @@ def analogy(a, a_prime, b, *, kappa: float = DEFAULT_KAPPA, levels: int | None =
     check_analogy_inputs(a, a_prime, b, kappa, levels)
     if backend not in ("device", "numpy"):
         raise ParameterError(f"backend = {backend!r}: use one of device, numpy")
+    check_runtime(runtime)
     levels = auto_levels(a.shape, b.shape) if levels is None else int(levels)
     runtime = (runtime or get_runtime()) if backend == "device" else None
     y_a, y_ap = remap(luminance(a), luminance(a_prime), luminance(b))

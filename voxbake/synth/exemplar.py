@@ -60,12 +60,26 @@ def read_exemplar(path) -> np.ndarray:
     return as_exemplar(image, str(path))
 
 
+def check_exemplar_size(longest) -> int:
+    """The longer side resize_exemplar is asked for, as an int: a whole number of pixels from
+    MIN_SIDE up to the side of the largest input image (5000 pixels a side ended in a
+    MemoryError of 27 GiB in the PCA, after the reading)."""
+    from voxbake.checks import is_integer
+    from voxbake.synth.images import MAX_IMAGE_SIDE
+
+    if not is_integer(longest) or not MIN_SIDE <= longest <= MAX_IMAGE_SIDE:
+        raise ParameterError(f"exemplar size = {longest!r} must be a whole number of pixels in "
+                             f"{MIN_SIDE}..{MAX_IMAGE_SIDE} (the longest side an input image may have)")
+    return int(longest)
+
+
 def resize_exemplar(image: np.ndarray, longest: int) -> np.ndarray:
-    """`image` scaled so that its longer side has `longest` pixels (anti-aliased)."""
+    """`image` (as as_exemplar takes it) scaled so that its longer side has `longest` pixels
+    (anti-aliased), at most the side of the largest input image (MAX_IMAGE_SIDE)."""
     from skimage.transform import resize
 
-    if longest < MIN_SIDE:
-        raise ParameterError(f"exemplar size = {longest} must be at least {MIN_SIDE} pixels")
+    longest = check_exemplar_size(longest)
+    image = as_exemplar(image)
     rows, cols = image.shape[:2]
     scale = longest / max(rows, cols)
     shape = (max(MIN_SIDE, round(rows * scale)), max(MIN_SIDE, round(cols * scale)))

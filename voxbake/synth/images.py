@@ -7,6 +7,8 @@ on colour only). Outputs go through atomic_output: a failure leaves no file.
 
 from __future__ import annotations
 
+import math
+import os
 import warnings
 from pathlib import Path
 
@@ -14,9 +16,10 @@ import numpy as np
 import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
-from voxbake.checks import check_text_path, real_field
+from voxbake.checks import check_text_path, finite_number, is_integer, real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
-from voxbake.files.atomic import atomic_output, check_distinct, check_output_path
+from voxbake.files.atomic import IncompleteFile, atomic_output, check_distinct, check_output_path
+from voxbake.files.verify import check_exr_file, quiet_native_output
 from voxbake.version import __version__
 
 INPUT_SUFFIXES = (".png", ".jpg", ".jpeg", ".exr")
@@ -25,14 +28,19 @@ OUTPUT_SUFFIXES = (".png", ".exr")
 
 def image_array(image, name: str = "exemplar", channels: tuple | None = None) -> np.ndarray:
     """An image given to a synthesis, (rows, columns) or (rows, columns, channels) of real
-    numbers, as float32 (rows, columns, channels), with `channels` one of those counts; NaN or
-    inf refused (a NaN exemplar came back as an all-NaN image, or failed inside numpy's
-    sampling)."""
-    a = real_field(name, image, np.float32)  # a float32 exemplar as it is
+    numbers, as float32 (rows, columns, channels), with `channels` one of those counts; an
+    empty image, NaN or inf (past float32's range too) refused (a NaN exemplar came back as an
+    all-NaN image, or failed inside numpy's sampling)."""
+    a = real_field(name, image, None)
     if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[2] == 0):
         raise ParameterError(f"{name}: an image is (rows, columns[, channels]), got an array of shape {a.shape}")
+    if a.shape[0] == 0 or a.shape[1] == 0:  # an empty target failed in numpy after its warnings
+        raise ParameterError(f"{name}: the image is empty ({a.shape[1]}x{a.shape[0]} pixels)")
+    with np.errstate(over="ignore", invalid="ignore"):  # 1e39 is inf as float32: refused below
+        a = a.astype(np.float32, copy=False)  # a float32 exemplar as it is
     if not np.isfinite(a).all():
-        raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf")
+        raise ParameterError(f"{name}: {int(np.count_nonzero(~np.isfinite(a))):,} pixel values are NaN or inf "
+                             "(as float32)")
     a = a[:, :, None] if a.ndim == 2 else a
     if channels is not None and a.shape[2] not in channels:  # luminance needs grey or RGB
         raise ParameterError(f"{name}: {a.shape[2]} channels; give a grey or RGB image "
@@ -40,7 +48,41 @@ def image_array(image, name: str = "exemplar", channels: tuple | None = None) ->
     return a
 
 
+def check_value_range(image: np.ndarray, name: str, terms: int, what: str, dtype=np.float32) -> None:
+    """Refuse values so far apart that a sum of `terms` of their squared differences, as the
+    searches compute it in `dtype`, overflows (inf errors tie, and blocks were then picked at
+    random): the widest difference d must keep terms * d^2 within dtype's largest number."""
+    lo, hi = float(image.min()), float(image.max())
+    limit = math.sqrt(float(np.finfo(dtype).max) / max(1, terms))
+    if hi - lo > limit:
+        raise ParameterError(f"{name}: values from {lo:.4g} to {hi:.4g} are too far apart: {what} sum {terms:,} "
+                             f"squared differences in {np.dtype(dtype).name}, which overflows for a spread over "
+                             f"{limit:.4g}; scale the image to a smaller range")
+
+
+MAX_SEED = 2 ** 63 - 1  # OpenVDB stores the seed as int64 metadata (synth solid): one range for every method
+
+
+def check_seed(seed, name: str = "seed") -> int:
+    """A synthesis seed as an int: an integer (numpy's too) in 0 .. 2^63 - 1, what numpy's
+    generators take (a negative one, a string or a float failed there in Python's words) and
+    every output's metadata can store."""
+    if not is_integer(seed) or not 0 <= seed <= MAX_SEED:
+        raise ParameterError(f"{name} = {seed!r} must be an integer >= 0 and below 2^63 "
+                             "(the 64-bit integer OpenVDB stores it as)")
+    return int(seed)
+
+
 MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of 16 megapixels
+MAX_IMAGE_SIDE = math.isqrt(MAX_IMAGE_PIXELS)  # the side of the largest square image
+
+
+def check_path(path, what: str = "an image path") -> Path:
+    """`path` (a str or os.PathLike of one) as a Path; anything else refused (None failed in
+    pathlib with a TypeError)."""
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
+        raise ParameterError(f"{what} must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
+    return Path(path)
 
 
 def read_image(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
@@ -48,7 +90,7 @@ def read_image(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
     when it is missing, unreadable, empty, not finite, or of more than `max_pixels` pixels
     (told from its header, before its pixels are decoded; None: any size, for reading back an
     output whose size was checked when it was asked for)."""
-    path = Path(path)
+    path = check_path(path)
     if not path.is_file():
         raise ParameterError(f"{path}: {not_a_file(path, 'image file')}")
     if path.stat().st_size == 0:
@@ -106,13 +148,19 @@ def _read_pillow(path: Path, max_pixels: int | None) -> np.ndarray:
 
 
 def _read_exr(path: Path, max_pixels: int | None) -> np.ndarray:
+    # OpenEXR prints its warnings and EXR_ERR_* lines for a damaged file itself (on fd 1 and 2):
+    # silenced, so that the one line below is all the user sees
     try:
-        (x0, y0), (x1, y1) = OpenEXR.File(str(path), header_only=True).parts[0].header["dataWindow"]
-        _check_pixels(path, int(x1) - int(x0) + 1, int(y1) - int(y0) + 1, max_pixels)  # before the pixels
-        f = OpenEXR.File(str(path), separate_channels=True)
+        with quiet_native_output():
+            (x0, y0), (x1, y1) = OpenEXR.File(str(path), header_only=True).parts[0].header["dataWindow"]
+    except (RuntimeError, OSError, ValueError, IndexError, KeyError) as err:
+        raise ParameterError(f"{path}: cannot read the EXR image ({(str(err) or repr(err)).splitlines()[0]})") from None
+    _check_pixels(path, int(x1) - int(x0) + 1, int(y1) - int(y0) + 1, max_pixels)  # before the pixels
+    try:
+        f = check_exr_file(path)  # silenced too; OpenEXR drops the parts it cannot read, so compared with the header
         channels = {name: c.pixels for name, c in f.parts[0].channels.items()}
-    except ParameterError:  # the size refused: a ValueError too, not a damaged file
-        raise
+    except IncompleteFile as err:
+        raise ParameterError(f"{path}: cannot read the EXR image: the file is truncated or damaged ({err})") from None
     except (RuntimeError, OSError, ValueError, IndexError) as err:
         raise ParameterError(f"{path}: cannot read the EXR image ({err})") from None
     if all(n in channels for n in "RGB"):
@@ -143,13 +191,22 @@ def to_uint8(image: np.ndarray) -> np.ndarray:
 
 def write_image(path, image: np.ndarray) -> Path:
     """Write (rows, columns[, 1 or 3]) as an 8-bit PNG (values clipped to [0, 1]) or a float32
-    EXR (channels Y or R, G, B), atomically."""
+    EXR (channels Y or R, G, B), atomically. Real, finite numbers only (NaN was written as it
+    is to an EXR and as garbage to a PNG)."""
     path = check_image_output(path)
-    image = np.asarray(image, np.float32)
+    image = real_field("image", image, None)  # strings and complex (its imaginary part dropped) refused
+    with np.errstate(over="ignore", invalid="ignore"):  # past float32's range: inf, refused below
+        image = image.astype(np.float32, copy=False)
     if image.ndim == 3 and image.shape[2] == 1:
         image = image[:, :, 0]
     if image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] != 3):
         raise ParameterError(f"images are (rows, columns) or (rows, columns, 3), got {image.shape}")
+    if image.size == 0:
+        raise ParameterError(f"{path}: the image is empty ({image.shape[1]}x{image.shape[0]} pixels); "
+                             "nothing was written")
+    if not np.isfinite(image).all():
+        bad = int(np.count_nonzero(~np.isfinite(image)))
+        raise ParameterError(f"{path}: {bad:,} pixel values are NaN or inf (as float32); nothing was written")
     with atomic_output(path) as tmp:
         try:
             if path.suffix.lower() == ".png":
@@ -200,9 +257,24 @@ def downscale(image: np.ndarray, factor: float) -> np.ndarray:
     return np.ascontiguousarray(out.astype(np.float32))
 
 
+# scikit-image's bundled photographs (grey or RGB, 8-bit): the ones it has without a download
+PHOTOS = ("astronaut", "brick", "camera", "cat", "cell", "chelsea", "clock", "coffee", "coins", "grass", "gravel",
+          "hubble_deep_field", "immunohistochemistry", "microaneurysms", "moon", "page", "retina", "rocket", "text")
+
+
 def photo(name: str, factor: float = 1.0) -> np.ndarray:
-    """A scikit-image bundled photograph (brick, grass, gravel, coffee, ...) as a float image in
-    [0, 1], downscaled by `factor`; nothing is downloaded."""
+    """A scikit-image bundled photograph (PHOTOS: brick, grass, gravel, coffee, ...) as a float
+    image in [0, 1], downscaled by `factor` (>= 1); nothing is downloaded."""
     import skimage.data
-    image = getattr(skimage.data, name)().astype(np.float32) / 255.0
+    if not isinstance(name, str) or name not in PHOTOS:
+        raise ParameterError(f"photo {name!r} is not one of scikit-image's bundled photographs: use one of "
+                             f"{', '.join(PHOTOS)}")
+    factor = finite_number("factor", factor)
+    if factor < 1:
+        raise ParameterError(f"factor = {factor!r} must be a number >= 1 (the photograph is downscaled by it)")
+    image = getattr(skimage.data, name)()
+    if factor > min(image.shape[:2]):
+        raise ParameterError(f"factor = {factor!r} shrinks the {image.shape[1]}x{image.shape[0]} photograph "
+                             f"{name!r} below one pixel; use at most {min(image.shape[:2])}")
+    image = image.astype(np.float32) / 255.0
     return downscale(image, factor) if factor != 1 else (image[:, :, None] if image.ndim == 2 else image)

@@ -19,9 +19,9 @@ import numpy as np
 from voxbake.checks import finite_number, whole_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import image_array
+from voxbake.synth.images import check_seed, check_value_range, image_array
 from voxbake.synth.quilt import parse_size
-from voxbake.synth.search import window_search
+from voxbake.synth.search import check_runtime, window_search
 
 DEFAULT_WINDOW = 11
 DEFAULT_EPSILON = 0.1  # the paper's
@@ -75,6 +75,10 @@ def grow(exemplar, size, *, window: int = DEFAULT_WINDOW, epsilon: float = DEFAU
     ex = image_array(exemplar)
     rows, cols = parse_size(size)
     check_pixel_options(ex.shape, window, epsilon, sigma)
+    seed = check_seed(seed)
+    check_runtime(runtime)
+    # the device sums a window's squared differences in float32
+    check_value_range(ex, "exemplar", int(window) ** 2 * ex.shape[2], f"{int(window)}x{int(window)} windows")
     sigma = window / 6.4 if sigma is None else float(sigma)
     half = window // 2
     gauss = gaussian_window(window, sigma)

@@ -26,8 +26,8 @@ import numpy as np
 from voxbake.checks import finite_number, whole_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import image_array
-from voxbake.synth.search import window_search
+from voxbake.synth.images import check_seed, check_value_range, image_array
+from voxbake.synth.search import check_runtime, window_search
 
 DEFAULT_TOLERANCE = 0.1  # the paper: "within 0.1 times the error of the best matching block"
 
@@ -62,15 +62,17 @@ def parse_size(size) -> tuple[int, int]:
     return rows, cols
 
 
-def check_blocks(exemplar_shape, block: int, overlap: int, out_shape=None, tileable: bool = False) -> None:
-    """Refuse a block or overlap out of range, or an exemplar smaller than the block."""
+def check_blocks(exemplar_shape, block: int, overlap: int, out_shape=None, tileable: bool = False,
+                 name: str = "exemplar") -> None:
+    """Refuse a block or overlap out of range, or an exemplar (the image called `name`) smaller
+    than the block."""
     block = whole_number("block", block, 3, 1 << 16)  # pixels (NaN or a string failed in int())
     overlap = whole_number("overlap", overlap, 0, 1 << 16)
     if not 1 <= overlap <= block // 2:
         raise ParameterError(f"overlap = {overlap} is outside [1, {block // 2}] (at most half the block {block})")
     rows, cols = exemplar_shape[:2]
     if block > min(rows, cols):
-        raise ParameterError(f"the exemplar ({cols}x{rows} pixels) is smaller than the block ({block}x{block})")
+        raise ParameterError(f"the {name} ({cols}x{rows} pixels) is smaller than the block ({block}x{block})")
     if tileable and out_shape is not None and min(out_shape) < 2 * (block - overlap):
         raise ParameterError(f"a tileable output needs at least two blocks per side: size "
                              f"{out_shape[1]}x{out_shape[0]} is less than 2 x (block - overlap) = "
@@ -290,6 +292,10 @@ def quilt(exemplar, size, *, block: int = 32, overlap: int | None = None, tolera
     overlap = default_overlap(block) if overlap is None else overlap
     check_blocks(ex.shape, block, overlap, out_shape, tileable)
     check_tolerance(tolerance)
+    seed = check_seed(seed)
+    check_runtime(runtime)
+    # the device sums a block's squared differences in float32 (1e30 gave inf errors, and random blocks)
+    check_value_range(ex, "exemplar", int(block) ** 2 * ex.shape[2], f"{int(block)}x{int(block)} blocks")
     total = len(positions(out_shape[0], block, overlap, tileable)[0]) * \
         len(positions(out_shape[1], block, overlap, tileable)[0])
     search = window_search(ex, (block, block), backend, runtime)

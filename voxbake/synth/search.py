@@ -303,8 +303,16 @@ class NumpyVectorSearch(VectorSearch):
         return index, error
 
 
+def check_runtime(runtime) -> None:
+    """Refuse a `runtime` that is neither a Runtime nor None (a string failed as an
+    AttributeError deep in the search)."""
+    if runtime is not None and not isinstance(runtime, Runtime):
+        raise ParameterError(f"runtime = {runtime!r} must be a Runtime (voxbake.get_runtime), or None")
+
+
 def window_search(exemplar, window, backend: str = "device", runtime: Runtime | None = None) -> WindowSearch:
     """A WindowSearch on the device or its numpy twin."""
     if backend not in BACKENDS:
         raise ParameterError(f"backend = {backend!r}: use one of {', '.join(BACKENDS)}")
+    check_runtime(runtime)
     return (WindowSearch if backend == "device" else NumpyWindowSearch)(exemplar, window, runtime)

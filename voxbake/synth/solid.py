@@ -42,21 +42,27 @@ indexed [x, y, z]; exemplars [row, column, channel].
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 import time
 from typing import Callable
 
 import numpy as np
 import pyopencl as cl
 
+from voxbake.checks import is_integer, is_number, plain_python
 from voxbake.domain.grid import Grid
-from voxbake.errors import ParameterError
+from voxbake.errors import OutputError, ParameterError
 from voxbake.files.vdb import VolumeGrid
-from voxbake.opencl.memory import check_dense_fits
+from voxbake.opencl import memory
+from voxbake.opencl.memory import check_dense_fits, check_host_fits
 from voxbake.opencl.programs import get_program
 from voxbake.opencl.runtime import Runtime, get_runtime
 from voxbake.opencl.tuning import padded_launch
 from voxbake.synth.exemplar import as_exemplar, pyramid, srgb_to_linear
+from voxbake.synth.images import check_seed
+from voxbake.synth.search import check_runtime
 
 HIST_BINS = 16
 # Floor of a window's distance in its IRLS weight |d|^(r-2), which is infinite at d = 0 (a
@@ -73,6 +79,12 @@ COHERENCE_EXCLUDE = 2
 # Per voxel on the device: solid in and out (float4 each), and match, distance and weight
 # for each of the three axes.
 FLOATS_PER_VOXEL = 4 + 4 + 3 * 3
+MAX_RESOLUTION = 1 << 20  # far past any memory; a resolution of 10**400 failed in float division
+# Host bytes, measured with tracemalloc: the PCA holds about 21 per window float (the windows
+# as float32, then float64 and centred), the coherence sets about 30 per (chunk, candidate) pair.
+PCA_BYTES = 24
+COHERENCE_BYTES = 32
+COHERENCE_CHUNK = 1024
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,32 +118,38 @@ class SolidSettings:
     size: float = 1.0
 
     def __post_init__(self):
-        def integer(name, low, high=None):
+        # numpy's scalars are numbers as Python's are; kept as Python's, which the VDB's
+        # metadata and JSON take (json.dumps refused an np.float32)
+        def integer(name, low, high):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low or (high and v > high):
-                limit = f">= {low}" if high is None else f"in [{low}, {high}]"
-                raise ParameterError(f"{name} = {v!r} must be an integer {limit}")
+            if not is_integer(v) or not low <= v <= high:
+                raise ParameterError(f"{name} = {v!r} must be an integer in [{low}, {high}]")
+            object.__setattr__(self, name, int(v))
 
-        integer("resolution", 1)
+        integer("resolution", 1, MAX_RESOLUTION)
         integer("levels", 1, 8)
         integer("iterations", 1, 100)
         integer("neighbourhood", 3, 15)
         integer("max_dims", 1, 256)
-        integer("seed", 0)
+        object.__setattr__(self, "seed", check_seed(self.seed))  # < 2^63: the VDB stores it as int64
         integer("coherence", 1, 32)
-        if self.search not in SEARCHES:
+        if not isinstance(self.periodic, (bool, np.bool_)):  # "no" would be true
+            raise ParameterError(f"periodic = {self.periodic!r} must be True or False")
+        object.__setattr__(self, "periodic", bool(self.periodic))
+        if not isinstance(self.search, str) or self.search not in SEARCHES:
             raise ParameterError(f"search = {self.search!r}: use one of {', '.join(SEARCHES)}")
         if self.neighbourhood % 2 == 0:
             raise ParameterError(f"neighbourhood = {self.neighbourhood} must be odd (a window centred on its voxel)")
         for name, low, high in (("pca_variance", 0.0, 1.0), ("robust_r", 0.1, 2.0),
                                 ("histogram_strength", 0.0, 100.0), ("histogram_transfer", 0.0, 1.0)):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (low <= v <= high) or (
-                    name == "pca_variance" and v == 0.0):
+            if not is_number(v) or not (low <= v <= high) or (name == "pca_variance" and v == 0.0):
                 raise ParameterError(f"{name} = {v!r} must be a number in {'(' if name == 'pca_variance' else '['}"
                                      f"{low}, {high}]")
-        if not (isinstance(self.size, (int, float)) and math.isfinite(self.size) and self.size > 0):
+            object.__setattr__(self, name, float(v))
+        if not is_number(self.size) or not self.size > 0:
             raise ParameterError(f"size = {self.size!r} must be a positive number (world units)")
+        object.__setattr__(self, "size", float(self.size))
 
     def level_resolutions(self) -> list[int]:
         return [max(1, round(self.resolution / 2 ** (self.levels - 1 - k))) for k in range(self.levels)]
@@ -194,7 +212,8 @@ def neighbourhood_pca(image: np.ndarray, n: int, variance: float = 0.95, max_dim
                             coeff.astype(np.float32), (coeff ** 2).sum(axis=1).astype(np.float32))
 
 
-def coherence_sets(pca: NeighbourhoodPCA, cand_shape: tuple[int, int], k: int, chunk: int = 1024) -> np.ndarray:
+def coherence_sets(pca: NeighbourhoodPCA, cand_shape: tuple[int, int], k: int,
+                   chunk: int = COHERENCE_CHUNK) -> np.ndarray:
     """(M, k) int32: for each candidate m, m itself and the k - 1 candidates nearest to it in
     the PCA space among those more than COHERENCE_EXCLUDE pixels away (nearest first)."""
     rows, cols = cand_shape
@@ -265,7 +284,8 @@ class SolidSearch:
         self.runtime, self.n, self.periodic = runtime, int(n), bool(periodic)
         self.dims = tuple(int(d) for d in dims)
         self.voxels = self.dims[0] * self.dims[1] * self.dims[2]
-        check_dense_fits(runtime, self.voxels, FLOATS_PER_VOXEL, f"solid of {self.dims} voxels")
+        check_dense_fits(runtime, self.voxels, FLOATS_PER_VOXEL, f"a solid of {self.dims} voxels",
+                         "use a smaller resolution (synth solid --res)", "its synthesis")
         rows, cols = exemplars[0].shape[:2]
         self.ex_shape = (rows, cols)
         self.cand_w = cols - n + 1
@@ -539,7 +559,23 @@ def check_exemplars(exemplars, settings: SolidSettings) -> list[np.ndarray]:
         raise ParameterError(f"a {cols}x{rows} exemplar over {levels} levels is {coarse} pixels at the "
                              f"coarsest, too few for {n}x{n} windows (at least {n + 1}): use fewer levels "
                              f"or a smaller neighbourhood")
+    check_exemplar_memory(rows, cols, settings)
     return ex
+
+
+def check_exemplar_memory(rows: int, cols: int, settings: SolidSettings) -> None:
+    """Refuse, before any work, an exemplar whose windows' PCA (and, for the coherent search,
+    coherence sets) would not fit the host's available memory (a 5000-pixel exemplar ended in
+    a MemoryError of 27 GiB)."""
+    n = settings.neighbourhood
+    windows = (rows - n + 1) * (cols - n + 1)
+    pca = PCA_BYTES * windows * n * n * 3
+    coherent = settings.search == "coherent"
+    need = max(pca, COHERENCE_BYTES * min(COHERENCE_CHUNK, windows) * windows) if coherent else pca
+    host = memory.host_available_bytes()
+    exact = coherent and host is not None and pca <= host  # the exact search would fit
+    check_host_fits(need, f"the search of a {cols}x{rows} exemplar's {windows:,} {n}x{n} windows",
+                    "use a smaller exemplar (synth solid --exemplar-size)" + (", or --search exact" if exact else ""))
 
 
 def level_padding(settings: SolidSettings) -> list[int]:
@@ -613,11 +649,18 @@ def synthesize_solid(exemplars, settings: SolidSettings | None = None, *, runtim
     y, z look like each). Images as `as_exemplar` takes them (in their own encoding, sRGB for
     photographs). `on_iteration(level, iteration, energy)` is called after every search."""
     start = time.perf_counter()
+    if settings is not None and not isinstance(settings, SolidSettings):  # a dict failed as an AttributeError
+        raise ParameterError(f"settings = {settings!r} must be a SolidSettings, or None for the defaults")
+    check_runtime(runtime)
+    if on_iteration is not None and not callable(on_iteration):  # it failed after the first search
+        raise ParameterError(f"on_iteration = {on_iteration!r} must be a function of (level, iteration, energy), "
+                             "or None")
     settings = settings or SolidSettings()
     ex = check_exemplars(exemplars, settings)
     runtime = runtime or get_runtime()
     padded = settings.resolution + 2 * level_padding(settings)[-1]
-    check_dense_fits(runtime, padded ** 3, FLOATS_PER_VOXEL, f"solid of {settings.resolution}^3 voxels")
+    check_dense_fits(runtime, padded ** 3, FLOATS_PER_VOXEL, f"a solid of {settings.resolution}^3 voxels",
+                     "use a smaller resolution (synth solid --res)", "its synthesis")  # no sparse or streamed form
     same = all(e is ex[0] for e in ex) or all(np.array_equal(e, ex[0]) for e in ex)
     pyramids = [pyramid(e, settings.levels) for e in (ex[:1] if same else ex)]
     if same:
@@ -687,31 +730,66 @@ def synthesize_solid(exemplars, settings: SolidSettings | None = None, *, runtim
     return SolidSynthesis(texture, solid, settings, reports, stats, time.perf_counter() - start, runtime.label)
 
 
+def solid_parameters(parameters: dict | None) -> dict | None:
+    """`parameters` as write_solid stores them (JSON in the VDB's metadata, the seed on its own
+    as int64), numpy's values as Python's; refused before any file is written (a seed of 2^64
+    failed in OpenVDB after the EXR was on disk)."""
+    if parameters is None:
+        return None
+    if not isinstance(parameters, dict):
+        raise ParameterError(f"parameters = {parameters!r} must be a dict, or None")
+    plain = plain_python(parameters)
+    try:
+        json.dumps(plain, sort_keys=True, allow_nan=False)
+    except (TypeError, ValueError) as err:  # a Path, a set, NaN; keys of mixed types
+        raise ParameterError(f"parameters: cannot be stored as JSON ({err})") from None
+    if "seed" in plain:
+        check_seed(plain["seed"], "parameters['seed']")
+    return plain
+
+
 def write_solid(texture: SolidTexture, paths, parameters: dict | None = None) -> list:
-    """Write the solid to each path: .vdb (`Cd` and `density` grids), .exr (z slices with
-    channels R, G, B (linear) and Y (the density)), or a USD stage (.usda/.usdc/.usd: a
-    UsdVol.Volume referencing the first .vdb output, which the list must hold). Returns the
-    paths written."""
-    from voxbake.errors import OutputError
-    from voxbake.files.atomic import check_output_path
+    """Write the solid to each path (one path, or a list): .vdb (`Cd` and `density` grids),
+    .exr (z slices with channels R, G, B (linear) and Y (the density)), or a USD stage
+    (.usda/.usdc/.usd: a UsdVol.Volume referencing the first .vdb output, which the list must
+    hold). Everything is checked before the first file is written. Returns the paths written."""
+    from voxbake.files.atomic import check_distinct, check_output_path
     from voxbake.files.exr import write_exr
     from voxbake.files.usd import USD_SUFFIXES, Field, Volume, write_stage
     from voxbake.files.vdb import write_vdb
 
+    if not isinstance(texture, SolidTexture):
+        raise ParameterError(f"texture must be a SolidTexture (synthesize_solid(...).texture, or read_solid), "
+                             f"got {type(texture).__name__}")
+    if isinstance(paths, (str, os.PathLike)):  # one path, not its characters
+        paths = [paths]
+    if isinstance(paths, bytes) or not isinstance(paths, (list, tuple)) or not paths:
+        raise OutputError(f"paths = {paths!r} must be an output path or a non-empty list of them")
     paths = [check_output_path(p, (".vdb", ".exr", *USD_SUFFIXES)) for p in paths]
+    check_distinct(paths)
     vdbs = [p for p in paths if p.suffix.lower() == ".vdb"]
     stages = [p for p in paths if p.suffix.lower() in USD_SUFFIXES]
     if stages and not vdbs:
         raise OutputError(f"{stages[0]}: a USD stage references the solid's VDB file; add a .vdb output")
+    parameters = solid_parameters(parameters)
+    colour = np.asarray(texture.colour)
+    if colour.ndim != 4 or colour.shape[-1] != 3 or colour.dtype.kind not in "biuf":  # complex, strings
+        raise ParameterError(f"texture: colour must be real numbers [x, y, z, 3], got {colour.dtype} {colour.shape}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        stored = colour.astype(np.float32, copy=False)
+    if not np.isfinite(stored).all():  # each writer refuses them, but only when its turn comes
+        raise ParameterError(f"texture: {int(np.count_nonzero(~np.isfinite(stored))):,} colour values are NaN or "
+                             "inf (as float32); nothing was written")
+    grids = texture.volume_grids()  # checked as they are made, before any file
     written = []
     for p in paths:
         if p.suffix.lower() == ".vdb":
-            written.append(write_vdb(p, texture.volume_grids(), parameters))
+            written.append(write_vdb(p, grids, parameters))
         elif p.suffix.lower() == ".exr":
             rgby = np.concatenate([texture.colour, texture.density[..., None]], axis=-1)
             written.append(write_exr(p, rgby, texture.grid, channel_names=["R", "G", "B", "Y"]))
     fields = [Field(g.name, 3 if g.values.ndim == 4 else 1, "fog" if g.name == "density" else "unknown")
-              for g in texture.volume_grids()]
+              for g in grids]
     for p in stages:  # after the VDB they reference
         written.append(write_stage(p, volumes=[Volume("solid", fields, vdbs[0])]))
     return written

@@ -21,12 +21,12 @@ import time
 
 import numpy as np
 
-from voxbake.checks import finite_number
+from voxbake.checks import finite_number, whole_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import image_array, luminance
+from voxbake.synth.images import check_seed, check_value_range, image_array, luminance
 from voxbake.synth.quilt import DEFAULT_TOLERANCE, check_blocks, check_tolerance, positions, synthesize
-from voxbake.synth.search import window_search
+from voxbake.synth.search import check_runtime, window_search
 
 DEFAULT_BLOCK = 24
 DEFAULT_PASSES = 3
@@ -104,8 +104,7 @@ def transfer(source, target, *, block: int = DEFAULT_BLOCK, overlap: int | None 
     """Render `target` (rows, columns[, 3]) with blocks of `source` (its texture). `block`,
     `overlap` (default block/6) are the first pass's; later passes keep the same ratio."""
     src, tgt = image_array(source, "source", channels=(1, 3)), image_array(target, "target", channels=(1, 3))
-    if int(passes) != passes or not 1 <= passes <= 8:
-        raise ParameterError(f"passes = {passes} is outside [1, 8]")
+    passes = whole_number("passes", passes, 1, 8)  # None or "2" failed in int()
     if not 0 <= finite_number("blur", blur) <= 100:
         raise ParameterError(f"blur = {blur} is outside [0, 100] pixels")
     check_tolerance(tolerance)
@@ -116,8 +115,13 @@ def transfer(source, target, *, block: int = DEFAULT_BLOCK, overlap: int | None 
         if i > 0 and b < 3:
             raise ParameterError(f"{passes} passes shrink the block {block} to {b} pixels (< 3): "
                                  f"use fewer passes or a larger block")
-        check_blocks(src.shape, b, o)
+        check_blocks(src.shape, b, o, name="source")
         plan.append((b, o, alpha))
+    seed = check_seed(seed)
+    check_runtime(runtime)
+    # the device sums the squared differences of a block's pixels, again for the previous pass
+    # and once more for the correspondence, in float32
+    check_value_range(src, "source", plan[0][0] ** 2 * (2 * src.shape[2] + 1), f"{plan[0][0]}x{plan[0][0]} blocks")
     c_src = correspondence(src, blur).astype(np.float32)
     c_tgt = correspondence(tgt, blur)
     c_tgt = ((c_tgt - c_tgt.mean()) * (c_src.std() / max(c_tgt.std(), 1e-6)) + c_src.mean()).astype(np.float32)
