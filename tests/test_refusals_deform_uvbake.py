@@ -163,10 +163,10 @@ QUAD = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
 
 @pytest.mark.parametrize("faces, words", [
     ("f 1/1 2/2 3/3\nf 1/1 3/3 4/5\n", "a face refers to texture coordinate 5, the file has 4"),
-    ("f 1/1 2/2 3/3\nf 1 3 4\n", "1 of 2 faces has no texture coordinates (line 10; line 9 has them)"),
     ("f 1/1 2/2 3\n", "line 9: a face with texture coordinates at some corners only"),
     ("f 1/1/1 2/2/1 3/3/1\n", "a face refers to normal 1, the file has 0"),
     ("f 1/-5 2/2 3/3\n", "line 9: vt reference -5 outside the 4 vt lines before it"),
+    ("f 1/0 2/2 3/3\n", "line 9: vt reference 0 (they count from 1)"),
 ])
 def test_obj_texture_and_normal_references_are_checked(tmp_path, capsys, faces, words):
     """VTK's OBJ reader took a vt reference past the list from memory it never wrote (UVs that
@@ -178,6 +178,21 @@ def test_obj_texture_and_normal_references_are_checked(tmp_path, capsys, faces, 
                    "cannot read mesh", code=1)
     assert words in line
     assert not out.parent.exists()
+
+
+def test_obj_faces_without_texture_coordinates_beside_faces_with_them(tmp_path, capsys):
+    """Valid OBJ (an object without a UV map beside one with it): the geometry is read and the
+    UVs left out, which uvbake names; VTK gave those faces UV (-1, -1)."""
+    from voxbake.domain.mesh import load_mesh
+
+    mesh = tmp_path / "m.obj"
+    mesh.write_text(QUAD + "f 1/1 2/2 3/3\nf 1//1 3//1 4//1\nvn 0 0 1\n")
+    read = load_mesh(mesh)
+    assert read.uv is None and len(read.triangles) == 2
+    assert read.uv_note == "1 of its 2 faces has no texture coordinates (line 10 first): give every face its vt references"
+    refused(capsys, ["uvbake", str(mesh), "--texture", "marble", "--size", "16", "-o", str(tmp_path / "x.png")],
+                   "m.obj: 1 of its 2 faces has no texture coordinates", code=1)
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_usd_mesh_inputs_damaged_empty_or_with_negative_indices(tmp_path, capsys):
@@ -222,5 +237,5 @@ def test_uvbake_volume_cut_short_and_an_overflowing_height_scale(tmp_path, capsy
     assert "not a readable OpenVDB file (truncated: grid 'density' needs bytes up to" in line
     line = refused(capsys, UVBAKE + ["--texture", "marble", "--normal-map", str(tmp_path / "n.exr"),
                                      "--height-scale", "1e300", "-o", str(tmp_path / "c.png")], "height scale", code=1)
-    assert "the bent normal at some texels has no direction (its length overflows)" in line
+    assert "the bent normal's length overflows at some texels" in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.vdb"]

@@ -280,3 +280,12 @@ def test_synth_device_before_and_after_the_method_is_one_option(tmp_path, capsys
     assert usage.startswith("usage: voxbake synth quilt ... ")
     assert error == "voxbake synth quilt: error: --device is given twice; give it once"
     assert not (tmp_path / "q.png").exists()
+
+
+def test_a_frame_name_taken_by_a_folder_is_refused_before_the_first_frame(tmp_path, capsys):
+    """Only the first frame's name was checked: a later frame's taken by a folder failed after
+    the frames before it were written."""
+    (tmp_path / "f_0002.vdb").mkdir()
+    refused(capsys, ["bake", "perlin", "--res", "8", "--frames", "1-3", "-o", str(tmp_path / "f_####.vdb")],
+            "f_0002.vdb: is a folder")
+    assert [p.name for p in tmp_path.iterdir()] == ["f_0002.vdb"]

@@ -97,3 +97,13 @@ def check_text_path(path: str, error=ParameterError) -> None:
         raise error(f"{shown}: the name holds bytes that are not UTF-8 text here; OpenVDB, OpenEXR, VTK "
                     "and USD take UTF-8 file names: rename it, or run with a UTF-8 locale "
                     "(LANG=C.UTF-8 or PYTHONUTF8=1)") from None
+
+
+def check_path(path, what: str = "a path", error=ParameterError):
+    """`path` (a str or os.PathLike of one) as a Path; anything else refused as `error` (None
+    failed in pathlib with a TypeError, a PathLike of bytes later in the libraries)."""
+    from pathlib import Path
+
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
+        raise error(f"{what} must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
+    return Path(path)

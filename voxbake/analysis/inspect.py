@@ -5,13 +5,11 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 
 from voxbake.errors import VoxbakeError, not_a_file
-from voxbake.checks import check_text_path
+from voxbake.checks import check_path, check_text_path
 from voxbake.openvdb_binding import vdb
 
 HISTOGRAM_BINS = 16
@@ -196,9 +194,7 @@ def inspect_exr(path) -> list[GridReport]:
 
 def inspect_file(path) -> list[GridReport]:
     """Reports on every grid of a .vdb file, or on the volume of a voxbake .exr file."""
-    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
-        raise InspectError(f"a volume file's path must be a str or os.PathLike, got {type(path).__name__}")
-    path = Path(path)
+    path = check_path(path, "a volume file's path", InspectError)
     if path.is_dir():
         raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")
     if not path.is_file():

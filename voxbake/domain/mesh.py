@@ -36,6 +36,7 @@ class TriangleMesh:
     points: np.ndarray
     triangles: np.ndarray
     uv: np.ndarray | None = None
+    uv_note: str | None = None  # why a mesh read from a file has no uv though the file has some
 
     def __post_init__(self):
         # frozen: the validated float32 and int32 copies replace what was given (lists too)
@@ -182,7 +183,7 @@ def read_mesh(path) -> TriangleMesh:
     if path.suffix.lower() in USD_SUFFIXES:
         return read_usd(path)
     try:
-        check_mesh_file(path)
+        counts = check_mesh_file(path)
     except MeshFileError as err:
         raise MeshError(f"{path}: cannot read mesh ({err})") from None
     except OSError as err:
@@ -207,9 +208,15 @@ def read_mesh(path) -> TriangleMesh:
                             f"{points} points and {cells} cells, VTK read {surface.n_points} and {surface.n_cells})")
         _check_connectivity(path, surface)
     try:
-        return from_pyvista(surface)
+        mesh = from_pyvista(surface)
     except MeshError as err:
         raise MeshError(f"{path}: {err}") from None
+    if counts is not None and counts.no_uv_line is not None:  # VTK gives those faces UV (-1, -1)
+        missing = counts.faces - counts.uv_faces
+        mesh = TriangleMesh(mesh.points, mesh.triangles, uv_note=(
+            f"{missing:,} of its {counts.faces:,} faces {'has' if missing == 1 else 'have'} no texture "
+            f"coordinates (line {counts.no_uv_line} first): give every face its vt references"))
+    return mesh
 
 
 def level_set(mesh: TriangleMesh, transform, half_width_voxels: float):

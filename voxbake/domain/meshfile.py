@@ -34,6 +34,8 @@ class MeshCounts:
 
     points: int
     faces: int
+    uv_faces: int | None = None  # faces with texture coordinates (OBJ), where the format tells
+    no_uv_line: int | None = None  # the first face line without them, where others have them
 
 
 _PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
@@ -299,22 +301,20 @@ def check_obj(data: bytes) -> MeshCounts:
                         raise MeshFileError(f"damaged: line {number}: a face's {kind.decode()} references "
                                             f"must be whole numbers") from None
                 for i in values:
-                    if i == 0 or (i < 0 and counts[kind] + i < 0):
+                    if i == 0:
+                        raise MeshFileError(f"damaged: line {number}: {kind.decode()} reference 0 (they count from 1)")
+                    if i < 0 and counts[kind] + i < 0:
                         raise MeshFileError(f"damaged: line {number}: {kind.decode()} reference {i} "
                                             f"outside the {counts[kind]:,} {kind.decode()} lines before it")
                     refs[kind].append(i - 1 if i > 0 else counts[kind] + i)
             faces += 1
-    if uv_faces and uv_faces < faces:
-        missing = faces - uv_faces
-        raise MeshFileError(f"damaged: {missing:,} of {faces:,} faces {'has' if missing == 1 else 'have'} no "
-                            f"texture coordinates "
-                            f"(line {first_without}; line {first_with} has them): give every face its vt "
-                            f"references or none")
     for kind, what in ((b"v", "vertex"), (b"vt", "texture coordinate"), (b"vn", "normal")):
         if refs[kind] and max(refs[kind]) >= counts[kind]:
             raise MeshFileError(f"damaged or truncated: a face refers to {what} {max(refs[kind]) + 1:,}, "
                                 f"the file has {counts[kind]:,}")
-    return MeshCounts(counts[b"v"], faces)
+    # faces of an object without a UV map beside faces with them (a multi-object export) are
+    # valid OBJ: the mesh is read, and its UVs left out (read_mesh says why)
+    return MeshCounts(counts[b"v"], faces, uv_faces, first_without if 0 < uv_faces < faces else None)
 
 
 _PROBE = """

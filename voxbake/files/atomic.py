@@ -54,10 +54,11 @@ def probe_folder(folder) -> str | None:
     return "cannot make a file there"
 
 
-def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
+def check_output_path(path, suffixes: tuple[str, ...], probe: bool = True) -> Path:
     """Refuse, before any work, a path of another format, a name too long for the file system
     or a folder we cannot write: a probe file is made and removed in the nearest existing
-    folder (missing folders are made by atomic_output, not here)."""
+    folder (missing folders are made by atomic_output, not here; `probe` False: the folder
+    was probed for an output before)."""
     if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
         raise OutputError(f"an output path must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
     if "\0" in os.fspath(path):
@@ -68,12 +69,26 @@ def check_output_path(path, suffixes: tuple[str, ...]) -> Path:
         raise OutputError(f"{path}: unknown output format {path.suffix or '(none)'!r}; "
                           f"use {' or '.join(suffixes)}")
     try:
-        return _check_output_folder(path)
+        return _check_output_folder(path, probe)
     except OSError as err:  # a folder on the way we may not look into, a path past PATH_MAX
         raise OutputError(f"{path}: cannot write there ({err.strerror or type(err).__name__})") from None
 
 
-def _check_output_folder(path: Path) -> Path:
+def check_output_paths(paths, suffixes: tuple[str, ...] | None = None) -> list[Path]:
+    """check_output_path for every output of a sequence (each of its own format where
+    `suffixes` is None), each folder probed once: a frame's name taken by a folder failed
+    after the frames before it were written."""
+    probed, checked = set(), []
+    for path in paths:
+        own = suffixes if suffixes is not None or not isinstance(path, (str, os.PathLike)) \
+            else (Path(path).suffix.lower(),)
+        folder = os.path.dirname(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else None
+        checked.append(check_output_path(path, own, probe=folder not in probed))
+        probed.add(folder)
+    return checked
+
+
+def _check_output_folder(path: Path, probe: bool = True) -> Path:
     # Missing folders are made when writing; the nearest existing one must be writable.
     missing = _missing_folders(path.parent)
     for folder in missing:  # a link to nowhere (or to itself): mkdir would fail after the bake
@@ -89,6 +104,8 @@ def _check_output_folder(path: Path) -> Path:
                               f"the file system allows {limit}")
     if path.is_dir():
         raise OutputError(f"{path}: is a folder")
+    if not probe:
+        return path
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OutputError(f"{path}: folder {folder} is not writable")
     reason = probe_folder(folder)

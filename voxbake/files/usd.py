@@ -135,11 +135,13 @@ def _check_unique(what: str, names) -> None:
 
 
 def _finite_rows(what: str, values, width: int) -> np.ndarray:
-    a = real_field(what, values)
+    """`values` as the float32 rows the stage stores, finite as float32 (past its range is inf)."""
+    a = real_field(what, values, None)
     if a.ndim != 2 or a.shape[1] != width:
         raise ParameterError(f"{what} must be an (N, {width}) array, got shape {a.shape}")
-    if not np.isfinite(a).all():
-        raise ParameterError(f"{what} must be finite numbers")
+    with np.errstate(over="ignore", invalid="ignore"):
+        if not np.isfinite(a.astype(np.float32, copy=False)).all():
+            raise ParameterError(f"{what} must be finite numbers (as float32)")
     return a
 
 def _pxr():
@@ -151,6 +153,7 @@ def _pxr():
 
 
 def _prim_name(name: str) -> str:
+    _pxr()  # usd-core missing: said plainly, not as an ImportError of Tf
     from pxr import Tf
 
     return Tf.MakeValidIdentifier(name)

@@ -23,7 +23,7 @@ from voxbake.bake.sparse import bake_bricks, bake_streamed, bricks_above_exact
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import load_mesh
 from voxbake.errors import ParameterError, VoxbakeError
-from voxbake.files.atomic import check_distinct, check_output_path
+from voxbake.files.atomic import check_distinct, check_output_path, check_output_paths
 from voxbake.files.exr import write_exr
 from voxbake.files.vdb import VolumeGrid, conventional_class, write_vdb
 from voxbake.job.frames import check_patterns, frame_path, has_placeholder
@@ -115,8 +115,9 @@ def check_outputs(job: Job) -> None:
     # two names of one file (x.vdb twice, fire_####.vdb beside fire_$F4.vdb) would be written
     # twice, and an output over the job's mesh would replace it
     numbers = frames.numbers() if frames is not None else [None]
-    check_distinct([frame_path(f, n) for f in files if not is_usd(f) for n in numbers] +
-                   [f for f in files if is_usd(f)], [job.domain.mesh_name])  # a stage is one for all frames
+    frame_files = [frame_path(f, n) for f in files if not is_usd(f) for n in numbers]
+    check_output_paths(frame_files, OUTPUT_SUFFIXES)  # every frame's name: one may be a folder's
+    check_distinct(frame_files + [f for f in files if is_usd(f)], [job.domain.mesh_name])  # one stage for all frames
     if frames is not None:  # every frame's field, before the first is written (fire's time at the last frame)
         for frame, t in job.timing.times():
             try:

@@ -1005,8 +1005,9 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
 }
 
 #ifndef VB_PERIODIC
-// Two lanes' float4 reads as one float8 each, lane pairs (0, 1), (2, 3), ...: from t, a byte
-// pointer, at the lanes' byte offsets i.a, i.b. Offsets in bytes, scaled where they are made:
+// Two lanes' float4 reads as one float8 each (lane pairs (0, 1), (2, 3), ... on 16 lanes,
+// (m, m + 4) on 8: VB_PAIRWISE4): from t, a byte pointer, at the lanes' byte offsets i.a, i.b.
+// Offsets in bytes, scaled where they are made:
 // with float4 indices each of the 16 columns reloaded the 8 lanes' indices from the stack and
 // shifted them (tricubic's fine octaves 1.19x, fBm 8 1.04-1.10x at 128^3, its gradient
 // 1.03-1.10x, Zen 2).

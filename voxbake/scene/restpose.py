@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.files.pictures import image_data, pyvista_offscreen
-from voxbake.files.atomic import atomic_output, check_output_path
+from voxbake.files.atomic import atomic_output, check_output_paths
 from voxbake.job.frames import MAX_FRAMES
 from voxbake.files.meshes import save_polydata
 from voxbake.files.verify import image_verifier, mesh_verifier
@@ -191,8 +191,7 @@ def animate(rest: TriangleMesh, spec: TextureSpec, folder, *, deformer: str | No
     usd = Path(usd) if usd is not None else None
     # every file's name before any work: a frame's name taken by a folder failed after the
     # texture and the frames before it were written
-    for out in animation_outputs(folder, usd, len(sequence) if sequence is not None else frames, render):
-        check_output_path(out, (out.suffix.lower(),))
+    check_output_paths(animation_outputs(folder, usd, len(sequence) if sequence is not None else frames, render))
     lo, hi = rest.bounds
     size = float(np.max(hi - lo))
     voxel = size / resolution

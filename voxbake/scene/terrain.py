@@ -30,12 +30,12 @@ class Terrain:
         # checked as made: a NaN height went into a .vtp, and mismatched axes failed in numpy
         # inside the writers (the EXR's written anyway)
         for name in ("x", "y"):
-            axis = real_field(f"terrain {name}", getattr(self, name))
+            axis = real_field(f"terrain {name}", getattr(self, name), None)  # as given: no float64 copy
             if axis.ndim != 1 or len(axis) < 2 or not np.isfinite(axis).all() or not (np.diff(axis) > 0).all():
                 raise ParameterError(f"terrain {name} must be 2 or more finite, increasing positions")
         shape = (len(self.x), len(self.y))
         for name, want in (("height", shape), ("normal", shape + (3,))):
-            values = real_field(f"terrain {name}", getattr(self, name))
+            values = real_field(f"terrain {name}", getattr(self, name), None)
             if values.shape != want:
                 raise ParameterError(f"terrain {name} must have shape {want} (x, y), got {values.shape}")
             if not np.isfinite(values).all():

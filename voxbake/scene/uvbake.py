@@ -309,6 +309,8 @@ def check_map_size(size, normal_map: bool = False) -> tuple[int, int]:
 
 def require_uvs(mesh: TriangleMesh, what: str = "the mesh") -> np.ndarray:
     """The mesh's UVs, or MeshError saying which meshes have them."""
+    if mesh.uv is None and mesh.uv_note is not None:
+        raise MeshError(f"{what}: {mesh.uv_note}")
     if mesh.uv is None:
         raise MeshError(f"{what} has no texture coordinates (OBJ vt, PLY u v / s t / texture_u texture_v, "
                         f"USD primvars:st); {UV_NOTE}")
@@ -468,11 +470,14 @@ def bake_uv(mesh: TriangleMesh, solid, size=1024, *, padding: int = 4, normal_ma
             with np.errstate(over="ignore", invalid="ignore"):  # refused below
                 bent = n - height_scale * (g - np.sum(g * n, axis=1, keepdims=True) * n)
                 length = np.linalg.norm(bent, axis=1, keepdims=True)
-            if not (np.isfinite(length).all() and (length > 0).all()):
+            if not np.isfinite(g).all():
+                named = solid.describe()
+                raise ParameterError(f"{named.get('volume') or named.get('name') or 'the solid'}: its gradient is not finite "
+                                     f"(inf or NaN) at some texels, so the normal map cannot be made there")
+            if not np.isfinite(length).all():  # |bent| >= 1 (n is unit, the rest across it): overflow only
                 # a normal of (0, 0, 0) in the map (R = G = B = 1/2) was written, exit 0
-                raise ParameterError(f"height scale = {height_scale!r}: the bent normal at some texels has no "
-                                     f"direction (its length {'overflows' if not np.isfinite(length).all() else 'is 0'}); "
-                                     f"lower the height scale")
+                raise ParameterError(f"height scale = {height_scale!r}: the bent normal's length overflows at "
+                                     f"some texels; lower the height scale")
             bent /= length
             normal[at] = np.stack([np.sum(bent * tt[t], 1), np.sum(bent * bb[t], 1), np.sum(bent * n, 1)], 1)
     filled, source = nearest_inside(inside, int(padding), wrap_padding)

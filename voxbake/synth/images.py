@@ -8,7 +8,6 @@ on colour only). Outputs go through atomic_output: a failure leaves no file.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import numpy as np
 import OpenEXR
 from PIL import Image, UnidentifiedImageError
 
-from voxbake.checks import check_text_path, finite_number, is_integer, real_field
+from voxbake.checks import check_path, check_text_path, finite_number, is_integer, real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
 from voxbake.files.atomic import IncompleteFile, atomic_output, check_distinct, check_output_path
 from voxbake.files.verify import check_exr_file, quiet_native_output
@@ -77,20 +76,12 @@ MAX_IMAGE_PIXELS = 4096 * 4096  # an exemplar, source or target; a photograph of
 MAX_IMAGE_SIDE = math.isqrt(MAX_IMAGE_PIXELS)  # the side of the largest square image
 
 
-def check_path(path, what: str = "an image path") -> Path:
-    """`path` (a str or os.PathLike of one) as a Path; anything else refused (None failed in
-    pathlib with a TypeError)."""
-    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)) or not isinstance(os.fspath(path), str):
-        raise ParameterError(f"{what} must be a str or os.PathLike of one, got {type(path).__name__} {path!r}")
-    return Path(path)
-
-
 def read_image(path, max_pixels: int | None = MAX_IMAGE_PIXELS) -> np.ndarray:
     """Read an exemplar: float32 (rows, columns, 1 or 3). Raises ParameterError naming the file
     when it is missing, unreadable, empty, not finite, or of more than `max_pixels` pixels
     (told from its header, before its pixels are decoded; None: any size, for reading back an
     output whose size was checked when it was asked for)."""
-    path = check_path(path)
+    path = check_path(path, "an image path")
     if not path.is_file():
         raise ParameterError(f"{path}: {not_a_file(path, 'image file')}")
     if path.stat().st_size == 0:
