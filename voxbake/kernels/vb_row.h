@@ -916,6 +916,28 @@ VB_INLINE void vb_cubic_row_weights(const vb_row_cell* c, bool want_gradient, fl
     dwy[0] = dy.x; dwy[1] = dy.y; dwy[2] = dy.z; dwy[3] = dy.w;
 }
 
+// A column's `count` vectors v into its x slice: face += w v (face_dy += dw v), and a slice's
+// into the sums: s += wx face (sx += dwx face, sy += wx face_dy); tricubic's y, then x, blend.
+VB_INLINE void vb_cubic_add_column(const int count, const vb_fw v[], float w, float dw, bool want_gradient,
+                                   vb_fw face[], vb_fw face_dy[]) {
+    #pragma unroll
+    for (int k = 0; k < count; ++k) {
+        face[k] = fma((vb_fw)(w), v[k], face[k]);
+        if (want_gradient) face_dy[k] = fma((vb_fw)(dw), v[k], face_dy[k]);
+    }
+}
+VB_INLINE void vb_cubic_add_slice(const int count, const vb_fw face[], const vb_fw face_dy[], float wx, float dwx,
+                                  bool want_gradient, vb_fw s[], vb_fw sx[], vb_fw sy[]) {
+    #pragma unroll
+    for (int k = 0; k < count; ++k) {
+        s[k] = fma((vb_fw)(wx), face[k], s[k]);
+        if (want_gradient) {
+            sx[k] = fma((vb_fw)(dwx), face[k], sx[k]);
+            sy[k] = fma((vb_fw)(wx), face_dy[k], sy[k]);
+        }
+    }
+}
+
 // As vb_value_cubic_impl: the 16 (x, y) columns blended into the 4 z planes' S_k (and, with
 // `want_gradient`, their x and y derivatives), to be weighed per lane in z. Where the row's
 // lanes share cells, the planes are blended once per cell slot on the loaded runs
@@ -948,20 +970,9 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
         for (int b = 0; b < 4; ++b) {
             vb_fw v[4];
             vb_cubic_row_z_values(T, P[P[x] + vb_wrap(iy + b - 1, period.y)], &z, v);
-            #pragma unroll
-            for (int k = 0; k < 4; ++k) {
-                face[k] = fma((vb_fw)(wyb[b]), v[k], face[k]);
-                if (want_gradient) face_dy[k] = fma((vb_fw)(dwyb[b]), v[k], face_dy[k]);
-            }
+            vb_cubic_add_column(4, v, wyb[b], dwyb[b], want_gradient, face, face_dy);
         }
-        #pragma unroll
-        for (int k = 0; k < 4; ++k) {
-            s[k] = fma((vb_fw)(wxa[a]), face[k], s[k]);
-            if (want_gradient) {
-                sx[k] = fma((vb_fw)(dwxa[a]), face[k], sx[k]);
-                sy[k] = fma((vb_fw)(wxa[a]), face_dy[k], sy[k]);
-            }
-        }
+        vb_cubic_add_slice(4, face, face_dy, wxa[a], dwxa[a], want_gradient, s, sx, sy);
     }
 #else
     __global const float* run = T->value_perm + ((c.z_first - 1) & 255);
@@ -974,21 +985,10 @@ VB_INLINE void vb_value_cubic_row_slices(const vb_row_cell* cell, vb_tables_ptr 
         #pragma unroll
         for (int b = 0; b < 4; ++b) {
             __global const float* column = run + P[P[x] + vb_wrap(iy + b - 1, period.y)];
-            #pragma unroll
-            for (int h = 0; h < 2; ++h) {
-                vb_fw v = VB_CAT(vload, VB_W)(h, column);
-                face[h] = fma((vb_fw)(wyb[b]), v, face[h]);
-                if (want_gradient) face_dy[h] = fma((vb_fw)(dwyb[b]), v, face_dy[h]);
-            }
+            vb_fw v[2] = {VB_CAT(vload, VB_W)(0, column), VB_CAT(vload, VB_W)(1, column)};
+            vb_cubic_add_column(2, v, wyb[b], dwyb[b], want_gradient, face, face_dy);
         }
-        #pragma unroll
-        for (int h = 0; h < 2; ++h) {
-            t[h] = fma((vb_fw)(wxa[a]), face[h], t[h]);
-            if (want_gradient) {
-                tx[h] = fma((vb_fw)(dwxa[a]), face[h], tx[h]);
-                ty[h] = fma((vb_fw)(wxa[a]), face_dy[h], ty[h]);
-            }
-        }
+        vb_cubic_add_slice(2, face, face_dy, wxa[a], dwxa[a], want_gradient, t, tx, ty);
     }
     #pragma unroll
     for (int k = 0; k < 4; ++k) {  // lane l's plane k: T(dz_l + k), from the first run or the second
