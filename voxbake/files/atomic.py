@@ -80,9 +80,11 @@ def check_output_paths(paths, suffixes: tuple[str, ...] | None = None) -> list[P
     after the frames before it were written."""
     probed, checked = set(), []
     for path in paths:
-        own = suffixes if suffixes is not None or not isinstance(path, (str, os.PathLike)) \
-            else (Path(path).suffix.lower(),)
-        folder = os.path.dirname(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else None
+        text = os.fspath(path) if isinstance(path, (str, os.PathLike)) else None
+        if not isinstance(text, str):  # not a path: check_output_path says so
+            check_output_path(path, ())
+        own = suffixes if suffixes is not None else (Path(text).suffix.lower(),)
+        folder = os.path.dirname(text)
         checked.append(check_output_path(path, own, probe=folder not in probed))
         probed.add(folder)
     return checked

@@ -472,8 +472,9 @@ def bake_uv(mesh: TriangleMesh, solid, size=1024, *, padding: int = 4, normal_ma
                 length = np.linalg.norm(bent, axis=1, keepdims=True)
             if not np.isfinite(g).all():
                 named = solid.describe()
-                raise ParameterError(f"{named.get('volume') or named.get('name') or 'the solid'}: its gradient is not finite "
-                                     f"(inf or NaN) at some texels, so the normal map cannot be made there")
+                named = named.get("volume") or named.get("name") or "the solid"
+                raise ParameterError(f"{named}: its gradient is not finite (inf or NaN) at some texels, so the "
+                                     f"normal map cannot be made there")
             if not np.isfinite(length).all():  # |bent| >= 1 (n is unit, the rest across it): overflow only
                 # a normal of (0, 0, 0) in the map (R = G = B = 1/2) was written, exit 0
                 raise ParameterError(f"height scale = {height_scale!r}: the bent normal's length overflows at "
