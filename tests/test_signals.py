@@ -179,3 +179,49 @@ def test_a_signal_ends_the_warm_and_its_workers(tmp_path, sig):
     assert alive == []
     # ended, not let finish their jobs first (each would have left its program in the cache)
     assert len(list(tmp_path.rglob("program.bc"))) < 2
+
+
+def test_a_signal_a_library_swallows_still_stops_the_next_write(tmp_path):
+    """pxr's module set-up caught the SIGTERM raised in its import, and the bake ran on to exit 0
+    with its stage written: the signal is kept and raised again where a file is committed."""
+    from voxbake import errors
+    from voxbake.files.atomic import atomic_output
+
+    try:
+        errors.signal_arrived(signal.SIGTERM)
+    except errors.Terminated:
+        pass  # swallowed, as pxr did
+    try:
+        with pytest.raises(errors.Terminated):
+            with atomic_output(tmp_path / "a.txt") as tmp:
+                tmp.write_text("x")
+        assert list(tmp_path.iterdir()) == []
+    finally:
+        errors.signal_reported()
+
+
+def test_a_swallowed_signal_ends_the_command_as_one(monkeypatch, capsys):
+    """A command whose run swallowed the signal's exception still ends with its one line and
+    128 + the signal's number."""
+    import voxbake.cli.main as cli_main
+    from voxbake import errors
+    from voxbake.cli.main import main
+
+    def swallowing(args):
+        try:
+            errors.signal_arrived(signal.SIGTERM)
+        except errors.Terminated:
+            pass
+        return 0
+
+    real_build = cli_main.build_parser
+
+    def build():
+        parser = real_build()
+        parser._subparsers._group_actions[0].choices["list"].set_defaults(run=swallowing)
+        return parser
+
+    monkeypatch.setattr(cli_main, "build_parser", build)
+    assert main(["list", "noises"]) == 143
+    assert capsys.readouterr().err.strip() == "voxbake list: terminated by SIGTERM"
+    assert not errors._PENDING_SIGNAL

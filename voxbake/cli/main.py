@@ -21,7 +21,7 @@ import sys
 import threading
 
 from voxbake.version import __version__
-from voxbake.errors import VoxbakeError
+from voxbake.errors import Terminated, VoxbakeError, raise_if_signalled, signal_arrived, signal_reported
 from voxbake.cli import analyze, bake, bench, deform, devices, inspect, listing, synth, terrain, uvbake
 from voxbake.cli.options import DEVICE_TEXT
 
@@ -42,16 +42,6 @@ class UsageError(Exception):
 
 
 NO_DEVICE = {"inspect", "list", "show", "devices"}  # commands that read files or print tables only
-
-
-class Terminated(BaseException):
-    """SIGTERM or SIGHUP, raised in the main thread like KeyboardInterrupt for SIGINT, so that it
-    unwinds through atomic_output (which removes its temporary) and no `except Exception`
-    swallows it."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
 
 
 # The options given so far in the parse under way, by destination: one record for the whole
@@ -117,8 +107,8 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated(signum)
+def _raise_signal(signum, frame):
+    signal_arrived(signum)  # raises; kept in case a library swallows it
 
 
 @contextlib.contextmanager
@@ -131,7 +121,8 @@ def _signals_raise():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    wanted = {**{s: _raise_terminated for s in HANDLED_SIGNALS}, signal.SIGINT: signal.default_int_handler}
+    signal_reported()  # a new command: nothing pending
+    wanted = {**{s: _raise_signal for s in HANDLED_SIGNALS}, signal.SIGINT: _raise_signal}
     previous = {s: signal.signal(s, handler) for s, handler in wanted.items()
                 if signal.getsignal(s) != signal.SIG_IGN}
     try:
@@ -203,6 +194,7 @@ def main(argv: list[str] | None = None) -> int:
         with _signals_raise():
             code = args.run(args)
             sys.stdout.flush()  # a full or closed stdout fails here, inside our handlers
+            raise_if_signalled()  # a signal some library swallowed still ends the command as one
         return code
     except UsageError as err:
         return _usage_failure(err, args.command_parser.prog)
@@ -212,6 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: {err}")
         return 1
     except KeyboardInterrupt:
+        signal_reported()
         _finish_queues()
         if args.debug:
             raise
@@ -219,6 +212,7 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: interrupted")
         return 130
     except Terminated as err:
+        signal_reported()
         _finish_queues()
         if args.debug:
             raise

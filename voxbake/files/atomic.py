@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Callable
 
 from voxbake.checks import check_text_path
-from voxbake.errors import OutputError
+from voxbake.errors import OutputError, raise_if_signalled
 
 NAME_MAX = 255  # bytes in one file name on Linux file systems (pathconf PC_NAME_MAX)
 _PROBE_BYTES = 1 << 16
@@ -226,6 +226,7 @@ def atomic_output(path, verify: Callable[[Path], None] | None = None):
             reason = f"{cause}: the file came out incomplete" if cause else "the file came out damaged"
             raise OutputError(f"{path}: writing failed ({reason}: {problem}); nothing was written")
         os.chmod(tmp, 0o666 & ~_umask())  # new files get the usual mode
+        raise_if_signalled()  # a signal a library swallowed (pxr's import) still stops the write
         os.replace(tmp, path)
         _sync_folder(path.parent)
     except BaseException:

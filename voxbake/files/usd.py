@@ -152,6 +152,18 @@ def _pxr():
     return Sdf, Usd, UsdGeom, UsdVol, Vt
 
 
+def load_pxr() -> None:
+    """Import pxr's modules now (a job with a USD output, before its first frame), with their
+    output silenced: pxr's module set-up catches an exception raised in it, so a SIGTERM that
+    landed there printed pxr's warning and traceback (voxbake.errors keeps the signal for the
+    next file's commit, which stops the command)."""
+    from voxbake.files.verify import quiet_native_output
+
+    with quiet_native_output():
+        _pxr()
+        from pxr import Gf, Tf  # noqa: F401 (what the stage's writer uses besides)
+
+
 def _prim_name(name: str) -> str:
     _pxr()  # usd-core missing: said plainly, not as an ImportError of Tf
     from pxr import Tf

@@ -55,8 +55,8 @@ class BakedFrame:
     time: float
     mode: str
     grids: list[VolumeGrid]
-    min: float
-    max: float
+    min: float | None  # of the density's active voxels; None where none is active
+    max: float | None
     active_voxels: int
     kernel_seconds: float
     bake_seconds: float
@@ -69,8 +69,8 @@ class FrameResult:
     time: float
     mode: str
     grid: Grid
-    min: float
-    max: float
+    min: float | None  # of the density's active voxels; None where none is active
+    max: float | None
     active_voxels: int
     kernel_seconds: float
     bake_seconds: float
@@ -103,6 +103,10 @@ def check_outputs(job: Job) -> None:
     except ParameterError as err:
         raise JobError(str(err)) from None
     usd = [f for f in files if is_usd(f)]
+    if usd:
+        from voxbake.files.usd import load_pxr  # (usd-core loads in about 0.3 s: only for a stage)
+
+        load_pxr()
     if usd and not any(Path(f).suffix.lower() == ".vdb" for f in files):
         raise JobError(f"{usd[0]}: a USD stage references the job's VDB files; add a .vdb output "
                        "(-o out/NAME.vdb, or out/NAME_####.vdb for frames)")
@@ -189,9 +193,17 @@ def plan(job: Job, runtime: Runtime | None = None, *, device: bool = True) -> Pl
     elif d.mask == "inside":
         bricks = bricks_inside(mesh, grid)
     if bricks is not None:
+        if bricks.count == 0:  # an empty file with "min 0 max 0" was written, exit 0
+            raise JobError(f"mesh {d.mesh_name}: {'its band' if d.mask == 'band' else 'its inside'} holds no voxel "
+                           f"of the grid ({_box(grid)}): nothing to bake; move the bounds over the mesh")
         check_host_fits(tree_bytes(bricks.voxel_count, floats), f"a sparse bake of {bricks.count:,} bricks",
                         advice + " or a narrower band")
     return Plan(job, runtime, grid, mesh, bricks, band)
+
+
+def _box(grid) -> str:
+    return (f"bounds {tuple(round(float(v), 6) for v in grid.bounds_min)} to "
+            f"{tuple(round(float(v), 6) for v in grid.bounds_max)}")
 
 
 def _exr_channels(grids: list[VolumeGrid]) -> tuple[np.ndarray, list[str]]:
@@ -247,7 +259,8 @@ def tree_frame(p: Plan, frame: int | None, t: float, trees, kernel_seconds: floa
                                     max_abs=trees.max_abs.get(name)))
     density = trees.grids["density"]
     active = int(density.activeVoxelCount())
-    lo, hi = (float(v) for v in density.evalMinMax()) if active else (0.0, 0.0)
+    # no active voxel: no statistics (None), not a min and max of 0 that no voxel holds
+    lo, hi = (float(v) for v in density.evalMinMax()) if active else (None, None)
     _name_and_class(p.job, grids)
     return BakedFrame(frame, t, p.job.domain.mode, grids, lo, hi, active, kernel_seconds, bake_seconds)
 
@@ -324,6 +337,9 @@ def frame_shape(p: Plan, spec, *, check_memory: bool = True):
         shape = shape_bricks(spec, p.mesh, p.grid, p.band, displace=job.domain.displace,
                              gradient=job.outputs.gradient, channels=job.outputs.channels,
                              check_memory=check_memory)
+        if shape[0].count == 0:
+            raise JobError(f"shape {job.domain.mesh_name}: the mesh and its band hold no voxel of the grid "
+                           f"({_box(p.grid)}): nothing to bake; move the bounds over the mesh")
         p.shapes = {reach: shape}  # a new dict, never one cleared under another thread's read
     return shape
 
