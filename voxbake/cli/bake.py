@@ -133,7 +133,8 @@ def _sections(args, base: dict | None = None) -> dict:
         shape["mesh"] = args.shape
     if args.displace:
         shape["displace"] = True
-    shaped = args.shape is not None or ("shape" in (base or {}) and args.sparse is None)
+    # a typed --sparse or --streamed replaces the preset's shape (presets.merge): --band is then the mask's
+    shaped = args.shape is not None or ("shape" in (base or {}) and args.sparse is None and not args.streamed)
     if args.band is not None:
         (shape if shaped else sparse)["band"] = args.band
     if args.displace and not shaped:
@@ -231,7 +232,8 @@ def run(args) -> int:
             nx, ny, nz = r.grid.dims
             when = "" if r.frame is None else f"frame {r.frame} (t = {r.time:g} s): "
             print(f"{when}baked {job.field.name} on {nx}x{ny}x{nz} voxels of {r.grid.voxel_size:g} ({r.mode}, "
-                  f"{r.active_voxels:,} active): min {r.min:.6g} max {r.max:.6g}, kernel "
+                  f"{r.active_voxels:,} active): "
+                  + (f"min {r.min:.6g} max {r.max:.6g}" if r.min is not None else "no statistics") + ", kernel "
                   f"{r.kernel_seconds * 1e3:.1f} ms, bake {r.bake_seconds * 1e3:.1f} ms, "
                   f"write {r.write_seconds * 1e3:.1f} ms")
         for path in r.paths:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import unicodedata
 from typing import Any
 
 import numpy as np
@@ -56,6 +57,11 @@ def fps_applies(frames, files) -> bool:
     return frames is not None or any(str(f).lower().endswith(USD_OUTPUTS) for f in files)
 
 
+def exr_layout_applies(files) -> bool:
+    """Whether an EXR layout does anything: with an .exr output."""
+    return any(str(f).lower().endswith(".exr") for f in files)
+
+
 class JobError(VoxbakeError, ValueError):
     """A job (or preset) with a bad, missing or conflicting setting; names the section and key."""
 
@@ -63,6 +69,18 @@ class JobError(VoxbakeError, ValueError):
 def _is_text(v) -> bool:
     """A string that is not empty or blank (a path, a grid or device name)."""
     return isinstance(v, str) and v.strip() != ""
+
+
+def _is_path_text(v) -> bool:
+    """A path's text: not blank, and without a NUL (pathlib's resolve() and every library that
+    opens it fail on one: "embedded null byte")."""
+    return _is_text(v) and "\0" not in v
+
+
+def _is_grid_name(v) -> bool:
+    """A grid name: not blank, and no control characters (a NUL was written into the file; a
+    newline or tab makes a name no tool shows as it is)."""
+    return _is_text(v) and not any(unicodedata.category(c) == "Cc" for c in v)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -244,11 +262,11 @@ _TYPES = {
     ("grid", "resolution"): ("an integer >= 1", lambda v: is_integer(v) and v >= 1),
     ("grid", "voxel_size"): ("a positive number", lambda v: is_number(v) and v > 0),
     ("sparse", "mask"): ('"band", "inside" or "above"', lambda v: v in MASKS),
-    ("sparse", "mesh"): ("a mesh file path or built-in name", _is_text),
+    ("sparse", "mesh"): ("a mesh file path or built-in name (a path cannot hold a NUL character)", _is_path_text),
     ("sparse", "band"): ("a positive number", lambda v: is_number(v) and v > 0),
     ("sparse", "cutoff"): ("a number", is_number),
     ("sparse", "margin"): ("a number >= 0", lambda v: is_number(v) and v >= 0),
-    ("shape", "mesh"): ("a mesh file path or built-in name", _is_text),
+    ("shape", "mesh"): ("a mesh file path or built-in name (a path cannot hold a NUL character)", _is_path_text),
     ("shape", "band"): ("a positive number", lambda v: is_number(v) and v > 0),
     ("shape", "displace"): ("true or false", lambda v: isinstance(v, bool)),
     ("time", "time"): ("a number (seconds)", is_number),
@@ -259,7 +277,7 @@ _TYPES = {
                         lambda v: is_number(v) and abs(v) <= 1e6),
     ("output", "files"): ("a list of .vdb, .exr or .usda/.usdc/.usd paths", lambda v: isinstance(v, (list, tuple))
                           and all(_is_text(f) for f in v)),
-    ("output", "grid_name"): ("a name that is not empty or blank", _is_text),
+    ("output", "grid_name"): ("a name that is not empty or blank and holds no control character", _is_grid_name),
     ("output", "gradient"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "channels"): ('a list of channel names, or "all"', lambda v: v == "all" or (
                              isinstance(v, (list, tuple)) and all(isinstance(c, str) for c in v))),
@@ -342,20 +360,28 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         raise _fail(source, "grid", "give both bounds_min and bounds_max (or neither, for the default)")
     if "resolution" in grid and "voxel_size" in grid:
         raise _fail(source, "grid", "give resolution or voxel_size, not both")
+    # an empty table says nothing: refused rather than read as "no sparse mask" or "no shape"
+    if "sparse" in data and not sparse:
+        raise _fail(source, "sparse", "is empty: it needs mask = band, inside or above (--sparse MASK), or "
+                    "leave [sparse] out for a dense bake")
+    if "shape" in data and not shape:
+        raise _fail(source, "shape", "is empty: it needs mesh = MESH (a file, or torus, cylinder, sphere; "
+                    "--shape MESH), or leave [shape] out")
     if sparse and shape:
         raise _fail(source, "shape", "a shape bake is sparse already: give [shape] or [sparse], not both")
     # Whether an option applies is decided by its key being there (typed or in the preset), never
     # by its value differing from the default: an explicit default is refused where it does not apply.
-    if sparse and "streamed" in output:
-        raise _fail(source, "sparse", "sparse bakes are streamed already; give one of sparse and streamed (--streamed)")
-    if shape and "streamed" in output:
-        raise _fail(source, "shape", "a shape bake is sparse already; it cannot be streamed (--streamed)")
     mask = sparse.get("mask")
     for key, masks in (("mesh", ("band", "inside")), ("cutoff", ("above",)), ("margin", ("above",)),
                        ("band", ("band",))):
         if key in sparse and mask not in masks:
             raise _fail(source, "sparse", f"{key} applies to mask {' or '.join(masks)}"
                         + (f", not {mask}" if mask else " (--sparse " + "|".join(masks) + ")"))
+    # after the mask's keys: a --band without a mask names itself, not the mask it lacks
+    if sparse and "streamed" in output:
+        raise _fail(source, "sparse", "sparse bakes are streamed already; give one of sparse and streamed (--streamed)")
+    if shape and "streamed" in output:
+        raise _fail(source, "shape", "a shape bake is sparse already; it cannot be streamed (--streamed)")
     if sparse and mask is None:
         raise _fail(source, "sparse", "needs mask = band, inside or above")
     if mask in ("band", "inside") and "mesh" not in sparse:
@@ -368,6 +394,11 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         raise _fail(source, "shape", f"only noises displace a shape ({field.name} is a texture; --displace)")
     if "time" in tsec and "frames" in tsec:
         raise _fail(source, "time", "give one time or a frame range, not both")
+    own = data.get("texture", {})
+    if "time" in own and ("time" in tsec or "frames" in tsec):  # [time] would silently win
+        key = "time" if "time" in tsec else "frames"
+        raise JobError(f"{source + ': ' if source else ''}[texture] time = {own['time']!r} and [time] {key} = "
+                       f"{tsec[key]!r} both set {field.name}'s time; give one of them")
     frames = None
     if "frames" in tsec:
         try:
@@ -390,7 +421,7 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     if field.kind == "texture" and "margin" in sparse:
         raise _fail(source, "sparse", "margin widens a noise's gradient bound; a texture's bricks come from an "
                     f"exact density pass ({field.name} is a texture)")
-    if "exr_layout" in output and not any(f.lower().endswith(".exr") for f in files):
+    if "exr_layout" in output and not exr_layout_applies(files):
         raise _fail(source, "output", "exr_layout applies to .exr outputs, and there is none "
                     "(--exr-layout without an -o FILE.exr)")
     if field.kind == "texture":
@@ -414,6 +445,8 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "output", err) from None
     if "gradient" in output and shape:
         raise _fail(source, "output", "the gradient grid is not baked by shape bakes (--gradient)")
+    if "grid_name" in output:
+        _check_grid_name(output["grid_name"], bool(output.get("gradient")), bool(shape), files, source)
     domain = Domain(
         bounds_min=tuple(float(v) for v in grid["bounds_min"]) if "bounds_min" in grid else None,
         bounds_max=tuple(float(v) for v in grid["bounds_max"]) if "bounds_max" in grid else None,
@@ -429,6 +462,26 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
                       gradient=bool(output.get("gradient", False)), exr_layout=output.get("exr_layout", "slices"),
                       half=bool(output.get("half", False)), channels=channels)
     return Job(field, domain, timing, outputs, None if "name" not in device else str(device["name"]), source)
+
+
+def _check_grid_name(name: str, gradient: bool, shape: bool, files, source) -> None:
+    """A noise's grid name the writers will take, checked before the bake: not another grid's
+    (write_vdb refused two grids of one name after the bake), and, with a USD stage, a USD
+    identifier (the stage's field:NAME relationship failed in pxr after every frame)."""
+    where = f"{source}: [output] " if source else ""
+    for other, made in (("gradient", gradient), ("surface", shape)):
+        if name == other and made:
+            why = "gradient = true (--gradient)" if other == "gradient" else "the shape's level set ([shape], --shape)"
+            raise JobError(f"{where}grid_name = {name!r} (--grid-name) is the name of the {other} grid that {why} "
+                           "writes beside it; give another name")
+    if any(str(f).lower().endswith(USD_OUTPUTS) for f in files):
+        try:
+            from pxr import Tf  # only for a USD output: pxr is slow to import
+        except ImportError:
+            raise JobError("writing USD needs the usd-core package (pxr)") from None
+        if not Tf.IsValidIdentifier(name):
+            raise JobError(f"{where}grid_name = {name!r} (--grid-name) is not a USD identifier, which the "
+                           "USD stage's field names must be: ASCII letters, digits and _, not starting with a digit")
 
 
 def resolve_grid(job: Job, mesh=None) -> Grid:
@@ -479,18 +532,18 @@ def _as_list(value):
 
 def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resolution: int | None = None,
              voxel_size: float | None = None, streamed: bool = False, mask: str | None = None,
-             mesh: str | None = None, band: float | None = None, cutoff: float | None = None,
-             margin: float | None = None, shape: str | None = None, displace: bool = False,
+             mesh: str | os.PathLike | None = None, band: float | None = None, cutoff: float | None = None,
+             margin: float | None = None, shape: str | os.PathLike | None = None, displace: bool = False,
              time: float | None = None, frames=None, fps: float | None = None, axis: str | None = None,
              speed: float | None = None, grid_name: str | None = None, gradient: bool = False,
-             exr_layout: str | None = None, half: bool = False, channels=None, device: str | None = None) -> Job:
+             exr_layout: str | None = None, half: bool = False, channels=None, device: str | int | None = None) -> Job:
     """A Job from keywords (the Python API's way to say what the CLI and presets say): `field`
     a NoiseSpec or TextureSpec; the domain from `grid` (a Grid: its bounds and voxel size) or
     `bounds` ((x0, y0, z0), (x1, y1, z1)) with `resolution` or `voxel_size`, or from the mesh;
     `mask` "band" | "inside" | "above" for sparse bakes; `shape` a mesh to trim to; `channels`
     a texture's channels to bake and write (density among them; default all). Checked exactly
-    as a preset is: a keyword given (not None; the flags streamed, displace, gradient and half
-    when true) is a key of the job, refused where it does not apply whatever its value (fps 24
+    as a preset is: a keyword given (not None; the flags streamed, displace, gradient and half,
+    bools, when true) is a key of the job, refused where it does not apply whatever its value (fps 24
     with one time, grid_name "density" for a texture); fps defaults to 24, axis to "z", speed
     to 1, grid_name to "density" and exr_layout to "slices"."""
     if getattr(field, "kind", None) not in ("noise", "texture"):
@@ -500,11 +553,20 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
     if isinstance(files, bytes) or not isinstance(files, (list, tuple)) or not all(
             isinstance(f, (str, os.PathLike)) and not isinstance(f, bytes) for f in files):
         raise JobError(f"files = {files!r} must be output paths (a str or os.PathLike, or a list of them)")
+    # flags: given means true, and only a bool says so (half=0 was taken for "not given")
+    for key, value in (("streamed", streamed), ("displace", displace), ("gradient", gradient), ("half", half)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise JobError(f"{key} = {value!r} must be True or False")
+    mesh, shape = _path_of(mesh), _path_of(shape)
+    if device is not None and not _TYPES[("device", "name")][1](device):  # as a preset's [device] name
+        raise JobError(f"device = {device!r} must be {_TYPES[('device', 'name')][0]}")
     section, fdict = _field_to_dict(field)
     if section == "texture" and (time is not None or frames is not None):
         fdict.pop("time", None)  # the job's time or frames set a texture's own time
     data: dict[str, Any] = {section: fdict}
     g: dict[str, Any] = {}
+    if grid is not None and not isinstance(grid, Grid):
+        raise JobError(f"grid = {grid!r} must be a voxbake Grid (Grid.from_bounds), or use bounds=")
     if grid is not None:
         given = [k for k, v in (("bounds", bounds), ("resolution", resolution), ("voxel_size", voxel_size))
                  if v is not None]
@@ -512,7 +574,11 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
             raise JobError(f"{', '.join(given)}: the grid gives the bounds and the voxel size already")
         g = {"bounds_min": list(grid.bounds_min), "bounds_max": list(grid.bounds_max), "voxel_size": grid.voxel_size}
     elif bounds is not None:
-        g = {"bounds_min": list(bounds[0]), "bounds_max": list(bounds[1])}
+        corners = _as_list(bounds) if not isinstance(bounds, (str, bytes)) else bounds
+        if not isinstance(corners, list) or len(corners) != 2 or not all(
+                isinstance(_as_list(c), list) and not isinstance(c, (str, bytes)) for c in corners):
+            raise JobError(f"bounds = {bounds!r} must be two corners, ((x0, y0, z0), (x1, y1, z1))")
+        g = {"bounds_min": _as_list(corners[0]), "bounds_max": _as_list(corners[1])}
     if grid is None:
         g.update({k: v for k, v in (("resolution", resolution), ("voxel_size", voxel_size)) if v is not None})
     if g:
@@ -537,5 +603,13 @@ def make_job(field, files=(), *, grid: Grid | None = None, bounds=None, resoluti
     if channels is not None:  # any iterable of names as a list; anything else as given, for the check to name
         data["output"]["channels"] = channels if isinstance(channels, str) else _as_list(channels)
     if device is not None:
-        data["device"] = {"name": str(device)}
+        data["device"] = {"name": device}
     return job_from_dict(data)
+
+
+def _path_of(value):
+    """An os.PathLike of a str as its text (as `files` takes it); anything else as given, for the
+    job's checks to name."""
+    if isinstance(value, os.PathLike) and isinstance(os.fspath(value), str):
+        return os.fspath(value)
+    return value

@@ -51,10 +51,12 @@ from pathlib import Path
 
 import tomli_w
 
+from voxbake.checks import check_path
 from voxbake.domain.mesh import BUILT_IN_MESHES
 from voxbake.errors import VoxbakeError
 from voxbake.files.atomic import atomic_output, check_output_path
-from voxbake.job.model import Job, check_sections, job_from_dict, job_to_dict
+from voxbake.job.model import (Job, JobError, check_sections, exr_layout_applies, fps_applies, job_from_dict,
+                               job_to_dict)
 
 
 class PresetError(VoxbakeError):
@@ -82,13 +84,15 @@ def _preset_text(path: Path) -> str:
 def read_preset(path) -> dict:
     """A preset file's sections, checked, with mesh paths made relative to the file (like an
     include); PresetError names the file and key."""
-    path = Path(path)
+    path = check_path(path, "a preset's path", JobError)
     try:
         data = tomllib.loads(_preset_text(path))
     except OSError as err:
         raise PresetError(f"{path}: cannot read preset ({err.strerror})") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise PresetError(f"{path}: not valid TOML ({err})") from None
+    except ValueError as err:  # a NUL in the path ("embedded null byte")
+        raise PresetError(f"{str(path)!r}: cannot read preset ({err})") from None
     if not data:  # an emptied or truncated file is not "the defaults"
         raise PresetError(f"{path}: the preset is empty (no sections, no keys): nothing to bake; "
                           "a preset names at least its field ([noise] or [texture]) or its outputs")
@@ -104,9 +108,30 @@ def read_preset(path) -> dict:
 
 
 def merge(base: dict, overrides: dict) -> dict:
-    """`overrides` (sections of typed options) on top of `base`: keys replace keys; giving
-    resolution or voxel_size replaces the other; a field section of another kind replaces it."""
+    """`overrides` (sections of typed options) on top of `base` (a preset's): keys replace keys;
+    giving resolution or voxel_size replaces the other; a field section of another kind replaces
+    it. Options override the preset (README), so a setting of one kind replaces base's of that
+    kind, which is never refused in its stead: a time or frame range replaces base's time and
+    frames (and a texture's own time); a sparse mask, shape or streamed bake of another kind
+    replaces base's domain with its keys; and base's exr_layout and fps go with the outputs or
+    frames they applied to (no .exr left; neither frames nor a USD stage). What `overrides`
+    says is kept whole, for the job's checks to refuse where it does not apply."""
+    if not isinstance(overrides, dict) or not all(isinstance(v, dict) for v in overrides.values()):
+        raise JobError(f"overrides = {overrides!r} must be a dict of sections, each a dict of keys "
+                       "({'grid': {'resolution': 64}})")
     out = copy.deepcopy(base)
+    typed_time = overrides.get("time", {})
+    if "time" in typed_time or "frames" in typed_time:
+        for k in ("time", "frames"):
+            out.get("time", {}).pop(k, None)
+        if isinstance(out.get("texture"), dict):
+            out["texture"].pop("time", None)
+    domain = _domain(overrides)
+    if domain is not None and domain != _domain(base):
+        out.pop("sparse", None)
+        out.pop("shape", None)
+        if isinstance(out.get("output"), dict):
+            out["output"].pop("streamed", None)
     for section, values in overrides.items():
         if section == "grid" and ("resolution" in values or "voxel_size" in values):
             for k in ("resolution", "voxel_size"):
@@ -116,12 +141,34 @@ def merge(base: dict, overrides: dict) -> dict:
             if other in out and values.get("name", values.get("noise")) is not None:
                 out.pop(other)
         out.setdefault(section, {}).update(values)
+    output, timing = out.get("output"), out.get("time")
+    typed_output = overrides.get("output", {})
+    if isinstance(output, dict) and isinstance(output.get("files"), list):
+        files = [str(f) for f in output["files"]]
+        if "files" in typed_output and "exr_layout" not in typed_output and not exr_layout_applies(files):
+            output.pop("exr_layout", None)
+        replaced = "files" in typed_output or "time" in typed_time or "frames" in typed_time
+        if isinstance(timing, dict) and "fps" in timing and "fps" not in typed_time and replaced and \
+                ("time" in timing or "frames" in timing) and not fps_applies(timing.get("frames"), files):
+            timing.pop("fps")
     return out
+
+
+def _domain(sections: dict):
+    """The domain `sections` choose, where they choose one: ("shape",), ("sparse", MASK) or
+    ("streamed",); None where they leave it to another's sections or the default."""
+    if isinstance(sections.get("shape"), dict) and "mesh" in sections["shape"]:
+        return ("shape",)
+    if isinstance(sections.get("sparse"), dict) and "mask" in sections["sparse"]:
+        return ("sparse", sections["sparse"]["mask"])
+    if isinstance(sections.get("output"), dict) and "streamed" in sections["output"]:
+        return ("streamed",)
+    return None
 
 
 def load_job(path, overrides: dict | None = None) -> Job:
     """The job of a preset file, with `overrides` on top; errors name the file and key."""
-    data = merge(read_preset(path), overrides or {})
+    data = merge(read_preset(path), {} if overrides is None else overrides)
     try:
         return job_from_dict(data, str(path))
     except VoxbakeError as err:
@@ -132,6 +179,7 @@ def job_toml(job: Job, folder=None) -> str:
     """The job as TOML text: load_job of it gives the same job. Mesh files are written relative
     to `folder` (where the preset will live: read_preset takes them relative to the file), or
     as absolute paths when no folder is given."""
+    _check_job(job, "job_toml")
     data = job_to_dict(job)
     for section in ("sparse", "shape"):
         mesh = data.get(section, {}).get("mesh")
@@ -143,7 +191,13 @@ def job_toml(job: Job, folder=None) -> str:
 
 def save_job(job: Job, path) -> Path:
     """Write the job as a TOML preset, atomically (mesh files relative to it)."""
+    _check_job(job, "save_job")
     path = check_output_path(path, (".toml",))
     with atomic_output(path) as tmp:
         Path(tmp).write_text(job_toml(job, path.parent))
     return path
+
+
+def _check_job(job, function: str) -> None:
+    if not isinstance(job, Job):  # a str or dict failed as "no attribute 'field'"
+        raise JobError(f"{function} takes a Job (make_job, load_job), got {type(job).__name__}")
