@@ -54,11 +54,11 @@ def test_inspect_sparse_counts_active_voxels_only(files):
 
 
 def test_inspect_exr(files):
-    (d,) = inspect_file(files["exr"])
+    d, g = inspect_file(files["exr"])
     baked = bake_dense(SPEC, GRID, gradient=True)  # the EXR keeps both grids: density, gradient.x .y .z
-    assert d.values.shape == baked.values.shape + (4,)
-    assert np.array_equal(d.values[..., 0], baked.values) and np.array_equal(d.values[..., 1:], baked.gradient)
-    assert d.grid_class == "z-slices"
+    assert (d.name, d.value_type, g.name, g.value_type) == ("density", "float", "gradient", "vec3s")
+    assert np.array_equal(d.values, baked.values) and np.array_equal(g.values, baked.gradient)
+    assert d.grid_class == g.grid_class == "z-slices"
 
 
 def test_inspect_errors(tmp_path):

@@ -59,15 +59,31 @@ class GridReport:
         return d
 
 
+STATS_CHUNK = 1 << 22  # values converted to float64 at a time (32 MiB), not the whole grid at once
+
+
 def _stats(values: np.ndarray):
     """min, max, mean, histogram and bin edges of the finite values (vector lengths for vectors);
-    NaN statistics and empty histograms when there are none (see GridReport.to_dict)."""
-    finite = values[np.isfinite(values)] if values.ndim == 3 else \
-        np.linalg.norm(values[np.isfinite(values).all(axis=-1)], axis=-1)
+    NaN statistics and empty histograms when there are none (see GridReport.to_dict). Sums,
+    lengths and bin widths are float64: float32 values near its 3.4e38 limit overflow float32."""
+    if values.ndim == 3:
+        finite = values[np.isfinite(values)]
+    else:
+        rows = values[np.isfinite(values).all(axis=-1)]
+        finite = np.empty(len(rows), np.float64)
+        for at in range(0, len(rows), STATS_CHUNK):
+            finite[at:at + STATS_CHUNK] = np.linalg.norm(rows[at:at + STATS_CHUNK].astype(np.float64), axis=-1)
     if finite.size == 0:
         return math.nan, math.nan, math.nan, [], []
-    counts, edges = np.histogram(finite, bins=HISTOGRAM_BINS)
-    return float(finite.min()), float(finite.max()), float(finite.mean()), counts.tolist(), edges.tolist()
+    lo, hi = float(finite.min()), float(finite.max())
+    # numpy widens a constant's range by 0.5 each side, which 1e20 does not notice (0-wide bins)
+    pad = max(0.5, float(np.spacing(abs(lo))) * HISTOGRAM_BINS) if lo == hi else 0.0
+    counts, edges = np.zeros(HISTOGRAM_BINS, np.int64), None
+    for at in range(0, finite.size, STATS_CHUNK):  # one range for every chunk: the counts add up
+        part, edges = np.histogram(finite[at:at + STATS_CHUNK].astype(np.float64), bins=HISTOGRAM_BINS,
+                                   range=(lo - pad, hi + pad))
+        counts += part
+    return lo, hi, float(finite.mean(dtype=np.float64)), counts.tolist(), edges.tolist()
 
 
 def _nonfinite(values: np.ndarray) -> int:
@@ -163,7 +179,7 @@ def inspect_vdb(path) -> list[GridReport]:
 def inspect_exr(path) -> list[GridReport]:
     import OpenEXR
 
-    from voxbake.files.exr import read_exr_volume
+    from voxbake.files.exr import read_exr_channels
 
     from voxbake.files.atomic import IncompleteFile
     from voxbake.files.verify import check_exr_file, quiet_native_output
@@ -180,20 +196,47 @@ def inspect_exr(path) -> list[GridReport]:
     if "voxbake:dims" not in header:
         raise InspectError(f"{path}: an EXR image without voxbake's volume attributes "
                            "(voxbake:dims); not a volume")
-    values, header = read_exr_volume(path)
+    values, names, header = read_exr_channels(path)
     values = values.astype(np.float32)
+    if values.ndim == 3:
+        values = values[..., np.newaxis]
     vs = float(header["voxbake:voxelSize"])
-    vmin, vmax, mean, hist, edges = _stats(values)
     dims = values.shape[:3]
-    kind = "float" if values.ndim == 3 else f"vec{values.shape[3]}"
-    return [GridReport("volume", kind, header["voxbake:layout"], (vs, vs, vs),
-                       tuple(float(v) for v in header["voxbake:origin"]), (0, 0, 0),
-                       tuple(d - 1 for d in dims), int(np.prod(dims)), vmin, vmax, mean, hist, edges,
-                       {"layout": header["voxbake:layout"]}, values, _nonfinite(values))]
+    reports = []
+    for name, channels in _exr_grids(names):
+        columns = [names.index(c) for c in channels]
+        grid = values[..., columns[0]] if len(columns) == 1 else values[..., columns]
+        vmin, vmax, mean, hist, edges = _stats(grid)
+        reports.append(GridReport(
+            name, "float" if grid.ndim == 3 else "vec3s", header["voxbake:layout"], (vs, vs, vs),
+            tuple(float(v) for v in header["voxbake:origin"]), (0, 0, 0), tuple(d - 1 for d in dims),
+            int(np.prod(dims)), vmin, vmax, mean, hist, edges,
+            {"layout": header["voxbake:layout"], "channels": " ".join(channels)}, grid, _nonfinite(grid)))
+    return reports
+
+
+def _exr_grids(names: list[str]) -> list[tuple[str, tuple]]:
+    """(grid name, its channels) for an EXR's channels, named as the .vdb of the same bake names
+    its grids (voxbake.job.run writes them so): R, G, B are "Cd", NAME.x .y .z the vector NAME,
+    every other channel a scalar grid of its name. A name a channel already has is not taken
+    for a vector: its components are then scalars too."""
+    groups = {"Cd": ("R", "G", "B")}
+    groups.update({n[:-2]: tuple(n[:-1] + a for a in "xyz") for n in names if n.endswith(".x") and len(n) > 2})
+    vectors = {name: chans for name, chans in groups.items()
+               if name not in names and all(c in names for c in chans)}
+    grids, taken = [], set()
+    for n in names:  # in the order of the channels: Cd first, as the bake writes it
+        if n in taken:
+            continue
+        vector = next(((name, chans) for name, chans in vectors.items() if n in chans), None)
+        grids.append(vector or (n, (n,)))
+        taken.update(grids[-1][1])
+    return grids
 
 
 def inspect_file(path) -> list[GridReport]:
-    """Reports on every grid of a .vdb file, or on the volume of a voxbake .exr file."""
+    """Reports on every grid of a .vdb file, or of a voxbake .exr file (its channels grouped
+    into the grids the bake wrote: see _exr_grids)."""
     path = check_path(path, "a volume file's path", InspectError)
     if path.is_dir():
         raise InspectError(f"{path}: is a folder, not a file; give a .vdb or .exr file")

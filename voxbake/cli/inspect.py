@@ -6,7 +6,8 @@ import json
 from pathlib import Path
 
 from voxbake.analysis.inspect import InspectError, inspect_file
-from voxbake.files.pictures import STYLES, render
+from voxbake.errors import ParameterError
+from voxbake.files.pictures import STYLES, check_volume_fits, render
 from voxbake.cli.options import _number, name_text, path_text
 
 EXAMPLE = """examples:
@@ -76,6 +77,11 @@ def _picture(args, reports):
         chose = "" if args.style is not None else f" (the default for grid {r.name!r})"
         args.usage_error(f"--level {args.level:g} is an isosurface's level: --style {style}{chose} draws no "
                          "isosurface; give --style iso")
+    if style == "volume":  # before the report: VTK's failure would leave a blank picture
+        try:
+            check_volume_fits(r.values.shape, r.name)
+        except ParameterError as err:
+            raise InspectError(f"{args.file}: {err}") from None
     level = None
     if style == "iso":
         level = args.level if args.level is not None else (0.0 if level_set else r.mean)

@@ -21,7 +21,7 @@ from voxbake.version import __version__
 from voxbake.files.atomic import atomic_output, check_output_path
 from voxbake.files.atomic import IncompleteFile
 from voxbake.files.half import check_half_range
-from voxbake.files.verify import UnreadableFile, check_exr_file, exr_verifier, quiet_native_output
+from voxbake.files.verify import UnreadableFile, _part_name, check_exr_file, exr_verifier, quiet_native_output
 from voxbake.errors import OutputError, ParameterError
 from voxbake.domain.grid import Grid
 
@@ -115,6 +115,14 @@ def write_exr_file(exr, tmp, path) -> None:
 
 def read_exr_volume(path) -> tuple[np.ndarray, dict]:
     """Read a file written by write_exr back into an [x, y, z(, c)] array and its header."""
+    volume, _, header = read_exr_channels(path)
+    return volume, header
+
+
+def read_exr_channels(path) -> tuple[np.ndarray, list[str], dict]:
+    """read_exr_volume's array and header, with the names of its channels in the order of the
+    array's last axis (one name for an [x, y, z] array): R, G, B, A, Y first, then the rest
+    in the file's (alphabetical) order."""
     try:
         f = check_exr_file(path)
     except IncompleteFile as err:
@@ -128,8 +136,14 @@ def read_exr_volume(path) -> tuple[np.ndarray, dict]:
     if len(f.parts) != expected:
         raise UnreadableFile(f"{path}: {len(f.parts)} parts where voxbake:dims {(nx, ny, nz)} needs {expected}")
 
+    first = ("R", "G", "B", "A", "Y")
+    names = sorted(f.parts[0].channels, key=lambda n: first.index(n) if n in first else len(first))
+    for p in f.parts[1:]:  # one volume: every slice holds the same channels
+        if sorted(p.channels) != sorted(names):
+            raise UnreadableFile(f"{path}: part {_part_name(p)!r} holds channels {sorted(p.channels)}, "
+                                 f"not {sorted(names)} as the first does")
+
     def stack(chans: dict):
-        names = sorted(chans, key=lambda n: "RGBAY".find(n) if n in "RGBAY" else 9)
         arrays = [chans[n].pixels for n in names]
         return arrays[0] if len(arrays) == 1 else np.stack(arrays, axis=-1)
 
@@ -141,4 +155,4 @@ def read_exr_volume(path) -> tuple[np.ndarray, dict]:
         slices = [atlas[(k // cols) * ny:(k // cols + 1) * ny, (k % cols) * nx:(k % cols + 1) * nx]
                   for k in range(nz)]
     volume = np.stack([np.swapaxes(img[::-1], 0, 1) for img in slices], axis=2)
-    return volume, header
+    return volume, names, header

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import os
 
 import numpy as np
 
 from voxbake.files.atomic import atomic_output, check_output_path, suffix_lowered
-from voxbake.files.verify import image_verifier
+from voxbake.files.verify import image_verifier, quiet_native_output
 from voxbake.errors import OutputError, ParameterError
 
 STYLES = ("volume", "iso", "slices")
@@ -20,6 +21,37 @@ def pyvista_offscreen():
     import pyvista
 
     return pyvista
+
+
+@functools.lru_cache(maxsize=1)
+def volume_texture_limit() -> int | None:
+    """The most voxels along an axis that volume rendering takes here: OpenGL's
+    MAX_3D_TEXTURE_SIZE (2048 with Mesa's software renderer), as VTK's volume mapper loads the
+    whole volume as one 3D texture; None where the driver does not say. Past it VTK prints an
+    error and draws nothing: the picture came out blank."""
+    pv = pyvista_offscreen()
+    from vtkmodules.vtkRenderingOpenGL2 import vtkTextureObject
+
+    plotter = pv.Plotter(off_screen=True, window_size=[8, 8])
+    try:
+        plotter.ren_win.Initialize()  # the context the limit is asked of
+        limit = int(vtkTextureObject.GetMaximumTextureSize3D(plotter.ren_win))
+    except Exception:  # no OpenGL context here: the render itself will say why
+        limit = -1
+    finally:
+        plotter.close()
+    return limit if limit > 0 else None
+
+
+def check_volume_fits(shape, name: str | None = None) -> None:
+    """ParameterError, naming the grid and its dimensions, when a volume of `shape` (nx, ny,
+    nz, ...) is longer along an axis than volume rendering takes here (volume_texture_limit)."""
+    limit = volume_texture_limit()
+    if limit is not None and max(shape[:3]) > limit:
+        dims = " x ".join(f"{n:,}" for n in shape[:3])
+        raise ParameterError(f"{f'grid {name!r}' if name else 'the volume'} is {dims} voxels: volume rendering "
+                             f"here takes at most {limit:,} along an axis (OpenGL's MAX_3D_TEXTURE_SIZE); "
+                             "draw it as slices or an isosurface")
 
 
 def image_data(values: np.ndarray, voxel_size, origin, name: str = "values"):
@@ -57,6 +89,8 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str | No
     if show and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise OutputError("--show needs a display (DISPLAY or WAYLAND_DISPLAY is not set); use --render PNG")
     pv = pyvista_offscreen()
+    if style == "volume":
+        check_volume_fits(values.shape, name)
     img = image_data(values, voxel_size, origin)
     finite = values[np.isfinite(values)]
     if finite.size == 0:  # nothing a colour scale or a level could be made from
@@ -90,9 +124,21 @@ def render(values: np.ndarray, voxel_size, origin, path=None, *, style: str | No
         plotter.add_text(title, font_size=10, color="black")
     plotter.camera_position = "iso"
     if path is not None:
+        from voxbake.domain.mesh import _quiet_vtk
+
         with atomic_output(path, verify=image_verifier("PNG", size=tuple(window))) as tmp, \
                 suffix_lowered(tmp) as written:
-            plotter.screenshot(str(written))
+            # VTK reports a volume it cannot draw (a texture too large, no memory for it) on
+            # stderr and in its log, then writes a blank picture: its errors refuse the picture
+            with quiet_native_output(), _quiet_vtk() as catcher:
+                plotter.screenshot(str(written))
+            if catcher.error_events:
+                plotter.close()
+                event = catcher.error_events[0]  # pyvista's VtkEvent: the class and its message
+                alert = (event.alert.strip().splitlines() or ["an error"])[0]
+                complaint = f"{event.name + ': ' if event.name else ''}{alert}"
+                raise OutputError(f"{path}: VTK could not draw {f'grid {name!r}' if name else 'the volume'} "
+                                  f"({complaint[:120]}); nothing was written")
     if show:
         plotter.show()
     plotter.close()

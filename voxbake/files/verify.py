@@ -74,15 +74,29 @@ class GridDescriptor:
 
 
 class _Reader:
-    def __init__(self, data: bytes):
-        self.data, self.at = data, 0
+    """Fields read from an open file as far as they are needed (a header's metadata can pass
+    64 KiB and a grid name 4 KiB; the grids' data, gigabytes, is never read). `where` names
+    the part being read in the message for a file that ends inside it."""
+
+    def __init__(self, f, size: int, at: int, where: str):
+        self.f, self.size, self.at, self.where = f, size, at, where
+
+    def _need(self, n: int) -> None:
+        if n < 0 or self.at + n > self.size:
+            raise IncompleteFile(f"truncated: the file ends at byte {self.size:,} inside {self.where}")
 
     def take(self, n: int) -> bytes:
-        if n < 0 or self.at + n > len(self.data):
-            raise IncompleteFile(f"truncated: the file ends at byte {len(self.data):,} inside its header")
-        out = self.data[self.at:self.at + n]
+        self._need(n)
+        self.f.seek(self.at)
+        out = self.f.read(n)
+        if len(out) != n:  # shorter than its size said a moment ago: cut while being read
+            raise IncompleteFile(f"truncated: the file ends at byte {self.at + len(out):,} inside {self.where}")
         self.at += n
         return out
+
+    def skip(self, n: int) -> None:
+        self._need(n)
+        self.at += n
 
     def unpack(self, fmt: str):
         return struct.unpack("<" + fmt, self.take(struct.calcsize("<" + fmt)))
@@ -90,8 +104,15 @@ class _Reader:
     def string(self) -> str:
         (n,) = self.unpack("I")
         if n > 1 << 20:
-            raise IncompleteFile("damaged header: an implausible string length")
-        return self.take(n).decode("latin-1")
+            raise IncompleteFile(f"damaged: an implausible string length in {self.where}")
+        try:  # OpenVDB writes names as they are in C++: UTF-8
+            return self.take(n).decode("utf-8")
+        except UnicodeDecodeError:
+            raise IncompleteFile(f"damaged: a name in {self.where} that is not UTF-8 text") from None
+
+    def skip_string(self) -> None:
+        (n,) = self.unpack("I")
+        self.skip(n)
 
 
 def read_vdb_descriptors(path) -> tuple[list[GridDescriptor], int]:
@@ -100,42 +121,40 @@ def read_vdb_descriptors(path) -> tuple[list[GridDescriptor], int]:
     file's size. The binding gives names and types but not the offsets, which tell a truncated
     file from a complete one. Raises IncompleteFile."""
     path = Path(path)
-    size = path.stat().st_size
     with open(path, "rb") as f:
-        head = f.read(1 << 16)
-    r = _Reader(head)
-    magic, version = r.unpack("qI")
-    if magic != VDB_MAGIC:
-        raise IncompleteFile("not an OpenVDB file (bad magic number)")
-    if version < 222:
-        raise IncompleteFile(f"OpenVDB file format {version} is older than 222, which voxbake reads")
-    r.unpack("II")  # library major, minor
-    (has_offsets,) = r.unpack("B")
-    r.take(36)  # UUID
-    (meta_count,) = r.unpack("i")
-    if not 0 <= meta_count < 1 << 16:
-        raise IncompleteFile("damaged header: an implausible metadata count")
-    for _ in range(meta_count):
-        r.string()
-        r.string()
-        (n,) = r.unpack("i")
-        r.take(n)
-    if not has_offsets:
-        raise IncompleteFile("a .vdb file without grid offsets (not written by OpenVDB 2+)")
-    (count,) = r.unpack("i")
-    if not 0 <= count < 1 << 16:
-        raise IncompleteFile("damaged header: an implausible grid count")
-    grids = []
-    with open(path, "rb") as f:
+        size = os.fstat(f.fileno()).st_size
+        r = _Reader(f, size, 0, "its header")
+        magic, version = r.unpack("qI")
+        if magic != VDB_MAGIC:
+            raise IncompleteFile("not an OpenVDB file (bad magic number)")
+        if version < 222:
+            raise IncompleteFile(f"OpenVDB file format {version} is older than 222, which voxbake reads")
+        r.unpack("II")  # library major, minor
+        (has_offsets,) = r.unpack("B")
+        r.skip(36)  # UUID
+        (meta_count,) = r.unpack("i")
+        if not 0 <= meta_count < 1 << 16:
+            raise IncompleteFile("damaged header: an implausible metadata count")
+        for _ in range(meta_count):  # name, type name, value: skipped, not read
+            r.skip_string()
+            r.skip_string()
+            (n,) = r.unpack("i")
+            r.skip(n)
+        if not has_offsets:
+            raise IncompleteFile("a .vdb file without grid offsets (not written by OpenVDB 2+)")
+        (count,) = r.unpack("i")
+        if not 0 <= count < 1 << 16:
+            raise IncompleteFile("damaged header: an implausible grid count")
+        grids = []
         for _ in range(count):
             # each descriptor sits right before its grid; the next one starts at this one's end
-            f.seek(r.at if not grids else grids[-1].end_pos)
-            chunk = f.read(4096)
-            d = _Reader(chunk)
+            d = _Reader(f, size, r.at if not grids else grids[-1].end_pos, f"grid {len(grids) + 1}'s descriptor")
             try:
                 name, type_name, _parent = d.string(), d.string(), d.string()
                 grid_pos, block_pos, end_pos = d.unpack("qqq")
-            except IncompleteFile:
+            except IncompleteFile as err:
+                if not str(err).startswith("truncated"):
+                    raise
                 raise IncompleteFile(f"truncated: the file ends inside grid {len(grids) + 1}'s descriptor "
                                      f"({size:,} bytes)") from None
             if not (0 < grid_pos <= block_pos <= end_pos):
