@@ -37,3 +37,22 @@ def rng():
 
 def random_points(count, low, high, seed=1):
     return np.random.default_rng(seed).uniform(low, high, (count, 3)).astype(np.float32)
+
+
+def refused(capsys, argv, *words, code=1, alone=False):
+    """Run the CLI on `argv`: it exits `code` with one error line holding every one of `words`
+    (after the one-line usage for a usage error), no traceback and nothing "unexpected"; with
+    `alone`, that line is all of stderr (code 1). Returns the line."""
+    from voxbake.cli.main import main
+
+    got = main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    assert got == code, err
+    assert "Traceback" not in err and "unexpected" not in err, err
+    lines = [line for line in err.splitlines() if ": error: " in line]
+    assert len(lines) == 1, err
+    if alone and code != 2:
+        assert err.strip() == lines[0], err
+    for w in words:
+        assert w in lines[0], err
+    return lines[0]

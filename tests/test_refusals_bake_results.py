@@ -5,16 +5,7 @@ frames of no active voxel, whose statistics are none rather than a min and max o
 import pytest
 
 from voxbake.cli.main import main
-
-
-def refused(capsys, argv, *words):
-    assert main([str(a) for a in argv]) == 1
-    err = capsys.readouterr().err
-    lines = [line for line in err.splitlines() if ": error: " in line]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for w in words:
-        assert w in lines[0], err
-    return lines[0]
+from conftest import refused
 
 
 @pytest.mark.parametrize("suffix, what", [(".vdb", "grid 'density'"), (".exr", "EXR channel 'density'")])

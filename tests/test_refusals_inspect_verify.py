@@ -19,22 +19,15 @@ from voxbake.files.exr import write_exr
 from voxbake.files import pictures
 from voxbake.files.verify import read_vdb_descriptors, vdb_verifier
 from voxbake.openvdb_binding import vdb
+import conftest
 
 GRID = Grid.from_bounds((0, 0, 0), (1, 1, 1), resolution=4)
 ONES = np.ones((4, 4, 4), np.float32)
 
 
 def refused(capsys, argv, *words, code=1):
-    """The CLI exits `code` with one error line on stderr (after the usage for a usage error)
-    naming each of `words`."""
-    got = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    lines = [line for line in err.splitlines() if ": error: " in line]
-    assert got == code and len(lines) == 1 and (code == 2 or err.strip() == lines[0]), err
-    assert "Traceback" not in err, err
-    for w in words:
-        assert w in lines[0], err
-    return lines[0]
+    """As conftest's, and the error line is all of stderr (after the usage for a usage error)."""
+    return conftest.refused(capsys, argv, *words, code=code, alone=True)
 
 
 def cut(path, size, tmp_path):

@@ -16,19 +16,7 @@ from voxbake.domain.grid import Grid
 from voxbake.errors import ParameterError, VoxbakeError
 from voxbake.job.model import JobError, job_from_dict, make_job
 from voxbake.job.presets import job_toml, load_job, merge, save_job
-
-
-def refused(capsys, argv, *words, code=1):
-    """Run argv: it exits `code` with one error line holding every word; that line."""
-    got = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert got == code, err
-    assert "Traceback" not in err and "unexpected" not in err, err
-    lines = [line for line in err.splitlines() if ": error: " in line]
-    assert len(lines) == 1, err
-    for w in words:
-        assert w in lines[0], err
-    return lines[0]
+from conftest import refused
 
 
 def dry_run(capsys, argv) -> str:

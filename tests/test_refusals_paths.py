@@ -13,19 +13,7 @@ from PIL import Image
 from voxbake.cli.main import main
 from voxbake.errors import OutputError
 from voxbake.openvdb_binding import vdb
-
-
-def refused(capsys, argv, *words, code=1):
-    """Run argv: it exits `code` with one error line holding every word; that line."""
-    got = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert got == code, err
-    assert "Traceback" not in err and "unexpected" not in err, err
-    lines = [line for line in err.splitlines() if ": error: " in line]
-    assert len(lines) == 1, err
-    for w in words:
-        assert w in lines[0], err
-    return lines[0]
+from conftest import refused
 
 
 @pytest.fixture
