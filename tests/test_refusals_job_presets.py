@@ -202,3 +202,24 @@ def test_the_api_takes_path_like_meshes_and_bool_flags(tmp_path):
         make_job(NOISE, "a.vdb", shape=Path("x\0.obj"))
     with pytest.raises(VoxbakeError):
         job_from_dict({"noise": {}, "output": {"files": ["a.vdb"]}, "device": {"name": 1.5}})
+
+
+def test_the_presets_mesh_goes_on_to_a_typed_mask_that_takes_one(tmp_path):
+    """A preset's inside mask with its mesh and a typed --sparse band: the band bake keeps the
+    mesh (the merge dropped the whole [sparse] table, and the band then had none)."""
+    base = {"noise": {"noise": "perlin"}, "sparse": {"mask": "inside", "mesh": "torus"},
+            "output": {"files": [str(tmp_path / "a.vdb")]}}
+    merged = merge(base, {"sparse": {"mask": "band", "band": 0.1}})
+    assert merged["sparse"] == {"mask": "band", "mesh": "torus", "band": 0.1}
+    assert merge(base, {"shape": {"mesh": "sphere"}})["shape"] == {"mesh": "sphere"}
+    assert merge(base, {"sparse": {"mask": "above", "cutoff": 0.2}})["sparse"] == {"mask": "above", "cutoff": 0.2}
+
+
+def test_a_texture_time_of_its_default_beside_frames_is_taken_as_unset(tmp_path):
+    """--save-job wrote [texture] time = 0.0 beside [time] frames until this release."""
+    data = {"texture": {"name": "fire", "time": 0.0}, "time": {"frames": "1-3"},
+            "output": {"files": [str(tmp_path / "f_####.vdb")]}}
+    job = job_from_dict(data)
+    assert job.timing.frames is not None
+    with pytest.raises(JobError, match=r"\[texture\] time = 0\.5 and \[time\] frames"):
+        job_from_dict({**data, "texture": {"name": "fire", "time": 0.5}})

@@ -288,3 +288,13 @@ def test_transfer_passes_must_be_a_whole_number_in_range(passes):
 
     with pytest.raises(ParameterError, match=r"passes = .* must be a whole number in 1\.\.8"):
         transfer(EX, EX, block=8, passes=passes)
+
+
+@pytest.mark.parametrize("scale", [1e30, 1e38])
+def test_analogy_refuses_luminances_whose_squared_distances_overflow(scale):
+    """Every feature distance came out inf: one source pixel everywhere (device), or Python's
+    error (numpy)."""
+    from voxbake.synth.analogy import analogy
+
+    with pytest.raises(ParameterError, match=r"too far apart: the analogy's feature distances sum 55 squared"):
+        analogy(EX * scale, EX * scale, EX * scale, levels=1)

@@ -225,3 +225,52 @@ def test_a_swallowed_signal_ends_the_command_as_one(monkeypatch, capsys):
     assert main(["list", "noises"]) == 143
     assert capsys.readouterr().err.strip() == "voxbake list: terminated by SIGTERM"
     assert not errors._PENDING_SIGNAL
+
+
+def test_a_kept_signal_lets_a_writer_thread_finish_its_write(tmp_path):
+    """The runner waits for the write in flight on a signal: its thread's commit must not
+    raise the kept signal (that removed a frame the docs promise complete)."""
+    import threading
+
+    from voxbake import errors
+    from voxbake.files.atomic import atomic_output
+
+    def write():
+        with atomic_output(tmp_path / "frame.txt") as tmp:
+            tmp.write_text("x")
+
+    try:
+        try:
+            errors.signal_arrived(signal.SIGTERM)
+        except errors.Terminated:
+            pass
+        worker = threading.Thread(target=write)
+        worker.start()
+        worker.join()
+        assert (tmp_path / "frame.txt").read_text() == "x"
+    finally:
+        errors.signal_reported()
+
+
+def test_a_kept_signal_never_outlives_the_command(monkeypatch, capsys):
+    import voxbake.cli.main as cli_main
+    from voxbake import errors
+    from voxbake.errors import OutputError
+
+    def swallow_then_fail(args):
+        try:
+            errors.signal_arrived(signal.SIGTERM)
+        except errors.Terminated:
+            pass
+        raise OutputError("x.vdb: cannot write there")
+
+    real_build = cli_main.build_parser
+
+    def build():
+        parser = real_build()
+        parser._subparsers._group_actions[0].choices["list"].set_defaults(run=swallow_then_fail)
+        return parser
+
+    monkeypatch.setattr(cli_main, "build_parser", build)
+    assert cli_main.main(["list", "noises"]) == 1
+    assert not errors._PENDING_SIGNAL

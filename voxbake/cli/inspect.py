@@ -77,7 +77,7 @@ def _picture(args, reports):
         chose = "" if args.style is not None else f" (the default for grid {r.name!r})"
         args.usage_error(f"--level {args.level:g} is an isosurface's level: --style {style}{chose} draws no "
                          "isosurface; give --style iso")
-    if style == "volume":  # before the report: VTK's failure would leave a blank picture
+    if style == "volume" and not args.show:  # before the report: VTK's failure would leave a blank picture
         try:
             check_volume_fits(r.values.shape, r.name)
         except ParameterError as err:

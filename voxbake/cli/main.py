@@ -165,6 +165,13 @@ def _usable_streams() -> bool:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    finally:  # a signal kept for a command never outlives it (scripts and tests call main again)
+        signal_reported()
+
+
+def _main(argv: list[str] | None) -> int:
     if not _usable_streams():
         _say("voxbake: error: standard output is closed; give it somewhere to go (>/dev/null discards "
              "what voxbake prints)")
@@ -204,7 +211,6 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: error: {err}")
         return 1
     except KeyboardInterrupt:
-        signal_reported()
         _finish_queues()
         if args.debug:
             raise
@@ -212,7 +218,6 @@ def main(argv: list[str] | None = None) -> int:
         _say(f"{command}: interrupted")
         return 130
     except Terminated as err:
-        signal_reported()
         _finish_queues()
         if args.debug:
             raise

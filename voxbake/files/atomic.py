@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import threading
 import secrets
 from pathlib import Path
 from typing import Callable
@@ -226,7 +227,10 @@ def atomic_output(path, verify: Callable[[Path], None] | None = None):
             reason = f"{cause}: the file came out incomplete" if cause else "the file came out damaged"
             raise OutputError(f"{path}: writing failed ({reason}: {problem}); nothing was written")
         os.chmod(tmp, 0o666 & ~_umask())  # new files get the usual mode
-        raise_if_signalled()  # a signal a library swallowed (pxr's import) still stops the write
+        if threading.current_thread() is threading.main_thread():
+            # a signal a library swallowed (pxr's import) still stops the write; a frame's writer
+            # thread lets its write end, as the runner waits for it on a signal
+            raise_if_signalled()
         os.replace(tmp, path)
         _sync_folder(path.parent)
     except BaseException:

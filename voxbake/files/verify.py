@@ -112,6 +112,8 @@ class _Reader:
 
     def skip_string(self) -> None:
         (n,) = self.unpack("I")
+        if n > 1 << 20:  # as string(): a damaged length, not a cut file
+            raise IncompleteFile(f"damaged: an implausible string length in {self.where}")
         self.skip(n)
 
 

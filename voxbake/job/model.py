@@ -395,7 +395,9 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     if "time" in tsec and "frames" in tsec:
         raise _fail(source, "time", "give one time or a frame range, not both")
     own = data.get("texture", {})
-    if "time" in own and ("time" in tsec or "frames" in tsec):  # [time] would silently win
+    # [time] would silently win; a texture time of 0 (its default) beside frames is what
+    # --save-job wrote until this release, so that value is taken as unset (as fps = 24 is)
+    if "time" in own and own["time"] != 0.0 and ("time" in tsec or "frames" in tsec):
         key = "time" if "time" in tsec else "frames"
         raise JobError(f"{source + ': ' if source else ''}[texture] time = {own['time']!r} and [time] {key} = "
                        f"{tsec[key]!r} both set {field.name}'s time; give one of them")
@@ -475,10 +477,16 @@ def _check_grid_name(name: str, gradient: bool, shape: bool, files, source) -> N
             raise JobError(f"{where}grid_name = {name!r} (--grid-name) is the name of the {other} grid that {why} "
                            "writes beside it; give another name")
     if any(str(f).lower().endswith(USD_OUTPUTS) for f in files):
+        from voxbake.errors import raise_if_signalled
+        from voxbake.files.usd import load_pxr  # only for a USD output: pxr is slow to import
+
         try:
-            from pxr import Tf  # only for a USD output: pxr is slow to import
-        except ImportError:
-            raise JobError("writing USD needs the usd-core package (pxr)") from None
+            load_pxr()  # quietly: a signal its import swallows is raised here, not printed by pxr
+        except VoxbakeError as err:
+            raise JobError(str(err)) from None
+        raise_if_signalled()
+        from pxr import Tf
+
         if not Tf.IsValidIdentifier(name):
             raise JobError(f"{where}grid_name = {name!r} (--grid-name) is not a USD identifier, which the "
                            "USD stage's field names must be: ASCII letters, digits and _, not starting with a digit")

@@ -128,10 +128,16 @@ def merge(base: dict, overrides: dict) -> dict:
             out["texture"].pop("time", None)
     domain = _domain(overrides)
     if domain is not None and domain != _domain(base):
+        # the mesh goes on to a domain that takes one (band, inside or shape) unless one is typed
+        mesh = next((out[k]["mesh"] for k in ("sparse", "shape") if isinstance(out.get(k), dict)
+                     and "mesh" in out[k]), None)
         out.pop("sparse", None)
         out.pop("shape", None)
         if isinstance(out.get("output"), dict):
             out["output"].pop("streamed", None)
+        kept = domain[0] == "shape" or domain in (("sparse", "band"), ("sparse", "inside"))
+        if mesh is not None and kept and "mesh" not in overrides.get(domain[0], {}):
+            out.setdefault(domain[0], {})["mesh"] = mesh
     for section, values in overrides.items():
         if section == "grid" and ("resolution" in values or "voxel_size" in values):
             for k in ("resolution", "voxel_size"):

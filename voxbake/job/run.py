@@ -22,7 +22,7 @@ from voxbake.bake.shape import bake_shape, displacement_reach, shape_bricks
 from voxbake.bake.sparse import bake_bricks, bake_streamed, bricks_above_exact
 from voxbake.domain.grid import Grid
 from voxbake.domain.mesh import load_mesh
-from voxbake.errors import ParameterError, VoxbakeError
+from voxbake.errors import ParameterError, VoxbakeError, raise_if_signalled
 from voxbake.files.atomic import check_distinct, check_output_path, check_output_paths
 from voxbake.files.exr import write_exr
 from voxbake.files.vdb import VolumeGrid, conventional_class, write_vdb
@@ -107,6 +107,7 @@ def check_outputs(job: Job) -> None:
         from voxbake.files.usd import load_pxr  # (usd-core loads in about 0.3 s: only for a stage)
 
         load_pxr()
+        raise_if_signalled()  # a signal its import swallowed, before any frame is baked
     if usd and not any(Path(f).suffix.lower() == ".vdb" for f in files):
         raise JobError(f"{usd[0]}: a USD stage references the job's VDB files; add a .vdb output "
                        "(-o out/NAME.vdb, or out/NAME_####.vdb for frames)")
@@ -471,6 +472,7 @@ def run(job: Job, *, runtime: Runtime | None = None, quiet: bool = True, on_fram
             # cores took longer, and comparing those made the choice alternate frame by frame).
             work = float("inf")
             for i, (frame, t) in enumerate(times):
+                raise_if_signalled()  # one a library swallowed while the frame before was made
                 on = p
                 if beside_plan is not None and results and bake_beside_write(  # results: a write has ended
                         work, min(r.write_seconds for r in results), p.runtime.compute_units):

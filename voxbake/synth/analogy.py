@@ -34,7 +34,7 @@ import pyopencl as cl
 from voxbake.checks import finite_number
 from voxbake.errors import ParameterError
 from voxbake.progress import Progress
-from voxbake.synth.images import image_array, luminance, rgb_to_yiq, yiq_to_rgb
+from voxbake.synth.images import check_value_range, image_array, luminance, rgb_to_yiq, yiq_to_rgb
 from voxbake.synth.search import QUERIES, _check_fits, check_runtime, dimension_major, group_size, padded, program
 from voxbake.opencl.runtime import get_runtime
 
@@ -260,7 +260,13 @@ def analogy(a, a_prime, b, *, kappa: float = DEFAULT_KAPPA, levels: int | None =
     levels = auto_levels(a.shape, b.shape) if levels is None else int(levels)
     runtime = (runtime or get_runtime()) if backend == "device" else None
     y_a, y_ap = remap(luminance(a), luminance(a_prime), luminance(b))
-    pa, pap, pb = pyramid(y_a, levels), pyramid(y_ap, levels), pyramid(luminance(b), levels)
+    y_b = luminance(b)
+    # a feature is 5x5 + 3x3 + 3x3 + 12 values (features): spreads whose squared distances
+    # overflow float32 made every distance inf (1e30 pixels took one source pixel everywhere)
+    terms = 25 + 9 + 9 + 12
+    for y, name in ((y_a, "A (remapped to B's luminance)"), (y_ap, "A' (remapped)"), (y_b, "B")):
+        check_value_range(y, name, terms, "the analogy's feature distances")
+    pa, pap, pb = pyramid(y_a, levels), pyramid(y_ap, levels), pyramid(y_b, levels)
     work = sum(len(wavefronts(*pb[l].shape)[1]) - 1 if backend == "device" else pb[l].size for l in range(levels))
     progress = Progress(work, "analogy", quiet=quiet)
     start = time.perf_counter()
