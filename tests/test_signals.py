@@ -187,10 +187,7 @@ def test_a_signal_a_library_swallows_still_stops_the_next_write(tmp_path):
     from voxbake import errors
     from voxbake.files.atomic import atomic_output
 
-    try:
-        errors.signal_arrived(signal.SIGTERM)
-    except errors.Terminated:
-        pass  # swallowed, as pxr did
+    _swallow_sigterm()
     try:
         with pytest.raises(errors.Terminated):
             with atomic_output(tmp_path / "a.txt") as tmp:
@@ -200,28 +197,37 @@ def test_a_signal_a_library_swallows_still_stops_the_next_write(tmp_path):
         errors.signal_reported()
 
 
-def test_a_swallowed_signal_ends_the_command_as_one(monkeypatch, capsys):
-    """A command whose run swallowed the signal's exception still ends with its one line and
-    128 + the signal's number."""
-    import voxbake.cli.main as cli_main
+def _swallow_sigterm():
+    """What pxr's module set-up did: the handler's exception raised and caught."""
     from voxbake import errors
-    from voxbake.cli.main import main
 
-    def swallowing(args):
-        try:
-            errors.signal_arrived(signal.SIGTERM)
-        except errors.Terminated:
-            pass
-        return 0
+    try:
+        errors.signal_arrived(signal.SIGTERM)
+    except errors.Terminated:
+        pass
+
+
+def _list_runs(monkeypatch, run):
+    """`voxbake list` running `run(args)` instead of its own."""
+    import voxbake.cli.main as cli_main
 
     real_build = cli_main.build_parser
 
     def build():
         parser = real_build()
-        parser._subparsers._group_actions[0].choices["list"].set_defaults(run=swallowing)
+        parser._subparsers._group_actions[0].choices["list"].set_defaults(run=run)
         return parser
 
     monkeypatch.setattr(cli_main, "build_parser", build)
+
+
+def test_a_swallowed_signal_ends_the_command_as_one(monkeypatch, capsys):
+    """A command whose run swallowed the signal's exception still ends with its one line and
+    128 + the signal's number."""
+    from voxbake import errors
+    from voxbake.cli.main import main
+
+    _list_runs(monkeypatch, lambda args: _swallow_sigterm() or 0)
     assert main(["list", "noises"]) == 143
     assert capsys.readouterr().err.strip() == "voxbake list: terminated by SIGTERM"
     assert not errors._PENDING_SIGNAL
@@ -240,10 +246,7 @@ def test_a_kept_signal_lets_a_writer_thread_finish_its_write(tmp_path):
             tmp.write_text("x")
 
     try:
-        try:
-            errors.signal_arrived(signal.SIGTERM)
-        except errors.Terminated:
-            pass
+        _swallow_sigterm()
         worker = threading.Thread(target=write)
         worker.start()
         worker.join()
@@ -253,24 +256,14 @@ def test_a_kept_signal_lets_a_writer_thread_finish_its_write(tmp_path):
 
 
 def test_a_kept_signal_never_outlives_the_command(monkeypatch, capsys):
-    import voxbake.cli.main as cli_main
     from voxbake import errors
+    from voxbake.cli.main import main
     from voxbake.errors import OutputError
 
     def swallow_then_fail(args):
-        try:
-            errors.signal_arrived(signal.SIGTERM)
-        except errors.Terminated:
-            pass
+        _swallow_sigterm()
         raise OutputError("x.vdb: cannot write there")
 
-    real_build = cli_main.build_parser
-
-    def build():
-        parser = real_build()
-        parser._subparsers._group_actions[0].choices["list"].set_defaults(run=swallow_then_fail)
-        return parser
-
-    monkeypatch.setattr(cli_main, "build_parser", build)
-    assert cli_main.main(["list", "noises"]) == 1
+    _list_runs(monkeypatch, swallow_then_fail)
+    assert main(["list", "noises"]) == 1
     assert not errors._PENDING_SIGNAL
