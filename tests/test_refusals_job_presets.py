@@ -223,3 +223,13 @@ def test_a_texture_time_of_its_default_beside_frames_is_taken_as_unset(tmp_path)
     assert job.timing.frames is not None
     with pytest.raises(JobError, match=r"\[texture\] time = 0\.5 and \[time\] frames"):
         job_from_dict({**data, "texture": {"name": "fire", "time": 0.5}})
+
+
+def test_an_empty_time_table_and_a_device_name_with_a_nul_are_refused(tmp_path):
+    """An empty [time] was ignored; a [device] name holding a NUL passed --dry-run and failed
+    only when the device was looked up."""
+    files = {"files": [str(tmp_path / "a.vdb")]}
+    with pytest.raises(JobError, match=r"\[time\] is empty: it needs time = SECONDS or frames"):
+        job_from_dict({"noise": {"noise": "perlin"}, "time": {}, "output": files})
+    with pytest.raises(VoxbakeError, match=r"name = 'pthread\\x00x' must be a device index or name"):
+        job_from_dict({"noise": {"noise": "perlin"}, "device": {"name": "pthread\0x"}, "output": files})

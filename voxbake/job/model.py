@@ -285,7 +285,7 @@ _TYPES = {
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
     ("device", "name"): ("a device index or name (voxbake devices lists them)",
-                         lambda v: _is_text(v)
+                         lambda v: _is_grid_name(v)  # text without control characters (a NUL passed --dry-run)
                          or (isinstance(v, int) and not isinstance(v, bool))),
 }
 
@@ -367,6 +367,9 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
     if "shape" in data and not shape:
         raise _fail(source, "shape", "is empty: it needs mesh = MESH (a file, or torus, cylinder, sphere; "
                     "--shape MESH), or leave [shape] out")
+    if "time" in data and not tsec:  # the section named even without a source: "is empty" needs it
+        raise JobError(f"{source + ': ' if source else ''}[time] is empty: it needs time = SECONDS or frames = "
+                       "FIRST-LAST (with fps), or leave [time] out for time 0")
     if sparse and shape:
         raise _fail(source, "shape", "a shape bake is sparse already: give [shape] or [sparse], not both")
     # Whether an option applies is decided by its key being there (typed or in the preset), never
