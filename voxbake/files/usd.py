@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from voxbake.checks import is_integer, positive_number, real_field
-from voxbake.errors import OutputError, ParameterError
+from voxbake.errors import OutputError, ParameterError, raise_if_signalled
 from voxbake.files.atomic import atomic_output, check_output_path
 
 USD_SUFFIXES = (".usda", ".usdc", ".usd")
@@ -155,13 +155,14 @@ def _pxr():
 def load_pxr() -> None:
     """Import pxr's modules now (a job with a USD output, before its first frame), with their
     output silenced: pxr's module set-up catches an exception raised in it, so a SIGTERM that
-    landed there printed pxr's warning and traceback (voxbake.errors keeps the signal for the
-    next file's commit, which stops the command)."""
+    landed there printed pxr's warning and traceback and was lost; voxbake.errors keeps it, and
+    it is raised again as this returns."""
     from voxbake.files.verify import quiet_native_output
 
     with quiet_native_output():
         _pxr()
         from pxr import Gf, Tf  # noqa: F401 (what the stage's writer uses besides)
+    raise_if_signalled()
 
 
 def _prim_name(name: str) -> str:

@@ -54,7 +54,12 @@ FPS_WITHOUT_FRAMES = ("is the rate of a frame range (--frames) or of a USD stage
 
 def fps_applies(frames, files) -> bool:
     """Whether a frame rate does anything: with a frame range, or for a USD stage's time codes."""
-    return frames is not None or any(str(f).lower().endswith(USD_OUTPUTS) for f in files)
+    return frames is not None or has_usd(files)
+
+
+def has_usd(files) -> bool:
+    """Whether a USD stage is among `files`."""
+    return any(str(f).lower().endswith(USD_OUTPUTS) for f in files)
 
 
 def exr_layout_applies(files) -> bool:
@@ -77,8 +82,8 @@ def _is_path_text(v) -> bool:
     return _is_text(v) and "\0" not in v
 
 
-def _is_grid_name(v) -> bool:
-    """A grid name: not blank, and no control characters (a NUL was written into the file; a
+def _is_name(v) -> bool:
+    """A grid or device name: not blank, and no control characters (a NUL was written into the file; a
     newline or tab makes a name no tool shows as it is)."""
     return _is_text(v) and not any(unicodedata.category(c) == "Cc" for c in v)
 
@@ -277,7 +282,7 @@ _TYPES = {
                         lambda v: is_number(v) and abs(v) <= 1e6),
     ("output", "files"): ("a list of .vdb, .exr or .usda/.usdc/.usd paths", lambda v: isinstance(v, (list, tuple))
                           and all(_is_text(f) for f in v)),
-    ("output", "grid_name"): ("a name that is not empty or blank and holds no control character", _is_grid_name),
+    ("output", "grid_name"): ("a name that is not empty or blank and holds no control character", _is_name),
     ("output", "gradient"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "channels"): ('a list of channel names, or "all"', lambda v: v == "all" or (
                              isinstance(v, (list, tuple)) and all(isinstance(c, str) for c in v))),
@@ -285,7 +290,7 @@ _TYPES = {
     ("output", "half"): ("true or false", lambda v: isinstance(v, bool)),
     ("output", "streamed"): ("true or false", lambda v: isinstance(v, bool)),
     ("device", "name"): ("a device index or name (voxbake devices lists them)",
-                         lambda v: _is_grid_name(v)  # text without control characters (a NUL passed --dry-run)
+                         lambda v: _is_name(v)  # no control characters (a NUL passed --dry-run)
                          or (isinstance(v, int) and not isinstance(v, bool))),
 }
 
@@ -479,15 +484,13 @@ def _check_grid_name(name: str, gradient: bool, shape: bool, files, source) -> N
             why = "gradient = true (--gradient)" if other == "gradient" else "the shape's level set ([shape], --shape)"
             raise JobError(f"{where}grid_name = {name!r} (--grid-name) is the name of the {other} grid that {why} "
                            "writes beside it; give another name")
-    if any(str(f).lower().endswith(USD_OUTPUTS) for f in files):
-        from voxbake.errors import raise_if_signalled
+    if has_usd(files):
         from voxbake.files.usd import load_pxr  # only for a USD output: pxr is slow to import
 
         try:
-            load_pxr()  # quietly: a signal its import swallows is raised here, not printed by pxr
+            load_pxr()
         except VoxbakeError as err:
             raise JobError(str(err)) from None
-        raise_if_signalled()
         from pxr import Tf
 
         if not Tf.IsValidIdentifier(name):

@@ -106,8 +106,7 @@ def check_outputs(job: Job) -> None:
     if usd:
         from voxbake.files.usd import load_pxr  # (usd-core loads in about 0.3 s: only for a stage)
 
-        load_pxr()
-        raise_if_signalled()  # a signal its import swallowed, before any frame is baked
+        load_pxr()  # a signal its import swallowed is raised there, before any frame is baked
     if usd and not any(Path(f).suffix.lower() == ".vdb" for f in files):
         raise JobError(f"{usd[0]}: a USD stage references the job's VDB files; add a .vdb output "
                        "(-o out/NAME.vdb, or out/NAME_####.vdb for frames)")
