@@ -111,6 +111,25 @@ def test_fps_with_one_time_still_sets_a_usd_stage_rate(tmp_path, capsys):
     assert "timeCodesPerSecond = 30" in (tmp_path / "e.usda").read_text()
 
 
+
+@pytest.mark.parametrize("typed,words", [
+    (["--fps", "30"], ["fps", "--time T or --frames"]),
+    (["--time", "1", "--fps", "30"], ["fps (--fps)", "frame range"]),
+    (["--frames", "1-3", "--time", "1"], ["one time or a frame range"]),
+])
+def test_a_typed_option_beside_a_preset_is_refused_as_typed(tmp_path, capsys, typed, words):
+    """A refusal of options typed beside a preset names the options, not the file: the file
+    holds none of them."""
+    preset = tmp_path / "p.toml"
+    preset.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n')
+    line = refused(capsys, ["bake", preset, *typed], 1, *words)
+    assert str(preset) not in line
+    # the same keys in the file are the file's
+    preset.write_text(preset.read_text() + "[time]\nfps = 30.0\n")
+    assert str(preset) in refused(capsys, ["bake", preset], 1, "fps")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+
+
 # 3. a dry run saves the job it was asked to save
 
 def test_a_dry_run_saves_the_job(tmp_path, capsys):

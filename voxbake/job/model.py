@@ -351,9 +351,11 @@ def _field_from(data: dict, source):
         raise _fail(source, "noise", err) from None
 
 
-def job_from_dict(data: dict, source: str | None = None) -> Job:
+def job_from_dict(data: dict, source: str | None = None, typed: dict | None = None) -> Job:
     """A Job from its nested-section form (a parsed preset, or what the CLI typed); every key
-    checked, errors name the file (`source`), the section and the key."""
+    checked, errors name the file (`source`), the section and the key. `typed` (sections of
+    keys, as merge's overrides) holds what was typed on top of the file: a refusal of keys all
+    typed names the options, not the file."""
     if not isinstance(data, dict):  # a list or None failed as "no attribute 'items'"
         raise JobError(f"{source + ': ' if source else ''}a job is a table of sections, got {type(data).__name__}")
     data = plain_python(data)  # numpy's scalars as Python's: the job is saved as TOML
@@ -400,8 +402,10 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
         raise _fail(source, "shape", "needs a mesh (a file, or torus, cylinder, sphere)")
     if "displace" in shape and field.kind != "noise":
         raise _fail(source, "shape", f"only noises displace a shape ({field.name} is a texture; --displace)")
+    typed_time = (typed or {}).get("time", {})
     if "time" in tsec and "frames" in tsec:
-        raise _fail(source, "time", "give one time or a frame range, not both")
+        both_typed = "time" in typed_time and "frames" in typed_time
+        raise _fail(None if both_typed else source, "time", "give one time or a frame range, not both")
     own = data.get("texture", {})
     # [time] would silently win; a texture time of 0 (its default) beside frames is what
     # --save-job wrote until this release, so that value is taken as unset (as fps = 24 is)
@@ -417,14 +421,14 @@ def job_from_dict(data: dict, source: str | None = None) -> Job:
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         given = ", ".join(k for k in tsec)  # fps, axis or speed: each rates or moves a time
-        raise _fail(source, "time", f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
+        raise _fail(None if all(k in typed_time for k in tsec) else source, "time", f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
                                     "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
     files = [str(f) for f in output.get("files", ())]
     # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
     # saved before this release wrote fps = 24 (the default) with every time, so that value is
     # still read; a typed --fps is refused there by the CLI whatever its value.
     if "fps" in tsec and not fps_applies(tsec.get("frames"), files) and tsec["fps"] != DEFAULT_FPS:
-        raise _fail(source, "time", f"fps (--fps) {FPS_WITHOUT_FRAMES}")
+        raise _fail(None if "fps" in typed_time else source, "time", f"fps (--fps) {FPS_WITHOUT_FRAMES}")
     if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
         raise _fail(source, "time", f"axis and speed move the phase of fields without a time of their own; "
                     f"{field.name}'s time drives it (its own speed parameter sets how fast)")

@@ -176,7 +176,7 @@ def load_job(path, overrides: dict | None = None) -> Job:
     """The job of a preset file, with `overrides` on top; errors name the file and key."""
     data = merge(read_preset(path), {} if overrides is None else overrides)
     try:
-        return job_from_dict(data, str(path))
+        return job_from_dict(data, str(path), overrides)
     except VoxbakeError as err:
         raise PresetError(str(err)) from None
 
