@@ -464,6 +464,33 @@ def test_texture_runs_shade_the_rows_texels(name, monkeypatch):
         assert runs.channels[channel].tobytes() == values.tobytes(), channel
 
 
+# bands within a row's 8 lanes (the runs look each colour up by band), past them (the hinges
+# in a banded program), coordinates within [0, 1) (every row looked up) and past both ends
+# (rows back on the hinges), and a vector field's runs (stucco)
+@pytest.mark.parametrize("name,bands,amplitude", [("spotted", 8, 0.9), ("spotted", 1, 0.9), ("spotted", 5, 2.0),
+                                                  ("spotted", 12, 0.9), ("stucco", 3, 0.9)])
+def test_banded_runs_colour_as_the_rows_hinges(name, bands, amplitude, monkeypatch):
+    """The runs of a banded ramp take each voxel's colour from its band's, made once a run
+    (vb_band_colours): the row kernel's colours, which sum every segment's hinge, bit for bit."""
+    from voxbake.bake import dense
+
+    points = [[0.0, 0.9, 0.1, 0.1], [0.3, 1.0, 0.8, 0.1], [0.55, 0.1, 0.6, 0.2], [1.0, 0.6, 0.1, 0.7]]
+    spec = TextureSpec.create(name, colormap=from_control_points(points, bands=bands), amplitude=amplitude,
+                              frequency=6.0, seed=3)
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105
+    assert dense.takes_runs(spec.term_noise(), 8)
+    runs = bake_texture(spec, grid)
+    coord = np.float32(0.5) + np.float32(0.5) * runs.channels["pattern"]
+    inside = (coord >= 0) & (coord < 1)
+    assert inside.all() if amplitude < 1 else 0.5 < inside.mean() < 1
+    assert np.abs(runs.colour - evaluate(spec.colormap, coord)).max() <= 2e-6
+    assert len(np.unique(runs.colour.reshape(-1, 3), axis=0)) >= min(bands, 4)
+    monkeypatch.setattr(dense, "takes_runs", lambda *args: False)
+    rows = bake_texture(spec, grid)
+    for channel, values in rows.channels.items():
+        assert runs.channels[channel].tobytes() == values.tobytes(), channel
+
+
 def _brick_runs_here(spec) -> bool:
     from voxbake.opencl.kernels import field_kernels
     from voxbake.opencl.runtime import get_runtime

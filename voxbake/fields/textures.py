@@ -218,6 +218,8 @@ class TextureSpec:
             defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
         if self.texture.term_2d:
             defines["VB_TEXTURE_TERM_2D"] = None
+        if self.colormap.bands:  # its runs look colours up by band (vb_band_colours)
+            defines["VB_BANDED"] = None
         return defines
 
     def noise_reach(self, max_abs_coordinate: float) -> float:

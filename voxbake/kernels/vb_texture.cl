@@ -1,6 +1,7 @@
 // vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
-// outputs (fire). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
+// outputs (fire); -DVB_BANDED (a ramp of bands) has the runs look colours up by band
+// (vb_band_colours). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
 // kernels, which bake grids: the noise term on rows of VB_W voxels along z, through the exact
 // lattice table (vb_row.h), or, with -DVB_TEXTURE_OFF_LATTICE (planet, whose term is read off
 // the lattice), at the row's voxel centres in lanes, or (-DVB_TEXTURE_TERM_2D, water) once per
@@ -66,11 +67,50 @@
     vstore3(vb_colormap(stops, stop_count, (t).coord, bands), at, out_colour); \
     VB_STORE_HEAT(t, at)
 
+// A banded ramp (1 <= bands <= VB_W) as one colour a band, lane b band b's, made once for a
+// work-item's run of rows: vb_colormap quantizes a position to its band's middle before its
+// hinges, so band b's colour is the hinges' at (b + 1/2) (1/bands), the same bits, and a
+// voxel's colour is three register permutes of its band instead of every segment's hinge.
+// `on` is 0 for any other ramp, and where one colour a row is no cheaper (a work-item's
+// single row).
+typedef struct {
+    vb_pw colour;
+    int on;
+} vb_bands;
+VB_INLINE vb_bands vb_band_colours(__global const float4* stops, int count, int bands) {
+    vb_bands b = {{0.0f, 0.0f, 0.0f}, bands > 0 && bands <= VB_W};
+    if (b.on) b.colour = vb_colormap_w(stops, count, (vb_convert_fw(VB_LANE_IDS) + 0.5f) * (1.0f / (float)bands), 0);
+    return b;
+}
+#define VB_NO_BANDS ((vb_bands){{0.0f, 0.0f, 0.0f}, 0})
+// Only programs of a banded ramp (-DVB_BANDED) hold the colours: in the others' runs the three
+// vectors, kept through the rows though never read, cost spotted and swiss cheese 3-5%.
+#ifdef VB_BANDED
+#define VB_BAND_COLOURS(stops, count, bands) vb_band_colours(stops, count, bands)
+#else
+#define VB_BAND_COLOURS(stops, count, bands) VB_NO_BANDS
+#endif
+// vb_colormap_w through the band colours where every lane's band lies in the ramp's (a NaN,
+// or a position outside [0, 1), takes the hinges, which hold the end colours).
+VB_INLINE vb_pw vb_colormap_row(__global const float4* stops, int count, vb_fw t, int bands, const vb_bands* table) {
+    if (table->on) {
+        vb_fw k = VB_FLOOR(t * (float)bands);  // vb_colormap's band index
+        if (all((k >= 0.0f) & (k < (float)bands))) {
+            vb_iw i = vb_convert_iw(k);
+            vb_pw c = {vb_permute_float(table->colour.x, i), vb_permute_float(table->colour.y, i),
+                       vb_permute_float(table->colour.z, i)};
+            return c;
+        }
+    }
+    return vb_colormap_w(stops, count, t, bands);
+}
+
 // A row's voxels shaded at their centres, VB_W at once, from the row's noise term: the first
-// `lanes` of them stored from `at` on.
+// `lanes` of them stored from `at` on; `banded` the ramp's band colours (vb_band_colours) or
+// VB_NO_BANDS.
 VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_SHADE_OUTS,
                             __global const float* texture_params, __global const float4* stops, int stop_count,
-                            int bands) {
+                            int bands, const vb_bands* banded) {
     vb_texel_w t = VB_CAT(VB_TEXTURE_SHADE, _w)(centres, term, texture_params);
     VB_ADD_POISON(t.density);  // NaN where a stored value is inf or NaN
     if (out_pattern) VB_ADD_POISON(t.pattern);
@@ -78,7 +118,7 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
     vb_store_row(t.density, out, at, lanes);
     if (out_pattern) vb_store_row(t.pattern, out_pattern, at, lanes);
     if (out_colour) {  // the ramp is most of a one-octave texture's shade
-        vb_pw c = vb_colormap_w(stops, stop_count, t.coord, bands);
+        vb_pw c = vb_colormap_row(stops, stop_count, t.coord, bands, banded);
         vb_store_row3(c.x, c.y, c.z, out_colour, at, lanes);
     }
     VB_STORE_HEAT_ROW(t, at, lanes)
@@ -96,13 +136,14 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
 // (planet: its noise, no lattice).
 __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
     vb_pw centres = vb_row_centers(p, origin, voxel_size);
     vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), lanes, at, VB_SHADE_ARGS,
-                 texture_params, stops, stop_count, bands);
+                 texture_params, stops, stop_count, bands, &no_bands);
     VB_RAISE_NONFINITE
 }
 
@@ -114,6 +155,7 @@ __kernel void vb_bake_texture_rows(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 // each row shaded as vb_bake_texture_rows shades it; the same texels (launch: vb_dense_run).
 __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 index_min, int4 dims) {
     vb_fw poison = 0.0f;
+    vb_bands banded = VB_BAND_COLOURS(stops, stop_count, bands);
     size_t at;
     int rows, z;
     vb_noise_params P;
@@ -122,7 +164,7 @@ __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
     for (int r = 0; r < rows; ++r) {
         vb_row p = {first.x, first.y, first.z + r * VB_W, lattice};
         vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], vb_run_lanes(dims, z, r),
-                     at + r * VB_W, VB_SHADE_ARGS, texture_params, stops, stop_count, bands);
+                     at + r * VB_W, VB_SHADE_ARGS, texture_params, stops, stop_count, bands, &banded);
     }
     VB_RAISE_NONFINITE
 }
@@ -132,6 +174,7 @@ __kernel void vb_bake_texture_runs(VB_TEXEL_OUTS, VB_TEXTURE_ROW_PARAMS, int4 in
 __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* brick_origins, __global const int2* runs,
                                          VB_TEXTURE_ROW_PARAMS) {
     vb_fw poison = 0.0f;
+    vb_bands banded = VB_BAND_COLOURS(stops, stop_count, bands);
     int2 xy;
     int row_z[VB_RUN_ROWS];
     vb_noise_params P;
@@ -140,7 +183,7 @@ __kernel void vb_bake_texture_brick_runs(VB_TEXEL_OUTS, __global const int4* bri
     for (int r = 0; r < run.y; ++r) {
         vb_row p = {xy.x, xy.y, row_z[r], lattice};
         vb_shade_row(vb_row_centers(p, origin, voxel_size), P.amplitude * term[r], 8, vb_brick_run_at(run, r),
-                     VB_SHADE_ARGS, texture_params, stops, stop_count, bands);
+                     VB_SHADE_ARGS, texture_params, stops, stop_count, bands, &banded);
     }
     VB_RAISE_NONFINITE
 }
@@ -165,13 +208,14 @@ VB_INLINE void vb_shade_vector_row(vb_row_dual f, __global float* out, vb_fw* po
 __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, lattice, &at, &lanes);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
     vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_SHADE_ARGS, texture_params, stops,
-                 stop_count, bands);
+                 stop_count, bands, &no_bands);
     vb_shade_vector_row(f, out_vector, &poison, texture_params, at, lanes);
     VB_RAISE_NONFINITE
 }
@@ -185,6 +229,7 @@ __kernel void vb_bake_texture_rows_vector(VB_TEXEL_OUTS, __global float* out_vec
 __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vector, VB_TEXTURE_ROW_PARAMS,
                                           int4 index_min, int4 dims) {
     vb_fw poison = 0.0f;
+    vb_bands banded = VB_BAND_COLOURS(stops, stop_count, bands);
     size_t at;
     int rows, z;
     vb_noise_params P;
@@ -195,7 +240,7 @@ __kernel void vb_bake_texture_runs_vector(VB_TEXEL_OUTS, __global float* out_vec
         vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
         int lanes = vb_run_lanes(dims, z, r);
         vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, lanes, at + r * VB_W, VB_SHADE_ARGS, texture_params,
-                     stops, stop_count, bands);
+                     stops, stop_count, bands, &banded);
         vb_shade_vector_row(t, out_vector, &poison, texture_params, at + r * VB_W, lanes);
     }
     VB_RAISE_NONFINITE
@@ -206,6 +251,7 @@ __kernel void vb_bake_texture_brick_runs_vector(VB_TEXEL_OUTS, __global float* o
                                                 __global const int4* brick_origins, __global const int2* runs,
                                                 VB_TEXTURE_ROW_PARAMS) {
     vb_fw poison = 0.0f;
+    vb_bands banded = VB_BAND_COLOURS(stops, stop_count, bands);
     int2 xy;
     int row_z[VB_RUN_ROWS];
     vb_noise_params P;
@@ -216,7 +262,7 @@ __kernel void vb_bake_texture_brick_runs_vector(VB_TEXEL_OUTS, __global float* o
         vb_row_dual t = vb_noise_of_sum_d(f[r], &P);  // as vb_noise_row_d
         size_t at = vb_brick_run_at(run, r);
         vb_shade_row(vb_row_centers(p, origin, voxel_size), t.v, 8, at, VB_SHADE_ARGS, texture_params, stops,
-                     stop_count, bands);
+                     stop_count, bands, &banded);
         vb_shade_vector_row(t, out_vector, &poison, texture_params, at, 8);
     }
     VB_RAISE_NONFINITE
@@ -244,13 +290,14 @@ __kernel void vb_bake_texture_columns_vector(VB_TEXEL_OUTS, __global float* out_
                                              __global const float4* stops, int stop_count, int bands, float4 origin,
                                              float voxel_size, int4 index_min, int4 dims) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     size_t at;
     int lanes;
     vb_row p = vb_dense_row(index_min, dims, 0, &at, &lanes);
     float4 c = columns[(size_t)(p.x - index_min.x) * dims.y + (p.y - index_min.y)];
     vb_row_dual f = {(vb_fw)(c.x), (vb_fw)(c.y), (vb_fw)(c.z), (vb_fw)(c.w)};
     vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, lanes, at, VB_SHADE_ARGS, texture_params, stops,
-                 stop_count, bands);
+                 stop_count, bands, &no_bands);
     vb_shade_vector_row(f, out_vector, &poison, texture_params, at, lanes);
     VB_RAISE_NONFINITE
 }
@@ -260,12 +307,13 @@ __kernel void vb_bake_texture_columns_vector(VB_TEXEL_OUTS, __global float* out_
 __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* out_vector,
                                                 __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_row_dual f = vb_noise_row_d(p, &P, tables);
     vb_shade_row(vb_row_centers(p, origin, voxel_size), f.v, 8, at, VB_SHADE_ARGS, texture_params, stops,
-                 stop_count, bands);
+                 stop_count, bands, &no_bands);
     vb_shade_vector_row(f, out_vector, &poison, texture_params, at, 8);
     VB_RAISE_NONFINITE
 }
@@ -278,12 +326,13 @@ __kernel void vb_bake_texture_brick_rows_vector(VB_TEXEL_OUTS, __global float* o
 // (colours interleaved at the same index): the dense rows' values at the same voxels.
 __kernel void vb_bake_texture_brick_rows(VB_TEXEL_OUTS, __global const int4* brick_origins, VB_TEXTURE_ROW_PARAMS) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     size_t at;
     vb_row p = vb_brick_row(brick_origins, lattice, &at);
     vb_noise_params P = *params;
     vb_pw centres = vb_row_centers(p, origin, voxel_size);
     vb_shade_row(centres, VB_TERM_ROW(p, centres, &P, tables, texture_params), 8, at, VB_SHADE_ARGS,
-                 texture_params, stops, stop_count, bands);
+                 texture_params, stops, stop_count, bands, &no_bands);
     VB_RAISE_NONFINITE
 }
 #endif
@@ -318,11 +367,12 @@ __kernel void vb_texture_point_lanes(VB_TEXEL_OUTS, __global const float* xyz,
                                      __global const float* texture_params, __global const float4* stops,
                                      int stop_count, int bands, int count) {
     vb_fw poison = 0.0f;
+    vb_bands no_bands = VB_NO_BANDS;
     int first = vb_point_item() * VB_W, lanes;
     vb_pw p = vb_point_lanes(xyz, first, count, &lanes);
     vb_noise_params P = *params;
     vb_shade_row(p, VB_TEXTURE_TERM_W(p, &P, tables, texture_params), lanes, first, VB_SHADE_ARGS, texture_params,
-                 stops, stop_count, bands);
+                 stops, stop_count, bands, &no_bands);
     VB_RAISE_NONFINITE
 }
 
