@@ -136,6 +136,46 @@ def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):
         assert np.array_equal(bake_block(spec, grid, runtime=rt, row_group=g).values, ref)
 
 
+def test_the_read_knobs_are_the_records_or_the_trials(tmp_path, monkeypatch):
+    """device_defines: nothing where the device was never tuned (the kernels' rules), the
+    record's bools as -D options (anything else in it ignored), a trial's knobs over them."""
+    monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
+    rt = get_runtime()
+    assert tuning.device_defines(rt) == {}
+    tuning.store(rt, {"row_group": 8, "share_cells": False, "classic_pairs": 1})  # 1: not a bool
+    assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
+    with tuning.trial(share_cells=True, classic_pairs=False):
+        assert tuning.device_defines(rt) == {"VB_TUNE_CLASSIC_PAIRS": "0", "VB_TUNE_SHARE_CELLS": "1"}
+    assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
+    for bad in ({"shared": True}, {"share_cells": 1}):
+        with pytest.raises(ValueError, match="knobs must be bools"):
+            with tuning.trial(**bad):
+                pass
+
+
+def test_the_read_knobs_change_no_value(tmp_path, monkeypatch):
+    """Shared-cell reads off and on (the runs need them: without, rows bake) and Perlin 1985's
+    pair reads off and on give every bake the same bits: Perlin's fBm (octaves of cells wider
+    and narrower than a voxel), Perlin 1985's, and a texture's runs (wood)."""
+    from voxbake.opencl.kernels import field_kernels
+
+    monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
+    rt = get_runtime()
+    grid = Grid.from_bounds((0, 0, 0), (0.5, 0.225, 1.0), voxel_size=0.025)  # 20 x 9 x 40
+    cases = [NoiseSpec(fractal="fbm", octaves=5, frequency=7.3), TextureSpec.create("wood", seed=3),
+             NoiseSpec(noise="perlin_classic", fractal="fbm", octaves=5, frequency=7.3)]
+    for spec, knob in zip(cases, ("share_cells", "share_cells", "classic_pairs")):
+        baked = {}
+        for setting in (False, True):
+            with tuning.trial(**{knob: setting}):
+                baked[setting] = bake_block(spec, grid, runtime=rt).channels
+                if knob == "share_cells" and not setting:
+                    runs = "vb_bake_texture_runs" if spec.kind == "texture" else "vb_bake_dense_runs"
+                    assert not field_kernels(spec, rt).program.has_kernel(runs)
+        for name, values in baked[False].items():
+            assert values.tobytes() == baked[True][name].tobytes(), (spec.name, knob, name)
+
+
 def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatch):
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()
@@ -149,6 +189,10 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     best = max(record["rates"].values())
     assert record["rates"][str(record["row_group"])] >= 0.97 * best
     assert tuning.row_group(rt) == record["row_group"]
+    for knob in tuning.KNOBS:  # each read timed both ways, and the choice kept for the bakes
+        assert isinstance(record[knob], bool) and record["knob_rates"][knob]
+        assert all(r["false"] > 0 and r["true"] > 0 for r in record["knob_rates"][knob].values())
+        assert tuning.device_defines(rt)[tuning.KNOBS[knob]] == ("1" if record[knob] else "0")
     assert list(tmp_path.glob("tuning-*.json"))  # kept beside the program cache
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path / "elsewhere"))
     assert tuning.row_group(rt) == tuning.DEFAULT_ROW_GROUP  # another cache knows nothing

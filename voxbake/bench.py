@@ -333,16 +333,46 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
     return rows
 
 
+# What each read knob is timed on (tune): the shared-cell reads matter most at one octave of
+# cells wider than a voxel and the pair reads at Perlin 1985's finer octaves, so each is
+# timed on its own cases and kept where their speed-ups' geometric mean is above 1.
+KNOB_CASES = {
+    "share_cells": (NoiseSpec(frequency=BENCH_FREQUENCY), NoiseSpec(fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY)),
+    "classic_pairs": (NoiseSpec(noise="perlin_classic", fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY),),
+}
+
+
+def _tune_knob(runtime: Runtime, knob: str, chosen: dict, grid: Grid, out: dict, rounds: int) -> dict:
+    """Rates (M samples/s) of KNOB_CASES[knob] with the knob off and on (the knobs chosen so far
+    kept), each case's two settings interleaved."""
+    from voxbake.opencl import tuning
+
+    def once(spec, setting: bool) -> float:
+        with tuning.trial(**chosen, **{knob: setting}):
+            return bake_block(spec, grid, runtime=runtime, out=out).kernel_seconds
+
+    rates = {}
+    for spec in KNOB_CASES[knob]:
+        timed = {v: (lambda v=v, spec=spec: once(spec, v)) for v in (False, True)}
+        medians = interleaved_medians(timed, rounds)
+        case = spec.noise + ("" if spec.fractal == "none" else f" {spec.fractal} {spec.octaves:g}")
+        rates[case] = {str(v).lower(): grid.voxel_count / t / 1e6 for v, t in medians.items()}
+    return rates
+
+
 def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> dict:
-    """Measure the dense kernels' work-group size on `runtime`'s device and store the choice
-    (voxbake.opencl.tuning): a 6-octave Perlin fBm on about `size`^3 voxels into a reused
-    array (its rows, or its runs of rows where the device takes them), device time, every
-    candidate once per round, rounds interleaved (order reversed every other round); the choice
-    is the smallest group whose median rate is within 3% of the best. The grid's columns hold
-    twice the largest candidate's rows and its planes twice its runs, so that every candidate
-    runs groups of its own size (row_launch gives a block of fewer rows a column than a group
-    another shape; run_launch groups runs along y). Returns the stored record (rates in M samples/s, the grid, the load
-    during the measurement)."""
+    """Measure the row kernels' read knobs and work-group size on `runtime`'s device and store
+    the choices (voxbake.opencl.tuning). First each read knob (tuning.KNOBS) is built both ways
+    and timed on its cases (KNOB_CASES), kept on where that is faster (the geometric mean of
+    the cases' speed-ups above 1). Then, with those reads, a 6-octave Perlin fBm on about
+    `size`^3 voxels into a reused array (its rows, or its runs of rows where the device takes
+    them), device time, every group candidate once per round, rounds interleaved (order
+    reversed every other round); the choice is the smallest group whose median rate is within
+    3% of the best. The grid's columns hold twice the largest candidate's rows and its planes
+    twice its runs, so that every candidate runs groups of its own size (row_launch gives a
+    block of fewer rows a column than a group another shape; run_launch groups runs along y).
+    Returns the stored record (rates in M samples/s, the grid, the load during the
+    measurement)."""
     import os
 
     from voxbake.opencl import tuning
@@ -358,14 +388,22 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     out = {"density": np.empty(grid.dims, np.float32)}
     load_before = os.getloadavg()
 
+    chosen, knob_rates = {}, {}
+    for knob in tuning.KNOBS:
+        knob_rates[knob] = _tune_knob(runtime, knob, chosen, grid, out, rounds)
+        gains = [r["true"] / r["false"] for r in knob_rates[knob].values()]
+        chosen[knob] = bool(np.exp(np.mean(np.log(gains))) > 1.0)
+
     def once(group: int) -> float:
-        return bake_block(spec, grid, runtime=runtime, out=out, row_group=group).kernel_seconds
+        with tuning.trial(**chosen):
+            return bake_block(spec, grid, runtime=runtime, out=out, row_group=group).kernel_seconds
 
     timed = {g: (lambda g=g: once(g)) for g in tuning.CANDIDATES}  # each shape compiled at its first run
     rates = {g: grid.voxel_count / t / 1e6 for g, t in interleaved_medians(timed, rounds).items()}
     best = max(rates.values())
     record = {"device": runtime.label, "driver": runtime.device.driver_version, "cpu": cpu_model(),
               "row_width": tuning.row_width(runtime), "grid": list(grid.dims), "rounds": rounds,
+              **chosen, "knob_rates": knob_rates,
               "rates": {str(g): r for g, r in rates.items()},
               "row_group": min(g for g, r in rates.items() if r >= 0.97 * best),
               "load_before": "%.2f %.2f %.2f" % load_before, "load_after": "%.2f %.2f %.2f" % os.getloadavg(),

@@ -17,7 +17,7 @@ EXAMPLE = """examples:
   voxbake bench --peers --sizes 128 256 --rounds 9    # beside pyfastnoisesimd (pip install -e '.[bench]')
   voxbake bench --end-to-end --sizes 512             # 6-octave fBm to .vdb: bake, tree build, write; frames
   voxbake bench --sizes 128 --noise perlin --warp 0.5 --gradient --texture   # warped and gradient twins
-  voxbake bench --tune                               # measure this device's launch shape once, keep it
+  voxbake bench --tune                               # measure this device's reads and launch shape once, keep them
   voxbake bench --texture-share --texture wood stucco  # each texture's share of a Perlin fBm of its octaves
   voxbake bench --noise-share --sizes 128 256        # each basis's share of Perlin's rate, its gradient's, its warp's
   voxbake bench --json > bench.json"""
@@ -67,8 +67,9 @@ def add_parser(sub) -> None:
                    help="instead: a narrow band around a torus, sparse vs streamed vs dense bakes "
                         "(time, active voxels, file size, peak memory); --sizes default 256 512 1024")
     p.add_argument("--tune", action="store_true",
-                   help="instead: measure the row kernel's work-group size on the device and keep the choice "
-                        "for later bakes on it (per device and driver, beside the program cache)")
+                   help="instead: measure the row kernels' reads (shared cells, Perlin 1985's pairs) and "
+                        "work-group size on the device and keep the choices for later bakes on it (per device "
+                        "and driver, beside the program cache)")
     p.add_argument("--json", action="store_true", help="print results as JSON")
     p.set_defaults(run=run)
 
@@ -207,11 +208,18 @@ def run_end_to_end(args, runtime) -> int:
     return 0
 
 
+KNOB_NAMES = {"share_cells": "shared-cell", "classic_pairs": "Perlin 1985's pair"}  # tuning.KNOBS
+
+
 def run_tune(args) -> int:
     record = bench.tune(get_runtime(args.device))
     if args.json:
         print(json.dumps(record, indent=2))
     elif not args.quiet:
+        for knob, cases in record["knob_rates"].items():
+            rates = "; ".join(f"{case} {r['false']:.0f} off, {r['true']:.0f} on" for case, r in cases.items())
+            print(f"{record['device']}: {KNOB_NAMES[knob]} reads, M samples/s: {rates}; "
+                  f"{'on' if record[knob] else 'off'}")
         rates = ", ".join(f"{g}: {r:.0f}" for g, r in record["rates"].items())
         print(f"{record['device']}: {record['row_width']} voxels per work-item; M samples/s by work-items "
               f"per group {rates}; chosen {record['row_group']} (load {record['load_before']})")

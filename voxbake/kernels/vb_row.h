@@ -196,11 +196,15 @@ VB_INLINE vb_fw vb_lookup8(float8 table, vb_iw index) { return vb_permute_float(
 // at most VB_W consecutive z cells (cells at least about a voxel wide), `shared` is set, and a
 // lane's z cell is z_first + dz (mod 256): the tables indexed by the last hash level are then
 // read as one vector load from z_first and a register permute by dz, not one load per lane.
-// A rule per target, as measured: on AVX2 without AVX-512 (AMD Zen 2) the shared reads made
-// 1-octave Perlin rows 1.5x faster; on AVX-512 an earlier measurement found the per-lane
-// reads (vpgatherdd) faster than a load and vpermd for Perlin's hashes (0.74-0.79x), and
-// other devices (GPUs) gather well, so there rows keep reading per lane.
-#if defined(__AVX2__) && !defined(__AVX512F__)
+// Measured per device where it was tuned (-DVB_TUNE_SHARE_CELLS=0 or 1: `voxbake bench
+// --tune`, voxbake/opencl/tuning.py); elsewhere a rule per target, as measured: on AVX2
+// without AVX-512 (AMD Zen 2) the shared reads made 1-octave Perlin rows 1.5x faster; on
+// AVX-512 an earlier measurement found the per-lane reads (vpgatherdd) faster than a load and
+// vpermd for Perlin's hashes (0.74-0.79x), and other devices (GPUs) gather well, so there rows
+// keep reading per lane. Either way the same values.
+#if defined(VB_TUNE_SHARE_CELLS)
+#define VB_SHARE_CELLS VB_TUNE_SHARE_CELLS
+#elif defined(__AVX2__) && !defined(__AVX512F__)
 #define VB_SHARE_CELLS 1
 #else
 #define VB_SHARE_CELLS 0
@@ -562,7 +566,17 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
         gz[k] = vb_row_read(T->grad_perm[2], i, c, shared);
     }
 }
-#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__) && !defined(__AVX512F__)
+// Perlin 1985's pair reads where they are measured faster (-DVB_TUNE_CLASSIC_PAIRS=0 or 1, as
+// VB_TUNE_SHARE_CELLS), else by rule: where AVX has the transposes' builtins, but not on
+// AVX-512 (not measured there); the same values either way.
+#if defined(VB_TUNE_CLASSIC_PAIRS)
+#define VB_CLASSIC_PAIRS_WANTED VB_TUNE_CLASSIC_PAIRS
+#elif defined(__AVX512F__)
+#define VB_CLASSIC_PAIRS_WANTED 0
+#else
+#define VB_CLASSIC_PAIRS_WANTED 1
+#endif
+#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__) && VB_CLASSIC_PAIRS_WANTED
 // Perlin 1985's corner gradients of 8 lanes from grad_pair: lane l's one 32-byte read l[l] =
 // (G[p[i]], 0, G[p[i+1]], 0) holds a column's both z corners, and the 8 reads are transposed to
 // components in registers (an 8 x 8 transpose of its 6 used rows: unpacks, shuffles within
@@ -571,7 +585,7 @@ VB_INLINE void vb_classic_row_read(vb_tables_ptr T, const vb_row_cell* c, int sh
 // fBm 8 1.57x at 128^3, Zen 2). Each stage's results pass VB_KEEP (vb_inline.h): without it
 // LLVM merged the stages into per-element broadcasts and blends that ran no faster. Measured on
 // AVX2 without AVX-512 (Zen 2); the builtins need AVX, so AVX-only CPUs (not measured) take it
-// too, and AVX-512 builds (not measured) keep the per-lane reads.
+// too, and AVX-512 builds keep the per-lane reads unless tuned.
 #define VB_UNPCKL(a, b) __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13)
 #define VB_UNPCKH(a, b) __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15)
 #define VB_CLASSIC_PAIRS 1

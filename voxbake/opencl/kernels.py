@@ -12,7 +12,7 @@ from voxbake.fields import tables
 from voxbake.fields.noise import LATTICE_ENTRIES
 from voxbake.opencl.programs import Program, get_program
 from voxbake.opencl.runtime import Runtime
-from voxbake.opencl.tuning import padded_launch, row_width as device_row_width
+from voxbake.opencl.tuning import device_defines, padded_launch, row_width as device_row_width
 
 _KERNELS: dict = {}
 _KERNELS_KEPT = 32
@@ -37,20 +37,22 @@ class FieldPrograms:
         self._kernels: dict = {}
 
     def program(self, name: str) -> Program:
-        """The program holding kernel `name`."""
+        """The program holding kernel `name`, with the device's tuned reads (device_defines)."""
+        defines = {**self.defines, **device_defines(self.runtime)}
         if self.entry != "vb_bake.cl":
-            return get_program(self.runtime, self.entry, {**self.defines, "VB_W": str(self.row_width)})
+            return get_program(self.runtime, self.entry, {**defines, "VB_W": str(self.row_width)})
         width = device_row_width(self.runtime)
         if width == 8:
-            return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _ALL, "VB_W": "8"})
+            return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _ALL, "VB_W": "8"})
         if name in BRICK_ROWS:
-            return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _BRICKS, "VB_W": "8"})
-        return get_program(self.runtime, self.entry, {**self.defines, "VB_KERNELS": _REST, "VB_W": str(width)})
+            return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _BRICKS, "VB_W": "8"})
+        return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _REST, "VB_W": str(width)})
 
     def kernel(self, name: str) -> cl.Kernel:
-        if name not in self._kernels:
-            self._kernels[name] = self.program(name).kernel(name)
-        return self._kernels[name]
+        key = (name, tuple(device_defines(self.runtime).items()))  # a new choice: its own program
+        if key not in self._kernels:
+            self._kernels[key] = self.program(name).kernel(name)
+        return self._kernels[key]
 
     def has_kernel(self, name: str) -> bool:
         return self.program(name).has_kernel(name)

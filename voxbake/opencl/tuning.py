@@ -14,6 +14,14 @@ platform version, the kernel sources and the voxbake version, so a driver update
 change measures again. The values of a bake never depend on it: each work-item computes its
 own row (or run), whatever the group it is in.
 
+Two reads of the row kernels are measured the same way and kept in the same record: the
+shared-cell reads (``share_cells``: one vector load and a register permute for a row whose
+lanes share consecutive cells, VB_SHARE_CELLS in vb_row.h) and Perlin 1985's pair reads
+(``classic_pairs``, VB_CLASSIC_PAIRS). Each is built both ways and the faster kept
+(device_defines gives the field programs its -D); a device never tuned takes the kernels'
+rules of its instruction set (shared cells and pair reads on AVX2 without AVX-512). Either
+way the same values.
+
 The row width (voxels per work-item, VB_W) is a rule, not a measurement: 16 lanes where the
 device's preferred float vector holds 16 (AVX-512, where PoCL lowers the 16-lane table
 lookups of vb_row.h to single permutes), else 8. Checked on both CPU families: on an AVX2 AMD
@@ -49,6 +57,9 @@ RUN_GROUP_Z = 4
 VOXEL_GROUP_Z = 64
 
 _memo: dict = {}
+# The read knobs a record may choose, and the -D of vb_row.h each sets (0 or 1).
+KNOBS = {"share_cells": "VB_TUNE_SHARE_CELLS", "classic_pairs": "VB_TUNE_CLASSIC_PAIRS"}
+_trial: dict = {}  # knobs tune() is timing (trial): they stand in for the record's
 
 
 def row_width(runtime: Runtime) -> int:
@@ -87,6 +98,29 @@ def row_group(runtime: Runtime) -> int:
     if found and found.get("row_group") in CANDIDATES:
         return int(found["row_group"])
     return DEFAULT_ROW_GROUP
+
+
+def device_defines(runtime: Runtime) -> dict[str, str]:
+    """The -D options of the read knobs chosen for `runtime`'s device (KNOBS): the stored
+    record's bools, or those tune() is trying; none where neither says (the kernels' rules)."""
+    chosen = {k: v for k, v in (stored(runtime) or {}).items() if k in KNOBS and isinstance(v, bool)}
+    chosen.update(_trial)
+    return {KNOBS[k]: "1" if v else "0" for k, v in sorted(chosen.items())}
+
+
+@contextlib.contextmanager
+def trial(**knobs: bool):
+    """Bakes within take `knobs` (names of KNOBS) instead of the stored choice: tune()'s trials."""
+    unknown = set(knobs) - set(KNOBS)
+    if unknown or not all(isinstance(v, bool) for v in knobs.values()):
+        raise ValueError(f"knobs must be bools of {', '.join(KNOBS)}, got {knobs!r}")
+    before = dict(_trial)
+    _trial.update(knobs)
+    try:
+        yield
+    finally:
+        _trial.clear()
+        _trial.update(before)
 
 
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
