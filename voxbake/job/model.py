@@ -421,8 +421,9 @@ def job_from_dict(data: dict, source: str | None = None, typed: dict | None = No
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         given = ", ".join(k for k in tsec)  # fps, axis or speed: each rates or moves a time
-        raise _fail(None if all(k in typed_time for k in tsec) else source, "time", f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
-                                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
+        raise _fail(None if all(k in typed_time for k in tsec) else source, "time",
+                    f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
+                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
     files = [str(f) for f in output.get("files", ())]
     # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
     # saved before this release wrote fps = 24 (the default) with every time, so that value is
