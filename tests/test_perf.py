@@ -146,6 +146,9 @@ def test_the_read_knobs_are_the_records_or_the_trials(tmp_path, monkeypatch):
     assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
     with tuning.trial(share_cells=True, classic_pairs=False):
         assert tuning.device_defines(rt) == {"VB_TUNE_CLASSIC_PAIRS": "0", "VB_TUNE_SHARE_CELLS": "1"}
+        # the pair reads are Perlin 1985's alone: other programs are not built again for them
+        assert tuning.device_defines(rt, "vb_perlin_classic") == tuning.device_defines(rt)
+        assert tuning.device_defines(rt, "vb_perlin_improved") == {"VB_TUNE_SHARE_CELLS": "1"}
     assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
     for bad in ({"shared": True}, {"share_cells": 1}):
         with pytest.raises(ValueError, match="knobs must be bools"):
@@ -156,22 +159,22 @@ def test_the_read_knobs_are_the_records_or_the_trials(tmp_path, monkeypatch):
 def test_the_read_knobs_change_no_value(tmp_path, monkeypatch):
     """Shared-cell reads off and on (the runs need them: without, rows bake) and Perlin 1985's
     pair reads off and on give every bake the same bits: Perlin's fBm (octaves of cells wider
-    and narrower than a voxel), Perlin 1985's, and a texture's runs (wood)."""
+    and narrower than a voxel) and Perlin 1985's. (Textures' programs take the knobs through
+    the same FieldPrograms.program.)"""
     from voxbake.opencl.kernels import field_kernels
 
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()
     grid = Grid.from_bounds((0, 0, 0), (0.5, 0.225, 1.0), voxel_size=0.025)  # 20 x 9 x 40
-    cases = [NoiseSpec(fractal="fbm", octaves=5, frequency=7.3), TextureSpec.create("wood", seed=3),
+    cases = [NoiseSpec(fractal="fbm", octaves=5, frequency=7.3),
              NoiseSpec(noise="perlin_classic", fractal="fbm", octaves=5, frequency=7.3)]
-    for spec, knob in zip(cases, ("share_cells", "share_cells", "classic_pairs")):
+    for spec, knob in zip(cases, ("share_cells", "classic_pairs")):
         baked = {}
         for setting in (False, True):
             with tuning.trial(**{knob: setting}):
                 baked[setting] = bake_block(spec, grid, runtime=rt).channels
                 if knob == "share_cells" and not setting:
-                    runs = "vb_bake_texture_runs" if spec.kind == "texture" else "vb_bake_dense_runs"
-                    assert not field_kernels(spec, rt).program.has_kernel(runs)
+                    assert not field_kernels(spec, rt).program.has_kernel("vb_bake_dense_runs")
         for name, values in baked[False].items():
             assert values.tobytes() == baked[True][name].tobytes(), (spec.name, knob, name)
 

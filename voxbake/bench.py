@@ -335,9 +335,10 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
 
 # What each read knob is timed on (tune): the shared-cell reads matter most at one octave of
 # cells wider than a voxel and the pair reads at Perlin 1985's finer octaves, so each is
-# timed on its own cases and kept where their speed-ups' geometric mean is above 1.
+# timed on its own cases and kept where their speed-ups' geometric mean is above 1. The
+# shared reads' two cases are one program (the sum's octaves are a run-time parameter).
 KNOB_CASES = {
-    "share_cells": (NoiseSpec(frequency=BENCH_FREQUENCY),
+    "share_cells": (NoiseSpec(fractal="fbm", octaves=1, frequency=BENCH_FREQUENCY),
                     NoiseSpec(fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY)),
     "classic_pairs": (NoiseSpec(noise="perlin_classic", fractal="fbm", octaves=6, frequency=BENCH_FREQUENCY),),
 }

@@ -38,7 +38,7 @@ class FieldPrograms:
 
     def program(self, name: str) -> Program:
         """The program holding kernel `name`, with the device's tuned reads (device_defines)."""
-        defines = {**self.defines, **device_defines(self.runtime)}
+        defines = {**self.defines, **device_defines(self.runtime, self.defines.get("VB_BASIS"))}
         if self.entry != "vb_bake.cl":
             return get_program(self.runtime, self.entry, {**defines, "VB_W": str(self.row_width)})
         width = device_row_width(self.runtime)
@@ -49,7 +49,7 @@ class FieldPrograms:
         return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _REST, "VB_W": str(width)})
 
     def kernel(self, name: str) -> cl.Kernel:
-        key = (name, tuple(device_defines(self.runtime).items()))  # a new choice: its own program
+        key = (name, tuple(device_defines(self.runtime, self.defines.get("VB_BASIS")).items()))  # a new choice
         if key not in self._kernels:
             self._kernels[key] = self.program(name).kernel(name)
         return self._kernels[key]

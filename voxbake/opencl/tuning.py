@@ -59,6 +59,9 @@ VOXEL_GROUP_Z = 64
 _memo: dict = {}
 # The read knobs a record may choose, and the -D of vb_row.h each sets (0 or 1).
 KNOBS = {"share_cells": "VB_TUNE_SHARE_CELLS", "classic_pairs": "VB_TUNE_CLASSIC_PAIRS"}
+# A knob that only one basis reads goes into that basis's programs alone (VB_BASIS): the others
+# would be built again for an option they never read.
+KNOB_BASIS = {"classic_pairs": "vb_perlin_classic"}
 _trial: dict = {}  # knobs tune() is timing (trial): they stand in for the record's
 
 
@@ -100,12 +103,14 @@ def row_group(runtime: Runtime) -> int:
     return DEFAULT_ROW_GROUP
 
 
-def device_defines(runtime: Runtime) -> dict[str, str]:
-    """The -D options of the read knobs chosen for `runtime`'s device (KNOBS): the stored
-    record's bools, or those tune() is trying; none where neither says (the kernels' rules)."""
+def device_defines(runtime: Runtime, basis: str | None = None) -> dict[str, str]:
+    """The -D options of the read knobs chosen for `runtime`'s device (KNOBS) in a program of
+    `basis` (its VB_BASIS; None: every knob): the stored record's bools, or those tune() is
+    trying; none where neither says (the kernels' rules)."""
     chosen = {k: v for k, v in (stored(runtime) or {}).items() if k in KNOBS and isinstance(v, bool)}
     chosen.update(_trial)
-    return {KNOBS[k]: "1" if v else "0" for k, v in sorted(chosen.items())}
+    return {KNOBS[k]: "1" if v else "0" for k, v in sorted(chosen.items())
+            if basis is None or KNOB_BASIS.get(k, basis) == basis}
 
 
 @contextlib.contextmanager
