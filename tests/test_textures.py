@@ -491,6 +491,28 @@ def test_banded_runs_colour_as_the_rows_hinges(name, bands, amplitude, monkeypat
         assert runs.channels[channel].tobytes() == values.tobytes(), channel
 
 
+@pytest.mark.parametrize("name", ["spotted", "bumpy"])
+def test_gray_ramps_store_one_channel_thrice_with_the_same_bits(name, monkeypatch):
+    """A ramp whose stops are gray (r = g = b) makes one channel of the colour and stores it as
+    all three (VB_GRAY_RAMP): every channel the three-channel path's bits, in runs and rows,
+    whole rows and the grid's short last rows, a vector texture's too, and the point lanes."""
+    gray = from_control_points([[0.1, 0.2, 0.2, 0.2], [0.6, 0.9, 0.9, 0.9], [0.9, 0.3, 0.3, 0.3]])
+    assert gray.gray and COLORMAPS["gray"].gray and not COLORMAPS["bozo"].gray
+    assert not from_control_points([[0.1, 0.2, 0.2, float(np.nextafter(np.float32(0.2), np.float32(1)))], [0.9, 1, 1, 1]]).gray
+    spec = TextureSpec.create(name, colormap=gray, seed=4, amplitude=1.5)
+    assert "VB_GRAY_RAMP" in spec.build_defines()
+    grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105
+    gray_grid = bake_texture(spec, grid).channels
+    gray_points = evaluate_field(PTS[:203], spec)
+    assert np.array_equal(gray_grid["Cd"][..., 0], gray_grid["Cd"][..., 2])
+    monkeypatch.setattr(Colormap, "gray", property(lambda self: False))
+    assert "VB_GRAY_RAMP" not in spec.build_defines()
+    for channel, values in bake_texture(spec, grid).channels.items():
+        assert gray_grid[channel].tobytes() == values.tobytes(), channel
+    for channel, values in evaluate_field(PTS[:203], spec).items():
+        assert gray_points[channel].tobytes() == values.tobytes(), channel
+
+
 def _brick_runs_here(spec) -> bool:
     from voxbake.opencl.kernels import field_kernels
     from voxbake.opencl.runtime import get_runtime

@@ -51,6 +51,13 @@ class Colormap:
             raise ParameterError(f"colormap {self.name!r}: two stops are too close for float32 (a colour changes by "
                                  f"more than 3.4e38 per unit of position between them): {[r[0] for r in rows]}")
 
+    @property
+    def gray(self) -> bool:
+        """Whether every stop's r, g and b are the same float32: then every colour's are too
+        (the kernels' sums of the three channels are the same operations on the same values)."""
+        stops = self.device_stops()[:len(self.stops)]
+        return bool(np.all(stops[:, 1] == stops[:, 2]) and np.all(stops[:, 1] == stops[:, 3]))
+
     def device_stops(self) -> np.ndarray:
         """What the kernels read (vb_colormap): the stops (position, r, g, b) as float32, then each
         segment's slopes (0, dr, dg, db per unit of position, from those float32 values)."""

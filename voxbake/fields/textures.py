@@ -220,6 +220,8 @@ class TextureSpec:
             defines["VB_TEXTURE_TERM_2D"] = None
         if self.colormap.bands:  # its runs look colours up by band (vb_band_colours)
             defines["VB_BANDED"] = None
+        if self.colormap.gray:  # its rows make one channel of the colour and store it thrice
+            defines["VB_GRAY_RAMP"] = None
         return defines
 
     def noise_reach(self, max_abs_coordinate: float) -> float:

@@ -182,6 +182,21 @@ VB_INLINE vb_iw vb_permute_int(vb_iw table, vb_iw index) { return shuffle(table,
 VB_INLINE vb_fw vb_permute_float(vb_fw table, vb_iw index) { return shuffle(table, vb_as_uw(index)); }
 #endif
 
+// vb_store_row3 of a triple of equal values (a gray colour): each of the three vectors one
+// register permute of v.
+VB_INLINE void vb_store_row3_same(vb_fw v, __global float* out, size_t at, int lanes) {
+#if VB_W == 8
+    if (lanes == VB_W) {
+        __global float* o = out + 3 * at;
+        vstore8(vb_permute_float(v, (int8)(0, 0, 0, 1, 1, 1, 2, 2)), 0, o);
+        vstore8(vb_permute_float(v, (int8)(2, 3, 3, 3, 4, 4, 4, 5)), 1, o);
+        vstore8(vb_permute_float(v, (int8)(5, 5, 6, 6, 6, 7, 7, 7)), 2, o);
+        return;
+    }
+#endif
+    vb_store_row3(v, v, v, out, at, lanes);
+}
+
 // An 8-entry table looked up lane-wise by index (only bits 0-2 count): one register permute
 // (vpermps on AVX2; on 16 lanes the table twice, so bit 3 picks the same entry). Rows look up
 // their corners' gradient terms by gradient code this way (vb_improved_row_corner); the 16-entry

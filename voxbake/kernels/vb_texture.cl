@@ -1,7 +1,8 @@
 // vb_texture.cl: texture bakes. -DVB_TEXTURE=<vb_tex_* function> picks the texture; the noise
 // options (-DVB_BASIS ...) pick its noise; -DVB_TEXTURE_HEAT adds the temperature and flame
 // outputs (fire); -DVB_BANDED (a ramp of bands) has the runs look colours up by band
-// (vb_band_colours). -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
+// (vb_band_colours), and -DVB_GRAY_RAMP (every stop's r = g = b) the rows make one channel of
+// the colour and store it as all three. -DVB_TEXTURE_SHADE=<vb_shade_* function> names its shade for the row
 // kernels, which bake grids: the noise term on rows of VB_W voxels along z, through the exact
 // lattice table (vb_row.h), or, with -DVB_TEXTURE_OFF_LATTICE (planet, whose term is read off
 // the lattice), at the row's voxel centres in lanes, or (-DVB_TEXTURE_TERM_2D, water) once per
@@ -119,7 +120,11 @@ VB_INLINE void vb_shade_row(vb_pw centres, vb_fw term, int lanes, size_t at, VB_
     if (out_pattern) vb_store_row(t.pattern, out_pattern, at, lanes);
     if (out_colour) {  // the ramp is most of a one-octave texture's shade
         vb_pw c = vb_colormap_row(stops, stop_count, t.coord, bands, banded);
+#ifdef VB_GRAY_RAMP
+        vb_store_row3_same(c.x, out_colour, at, lanes);  // r, g and b are the same sums
+#else
         vb_store_row3(c.x, c.y, c.z, out_colour, at, lanes);
+#endif
     }
     VB_STORE_HEAT_ROW(t, at, lanes)
 }
