@@ -138,17 +138,21 @@ def test_a_stored_choice_is_used_and_values_never_change(tmp_path, monkeypatch):
 
 def test_the_read_knobs_are_the_records_or_the_trials(tmp_path, monkeypatch):
     """device_defines: nothing where the device was never tuned (the kernels' rules), the
-    record's bools as -D options (anything else in it ignored), a trial's knobs over them."""
+    record's bools as -D options for programs of the width it measured (anything else in it
+    ignored), a trial's knobs over them, None in a trial for the rule."""
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()
     assert tuning.device_defines(rt) == {}
-    tuning.store(rt, {"row_group": 8, "share_cells": False, "classic_pairs": 1})  # 1: not a bool
-    assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
+    tuning.store(rt, {"row_width": 16, "share_cells": False, "classic_pairs": 1})  # 1: not a bool
+    assert tuning.device_defines(rt) == tuning.device_defines(rt, width=16) == {"VB_TUNE_SHARE_CELLS": "0"}
+    assert tuning.device_defines(rt, width=8) == {}  # a 16-lane device's 8-lane programs: not measured
     with tuning.trial(share_cells=True, classic_pairs=False):
         assert tuning.device_defines(rt) == {"VB_TUNE_CLASSIC_PAIRS": "0", "VB_TUNE_SHARE_CELLS": "1"}
         # the pair reads are Perlin 1985's alone: other programs are not built again for them
         assert tuning.device_defines(rt, "vb_perlin_classic") == tuning.device_defines(rt)
         assert tuning.device_defines(rt, "vb_perlin_improved") == {"VB_TUNE_SHARE_CELLS": "1"}
+        with tuning.trial(share_cells=None):  # the rule, the record set aside
+            assert tuning.device_defines(rt) == {"VB_TUNE_CLASSIC_PAIRS": "0"}
     assert tuning.device_defines(rt) == {"VB_TUNE_SHARE_CELLS": "0"}
     for bad in ({"shared": True}, {"share_cells": 1}):
         with pytest.raises(ValueError, match="knobs must be bools"):
@@ -157,26 +161,34 @@ def test_the_read_knobs_are_the_records_or_the_trials(tmp_path, monkeypatch):
 
 
 def test_the_read_knobs_change_no_value(tmp_path, monkeypatch):
-    """Shared-cell reads off and on (the runs need them: without, rows bake) and Perlin 1985's
-    pair reads off and on give every bake the same bits: Perlin's fBm (octaves of cells wider
-    and narrower than a voxel) and Perlin 1985's. (Textures' programs take the knobs through
-    the same FieldPrograms.program.)"""
+    """Each read knob set against its rule (the shared-cell reads: without them rows bake, not
+    runs; Perlin 1985's pair reads, where this device can build them) is another program and
+    gives every bake the same bits: Perlin's fBm (octaves of cells wider and narrower than a
+    voxel) and Perlin 1985's. (Textures' programs take the knobs through the same
+    FieldPrograms.program.)"""
+    from voxbake.bench import read_rules
     from voxbake.opencl.kernels import field_kernels
 
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
     rt = get_runtime()
+    rules = read_rules(rt)
+    assert all(isinstance(v, bool) for v in rules.values())
     grid = Grid.from_bounds((0, 0, 0), (0.5, 0.225, 1.0), voxel_size=0.025)  # 20 x 9 x 40
     cases = [NoiseSpec(fractal="fbm", octaves=5, frequency=7.3),
              NoiseSpec(noise="perlin_classic", fractal="fbm", octaves=5, frequency=7.3)]
     for spec, knob in zip(cases, ("share_cells", "classic_pairs")):
-        baked = {}
-        for setting in (False, True):
+        if knob == "classic_pairs" and not rules["pairs_possible"]:
+            continue
+        baked, keys = {}, set()
+        for setting in (None, not rules[knob]):
             with tuning.trial(**{knob: setting}):
                 baked[setting] = bake_block(spec, grid, runtime=rt).channels
-                if knob == "share_cells" and not setting:
+                keys.add(field_kernels(spec, rt).program.program("vb_bake_dense_rows").key)
+                if knob == "share_cells" and setting is False:
                     assert not field_kernels(spec, rt).program.has_kernel("vb_bake_dense_runs")
-        for name, values in baked[False].items():
-            assert values.tobytes() == baked[True][name].tobytes(), (spec.name, knob, name)
+        assert len(keys) == 2  # the knob reached the build
+        for name, values in baked[None].items():
+            assert values.tobytes() == baked[not rules[knob]][name].tobytes(), (spec.name, knob, name)
 
 
 def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatch):
@@ -192,10 +204,17 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     best = max(record["rates"].values())
     assert record["rates"][str(record["row_group"])] >= 0.97 * best
     assert tuning.row_group(rt) == record["row_group"]
-    for knob in tuning.KNOBS:  # each read timed both ways, and the choice kept for the bakes
-        assert isinstance(record[knob], bool) and record["knob_rates"][knob]
-        assert all(r["false"] > 0 and r["true"] > 0 for r in record["knob_rates"][knob].values())
-        assert tuning.device_defines(rt)[tuning.KNOBS[knob]] == ("1" if record[knob] else "0")
+    rules = record["rules"]
+    for knob in tuning.KNOBS:  # each read timed both ways; a choice kept only where not the rule
+        if knob == "classic_pairs" and not rules["pairs_possible"]:
+            assert record["knob_rates"][knob] == {} and knob not in record
+            continue
+        rates = record["knob_rates"][knob]
+        assert rates and all(r["false"] > 0 and r["true"] > 0 for r in rates.values())
+        faster = np.exp(np.mean([np.log(r["true"] / r["false"]) for r in rates.values()])) > 1
+        assert record.get(knob, rules[knob]) == faster and record.get(knob) != rules[knob]
+    assert tuning.device_defines(rt, width=record["row_width"]) == \
+        {tuning.KNOBS[k]: "1" if record[k] else "0" for k in tuning.KNOBS if k in record}
     assert list(tmp_path.glob("tuning-*.json"))  # kept beside the program cache
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path / "elsewhere"))
     assert tuning.row_group(rt) == tuning.DEFAULT_ROW_GROUP  # another cache knows nothing

@@ -111,7 +111,6 @@ def test_fps_with_one_time_still_sets_a_usd_stage_rate(tmp_path, capsys):
     assert "timeCodesPerSecond = 30" in (tmp_path / "e.usda").read_text()
 
 
-
 @pytest.mark.parametrize("typed,words", [
     (["--fps", "30"], ["fps", "--time T or --frames"]),
     (["--time", "1", "--fps", "30"], ["fps (--fps)", "frame range"]),
@@ -121,7 +120,8 @@ def test_a_typed_option_beside_a_preset_is_refused_as_typed(tmp_path, capsys, ty
     """A refusal of options typed beside a preset names the options, not the file: the file
     holds none of them."""
     preset = tmp_path / "p.toml"
-    preset.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n')
+    preset.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\n'
+                      f'files = ["{tmp_path / "p.vdb"}"]\n')
     line = refused(capsys, ["bake", preset, *typed], 1, *words)
     assert str(preset) not in line
     # the same keys in the file are the file's

@@ -473,12 +473,17 @@ def test_banded_runs_colour_as_the_rows_hinges(name, bands, amplitude, monkeypat
     """The runs of a banded ramp take each voxel's colour from its band's, made once a run
     (vb_band_colours): the row kernel's colours, which sum every segment's hinge, bit for bit."""
     from voxbake.bake import dense
+    from voxbake.opencl.kernels import field_kernels
+    from voxbake.opencl.runtime import get_runtime
 
     points = [[0.0, 0.9, 0.1, 0.1], [0.3, 1.0, 0.8, 0.1], [0.55, 0.1, 0.6, 0.2], [1.0, 0.6, 0.1, 0.7]]
     spec = TextureSpec.create(name, colormap=from_control_points(points, bands=bands), amplitude=amplitude,
                               frequency=6.0, seed=3)
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105
     assert dense.takes_runs(spec.term_noise(), 8)
+    runs_kernel = "vb_bake_texture_runs" + ("_vector" if spec.texture.vector_on_lattice else "")
+    if not field_kernels(spec, get_runtime()).program.has_kernel(runs_kernel):
+        pytest.skip("this device's texture programs have no runs (no shared-cell reads)")
     runs = bake_texture(spec, grid)
     coord = np.float32(0.5) + np.float32(0.5) * runs.channels["pattern"]
     inside = (coord >= 0) & (coord < 1)
@@ -496,17 +501,25 @@ def test_gray_ramps_store_one_channel_thrice_with_the_same_bits(name, monkeypatc
     """A ramp whose stops are gray (r = g = b) makes one channel of the colour and stores it as
     all three (VB_GRAY_RAMP): every channel the three-channel path's bits, in runs and rows,
     whole rows and the grid's short last rows, a vector texture's too, and the point lanes."""
+    from voxbake.opencl import kernels
+    from voxbake.opencl.runtime import get_runtime
+
     gray = from_control_points([[0.1, 0.2, 0.2, 0.2], [0.6, 0.9, 0.9, 0.9], [0.9, 0.3, 0.3, 0.3]])
     assert gray.gray and COLORMAPS["gray"].gray and not COLORMAPS["bozo"].gray
-    assert not from_control_points([[0.1, 0.2, 0.2, float(np.nextafter(np.float32(0.2), np.float32(1)))], [0.9, 1, 1, 1]]).gray
+    above = float(np.nextafter(np.float32(0.2), np.float32(1)))
+    assert not from_control_points([[0.1, 0.2, 0.2, above], [0.9, 1, 1, 1]]).gray
+    # -0.0 is not 0.0 here: the three sums keep the sign of each stop's zero
+    assert not from_control_points([[0.0, 0.5, 0.5, 0.5], [0.5, 0.0, -0.0, 0.0]]).gray
     spec = TextureSpec.create(name, colormap=gray, seed=4, amplitude=1.5)
-    assert "VB_GRAY_RAMP" in spec.build_defines()
+    assert "VB_GRAY_RAMP" in kernels.field_kernels(spec, get_runtime()).program.defines
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105
     gray_grid = bake_texture(spec, grid).channels
     gray_points = evaluate_field(PTS[:203], spec)
     assert np.array_equal(gray_grid["Cd"][..., 0], gray_grid["Cd"][..., 2])
     monkeypatch.setattr(Colormap, "gray", property(lambda self: False))
+    monkeypatch.setattr(kernels, "_KERNELS", {})  # its kept programs were built with the flag
     assert "VB_GRAY_RAMP" not in spec.build_defines()
+    assert "VB_GRAY_RAMP" not in kernels.field_kernels(spec, get_runtime()).program.defines
     for channel, values in bake_texture(spec, grid).channels.items():
         assert gray_grid[channel].tobytes() == values.tobytes(), channel
     for channel, values in evaluate_field(PTS[:203], spec).items():
@@ -522,7 +535,7 @@ def _brick_runs_here(spec) -> bool:
     return kernels.program.has_kernel("vb_bake_texture_brick_runs" + vector)
 
 
-@pytest.mark.parametrize("name", ["wood", "fire", "stucco"])
+@pytest.mark.parametrize("name", ["wood", "fire", "stucco", "bozo"])  # bozo: colours by band
 def test_texture_brick_runs_shade_the_brick_rows_texels(name, monkeypatch):
     """Sparse bakes of such textures take the bricks of a column on runs (vb_bake_texture_brick_runs;
     with a vector field from the term's gradient, vb_bake_texture_brick_runs_vector): every

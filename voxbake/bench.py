@@ -344,13 +344,33 @@ KNOB_CASES = {
 }
 
 
-def _tune_knob(runtime: Runtime, knob: str, chosen: dict, grid: Grid, out: dict, rounds: int) -> dict:
-    """Rates (M samples/s) of KNOB_CASES[knob] with the knob off and on (the knobs chosen so far
-    kept), each case's two settings interleaved."""
+def read_rules(runtime: Runtime) -> dict:
+    """The read rules of `runtime`'s device at its row width, as its kernels take them with no
+    tuned choice (vb_read_rules in vb_bake.cl): {"share_cells": bool, "classic_pairs": bool,
+    "pairs_possible": bool}."""
+    import pyopencl as cl
+
+    from voxbake.opencl import tuning
+    from voxbake.opencl.kernels import field_kernels
+
+    with tuning.trial(**{k: None for k in tuning.KNOBS}):
+        kernel = field_kernels(KNOB_CASES["classic_pairs"][0], runtime).program.kernel("vb_read_rules")
+    flags = np.zeros(3, np.int32)
+    buf = cl.Buffer(runtime.context, cl.mem_flags.WRITE_ONLY, flags.nbytes)
+    kernel(runtime.queue, (1,), (1,), buf)
+    cl.enqueue_copy(runtime.queue, flags, buf)
+    return {"share_cells": bool(flags[0]), "classic_pairs": bool(flags[1]), "pairs_possible": bool(flags[2])}
+
+
+def _tune_knob(runtime: Runtime, knob: str, settings: dict, rule: bool, grid: Grid, out: dict,
+               rounds: int) -> dict:
+    """Rates (M samples/s) of KNOB_CASES[knob] with the knob off and on (`settings`: the other
+    knobs as tune has chosen them), each case's two settings interleaved; the rule's setting is
+    built as the rule (no option), so it is the program bakes used before."""
     from voxbake.opencl import tuning
 
     def once(spec, setting: bool) -> float:
-        with tuning.trial(**chosen, **{knob: setting}):
+        with tuning.trial(**{**settings, knob: None if setting == rule else setting}):
             return bake_block(spec, grid, runtime=runtime, out=out).kernel_seconds
 
     rates = {}
@@ -365,8 +385,11 @@ def _tune_knob(runtime: Runtime, knob: str, chosen: dict, grid: Grid, out: dict,
 def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> dict:
     """Measure the row kernels' read knobs and work-group size on `runtime`'s device and store
     the choices (voxbake.opencl.tuning). First each read knob (tuning.KNOBS) is built both ways
-    and timed on its cases (KNOB_CASES), kept on where that is faster (the geometric mean of
-    the cases' speed-ups above 1). Then, with those reads, a 6-octave Perlin fBm on about
+    and timed on its cases (KNOB_CASES) at the device's row width, kept on where that is faster
+    (the geometric mean of the cases' speed-ups above 1); the record holds a choice only where
+    it differs from the kernels' rule (read_rules), so the programs built before stay valid
+    where the rule wins, and none for the pair reads where this width cannot take them. Then,
+    with those reads, a 6-octave Perlin fBm on about
     `size`^3 voxels into a reused array (its rows, or its runs of rows where the device takes
     them), device time, every group candidate once per round, rounds interleaved (order
     reversed every other round); the choice is the smallest group whose median rate is within
@@ -390,14 +413,21 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     out = {"density": np.empty(grid.dims, np.float32)}
     load_before = os.getloadavg()
 
-    chosen, knob_rates = {}, {}
+    rules = read_rules(runtime)
+    settings = {k: None for k in tuning.KNOBS}  # None: the rule (a record's earlier choice set aside)
+    knob_rates = {}
     for knob in tuning.KNOBS:
-        knob_rates[knob] = _tune_knob(runtime, knob, chosen, grid, out, rounds)
+        if knob == "classic_pairs" and not rules["pairs_possible"]:
+            knob_rates[knob] = {}  # both builds would be the same code
+            continue
+        knob_rates[knob] = _tune_knob(runtime, knob, settings, rules[knob], grid, out, rounds)
         gains = [r["true"] / r["false"] for r in knob_rates[knob].values()]
-        chosen[knob] = bool(np.exp(np.mean(np.log(gains))) > 1.0)
+        best = bool(np.exp(np.mean(np.log(gains))) > 1.0)
+        settings[knob] = None if best == rules[knob] else best
+    chosen = {k: v for k, v in settings.items() if v is not None}
 
     def once(group: int) -> float:
-        with tuning.trial(**chosen):
+        with tuning.trial(**settings):
             return bake_block(spec, grid, runtime=runtime, out=out, row_group=group).kernel_seconds
 
     timed = {g: (lambda g=g: once(g)) for g in tuning.CANDIDATES}  # each shape compiled at its first run
@@ -405,7 +435,7 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
     best = max(rates.values())
     record = {"device": runtime.label, "driver": runtime.device.driver_version, "cpu": cpu_model(),
               "row_width": tuning.row_width(runtime), "grid": list(grid.dims), "rounds": rounds,
-              **chosen, "knob_rates": knob_rates,
+              **chosen, "rules": rules, "knob_rates": knob_rates,
               "rates": {str(g): r for g, r in rates.items()},
               "row_group": min(g for g, r in rates.items() if r >= 0.97 * best),
               "load_before": "%.2f %.2f %.2f" % load_before, "load_after": "%.2f %.2f %.2f" % os.getloadavg(),

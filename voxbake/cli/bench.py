@@ -208,18 +208,23 @@ def run_end_to_end(args, runtime) -> int:
     return 0
 
 
-KNOB_NAMES = {"share_cells": "shared-cell", "classic_pairs": "Perlin 1985's pair"}  # tuning.KNOBS
-
-
 def run_tune(args) -> int:
+    from voxbake.opencl.tuning import KNOB_LABELS
+
     record = bench.tune(get_runtime(args.device))
     if args.json:
         print(json.dumps(record, indent=2))
     elif not args.quiet:
         for knob, cases in record["knob_rates"].items():
+            label = KNOB_LABELS.get(knob, knob)
+            if not cases:
+                print(f"{record['device']}: {label} reads: not built at {record['row_width']} lanes; not measured")
+                continue
             rates = "; ".join(f"{case} {r['false']:.0f} off, {r['true']:.0f} on" for case, r in cases.items())
-            print(f"{record['device']}: {KNOB_NAMES[knob]} reads, M samples/s: {rates}; "
-                  f"{'on' if record[knob] else 'off'}")
+            on = record.get(knob, record["rules"][knob])
+            rule = "the kernels' rule" if knob not in record else "not the kernels' rule: programs are built again " \
+                "with it at their first bake (voxbake devices --warm builds the default ones now)"
+            print(f"{record['device']}: {label} reads, M samples/s: {rates}; {'on' if on else 'off'} ({rule})")
         rates = ", ".join(f"{g}: {r:.0f}" for g, r in record["rates"].items())
         print(f"{record['device']}: {record['row_width']} voxels per work-item; M samples/s by work-items "
               f"per group {rates}; chosen {record['row_group']} (load {record['load_before']})")

@@ -53,10 +53,11 @@ class Colormap:
 
     @property
     def gray(self) -> bool:
-        """Whether every stop's r, g and b are the same float32: then every colour's are too
-        (the kernels' sums of the three channels are the same operations on the same values)."""
-        stops = self.device_stops()[:len(self.stops)]
-        return bool(np.all(stops[:, 1] == stops[:, 2]) and np.all(stops[:, 1] == stops[:, 3]))
+        """Whether every stop's r, g and b are the same float32, bit for bit (0.0 and -0.0
+        differ): then every colour's are too (the kernels' sums of the three channels are the
+        same operations on the same values)."""
+        bits = self.device_stops()[:len(self.stops), 1:4].view(np.uint32)
+        return bool(np.all(bits == bits[:, :1]))
 
     def device_stops(self) -> np.ndarray:
         """What the kernels read (vb_colormap): the stops (position, r, g, b) as float32, then each

@@ -218,7 +218,7 @@ class TextureSpec:
             defines["VB_TEXTURE_VECTOR_SHADE"] = self.texture.vector_shade_fn
         if self.texture.term_2d:
             defines["VB_TEXTURE_TERM_2D"] = None
-        if self.colormap.bands:  # its runs look colours up by band (vb_band_colours)
+        if 0 < self.colormap.bands <= 8:  # bands within a row's 8 lanes: by band (vb_band_colours)
             defines["VB_BANDED"] = None
         if self.colormap.gray:  # its rows make one channel of the colour and store it thrice
             defines["VB_GRAY_RAMP"] = None

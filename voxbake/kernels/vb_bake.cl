@@ -280,3 +280,21 @@ __kernel void vb_bake_brick_runs_d(__global float* restrict out, __global float*
         vb_store_dual_row(vb_noise_of_sum_d(f[r], &P), out, out_gradient, vb_brick_run_at(run, r), 8);
 }
 #endif
+
+// The read rules this build took, for `voxbake bench --tune` (voxbake/opencl/tuning.py: a
+// choice equal to its rule adds no option, so the programs built before stay valid): out[0]
+// the shared-cell reads (VB_SHARE_CELLS), out[1] Perlin 1985's pair reads, out[2] whether
+// this build can take the pair reads at all (8 lanes, AVX's builtins).
+__kernel void vb_read_rules(__global int* out) {
+    out[0] = VB_SHARE_CELLS;
+#ifdef VB_CLASSIC_PAIRS
+    out[1] = 1;
+#else
+    out[1] = 0;
+#endif
+#if VB_W == 8 && !defined(VB_PERIODIC) && defined(__AVX__)
+    out[2] = 1;
+#else
+    out[2] = 0;
+#endif
+}

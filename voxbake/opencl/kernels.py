@@ -36,20 +36,26 @@ class FieldPrograms:
         self.runtime, self.entry, self.defines, self.row_width = runtime, entry, defines, row_width
         self._kernels: dict = {}
 
-    def program(self, name: str) -> Program:
-        """The program holding kernel `name`, with the device's tuned reads (device_defines)."""
-        defines = {**self.defines, **device_defines(self.runtime, self.defines.get("VB_BASIS"))}
+    def _build(self, name: str) -> tuple[int, str | None]:
+        """The row width and VB_KERNELS mask of the program holding kernel `name`."""
         if self.entry != "vb_bake.cl":
-            return get_program(self.runtime, self.entry, {**defines, "VB_W": str(self.row_width)})
+            return self.row_width, None
         width = device_row_width(self.runtime)
         if width == 8:
-            return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _ALL, "VB_W": "8"})
-        if name in BRICK_ROWS:
-            return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _BRICKS, "VB_W": "8"})
-        return get_program(self.runtime, self.entry, {**defines, "VB_KERNELS": _REST, "VB_W": str(width)})
+            return 8, _ALL
+        return (8, _BRICKS) if name in BRICK_ROWS else (width, _REST)
+
+    def _knobs(self, width: int) -> dict[str, str]:
+        return device_defines(self.runtime, self.defines.get("VB_BASIS"), width)
+
+    def program(self, name: str) -> Program:
+        """The program holding kernel `name`, with the device's tuned reads (device_defines)."""
+        width, mask = self._build(name)
+        defines = {**self.defines, **self._knobs(width), **({"VB_KERNELS": mask} if mask else {}), "VB_W": str(width)}
+        return get_program(self.runtime, self.entry, defines)
 
     def kernel(self, name: str) -> cl.Kernel:
-        key = (name, tuple(device_defines(self.runtime, self.defines.get("VB_BASIS")).items()))  # a new choice
+        key = (name, tuple(self._knobs(self._build(name)[0]).items()))  # a new choice: its own program
         if key not in self._kernels:
             self._kernels[key] = self.program(name).kernel(name)
         return self._kernels[key]

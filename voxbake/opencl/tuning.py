@@ -59,6 +59,7 @@ VOXEL_GROUP_Z = 64
 _memo: dict = {}
 # The read knobs a record may choose, and the -D of vb_row.h each sets (0 or 1).
 KNOBS = {"share_cells": "VB_TUNE_SHARE_CELLS", "classic_pairs": "VB_TUNE_CLASSIC_PAIRS"}
+KNOB_LABELS = {"share_cells": "shared-cell", "classic_pairs": "Perlin 1985's pair"}
 # A knob that only one basis reads goes into that basis's programs alone (VB_BASIS): the others
 # would be built again for an option they never read.
 KNOB_BASIS = {"classic_pairs": "vb_perlin_classic"}
@@ -103,22 +104,32 @@ def row_group(runtime: Runtime) -> int:
     return DEFAULT_ROW_GROUP
 
 
-def device_defines(runtime: Runtime, basis: str | None = None) -> dict[str, str]:
+def device_defines(runtime: Runtime, basis: str | None = None, width: int | None = None) -> dict[str, str]:
     """The -D options of the read knobs chosen for `runtime`'s device (KNOBS) in a program of
-    `basis` (its VB_BASIS; None: every knob): the stored record's bools, or those tune() is
-    trying; none where neither says (the kernels' rules)."""
-    chosen = {k: v for k, v in (stored(runtime) or {}).items() if k in KNOBS and isinstance(v, bool)}
-    chosen.update(_trial)
+    `basis` (its VB_BASIS; None: any) and `width` lanes (VB_W; None: any): the stored record's
+    bools where it measured rows of that width (a 16-lane device's 8-lane programs, its brick
+    rows and textures, were not measured), or those tune() is trying; none where neither says
+    (the kernels' rules). The record holds a choice only where it differs from the rule."""
+    found = stored(runtime) or {}
+    chosen = {}
+    if width is None or found.get("row_width") == width:
+        chosen = {k: v for k, v in found.items() if k in KNOBS and isinstance(v, bool)}
+    for k, v in _trial.items():
+        if v is None:
+            chosen.pop(k, None)
+        else:
+            chosen[k] = v
     return {KNOBS[k]: "1" if v else "0" for k, v in sorted(chosen.items())
             if basis is None or KNOB_BASIS.get(k, basis) == basis}
 
 
 @contextlib.contextmanager
-def trial(**knobs: bool):
-    """Bakes within take `knobs` (names of KNOBS) instead of the stored choice: tune()'s trials."""
+def trial(**knobs):
+    """Bakes within take `knobs` (names of KNOBS: a bool, or None for the kernels' rule) instead
+    of the stored choice: tune()'s trials."""
     unknown = set(knobs) - set(KNOBS)
-    if unknown or not all(isinstance(v, bool) for v in knobs.values()):
-        raise ValueError(f"knobs must be bools of {', '.join(KNOBS)}, got {knobs!r}")
+    if unknown or not all(v is None or isinstance(v, bool) for v in knobs.values()):
+        raise ValueError(f"knobs must be bools (or None: the rule) of {', '.join(KNOBS)}, got {knobs!r}")
     before = dict(_trial)
     _trial.update(knobs)
     try:
