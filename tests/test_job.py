@@ -574,6 +574,28 @@ def test_bands_need_control_points(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
 
+@pytest.mark.parametrize("bands", ["false", "0.0", "[]", '""', "{}", "true", "8.0"])
+def test_bands_that_are_not_a_count_are_refused(tmp_path, capsys, bands):
+    """bands = false or 0.0 had baked a smooth ramp (read as "no bands")."""
+    preset = tmp_path / "p.toml"
+    preset.write_text(f'[texture]\nname = "bozo"\ncolormap = [[0, 0, 0, 0], [1, 1, 1, 1]]\nbands = {bands}\n'
+                      f'[output]\nfiles = ["{tmp_path / "x.vdb"}"]\n')
+    assert main(["bake", str(preset), "--res", "8"]) == 1
+    err = capsys.readouterr().err
+    assert "bands" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
+
+
+def test_a_typed_colormap_replaces_the_presets_ramp_and_its_bands(tmp_path, capsys):
+    from voxbake.job.presets import load_job
+
+    preset = tmp_path / "p.toml"
+    preset.write_text('[texture]\nname = "bozo"\ncolormap = [[0, 0, 0, 0], [1, 1, 1, 1]]\nbands = 4\n')
+    job = load_job(preset, {"texture": {"colormap": "fire"}})
+    assert job.field.colormap.name == "fire" and job.field.colormap.bands == 0
+    assert load_job(preset).field.colormap.bands == 4
+
+
 def test_saved_jobs_find_their_mesh_files(tmp_path, monkeypatch, capsys):
     from voxbake.domain.mesh import torus
     from voxbake.files.meshes import save_polydata

@@ -115,15 +115,19 @@ def test_fps_with_one_time_still_sets_a_usd_stage_rate(tmp_path, capsys):
     (["--fps", "30"], ["fps", "--time T or --frames"]),
     (["--time", "1", "--fps", "30"], ["fps (--fps)", "frame range"]),
     (["--frames", "1-3", "--time", "1"], ["one time or a frame range"]),
+    (["--fps", "0", "--frames", "1-2"], ["fps = 0.0 must be"]),
+    (["--res", "0"], ["resolution = 0"]),
+    (["--octaves", "100"], ["octaves = 100"]),
+    (["--frames", "3-1"], ["the last frame comes before the first"]),
 ])
 def test_a_typed_option_beside_a_preset_is_refused_as_typed(tmp_path, capsys, typed, words):
-    """A refusal of options typed beside a preset names the options, not the file: the file
-    holds none of them."""
+    """A refusal of options typed beside a preset names the options, as without a preset, not
+    the file and its section: the file holds none of them."""
     preset = tmp_path / "p.toml"
     preset.write_text(f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n[output]\n'
                       f'files = ["{tmp_path / "p.vdb"}"]\n')
     line = refused(capsys, ["bake", preset, *typed], 1, *words)
-    assert str(preset) not in line
+    assert str(preset) not in line and "[" not in line.split("error: ")[1][:1]
     # the same keys in the file are the file's
     preset.write_text(preset.read_text() + "[time]\nfps = 30.0\n")
     assert str(preset) in refused(capsys, ["bake", preset], 1, "fps")

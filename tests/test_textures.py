@@ -319,6 +319,11 @@ def test_colormap_rules():
     with pytest.raises(ParameterError, match="too close for float32"):  # a slope past float32's range
         from_control_points([[0, 0, 0, 0], [1e-39, 1, 1, 1], [1, 1, 1, 1]])
     assert from_control_points([[0, 0, 0, 0], [1, 1, 1, 1]], bands=np.int64(4)).bands == 4
+    for bands in (False, 0.0, 4.0, True):  # a count of bands, not something read as one
+        with pytest.raises(ParameterError, match="bands"):
+            from_control_points([[0, 0, 0, 0], [1, 1, 1, 1]], bands=bands)
+    with pytest.raises(ParameterError, match="numbers"):  # true is not 1.0 in a ramp
+        from_control_points([[0, True, 0.5, 0.5], [1, 1, 1, 1]])
     # a Colormap made directly keeps the same rules
     for stops, bands in ((((0, (5, 0, 0)), (1, (0, 0, -3))), 0), (((1, (0, 0, 0)), (0, (1, 1, 1))), 0),
                          (((0, (0, 0, 0)), (1, (1, 1, 1))), -1), (((0, (0, 0, 0)),), 0),
@@ -508,8 +513,11 @@ def test_gray_ramps_store_one_channel_thrice_with_the_same_bits(name, monkeypatc
     assert gray.gray and COLORMAPS["gray"].gray and not COLORMAPS["bozo"].gray
     above = float(np.nextafter(np.float32(0.2), np.float32(1)))
     assert not from_control_points([[0.1, 0.2, 0.2, above], [0.9, 1, 1, 1]]).gray
-    # -0.0 is not 0.0 here: the three sums keep the sign of each stop's zero
-    assert not from_control_points([[0.0, 0.5, 0.5, 0.5], [0.5, 0.0, -0.0, 0.0]]).gray
+    # a stop's -0.0 is read as 0.0: the ramps are equal bit for bit, so one kept program serves both
+    signed = from_control_points([[0.0, 0.5, 0.5, 0.5], [0.5, 0.0, -0.0, 0.0]])
+    assert signed.gray and signed == from_control_points([[0.0, 0.5, 0.5, 0.5], [0.5, 0.0, 0.0, 0.0]])
+    assert signed.device_stops().view(np.uint32).tolist() == \
+        from_control_points([[0.0, 0.5, 0.5, 0.5], [0.5, 0.0, 0.0, 0.0]]).device_stops().view(np.uint32).tolist()
     spec = TextureSpec.create(name, colormap=gray, seed=4, amplitude=1.5)
     assert "VB_GRAY_RAMP" in kernels.field_kernels(spec, get_runtime()).program.defines
     grid = Grid.from_bounds((-1.1, -0.9, -1.2), (-0.5, -0.6, 0.9), voxel_size=0.02)  # 30 x 15 x 105

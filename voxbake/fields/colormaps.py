@@ -29,13 +29,18 @@ class Colormap:
     def __post_init__(self):
         """The ramp rules, however the map was made: at least 2 stops (the kernels read a ramp's
         last segment), finite positions rising strictly within [0, 1] as the device's float32
-        sees them, colours in [0, 1], bands an integer in 0..256."""
+        sees them, colours in [0, 1], bands an integer in 0..256. A stop's -0.0 is kept as 0.0:
+        ramps equal as numbers are then equal bit for bit, so the bakes of two equal ramps are
+        too (a kept program and stops serve both)."""
         try:
+            if any(isinstance(v, bool) for p, rgb in self.stops for v in (p, *rgb)):
+                raise TypeError  # true is not 1.0 in a ramp
             rows = [(float(p), *(float(c) for c in rgb)) for p, rgb in self.stops]
         except (TypeError, ValueError):
             raise ParameterError(f"colormap {self.name!r}: stops must be (position, (r, g, b)) numbers") from None
         if len(rows) < 2 or any(len(r) != 4 for r in rows):
             raise ParameterError(f"colormap {self.name!r} needs at least 2 stops of a position and (r, g, b)")
+        object.__setattr__(self, "stops", tuple((r[0] + 0.0, tuple(c + 0.0 for c in r[1:])) for r in rows))
         if not all(math.isfinite(v) for r in rows for v in r):
             raise ParameterError(f"colormap {self.name!r}: stops must be finite")
         positions = np.array([r[0] for r in rows], dtype=np.float32)
@@ -105,6 +110,8 @@ COLORMAPS = {m.name: m for m in (
 def from_control_points(points, name: str = "custom", bands: int = 0) -> Colormap:
     """A user ramp from [[position, r, g, b], ...] (a preset's colormap table)."""
     try:
+        if any(isinstance(v, bool) for p in points for v in p):
+            raise TypeError  # true is not 1.0 in a ramp
         rows = [tuple(float(v) for v in p) for p in points]
     except (TypeError, ValueError):
         raise ParameterError("colormap control points must be [position, r, g, b] numbers") from None

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import unicodedata
 from typing import Any
 
@@ -337,8 +338,8 @@ def _field_from(data: dict, source):
             raise _fail(source, "texture", "needs name = TEXTURE")
         cmap, bands = t.pop("colormap", None), t.pop("bands", None)
         try:
-            if isinstance(cmap, list):
-                cmap = from_control_points(cmap, bands=bands or 0)
+            if isinstance(cmap, list):  # bands checked as given: false or 0.0 is no count of bands
+                cmap = from_control_points(cmap, bands=0 if bands is None else bands)
             elif bands is not None:
                 raise ParameterError("bands goes with a colormap of control points; a named colormap "
                                      "has its own bands")
@@ -354,8 +355,25 @@ def _field_from(data: dict, source):
 def job_from_dict(data: dict, source: str | None = None, typed: dict | None = None) -> Job:
     """A Job from its nested-section form (a parsed preset, or what the CLI typed); every key
     checked, errors name the file (`source`), the section and the key. `typed` (sections of
-    keys, as merge's overrides) holds what was typed on top of the file: a refusal of keys all
-    typed names the options, not the file."""
+    keys, as merge's overrides) holds what was typed on top of the file: a refusal of a typed
+    key is the option's, as without a file (no file, no section)."""
+    try:
+        return _job_from_dict(data, source, typed)
+    except JobError as err:
+        raise _typed_refusal(err, source, typed) from None
+
+
+def _typed_refusal(err: JobError, source, typed) -> JobError:
+    """`err` without the file and section where the key it names first (or quotes) was typed."""
+    prefix = f"{source}: ["
+    if not (source and typed and str(err).startswith(prefix)):
+        return err
+    section, _, message = str(err)[len(prefix):].partition("] ")
+    named = set(re.findall(r"'(\w+)'", message)) | set(re.findall(r"^(\w+)", message))
+    return JobError(message) if named & set(typed.get(section, {})) else err
+
+
+def _job_from_dict(data: dict, source, typed) -> Job:
     if not isinstance(data, dict):  # a list or None failed as "no attribute 'items'"
         raise JobError(f"{source + ': ' if source else ''}a job is a table of sections, got {type(data).__name__}")
     data = plain_python(data)  # numpy's scalars as Python's: the job is saved as TOML
@@ -403,7 +421,7 @@ def job_from_dict(data: dict, source: str | None = None, typed: dict | None = No
     if "displace" in shape and field.kind != "noise":
         raise _fail(source, "shape", f"only noises displace a shape ({field.name} is a texture; --displace)")
     typed_time = (typed or {}).get("time", {})
-    if "time" in tsec and "frames" in tsec:
+    if "time" in tsec and "frames" in tsec:  # names no key first: the options' where both were typed
         both_typed = "time" in typed_time and "frames" in typed_time
         raise _fail(None if both_typed else source, "time", "give one time or a frame range, not both")
     own = data.get("texture", {})
@@ -421,15 +439,14 @@ def job_from_dict(data: dict, source: str | None = None, typed: dict | None = No
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         given = ", ".join(k for k in tsec)  # fps, axis or speed: each rates or moves a time
-        raise _fail(None if all(k in typed_time for k in tsec) else source, "time",
-                    f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
-                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
+        raise _fail(source, "time", f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
+                                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
     files = [str(f) for f in output.get("files", ())]
     # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
     # saved before this release wrote fps = 24 (the default) with every time, so that value is
     # still read; a typed --fps is refused there by the CLI whatever its value.
     if "fps" in tsec and not fps_applies(tsec.get("frames"), files) and tsec["fps"] != DEFAULT_FPS:
-        raise _fail(None if "fps" in typed_time else source, "time", f"fps (--fps) {FPS_WITHOUT_FRAMES}")
+        raise _fail(source, "time", f"fps (--fps) {FPS_WITHOUT_FRAMES}")
     if field.kind == "texture" and field.animated and ("axis" in tsec or "speed" in tsec):
         raise _fail(source, "time", f"axis and speed move the phase of fields without a time of their own; "
                     f"{field.name}'s time drives it (its own speed parameter sets how fast)")

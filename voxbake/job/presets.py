@@ -112,7 +112,8 @@ def merge(base: dict, overrides: dict) -> dict:
     giving resolution or voxel_size replaces the other; a field section of another kind replaces
     it. Options override the preset (README), so a setting of one kind replaces base's of that
     kind, which is never refused in its stead: a time or frame range replaces base's time and
-    frames (and a texture's own time); a sparse mask, shape or streamed bake of another kind
+    frames (and a texture's own time); a colormap replaces base's and its bands; a sparse
+    mask, shape or streamed bake of another kind
     replaces base's domain with its keys; and base's exr_layout and fps go with the outputs or
     frames they applied to (no .exr left; neither frames nor a USD stage). What `overrides`
     says is kept whole, for the job's checks to refuse where it does not apply."""
@@ -146,6 +147,8 @@ def merge(base: dict, overrides: dict) -> dict:
             other = "texture" if section == "noise" else "noise"
             if other in out and values.get("name", values.get("noise")) is not None:
                 out.pop(other)
+        if section == "texture" and "colormap" in values and "bands" not in values:
+            out.get("texture", {}).pop("bands", None)  # the preset's ramp's bands go with it
         out.setdefault(section, {}).update(values)
     output, timing = out.get("output"), out.get("time")
     typed_output = overrides.get("output", {})
