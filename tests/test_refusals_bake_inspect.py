@@ -111,6 +111,14 @@ def test_fps_with_one_time_still_sets_a_usd_stage_rate(tmp_path, capsys):
     assert "timeCodesPerSecond = 30" in (tmp_path / "e.usda").read_text()
 
 
+@pytest.mark.parametrize("what,says", [("fire", "time = 1e+20 is outside"), ("perlin", "moves the phase")])
+def test_a_dry_run_refuses_a_time_the_bake_would(tmp_path, capsys, what, says):
+    """A dry run printed (and --save-job kept) a job whose one time its bake then refused."""
+    refused(capsys, ["bake", what, *RES, "--time", "1e20", "-o", tmp_path / "t.vdb", "--dry-run",
+                     "--save-job", tmp_path / "t.toml"], 1, says)
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("typed,words", [
     (["--fps", "30"], ["fps", "--time T or --frames"]),
     (["--time", "1", "--fps", "30"], ["fps (--fps)", "frame range"]),
