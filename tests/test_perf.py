@@ -8,7 +8,7 @@ import pytest
 from voxbake import Grid, NoiseSpec, TextureSpec
 from voxbake.bake.dense import bake_block, proven_finite
 from voxbake.bench import tune
-from voxbake.errors import ParameterError
+from voxbake.errors import OutputError, ParameterError
 from voxbake.opencl import tuning
 from voxbake.job.model import make_job
 from voxbake.job import run as job_run
@@ -218,6 +218,27 @@ def test_tune_measures_every_candidate_and_keeps_the_choice(tmp_path, monkeypatc
     assert list(tmp_path.glob("tuning-*.json"))  # kept beside the program cache
     monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path / "elsewhere"))
     assert tuning.row_group(rt) == tuning.DEFAULT_ROW_GROUP  # another cache knows nothing
+
+
+def test_tune_refuses_bad_arguments_and_a_record_it_cannot_keep(tmp_path, monkeypatch):
+    """tune's size and rounds are refused by name before any measurement (rounds = 0 failed as
+    min() of nothing); a folder where the record goes is refused before it too, and a record
+    that cannot be written says which record the bakes keep."""
+    monkeypatch.setenv("VOXBAKE_CACHE_DIR", str(tmp_path))
+    rt = get_runtime()
+    for kwargs in ({"size": -5}, {"size": 0}, {"size": 10 ** 9}, {"size": 32.0}, {"rounds": 0}, {"rounds": 2.5},
+                   {"rounds": True}):
+        with pytest.raises(ParameterError, match=next(iter(kwargs))):
+            tune(rt, **kwargs)
+    tuning._path(rt).mkdir()
+    with pytest.raises(OutputError, match="a folder is there"):
+        tune(rt, size=32, rounds=1)
+    tuning._path(rt).rmdir()
+    tuning.store(rt, {"row_group": 64})
+    monkeypatch.setattr(tuning.os, "replace", lambda *a: (_ for _ in ()).throw(OSError(28, "No space left on device")))
+    with pytest.raises(OutputError, match="bakes use the record there was"):
+        tuning.store(rt, {"row_group": 4})
+    assert tuning.row_group(rt) == 64 and [p.name for p in tmp_path.iterdir()] == [tuning._path(rt).name]
 
 
 def test_the_finiteness_pass_in_chunks_finds_every_non_finite():

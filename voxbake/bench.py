@@ -17,6 +17,7 @@ import numpy as np
 
 from voxbake.bake.dense import bake_block, bake_dense, field_channels
 from voxbake.domain.grid import Grid
+from voxbake.errors import ParameterError
 from voxbake.fields.noise import NoiseSpec
 from voxbake.fields.registry import BASES, FRACTALS
 from voxbake.opencl.runtime import Runtime, get_runtime
@@ -280,8 +281,6 @@ def compare_peers(sizes=(128, 256), octaves=(1, 8), rounds: int = 7, runtime: Ru
     reused voxbake to the peer. Raises ParameterError when pyfastnoisesimd is not installed."""
     import os
 
-    from voxbake.errors import ParameterError
-
     try:
         import pyfastnoisesimd as fns
     except ImportError:
@@ -402,6 +401,10 @@ def tune(runtime: Runtime | None = None, size: int = 128, rounds: int = 7) -> di
 
     from voxbake.opencl import tuning
 
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 16 <= size <= 1024:
+        raise ParameterError(f"size = {size!r} must be an integer in 16..1024 (voxels a side of the grid measured)")
+    if isinstance(rounds, bool) or not isinstance(rounds, (int, np.integer)) or not 1 <= rounds <= 1000:
+        raise ParameterError(f"rounds = {rounds!r} must be an integer in 1..1000")
     runtime = runtime or get_runtime()
     tuning.check_store(runtime)  # an unwritable cache fails now, not after the measurement
     ny = 2 * max(tuning.CANDIDATES)

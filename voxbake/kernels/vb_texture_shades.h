@@ -73,8 +73,8 @@ VB_INLINE VB_TX3 VB_TXNAME(vb_normalize)(VB_TX3 v) {
 // c(t) = c_0 + sum_i slope_i (clamp(t, x_i, x_i+1) - x_i), no select or division per segment
 // (a segment's selects had cost wood and bozo a third of their rate). Within float32 rounding
 // of the interpolation, which grows slowly with the stops (at most 1.8e-7 from np.interp over
-// the built-in maps and random 10-stop ramps, about 1e-6 at 1000 stops), and clamped to the
-// colours' [0, 1]; the first colour exactly at or below the first stop, the last at or above
+// the built-in maps and random 10-stop ramps, about 1e-6 at 1000 stops, 2.9e-6 at 100,000),
+// and clamped to the colours' [0, 1]; the first colour exactly at or below the first stop, the last at or above
 // the last stop and for a NaN t. `bands` > 0 quantizes t into that many steps first, each
 // taking the colour at its middle (Bozo's map): the step's index plus 1/2 times the float32
 // 1/bands.

@@ -196,8 +196,12 @@ def run_launch(nx: int, ny: int, nz: int, width: int, run_rows: int, group: int)
 
 
 def check_store(runtime: Runtime) -> None:
-    """Refuse, before measuring, a cache folder that the record could not go into."""
-    check_writable_cache(_path(runtime).parent, "the tuning record", CACHE_ENV)
+    """Refuse, before measuring, a cache folder that the record could not go into, or a record
+    path that a folder holds."""
+    path = _path(runtime)
+    check_writable_cache(path.parent, "the tuning record", CACHE_ENV)
+    if path.is_dir():
+        raise OutputError(f"cannot keep the tuning record as {path}: a folder is there; remove it")
 
 
 def store(runtime: Runtime, record: dict) -> None:
@@ -206,15 +210,22 @@ def store(runtime: Runtime, record: dict) -> None:
     path = _path(runtime)
     check_store(runtime)
     tmp = None
+    text = json.dumps(record, indent=2)
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".", suffix=".tmp")
         with os.fdopen(fd, "w") as f:
-            json.dump(record, f, indent=2)
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        with open(tmp) as f:  # verified before it replaces the record there was
+            if f.read() != text:
+                raise OSError(0, "the record read back differs from what was written")
         os.replace(tmp, path)
     except OSError as err:
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
-        raise OutputError(f"cannot keep the tuning record in {path.parent} ({err.strerror or err}); bakes use "
-                          "the default group until it is kept") from None
+        kept = "the record there was" if path.is_file() else "the default group and the kernels' rules"
+        raise OutputError(f"cannot keep the tuning record as {path} ({err.strerror or err}); bakes use "
+                          f"{kept} until it is kept") from None
     _memo.pop((runtime.context, str(cache_dir())), None)
