@@ -187,6 +187,9 @@ def test_the_read_knobs_change_no_value(tmp_path, monkeypatch):
                 if knob == "share_cells" and setting is False:
                     assert not field_kernels(spec, rt).program.has_kernel("vb_bake_dense_runs")
         assert len(keys) == 2  # the knob reached the build
+        if knob == "share_cells":  # the probe reports the rule the build took: runs only with shared reads
+            with tuning.trial(share_cells=None):
+                assert field_kernels(spec, rt).program.has_kernel("vb_bake_dense_runs") == rules["share_cells"]
         for name, values in baked[None].items():
             assert values.tobytes() == baked[not rules[knob]][name].tobytes(), (spec.name, knob, name)
 

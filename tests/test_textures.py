@@ -324,6 +324,9 @@ def test_colormap_rules():
             from_control_points([[0, 0, 0, 0], [1, 1, 1, 1]], bands=bands)
     with pytest.raises(ParameterError, match="numbers"):  # true is not 1.0 in a ramp
         from_control_points([[0, True, 0.5, 0.5], [1, 1, 1, 1]])
+    rows = [[0, 0, 0, 0], [1, 1, 1, 1]]  # any iterable of rows, read once
+    assert from_control_points(iter(rows)) == from_control_points(rows)
+    assert Colormap("g", iter(((0.0, (0, 0, 0)), (1.0, (1, 1, 1))))).stops == from_control_points(rows).stops
     # a Colormap made directly keeps the same rules
     for stops, bands in ((((0, (5, 0, 0)), (1, (0, 0, -3))), 0), (((1, (0, 0, 0)), (0, (1, 1, 1))), 0),
                          (((0, (0, 0, 0)), (1, (1, 1, 1))), -1), (((0, (0, 0, 0)),), 0),

@@ -353,7 +353,7 @@ def read_rules(runtime: Runtime) -> dict:
     from voxbake.opencl.kernels import field_kernels
 
     with tuning.trial(**{k: None for k in tuning.KNOBS}):
-        kernel = field_kernels(KNOB_CASES["classic_pairs"][0], runtime).program.kernel("vb_read_rules")
+        kernel = field_kernels(KNOB_CASES["share_cells"][0], runtime).program.kernel("vb_read_rules")  # tune's own
     flags = np.zeros(3, np.int32)
     buf = cl.Buffer(runtime.context, cl.mem_flags.WRITE_ONLY, flags.nbytes)
     kernel(runtime.queue, (1,), (1,), buf)

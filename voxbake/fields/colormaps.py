@@ -33,9 +33,10 @@ class Colormap:
         ramps equal as numbers are then equal bit for bit, so the bakes of two equal ramps are
         too (a kept program and stops serve both)."""
         try:
-            if any(isinstance(v, bool) for p, rgb in self.stops for v in (p, *rgb)):
+            stops = [(p, tuple(rgb)) for p, rgb in self.stops]  # once: an iterator is read once
+            if any(isinstance(v, bool) for p, rgb in stops for v in (p, *rgb)):
                 raise TypeError  # true is not 1.0 in a ramp
-            rows = [(float(p), *(float(c) for c in rgb)) for p, rgb in self.stops]
+            rows = [(float(p), *(float(c) for c in rgb)) for p, rgb in stops]
         except (TypeError, ValueError):
             raise ParameterError(f"colormap {self.name!r}: stops must be (position, (r, g, b)) numbers") from None
         if len(rows) < 2 or any(len(r) != 4 for r in rows):
@@ -110,6 +111,7 @@ COLORMAPS = {m.name: m for m in (
 def from_control_points(points, name: str = "custom", bands: int = 0) -> Colormap:
     """A user ramp from [[position, r, g, b], ...] (a preset's colormap table)."""
     try:
+        points = [tuple(p) for p in points]  # once: an iterator is read once
         if any(isinstance(v, bool) for p in points for v in p):
             raise TypeError  # true is not 1.0 in a ramp
         rows = [tuple(float(v) for v in p) for p in points]

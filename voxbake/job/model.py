@@ -358,19 +358,27 @@ def job_from_dict(data: dict, source: str | None = None, typed: dict | None = No
     keys, as merge's overrides) holds what was typed on top of the file: a refusal of a typed
     key is the option's, as without a file (no file, no section)."""
     try:
+        if source and typed:
+            check_sections(typed, None)  # a typed key that no section has is the option's
         return _job_from_dict(data, source, typed)
     except JobError as err:
         raise _typed_refusal(err, source, typed) from None
 
 
+# The refusals of one key's value: "KEY = VALUE ...", "KEY (--option) ...", and a texture's
+# "NAME has no parameter 'KEY'"; any other refusal keeps the file's name (it may be the file's).
+_ONE_KEY = re.compile(r"^(\w+)(?: = | \(--)|^\w+ has no parameter '(\w+)'")
+
+
 def _typed_refusal(err: JobError, source, typed) -> JobError:
-    """`err` without the file and section where the key it names first (or quotes) was typed."""
+    """`err` without the file and section where it refuses one key's value and that key was
+    typed (the value refused is then the typed one: typed keys replace the file's)."""
     prefix = f"{source}: ["
     if not (source and typed and str(err).startswith(prefix)):
         return err
     section, _, message = str(err)[len(prefix):].partition("] ")
-    named = set(re.findall(r"'(\w+)'", message)) | set(re.findall(r"^(\w+)", message))
-    return JobError(message) if named & set(typed.get(section, {})) else err
+    m = _ONE_KEY.match(message)
+    return JobError(message) if m and (m.group(1) or m.group(2)) in typed.get(section, {}) else err
 
 
 def _job_from_dict(data: dict, source, typed) -> Job:
@@ -439,8 +447,9 @@ def _job_from_dict(data: dict, source, typed) -> Job:
             raise _fail(source, "time", err) from None
     if tsec and not ("time" in tsec or "frames" in tsec):
         given = ", ".join(k for k in tsec)  # fps, axis or speed: each rates or moves a time
-        raise _fail(source, "time", f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
-                                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
+        raise _fail(None if all(k in typed_time for k in tsec) else source, "time",
+                    f"{given} {'needs' if len(tsec) == 1 else 'need'} a time = SECONDS or "
+                    "frames = \"FIRST-LAST\" (--time T or --frames FIRST-LAST)")
     files = [str(f) for f in output.get("files", ())]
     # fps rates a frame range or a USD stage; with one time and no stage it does nothing. Jobs
     # saved before this release wrote fps = 24 (the default) with every time, so that value is
@@ -493,7 +502,13 @@ def _job_from_dict(data: dict, source, typed) -> Job:
     outputs = Outputs(files=tuple(output.get("files", ())), grid_name=output.get("grid_name", "density"),
                       gradient=bool(output.get("gradient", False)), exr_layout=output.get("exr_layout", "slices"),
                       half=bool(output.get("half", False)), channels=channels)
-    return Job(field, domain, timing, outputs, None if "name" not in device else str(device["name"]), source)
+    job = Job(field, domain, timing, outputs, None if "name" not in device else str(device["name"]), source)
+    if timing.time is not None:  # the one time's field (a frame range's: voxbake.job.run.check_outputs)
+        try:
+            job.field_at(timing.time)
+        except ParameterError as err:
+            raise _fail(source, "time", err) from None
+    return job
 
 
 def _check_grid_name(name: str, gradient: bool, shape: bool, files, source) -> None:

@@ -122,13 +122,12 @@ def check_outputs(job: Job) -> None:
     frame_files = [frame_path(f, n) for f in files if not is_usd(f) for n in numbers]
     check_output_paths(frame_files, OUTPUT_SUFFIXES)  # every frame's name: one may be a folder's
     check_distinct(frame_files + [f for f in files if is_usd(f)], [job.domain.mesh_name])  # one stage for all frames
-    # every frame's field (or the one time's), before the first is written and in a dry run:
-    # fire's time at the last frame, a phase the time moves too far
-    for frame, t in job.timing.times() if job.timing.animated else ():
-        try:
-            job.field_at(t)
-        except ParameterError as err:
-            raise JobError(str(err) if frame is None else f"frame {frame} (time {t:g} s): {err}") from None
+    if frames is not None:  # every frame's field, before the first is written (fire's time at the last frame)
+        for frame, t in job.timing.times():
+            try:
+                job.field_at(t)
+            except ParameterError as err:
+                raise JobError(f"frame {frame} (time {t:g} s): {err}") from None
 
 
 def is_usd(f) -> bool:
