@@ -17,10 +17,11 @@ own row (or run), whatever the group it is in.
 Two reads of the row kernels are measured the same way and kept in the same record: the
 shared-cell reads (``share_cells``: one vector load and a register permute for a row whose
 lanes share consecutive cells, VB_SHARE_CELLS in vb_row.h) and Perlin 1985's pair reads
-(``classic_pairs``, VB_CLASSIC_PAIRS). Each is built both ways and the faster kept
-(device_defines gives the field programs its -D); a device never tuned takes the kernels'
-rules of its instruction set (shared cells and pair reads on AVX2 without AVX-512). Either
-way the same values.
+(``classic_pairs``, VB_CLASSIC_PAIRS). Each is built both ways at the device's row width and
+the faster kept where it is not the kernels' own rule (device_defines gives the field
+programs of that width its -D); a device never tuned takes the kernels' rules of its
+instruction set (shared cells on AVX2, pair reads on AVX, both without AVX-512). Either way
+the same values.
 
 The row width (voxels per work-item, VB_W) is a rule, not a measurement: 16 lanes where the
 device's preferred float vector holds 16 (AVX-512, where PoCL lowers the 16-lane table
