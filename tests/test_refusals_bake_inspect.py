@@ -141,19 +141,18 @@ def test_a_typed_option_beside_a_preset_is_refused_as_typed(tmp_path, capsys, ty
     assert str(preset) in refused(capsys, ["bake", preset], 1, "fps")
 
 
-@pytest.mark.parametrize("lines,typed,words", [
-    ('[time]\nfps = 30.0\nspeed = 2.0\n', ["--fps", "25"], ["[time]", "need a time"]),  # speed is the file's
-    ('[output]\ngrid_name = "gradient"\n', ["--gradient"], ["[output]", "grid_name"]),  # a quoted value, no key
-    ('[time]\ntime = 1e20\n', [], ["[time]", "time = 1e+20 is outside"]),  # the file's one time
+@pytest.mark.parametrize("field,output,lines,typed,words", [
+    ('[noise]\nnoise = "perlin"\n', "", '[time]\nfps = 30.0\nspeed = 2.0\n', ["--fps", "25"],
+     ["[time]", "need a time"]),  # speed is the file's
+    ('[noise]\nnoise = "perlin"\n', 'grid_name = "gradient"\n', "", ["--gradient"],
+     ["[output]", "grid_name"]),  # a quoted value, not a typed key
+    ('[texture]\nname = "fire"\n', "", '[time]\ntime = 1e20\n', [], ["[time]", "time = 1e+20 is outside"]),
 ])
-def test_a_refusal_the_preset_shares_names_the_preset(tmp_path, capsys, lines, typed, words):
+def test_a_refusal_the_preset_shares_names_the_preset(tmp_path, capsys, field, output, lines, typed, words):
     """A refusal that involves the preset's own keys keeps its path and section, though a typed
     option is in it too."""
     preset = tmp_path / "p.toml"
-    preset.write_text(f'[texture]\nname = "fire"\n[grid]\nresolution = 8\n{lines}' if "1e20" in lines else
-                      f'[noise]\nnoise = "perlin"\n[grid]\nresolution = 8\n{lines}')
-    preset.write_text(preset.read_text().replace("[output]\n", f'[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n')
-                      if "[output]" in lines else preset.read_text() + f'[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n')
+    preset.write_text(f'{field}[grid]\nresolution = 8\n[output]\nfiles = ["{tmp_path / "p.vdb"}"]\n{output}{lines}')
     assert str(preset) in refused(capsys, ["bake", preset, *typed, "--dry-run"], 1, *words)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.toml"]
 
