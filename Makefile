@@ -26,18 +26,30 @@ system:
 venv: $(VENV)/.installed
 
 # Debian's interpreter, with system site-packages, is the one python3-openvdb is built for.
+# voxbake and its core dependencies first; then the driver builds and caches every field's
+# programs (each basis plain and summed, each texture: 2-4 s a field on PoCL, not in a user's
+# first bake; the tests find them built too) on every core while pip installs the extras on
+# one (the extras' requirements from pyproject.toml: voxbake is not reinstalled under the
+# running warm-up, whose bakes import no extra).
+EXTRAS := render usd synth dask test
 $(VENV)/.installed: pyproject.toml constraints.txt
 	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)
-	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -e '.[render,usd,synth,dask,test]'
+	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -e .
+	@$(PY) -c 'import sys, tomllib; extras = tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]; \
+	    print("\n".join(r for name in sys.argv[1:] for r in extras[name]))' $(EXTRAS) > $(VENV)/extras.txt
 	@# pip byte-compiles every file one at a time, the packages' own tests included (12 s here);
-	@# this compiles the rest, and voxbake, on every core (7 s), so no process compiles them again.
-	@# A file that does not compile (pip ignores those) is compiled, or refused, when imported.
-	@$(PY) -m compileall -qq -j 0 -x '/site-packages/.+/tests?/' \
+	@# compileall compiles the rest, and voxbake, on every core (7 s), so no process compiles them
+	@# again. A file that does not compile (pip ignores those) is compiled, or refused, when imported.
+	@$(PY) -m voxbake devices --warm > $(VENV)/warm.log 2>&1 & warm=$$!; \
+	echo "$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt"; \
+	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt; \
+	installed=$$?; \
+	[ $$installed != 0 ] || $(PY) -m compileall -qq -j 0 -x '/site-packages/.+/tests?/' \
 	    "$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" voxbake \
-	    || echo "note: some files did not byte-compile; they compile when imported"
-	@# the driver caches every field's programs now (each basis plain and summed, each texture),
-	@# not in a user's first bake (2-4 s a field on PoCL); the tests find them built too
-	@$(PY) -m voxbake devices --warm || echo "note: could not build the programs ahead (see voxbake devices)"
+	    || echo "note: some files did not byte-compile; they compile when imported"; \
+	wait $$warm && cat $(VENV)/warm.log \
+	    || { cat $(VENV)/warm.log; echo "note: could not build the programs ahead (see voxbake devices)"; }; \
+	exit $$installed
 	@touch $@
 
 bake: setup

@@ -344,14 +344,14 @@ def test_sixteen_lane_rows_read_the_z_row_tables_bit_for_bit(monkeypatch):
     import voxbake.bake.points as points
     import voxbake.opencl.kernels as kernels
 
-    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
-        monkeypatch.setattr(module, name, lambda runtime: 16)
     grid = Grid.from_bounds((0.3, -0.2, -0.4), (0.5, 0.0, 0.21), voxel_size=0.01)  # 20 x 20 x 61
     # tricubic's 16-lane program: test_lanes builds it already (a Perlin one cost a compile more)
     spec = NoiseSpec(noise="value_cubic", fractal="fbm", octaves=3.5, frequency=(3.0, 5.0, 40.0),
                      phase=(0.1, 0.2, 250.35), seed=3)
+    values, gradient = voxel_kernel(spec, grid, gradient=True)  # the 8-lane program's twin (the same source)
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
     assert _z_table(spec, grid)[1] and kernels.field_kernels(spec, get_runtime()).program.row_width == 16
-    values, gradient = voxel_kernel(spec, grid, gradient=True)
     assert bake_dense(spec, grid).values.tobytes() == values.tobytes()
     rows = bake_dense(spec, grid, gradient=True)
     assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
@@ -369,12 +369,12 @@ def test_sixteen_lane_perlin_rows_look_up_the_gradient_codes_bit_for_bit(monkeyp
     import voxbake.bake.points as points
     import voxbake.opencl.kernels as kernels
 
-    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
-        monkeypatch.setattr(module, name, lambda runtime: 16)
     grid = Grid.from_bounds((0.3, -0.2, -0.4), (0.4, -0.1, 0.21), voxel_size=0.01)  # 10 x 10 x 61
     spec = NoiseSpec(fractal="fbm", octaves=4, frequency=(3.0, 5.0, 40.0), phase=(0.1, 0.2, 250.35), seed=3)
+    values, gradient = voxel_kernel(spec, grid, gradient=True)  # the 8-lane program's twin (the same source)
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
     assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
-    values, gradient = voxel_kernel(spec, grid, gradient=True)
     rows = bake_dense(spec, grid, gradient=True)
     assert bake_dense(spec, grid).values.tobytes() == values.tobytes()
     assert rows.values.tobytes() == values.tobytes() and rows.gradient.tobytes() == gradient.tobytes()

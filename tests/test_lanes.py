@@ -168,16 +168,20 @@ def test_sixteen_lane_tricubic_rows_and_lanes(monkeypatch, warp, z_frequency):
     import voxbake.bake.points as points
     import voxbake.opencl.kernels as kernels
 
-    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
-        monkeypatch.setattr(module, name, lambda runtime: 16)
     grid = Grid.from_bounds((-0.65, 0.1, -0.4), (0.0, 0.65, 0.55), voxel_size=0.05)
     spec = NoiseSpec(noise="value_cubic", fractal="fbm", octaves=2.5, frequency=(2.5, 1.0, z_frequency),
                      phase=(0.1, 2.0, -3.0), warp_amplitude=warp, warp_frequency=(1.0, 0.5, 2.0))
-    assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
+    # the scalar twins from the 8-lane program, which other tests build: their source does not
+    # depend on VB_W, and the 16-lane program's copies would cost three compiles more
     value, gradient = voxel_kernel(spec, grid, gradient=True)
-    assert bake_dense(spec, grid).values.tobytes() == voxel_kernel(spec, grid).tobytes()
+    plain = voxel_kernel(spec, grid)
+    pts = float_centres(grid)
+    twin_points = point_kernel(spec, pts) if warp else None
+    for module, name in ((dense, "row_width"), (kernels, "device_row_width"), (points, "device_row_width")):
+        monkeypatch.setattr(module, name, lambda runtime: 16)
+    assert kernels.field_kernels(spec, get_runtime()).program.row_width == 16
+    assert bake_dense(spec, grid).values.tobytes() == plain.tobytes()
     rows = bake_dense(spec, grid, gradient=True)
     assert rows.values.tobytes() == value.tobytes() and rows.gradient.tobytes() == gradient.tobytes()
     if warp:
-        pts = float_centres(grid)
-        assert evaluate_points(pts, spec).tobytes() == point_kernel(spec, pts).tobytes()
+        assert evaluate_points(pts, spec).tobytes() == twin_points.tobytes()

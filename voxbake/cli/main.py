@@ -22,6 +22,7 @@ import threading
 
 from voxbake.version import __version__
 from voxbake.errors import Terminated, VoxbakeError, raise_if_signalled, signal_arrived, signal_reported
+from voxbake.extras import missing_extra
 from voxbake.cli import analyze, bake, bench, deform, devices, inspect, listing, synth, terrain, uvbake
 from voxbake.cli.options import DEVICE_TEXT
 
@@ -244,6 +245,12 @@ def _main(argv: list[str] | None) -> int:
             return 1
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
+        return 1
+    except ModuleNotFoundError as err:
+        if args.debug:
+            raise
+        _say(f"{command}: error: " + (missing_extra(err) or f"unexpected ModuleNotFoundError: {_one_line(err)} "
+                                      "(run again with --debug for the traceback)"))
         return 1
     except Exception as err:  # the last resort: still one line, and the way to the details
         if args.debug:

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import OpenEXR
-from PIL import Image, UnidentifiedImageError
 
 from voxbake.checks import check_path, check_text_path, finite_number, is_integer, real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
@@ -106,12 +105,25 @@ def _check_pixels(path: Path, width: int, height: int, max_pixels: int | None) -
                              "have here; downscale it")
 
 
+def _pillow(path: Path, error: type[Exception]):
+    """Pillow's Image module, imported when a PNG or JPEG (`path`) is read or written: it comes
+    with the synth and render extras, and the commands that touch no such image run without it
+    (the CLI's parser imports this module). Missing, it is `error` naming the extra."""
+    try:
+        from PIL import Image
+    except ImportError:
+        raise error(f"{path}: a PNG or JPEG image needs Pillow, which voxbake's 'synth' extra installs: "
+                    "pip install -e '.[synth]'") from None
+    return Image
+
+
 def _read_pillow(path: Path, max_pixels: int | None) -> np.ndarray:
+    Image = _pillow(path, ParameterError)
     try:
         with warnings.catch_warnings():  # Pillow's own warning past 89 megapixels: the cap refuses first
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             im = Image.open(path)
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as err:
+    except (Image.UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as err:
         raise ParameterError(f"{path}: cannot read the image ({err})") from None
     with im:
         _check_pixels(path, im.width, im.height, max_pixels)  # from the header, before the pixels
@@ -198,10 +210,11 @@ def write_image(path, image: np.ndarray) -> Path:
     if not np.isfinite(image).all():
         bad = int(np.count_nonzero(~np.isfinite(image)))
         raise ParameterError(f"{path}: {bad:,} pixel values are NaN or inf (as float32); nothing was written")
+    pillow = _pillow(path, OutputError) if path.suffix.lower() == ".png" else None  # before a temporary is made
     with atomic_output(path) as tmp:
         try:
-            if path.suffix.lower() == ".png":
-                Image.fromarray(to_uint8(image)).save(tmp, format="PNG")
+            if pillow is not None:
+                pillow.fromarray(to_uint8(image)).save(tmp, format="PNG")
             else:
                 chans = ({"Y": np.ascontiguousarray(image)} if image.ndim == 2 else
                          {n: np.ascontiguousarray(image[:, :, c]) for c, n in enumerate("RGB")})
