@@ -502,7 +502,7 @@ def test_bad_jobs_are_refused_with_nothing_written(tmp_path, capsys, argv, messa
     assert list(tmp_path.iterdir()) == []
 
 
-FLOORS = {"errors": 1, "checks": 1, "progress": 1, "version": 1, "openvdb_binding": 1, "fields": 2, "domain": 2, "opencl": 3,
+FLOORS = {"errors": 1, "extras": 1, "checks": 1, "progress": 1, "version": 1, "openvdb_binding": 1, "fields": 2, "domain": 2, "opencl": 3,
           "files": 3, "bake": 4, "scene": 5, "job": 5, "analysis": 6, "bench": 6, "synth": 6, "cli": 7}
 
 
