@@ -26,22 +26,22 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
         assert (gx, lx) == (nx, 1) and lz & (lz - 1) == 0 and ly & (ly - 1) == 0
         assert padded_z % lz == 0 and padded_y % ly == 0
         assert rows <= padded_z < rows + lz and ny <= padded_y < ny + ly
-        if rows < group and 8 * -(-ny // group) * group <= 9 * ny:  # short, in groups along y
-            assert (lz, ly) == (1, group) and padded_z == rows and 8 * padded_y <= 9 * ny
-        elif rows < group:  # else one group along z, never more than half padding
-            assert ly == 1 and padded_z == lz < 2 * rows and 8 * -(-ny // group) * group > 9 * ny
+        if rows < group:  # short: in groups along y, whatever pads
+            assert (lz, ly) == (1, group) and padded_z == rows
         else:  # full groups, split between z and y only where that pads less
             assert lz * ly == group and ly <= ny
             assert padded_z * padded_y < 2 * rows * ny
     # one shape for every block whose rows fill its groups along z, whatever divides its size
     shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 128), (7, 3, 1000)]}
     assert shapes == {(16, 1, 1)}
-    assert tuning.row_launch(23, 8, 37, 8, 16) == ((8, 8, 23), (8, 1, 1))  # 5 rows: a group of 8, 3 pad
-    # short blocks of many columns share one shape, along y: 5 rows, 512 columns in 32 groups
+    # short blocks share one shape, along y: 5 rows, 512 columns in 32 groups; 100 columns in 7
+    # (12 pad), 10 in one (6 pad), where groups of 8 along z padded 3 rows of 8
     assert tuning.row_launch(512, 512, 40, 8, 16) == ((5, 512, 512), (1, 16, 1))
-    assert {tuning.row_launch(64, ny, nz, 8, 16)[1] for ny, nz in [(512, 8), (300, 100), (128, 17)]} == {(1, 16, 1)}
-    assert tuning.row_launch(64, 100, 40, 8, 16) == ((5, 112, 64), (1, 16, 1))  # 12 of 100 pad: at most 1/8
-    assert tuning.row_launch(64, 10, 40, 8, 16) == ((8, 10, 64), (8, 1, 1))  # 10 -> 16 would pad 60%
+    assert tuning.row_launch(64, 100, 40, 8, 16) == ((5, 112, 64), (1, 16, 1))
+    assert tuning.row_launch(64, 10, 40, 8, 16) == ((5, 16, 64), (1, 16, 1))
+    assert tuning.row_launch(23, 8, 37, 8, 16) == ((5, 16, 23), (1, 16, 1))
+    short = [(512, 8), (300, 100), (128, 17), (13, 16), (11, 19), (13, 60), (3, 1), (20, 32)]
+    assert {tuning.row_launch(64, ny, nz, 8, 16)[1] for ny, nz in short} == {(1, 16, 1)}
     # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
     assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
 

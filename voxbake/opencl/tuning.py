@@ -143,24 +143,24 @@ def trial(**knobs):
 def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple, tuple]:
     """Global and local sizes of the dense row kernels (vb_dense_row in vb_row.h) for a block of
     nx, ny, nz voxels at `width` voxels per item: groups of `group` rows, along z or split
-    between z and y, whichever pads least; a short block (fewer rows a column than a group)
-    in groups of `group` columns along y where that pads y at most 1/8, else in groups of the
-    power of two at or above its rows, along z. z and y are padded to whole groups; a padding
-    item computes a row of the block in full and stores nothing (an early return cost the row
+    between z and y, whichever pads least; a short block (fewer rows a column than a group) in
+    groups of `group` columns along y. z and y are padded to whole groups; a padding item
+    computes a row of the block in full and stores nothing (an early return cost the row
     kernels 15-20%), so padding is work: one whole group along z for a short block made
     512 x 512 x 8 of value noise 13x slower.
-    The driver compiles a kernel once per group shape it is launched with (0.5 to 3 s each on
-    PoCL): blocks of any size, and the slabs of a streamed bake, share one of at most
-    log2(group) + 1 shapes (and those of short blocks with fewer than 8 x `group` columns);
-    groups that divided the block exactly, along z, y or x, compiled a shape for nearly every
-    size. Short blocks along y were also faster than along z (AMD Zen 2, 512 x 512 x 40, 5 rows a
-    column: 1.68x for value noise, 1.56x for periodic Perlin; 512 x 512 x 8: 1.32x and 1.08x)."""
+    The driver compiles a kernel once per group shape it is launched with (0.3 to 3 s each on
+    PoCL; groups of 2 half as long again as those of 16): blocks of any size, and the slabs of a
+    streamed bake, share one of at most log2(group) + 1 shapes, short blocks one of them; groups
+    that divided the block exactly, along z, y or x, compiled a shape for nearly every size, and
+    short blocks in groups of the power of two at or above their rows (where y padded more than
+    1/8) four shapes more. Short
+    blocks along y were also faster than along z (AMD Zen 2, 512 x 512 x 40, 5 rows a column:
+    1.68x for value noise, 1.56x for periodic Perlin; 512 x 512 x 8: 1.32x and 1.08x); their
+    padding along y is at most group - 1 rows (a block less than a group wide along y, a few
+    thousand voxels, pads to a whole group)."""
     rows = -(-nz // width)
     if rows < group:
-        if 8 * -(-ny // group) * group <= 9 * ny:
-            return padded_launch((rows, ny, nx), (1, group, 1))
-        g = 1 << (rows - 1).bit_length()
-        return (g, ny, nx), (g, 1, 1)
+        return padded_launch((rows, ny, nx), (1, group, 1))
     # full groups, gz items along z by gy along y (gz gy = group): the most along z that pads at
     # most 1/8 (nz = 171, 22 rows a column: 24 in (8, 2), not 32 in (16, 1)), else the fewest
     # items. Along z, a group's stores run on in memory: at one octave (8, 2) measured 476 M/s,
