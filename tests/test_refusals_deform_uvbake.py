@@ -2,6 +2,8 @@
 non-zero exit (2 for usage errors), no traceback and nothing written; options that do not
 apply are refused, empty strings are refused, not taken for "not given"."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -232,7 +234,7 @@ def test_deform_checks_every_frame_name_before_the_bake(tmp_path, capsys):
 
 def test_uvbake_volume_cut_short_and_an_overflowing_height_scale(tmp_path, capsys, volume):
     cut = tmp_path / "cut.vdb"
-    cut.write_bytes(open(volume, "rb").read()[:1000])
+    cut.write_bytes(Path(volume).read_bytes()[:1000])
     line = refused(capsys, UVBAKE + ["--volume", str(cut), "-o", str(tmp_path / "c.png")], "cut.vdb", code=1)
     assert "not a readable OpenVDB file (truncated: grid 'density' needs bytes up to" in line
     line = refused(capsys, UVBAKE + ["--texture", "marble", "--normal-map", str(tmp_path / "n.exr"),
