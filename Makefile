@@ -40,7 +40,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	@# pip byte-compiles every file one at a time, the packages' own tests included (12 s here);
 	@# compileall compiles the rest, and voxbake, on every core (7 s), so no process compiles them
 	@# again. A file that does not compile (pip ignores those) is compiled, or refused, when imported.
+	@# (a background job of a script ignores SIGINT: a Ctrl-C or a TERM of the set-up ends it here)
 	@$(PY) -m voxbake devices --warm > $(VENV)/warm.log 2>&1 & warm=$$!; \
+	trap 'kill $$warm 2>/dev/null; exit 130' INT TERM; \
 	echo "$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt"; \
 	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt; \
 	installed=$$?; \
