@@ -30,7 +30,9 @@ venv: $(VENV)/.installed
 # programs (each basis plain and summed, each texture: 2-4 s a field on PoCL, not in a user's
 # first bake; the tests find them built too) on every core while pip installs the extras on
 # one (the extras' requirements from pyproject.toml: voxbake is not reinstalled under the
-# running warm-up, whose bakes import no extra).
+# running warm-up, whose bakes import no extra; pytools tries attrs and siphash24, which the
+# extras bring, in the first second of each process, before pip writes any: were one caught
+# half-written, the warm-up would fail with a note and the first bakes compile instead).
 EXTRAS := render usd synth dask test
 $(VENV)/.installed: pyproject.toml constraints.txt
 	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)

@@ -26,8 +26,11 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
         assert (gx, lx) == (nx, 1) and lz & (lz - 1) == 0 and ly & (ly - 1) == 0
         assert padded_z % lz == 0 and padded_y % ly == 0
         assert rows <= padded_z < rows + lz and ny <= padded_y < ny + ly
-        if rows < group:  # short: in groups along y, whatever pads
-            assert (lz, ly) == (1, group) and padded_z == rows
+        if rows < group:  # short: in groups along y, or one group along z where y is thin
+            g = 1 << (rows - 1).bit_length()
+            along_y = 2 * rows * (-(-ny // group) * group) <= 3 * g * ny
+            assert (lz, ly) == ((1, group) if along_y else (g, 1)) and padded_z == (rows if along_y else g)
+            assert padded_z * padded_y <= 3 * rows * ny
         else:  # full groups, split between z and y only where that pads less
             assert lz * ly == group and ly <= ny
             assert padded_z * padded_y < 2 * rows * ny
@@ -35,13 +38,19 @@ def test_row_launch_covers_the_block_in_whole_groups(dims, group):
     shapes = {tuning.row_launch(nx, ny, nz, 8, 16)[1] for nx, ny, nz in [(256, 256, 256), (128, 129, 128), (7, 3, 1000)]}
     assert shapes == {(16, 1, 1)}
     # short blocks share one shape, along y: 5 rows, 512 columns in 32 groups; 100 columns in 7
-    # (12 pad), 10 in one (6 pad), where groups of 8 along z padded 3 rows of 8
+    # (12 pad), 10 in one (6 pad), where groups of 8 along z pad 3 rows of 8
     assert tuning.row_launch(512, 512, 40, 8, 16) == ((5, 512, 512), (1, 16, 1))
     assert tuning.row_launch(64, 100, 40, 8, 16) == ((5, 112, 64), (1, 16, 1))
     assert tuning.row_launch(64, 10, 40, 8, 16) == ((5, 16, 64), (1, 16, 1))
     assert tuning.row_launch(23, 8, 37, 8, 16) == ((5, 16, 23), (1, 16, 1))
-    short = [(512, 8), (300, 100), (128, 17), (13, 16), (11, 19), (13, 60), (3, 1), (20, 32)]
+    short = [(512, 8), (300, 100), (128, 17), (13, 16), (11, 19), (13, 60)]
     assert {tuning.row_launch(64, ny, nz, 8, 16)[1] for ny, nz in short} == {(1, 16, 1)}
+    # a thin y takes one group along z: 17 columns would pad to 32 (1.9x the items of 8 rows
+    # in a group of 8), 1 column to 16 (a group of 16 rows along z pads one row of 15)
+    assert tuning.row_launch(512, 17, 64, 8, 16) == ((8, 17, 512), (8, 1, 1))
+    assert tuning.row_launch(512, 17, 64, 8, 64) == ((8, 17, 512), (8, 1, 1))
+    assert tuning.row_launch(1024, 1, 120, 8, 16) == ((16, 1, 1024), (16, 1, 1))
+    assert tuning.row_launch(256, 65, 256, 8, 64) == ((32, 65, 256), (32, 1, 1))
     # 22 rows a column: 24 in groups of (8, 2), not 32 in (16, 1)
     assert tuning.row_launch(512, 512, 171, 8, 16) == ((24, 512, 512), (8, 2, 1))
 

@@ -150,17 +150,23 @@ def row_launch(nx: int, ny: int, nz: int, width: int, group: int) -> tuple[tuple
     512 x 512 x 8 of value noise 13x slower.
     The driver compiles a kernel once per group shape it is launched with (0.3 to 3 s each on
     PoCL; groups of 2 half as long again as those of 16): blocks of any size, and the slabs of a
-    streamed bake, share one of at most log2(group) + 1 shapes, short blocks one of them; groups
-    that divided the block exactly, along z, y or x, compiled a shape for nearly every size, and
-    short blocks in groups of the power of two at or above their rows (where y padded more than
-    1/8) four shapes more. Short
-    blocks along y were also faster than along z (AMD Zen 2, 512 x 512 x 40, 5 rows a column:
-    1.68x for value noise, 1.56x for periodic Perlin; 512 x 512 x 8: 1.32x and 1.08x); their
-    padding along y is at most group - 1 rows (a block less than a group wide along y, a few
-    thousand voxels, pads to a whole group)."""
+    streamed bake, share one of at most log2(group) + 1 shapes, and short blocks one more unless
+    y is thin; groups that divided the block exactly, along z, y or x, compiled a shape for
+    nearly every size, and short blocks took a group along z wherever y padded more than 1/8,
+    which the tests' small grids and many others did. A short block's groups along y run an
+    item faster than one group along z (AMD Zen 2, Perlin fBm 4: 256 x 40 x 40, 5 rows, 1.46x
+    with 3/4 of the items; 256 x 20 x 32, 4 rows, as fast with 1.6x the items; 512 x 512 x 40:
+    1.68x for value noise, 1.56x for periodic Perlin; 512 x 512 x 8: 1.32x and 1.08x), so they
+    take y unless it pads more than 1.5x the items of that group along z (a y thinner than
+    a group or two: 17 columns in 32, 1 in 16)."""
     rows = -(-nz // width)
     if rows < group:
-        return padded_launch((rows, ny, nx), (1, group, 1))
+        # along y unless that pads half as much again as one group of the power of two at or
+        # above the rows along z (y thinner than a group or two: 17 columns in 32)
+        g = 1 << (rows - 1).bit_length()
+        if 2 * rows * (-(-ny // group) * group) <= 3 * g * ny:
+            return padded_launch((rows, ny, nx), (1, group, 1))
+        return (g, ny, nx), (g, 1, 1)
     # full groups, gz items along z by gy along y (gz gy = group): the most along z that pads at
     # most 1/8 (nz = 171, 22 rows a column: 24 in (8, 2), not 32 in (16, 1)), else the fewest
     # items. Along z, a group's stores run on in memory: at one octave (8, 2) measured 476 M/s,
