@@ -34,9 +34,10 @@ venv: $(VENV)/.installed
 # extras bring, in the first second of each process, before pip writes any: were one caught
 # half-written, the warm-up would fail with a note and the first bakes compile instead).
 EXTRAS := render usd synth dask test
+PIP_INSTALL := $(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt
 $(VENV)/.installed: pyproject.toml constraints.txt
 	@[ -x $(PY) ] || $(SYSTEM_PYTHON) -m venv --system-site-packages $(VENV)
-	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -e .
+	$(PIP_INSTALL) -e .
 	@$(PY) -c 'import sys, tomllib; extras = tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]; \
 	    print("\n".join(r for name in sys.argv[1:] for r in extras[name]))' $(EXTRAS) > $(VENV)/extras.txt
 	@# pip byte-compiles every file one at a time, the packages' own tests included (12 s here);
@@ -45,8 +46,8 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	@# (a background job of a script ignores SIGINT: a Ctrl-C or a TERM of the set-up ends it here)
 	@$(PY) -m voxbake devices --warm > $(VENV)/warm.log 2>&1 & warm=$$!; \
 	trap 'kill $$warm 2>/dev/null; exit 130' INT TERM; \
-	echo "$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt"; \
-	$(PY) -m pip install -q --no-compile --disable-pip-version-check -c constraints.txt -r $(VENV)/extras.txt; \
+	echo "$(PIP_INSTALL) -r $(VENV)/extras.txt"; \
+	$(PIP_INSTALL) -r $(VENV)/extras.txt; \
 	installed=$$?; \
 	[ $$installed != 0 ] || $(PY) -m compileall -qq -j 0 -x '/site-packages/.+/tests?/' \
 	    "$$($(PY) -c 'import sysconfig; print(sysconfig.get_path("purelib"))')" voxbake \

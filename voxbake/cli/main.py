@@ -246,15 +246,13 @@ def _main(argv: list[str] | None) -> int:
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
         return 1
-    except ModuleNotFoundError as err:
-        if args.debug:
-            raise
-        _say(f"{command}: error: " + (missing_extra(err) or f"unexpected ModuleNotFoundError: {_one_line(err)} "
-                                      "(run again with --debug for the traceback)"))
-        return 1
     except Exception as err:  # the last resort: still one line, and the way to the details
         if args.debug:
             raise
+        extra = missing_extra(err) if isinstance(err, ModuleNotFoundError) else None
+        if extra:
+            _say(f"{command}: error: {extra}")
+            return 1
         _say(f"{command}: error: unexpected {type(err).__name__}: {_one_line(err)} "
              "(run again with --debug for the traceback)")
         return 1

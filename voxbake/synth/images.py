@@ -16,7 +16,7 @@ import OpenEXR
 
 from voxbake.checks import check_path, check_text_path, finite_number, is_integer, real_field
 from voxbake.errors import OutputError, ParameterError, not_a_file
-from voxbake.extras import install_command
+from voxbake.extras import install_command, missing_extra
 from voxbake.files.atomic import IncompleteFile, atomic_output, check_distinct, check_output_path
 from voxbake.files.verify import check_exr_file, quiet_native_output
 from voxbake.version import __version__
@@ -113,7 +113,7 @@ def _pillow(path: Path, error: type[Exception]):
     try:
         from PIL import Image
     except ModuleNotFoundError as err:
-        if (err.name or "").split(".")[0] != "PIL":  # a damaged Pillow: its own error
+        if missing_extra(err) is None:  # not Pillow itself missing (a damaged one): its own error
             raise
         raise error(f"{path}: a PNG or JPEG image needs Pillow, which voxbake's 'synth' extra installs: "
                     f"{install_command('synth')}") from None
